@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.25)
+project(poreflow VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: physics runs and benchmarks are meaningless in Debug.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Binaries must run on every node of a cluster, so no -march=native unless asked for.
+option(POREFLOW_NATIVE "Compile for this machine's CPU (-march=native)" OFF)
+option(POREFLOW_BUILD_TESTS "Build the test suite" ON)
+option(POREFLOW_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(POREFLOW_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(POREFLOW_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+add_subdirectory(engine)
+add_subdirectory(orchestrator)
+
+if(POREFLOW_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

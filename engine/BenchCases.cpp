@@ -1,0 +1,151 @@
+#include "engine/BenchCases.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "engine/Checkpoint.hpp"
+#include "engine/Error.hpp"
+#include "engine/Insertion.hpp"
+
+namespace poreflow::engine {
+
+namespace {
+/// Bump when the bed's recipe or the engine's physics changes, to invalidate cached beds.
+constexpr int kBedCacheVersion = 1;
+
+void insertPour(Simulation& sim) {
+  InsertionSpec spec;
+  spec.count = kBenchParticles;
+  spec.radius_m = 0.5 * kBenchDiameter_m;
+  spec.region_lo_m = Vec3(0.0, 0.0, 0.0);
+  spec.region_hi_m = Vec3(6e-3, 3e-3, kBenchPourTop_m);
+  insertRandom(sim, spec);
+}
+}  // namespace
+
+SimulationConfig benchConfig() {
+  SimulationConfig c;
+  Material m;
+  m.name = "paper";  // Table I of the paper; mu_s = 0.3, e = 0.6
+  c.materials = {m};
+  c.box.lo_m = Vec3(0.0, 0.0, 0.0);
+  c.box.hi_m = Vec3(6e-3, 3e-3, 62e-3);
+  c.box.boundary = {Boundary::Walls, Boundary::Periodic, Boundary::Open};
+  Wall floor;
+  floor.name = "floor";
+  floor.point_m = Vec3::Zero();
+  floor.normal = Vec3::UnitZ();
+  c.walls = {floor};
+  c.dt_s = kBenchDt_s;
+  c.skin_m = 0.1 * kBenchDiameter_m;
+  c.seed = 1;
+  return c;
+}
+
+std::unique_ptr<Simulation> makePourStart(ThreadPool& pool) {
+  auto sim = std::make_unique<Simulation>(benchConfig(), pool);
+  insertPour(*sim);
+  return sim;
+}
+
+std::unique_ptr<Simulation> makeBedStart(ThreadPool& pool, const std::string& cache_dir,
+                                         const std::function<void(const std::string&)>& log) {
+  namespace fs = std::filesystem;
+  const fs::path path = fs::path(cache_dir) / ("bed-v" + std::to_string(kBedCacheVersion) + ".ckpt");
+  if (fs::exists(path)) {
+    try {
+      auto sim = loadCheckpoint(path.string(), pool);
+      if (log) log("bed: loaded settled bed from " + path.string());
+      return sim;
+    } catch (const CheckpointError& e) {
+      if (log) log(std::string("bed: cached bed unusable (") + e.what() + "), rebuilding it");
+    }
+  }
+  auto sim = makePourStart(pool);
+  if (log) log("bed: pouring and settling " + std::to_string(kBenchParticles) +
+               " spheres (once; cached in " + path.string() + ")");
+  SettleSpec spec;
+  spec.min_steps = 20000;
+  spec.check_every = 2000;
+  spec.max_steps = 400000;
+  const auto start = std::chrono::steady_clock::now();
+  std::uint64_t done = 0;
+  for (;;) {
+    SettleSpec chunk = spec;
+    chunk.max_steps = spec.check_every;
+    chunk.min_steps = 0;
+    const SettleResult r = settle(*sim, chunk);
+    done += r.steps;
+    const double mgd = sim->particles().mass[0] * 9.81 * kBenchDiameter_m;
+    const double ratio = r.ke_per_particle_J / mgd;
+    if (log) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "bed: settling, step %llu, t = %.4f s, KE/(m g dp) = %.3g, %.0f s",
+                    static_cast<unsigned long long>(done), sim->time(), ratio,
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      log(buf);
+    }
+    if (done >= spec.min_steps && ratio < spec.ke_ratio) break;
+    if (done >= spec.max_steps) throw BlowUpError("bed: did not settle within the step limit");
+  }
+  fs::create_directories(cache_dir);
+  saveCheckpoint(*sim, path.string());
+  return sim;
+}
+
+BenchResult timeSteps(Simulation& sim, const std::string& case_name, std::uint64_t steps) {
+  sim.prepare();
+  const PhaseTimes before = sim.phaseTimes();
+  const std::uint64_t rebuilds_before = sim.rebuildCount();
+  const auto t0 = std::chrono::steady_clock::now();
+  sim.run(steps);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  BenchResult r;
+  r.case_name = case_name;
+  r.particles = sim.particles().size();
+  r.steps = steps;
+  r.threads = 0;
+  r.dt_s = sim.dt();
+  r.wall_s = wall;
+  r.particle_steps_per_second = static_cast<double>(r.particles) * static_cast<double>(steps) / wall;
+  const PhaseTimes& after = sim.phaseTimes();
+  r.phases = {after.neighbour_s - before.neighbour_s, after.force_s - before.force_s,
+              after.integrate_s - before.integrate_s};
+  r.rebuilds = sim.rebuildCount() - rebuilds_before;
+  r.pairs = sim.neighbourList().pairCount();
+  return r;
+}
+
+void writeLiggghtsData(const Simulation& sim, const std::string& path, const std::string& case_name) {
+  std::ofstream out(path);
+  if (!out) throw InputError("cannot write " + path);
+  out.precision(17);
+  const ParticleStore& p = sim.particles();
+  const Box& b = sim.config().box;
+  out << "LIGGGHTS data file written by poreflow bench (case " << case_name << ")\n\n"
+      << p.size() << " atoms\n1 atom types\n\n"
+      << b.lo_m.x() << ' ' << b.hi_m.x() << " xlo xhi\n"
+      << b.lo_m.y() << ' ' << b.hi_m.y() << " ylo yhi\n"
+      << b.lo_m.z() << ' ' << b.hi_m.z() << " zlo zhi\n\nAtoms\n\n";
+  const double rho = sim.config().materials[0].density_kg_m3;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    out << i + 1 << " 1 " << 2.0 * p.radius[i] << ' ' << rho << ' ' << p.x[i] << ' ' << p.y[i]
+        << ' ' << p.z[i] << '\n';
+  out << "\nVelocities\n\n";
+  for (std::size_t i = 0; i < p.size(); ++i)
+    out << i + 1 << ' ' << p.vx[i] << ' ' << p.vy[i] << ' ' << p.vz[i] << ' ' << p.wx[i] << ' '
+        << p.wy[i] << ' ' << p.wz[i] << '\n';
+  if (!out) throw InputError("error writing " + path);
+}
+
+std::string defaultCacheDir() {
+  if (const char* c = std::getenv("POREFLOW_CACHE"); c && *c) return c;
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/poreflow";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/poreflow";
+  return ".poreflow-cache";
+}
+
+}  // namespace poreflow::engine

@@ -1,0 +1,25 @@
+# The DEM engine. Links Eigen and nlohmann-json only: never SQLite, HTTP or anything of
+# orchestrator/ (the engine must stay usable alone).
+file(READ ${PROJECT_SOURCE_DIR}/schema/scene.schema.json POREFLOW_SCENE_SCHEMA)
+configure_file(SceneSchema.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/SceneSchema.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${PROJECT_SOURCE_DIR}/schema/scene.schema.json)
+
+add_library(poreflow_engine STATIC
+  BenchCases.cpp
+  Checkpoint.cpp
+  Domain.cpp
+  Insertion.cpp
+  Material.cpp
+  NeighbourList.cpp
+  ParticleStore.cpp
+  Scene.cpp
+  SceneRunner.cpp
+  Simulation.cpp
+  ThreadPool.cpp
+  TimeStep.cpp
+  VtkWriter.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/SceneSchema.cpp
+)
+target_include_directories(poreflow_engine PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(poreflow_engine PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)

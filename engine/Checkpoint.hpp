@@ -1,0 +1,36 @@
+#pragma once
+/// @file Checkpoint.hpp
+/// Checkpoint and restore of a Simulation's complete state: configuration, particles, contact
+/// history (pairs and walls), walls, neighbour-list reference positions, RNG and time.
+///
+/// File layout (little-endian, as written by x86-64 and ARM64):
+///   8 bytes  magic "PFCKPT\0\n"
+///   u32      format version (kCheckpointVersion)
+///   u64      payload length in bytes
+///   payload
+///   u64      FNV-1a 64 hash of the payload
+/// Written to "<path>.tmp", flushed and fsync'ed, then renamed over <path>, so a crash leaves
+/// either the old or the new file, never a torn one. Restoring and stepping on gives bitwise
+/// the trajectory the run would have had without stopping (same thread count or not).
+#include <memory>
+#include <string>
+
+#include "engine/Simulation.hpp"
+
+namespace poreflow::engine {
+
+inline constexpr std::uint32_t kCheckpointVersion = 1;
+
+/// Serialises the state to bytes (the payload framed as above).
+std::string checkpointBytes(const Simulation& sim);
+
+/// Writes checkpointBytes(sim) to path atomically. Throws CheckpointError on I/O failure.
+void saveCheckpoint(const Simulation& sim, const std::string& path);
+
+/// Reads a checkpoint; throws CheckpointError naming the problem (missing file, bad magic,
+/// unknown version, truncation, checksum mismatch, inconsistent contents).
+std::unique_ptr<Simulation> loadCheckpoint(const std::string& path, ThreadPool& pool);
+std::unique_ptr<Simulation> restoreFromBytes(const std::string& bytes, ThreadPool& pool,
+                                             const std::string& source = "checkpoint");
+
+}  // namespace poreflow::engine

@@ -1,0 +1,120 @@
+#include "engine/Insertion.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <unordered_map>
+
+#include "engine/Error.hpp"
+
+namespace poreflow::engine {
+
+ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec) {
+  const double r = spec.radius_m;
+  if (!(std::isfinite(r) && r > 0)) throw InputError("insert: radius_m must be a positive number");
+  if (!(spec.gap_fraction >= 0)) throw InputError("insert: gap_fraction must be >= 0");
+  Vec3 lo = spec.region_lo_m + Vec3::Constant(r);
+  Vec3 hi = spec.region_hi_m - Vec3::Constant(r);
+  const Box& box = sim.config().box;
+  for (int a = 0; a < 3; ++a) {
+    if (box.periodic(a)) {  // across a periodic axis the region may span the whole box
+      lo[a] = std::max(spec.region_lo_m[a], box.lo_m[a]);
+      hi[a] = std::min(spec.region_hi_m[a], box.hi_m[a]);
+    }
+    if (!(hi[a] > lo[a]))
+      throw InputError("insert: the region is smaller than one sphere along axis " +
+                       std::to_string(a));
+  }
+  // Hash grid of cell size min_dist over all spheres present (existing ones included).
+  const ParticleStore& p = sim.particles();
+  double r_max = r;
+  for (double q : p.radius) r_max = std::max(r_max, q);
+  const double cell = r + r_max + 2.0 * r * spec.gap_fraction;
+  const double len[3] = {box.length(0), box.length(1), box.length(2)};
+  int ncell[3];
+  for (int a = 0; a < 3; ++a) ncell[a] = std::max(1, static_cast<int>(std::floor(len[a] / cell)));
+  auto cellIndex = [&](const Vec3& q, int a) {
+    int k = static_cast<int>(std::floor((q[a] - box.lo_m[a]) / len[a] * ncell[a]));
+    if (box.periodic(a)) return ((k % ncell[a]) + ncell[a]) % ncell[a];
+    return std::clamp(k, -1, ncell[a]);  // outside the box: one shell of extra cells
+  };
+  auto key = [](int i, int j, int k) {
+    return (static_cast<std::int64_t>(k + 2) << 42) | (static_cast<std::int64_t>(j + 2) << 21) |
+           static_cast<std::int64_t>(i + 2);
+  };
+  struct Entry { Vec3 x; double radius; };
+  std::unordered_map<std::int64_t, std::vector<Entry>> grid;
+  auto put = [&](const Vec3& q, double rad) {
+    grid[key(cellIndex(q, 0), cellIndex(q, 1), cellIndex(q, 2))].push_back({q, rad});
+  };
+  for (std::size_t i = 0; i < p.size(); ++i) put(p.position(static_cast<ParticleIndex>(i)), p.radius[i]);
+
+  auto overlapsWall = [&](const Vec3& q) {
+    for (const auto& w : sim.walls())
+      if ((q - w.point_m).dot(w.normal) < r) return true;
+    return false;
+  };
+  auto free = [&](const Vec3& q) {
+    if (overlapsWall(q)) return false;
+    const int c[3] = {cellIndex(q, 0), cellIndex(q, 1), cellIndex(q, 2)};
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          int k[3] = {c[0] + dx, c[1] + dy, c[2] + dz};
+          for (int a = 0; a < 3; ++a)
+            if (box.periodic(a)) k[a] = ((k[a] % ncell[a]) + ncell[a]) % ncell[a];
+          auto it = grid.find(key(k[0], k[1], k[2]));
+          if (it == grid.end()) continue;
+          for (const Entry& e : it->second) {
+            Vec3 d = q - e.x;
+            for (int a = 0; a < 3; ++a)
+              if (box.periodic(a)) d[a] -= len[a] * std::round(d[a] / len[a]);
+            const double need = r + e.radius + spec.gap_fraction * r;
+            if (d.squaredNorm() < need * need) return false;
+          }
+        }
+    return true;
+  };
+
+  Rng& rng = sim.rng();
+  const ParticleId first = sim.nextId();
+  for (std::size_t placed = 0; placed < spec.count; ++placed) {
+    bool ok = false;
+    for (std::size_t attempt = 0; attempt < spec.attempts_per_sphere; ++attempt) {
+      const Vec3 q(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()),
+                   rng.uniform(lo.z(), hi.z()));
+      if (!free(q)) continue;
+      sim.addParticle(q, Vec3::Zero(), Vec3::Zero(), r, spec.material);
+      put(q, r);
+      ok = true;
+      break;
+    }
+    if (!ok) {
+      std::ostringstream os;
+      os << "insert: placed only " << placed << " of " << spec.count
+         << " spheres without overlap; enlarge the region or insert fewer";
+      throw InputError(os.str());
+    }
+  }
+  return first;
+}
+
+SettleResult settle(Simulation& sim, const SettleSpec& spec) {
+  const auto& p = sim.particles();
+  std::uint64_t steps = 0;
+  double ke = 0.0;
+  const double g = sim.config().gravity_m_per_s2.norm();
+  while (steps < spec.max_steps) {
+    sim.run(spec.check_every);
+    steps += spec.check_every;
+    const std::size_t n = p.size();
+    if (n == 0) return {true, steps, 0.0};
+    double mgd = 0.0;
+    for (std::size_t i = 0; i < n; ++i) mgd += p.mass[i] * g * 2.0 * p.radius[i];
+    ke = sim.kineticEnergy() / static_cast<double>(n);
+    if (steps >= spec.min_steps && ke < spec.ke_ratio * mgd / static_cast<double>(n))
+      return {true, steps, ke};
+  }
+  return {false, steps, ke};
+}
+
+}  // namespace poreflow::engine

@@ -1,0 +1,148 @@
+#pragma once
+/// @file Simulation.hpp
+/// A DEM simulation: particles, walls, neighbour list, contact history and the velocity-Verlet
+/// step. Built from a validated SimulationConfig; the thread pool is injected.
+#include <chrono>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/Domain.hpp"
+#include "engine/Material.hpp"
+#include "engine/NeighbourList.hpp"
+#include "engine/ParticleStore.hpp"
+#include "engine/Rng.hpp"
+#include "engine/ThreadPool.hpp"
+#include "engine/contact/ContactLaw.hpp"
+
+namespace poreflow::engine {
+
+/// Everything that defines a simulation except its particles.
+struct SimulationConfig {
+  std::vector<Material> materials;  ///< at least one
+  Box box;
+  std::vector<Wall> walls;          ///< plane walls beyond those of Boundary::Walls axes
+  Vec3 gravity_m_per_s2{0.0, 0.0, -9.81};
+  double dt_s = 0.0;                ///< time step [s], > 0 and <= the Rayleigh time
+  contact::ModelSwitches model;
+  /// Verlet skin [m]; 0 means 0.1 of the largest diameter present at the first step.
+  double skin_m = 0.0;
+  /// A contact overlap beyond this fraction of the smaller radius stops the run (BlowUpError).
+  double max_overlap_fraction = 0.25;
+  std::uint64_t seed = 1;           ///< seeds the simulation's Rng (insertion, ...)
+
+  /// Throws InputError naming the first invalid field.
+  void validate() const;
+};
+
+/// Wall-clock seconds spent in each phase of the step, for the benchmark's split.
+struct PhaseTimes {
+  double neighbour_s = 0.0;  ///< displacement checks, re-sorting and list builds
+  double force_s = 0.0;      ///< pair and wall contacts, gather
+  double integrate_s = 0.0;  ///< kicks and drift
+};
+
+/// Summary of the contacts of one particle, for trajectory output.
+struct ContactSummary {
+  int contacts = 0;
+  double max_overlap_m = 0.0;
+};
+
+class Simulation {
+ public:
+  Simulation(SimulationConfig config, ThreadPool& pool);
+
+  /// Adds a sphere; validates radius (> 0, finite), material index, finite state.
+  /// @return the particle's stable id
+  ParticleId addParticle(const Vec3& position_m, const Vec3& velocity_m_per_s,
+                         const Vec3& omega_rad_per_s, double radius_m, MaterialIndex material);
+
+  /// Removes the particles for which remove[i] is true (by current index). Contact history of
+  /// the remaining pairs is kept.
+  void removeParticles(const std::vector<char>& remove);
+
+  /// One velocity-Verlet step of dt. Throws BlowUpError on NaN or excessive overlap.
+  void step();
+  void run(std::uint64_t steps) {
+    for (std::uint64_t s = 0; s < steps; ++s) step();
+  }
+
+  const SimulationConfig& config() const { return m_config; }
+  const ParticleStore& particles() const { return m_particles; }
+  /// All walls: those of the box's walled axes first, then config().walls.
+  const std::vector<Wall>& walls() const { return m_walls; }
+  /// Sets a wall's prescribed velocity (e.g. releasing the plate).
+  void setWallVelocity(std::size_t wall, const Vec3& velocity_m_per_s);
+
+  double time() const { return m_time_s; }
+  std::uint64_t stepCount() const { return m_step; }
+  double dt() const { return m_config.dt_s; }
+  Rng& rng() { return m_rng; }
+  const Rng& rng() const { return m_rng; }
+  const NeighbourList& neighbourList() const { return m_list; }
+  std::uint64_t rebuildCount() const { return m_rebuilds; }
+  const PhaseTimes& phaseTimes() const { return m_times; }
+  ParticleId nextId() const { return m_next_id; }
+
+  /// Current index of a particle, or nullopt if it is gone. O(N).
+  std::optional<ParticleIndex> indexOf(ParticleId pid) const;
+
+  /// Translational plus rotational kinetic energy [J], summed in index order.
+  double kineticEnergy() const;
+
+  /// Contacts of one particle at the current positions (pairs of the list and walls).
+  ContactSummary contactSummary(ParticleIndex i) const;
+
+  /// Makes sure the neighbour list and the forces of the current state exist (done by the first
+  /// step(); call it to read forces before stepping).
+  void prepare();
+
+  // --- checkpoint support (Checkpoint.cpp) -----------------------------------------------------
+  struct RawState {
+    double time_s;
+    std::uint64_t step;
+    std::uint64_t rebuilds;
+    ParticleId next_id;
+    double skin_m;
+    bool forces_valid;
+    std::vector<double> ref_x, ref_y, ref_z;  ///< neighbour-list reference positions
+    std::vector<HistoryEntry> pair_history;
+    std::vector<Vec3> wall_history;           ///< [particle * walls + wall]
+    std::vector<Vec3> wall_points;            ///< current wall positions
+    std::vector<Vec3> wall_velocities;
+  };
+  RawState rawState() const;
+  ParticleStore& mutableParticles() { return m_particles; }
+  /// Replaces the dynamic state (particles must already be in the store, in saved order).
+  void restoreRawState(const RawState& s);
+
+ private:
+  void rebuild();
+  void computeForces(bool update_history);
+  void kick(double half_dt);
+  /// Drift plus periodic wrap; returns the largest squared displacement since the last build.
+  double drift();
+  [[noreturn]] void reportNonFinite(std::size_t i) const;
+
+  SimulationConfig m_config;
+  ThreadPool& m_pool;
+  PairTable m_pair_table;
+  std::vector<Wall> m_walls;
+  ParticleStore m_particles;
+  NeighbourList m_list;
+  std::vector<Vec3> m_wall_history;   ///< delta_T per (particle, wall)
+  // Per-pair results of the last force evaluation, parallel to the list's pairs.
+  std::vector<char> m_pair_contact;
+  std::vector<Vec3> m_pair_force, m_pair_torque_i, m_pair_torque_j;
+  std::vector<HistoryEntry> m_pending_history;  ///< saved when the list was invalidated
+  Rng m_rng;
+  double m_time_s = 0.0;
+  std::uint64_t m_step = 0;
+  std::uint64_t m_rebuilds = 0;
+  ParticleId m_next_id = 0;
+  bool m_list_valid = false;
+  bool m_forces_valid = false;
+  PhaseTimes m_times;
+};
+
+}  // namespace poreflow::engine

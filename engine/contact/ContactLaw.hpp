@@ -1,0 +1,81 @@
+#pragma once
+/// @file ContactLaw.hpp
+/// The paper's contact law composed from its role slots (normal, damping, tangential, rolling),
+/// evaluated for one contact. Used unchanged for particle-particle and particle-wall contacts.
+#include "engine/Material.hpp"
+#include "engine/Types.hpp"
+#include "engine/contact/NormalHertz.hpp"
+#include "engine/contact/RollingCdt.hpp"
+#include "engine/contact/TangentialMindlin.hpp"
+
+namespace poreflow::engine::contact {
+
+/// Documented model switches (README "Model switches").
+struct ModelSwitches {
+  /// Whether F_N = F_NE + F_ND may become negative (tensile) near the end of a contact. Default
+  /// true: the formula as it stands, as in LIGGGHTS; the realised restitution then matches e.
+  bool tensile_normal_force = true;
+  /// Whether the tangential dashpot eta_T acts (default true, as in the paper).
+  bool tangential_dashpot = true;
+};
+
+/// Geometry and kinematics of one contact of i with j (j a particle or a wall).
+struct ContactPoint {
+  Vec3 normal;             ///< n_ij, unit, from j to i
+  double overlap_m;        ///< delta_n > 0
+  double reduced_radius_m; ///< R
+  double effective_mass_kg;///< m*
+  double lever_i_m;        ///< distance from i's centre to the contact point
+  double lever_j_m;        ///< same for j (0 for a wall)
+  Vec3 velocity_i, velocity_j;  ///< [m/s]; velocity_j of a wall is its prescribed velocity
+  Vec3 omega_i, omega_j;        ///< [rad/s]; zero for a wall
+  double inv_inertia_i, inv_inertia_j;  ///< 1/I [1/(kg m^2)]; 0 for a wall
+};
+
+/// Result of one contact: force on i (j gets -force_i), torques on i and on j.
+struct ContactResult {
+  Vec3 force_i;
+  Vec3 torque_i;
+  Vec3 torque_j;
+  double normal_force_N;  ///< F_N (signed)
+};
+
+inline ContactResult evaluateContact(const PairProperties& pp, const ModelSwitches& sw,
+                                     const ContactPoint& c, double dt_s, Vec3& history) {
+  const Vec3& n = c.normal;
+  const Vec3 v_rel =
+      c.velocity_i - c.velocity_j - (c.lever_i_m * c.omega_i + c.lever_j_m * c.omega_j).cross(n);
+  const double vn = v_rel.dot(n);
+  const Vec3 vt = v_rel - vn * n;
+
+  const NormalForce fn =
+      hertzNormal(pp.effective_modulus_Pa, pp.damping_ratio, c.reduced_radius_m,
+                  c.effective_mass_kg, c.overlap_m, vn, sw.tensile_normal_force);
+  const double fn_abs = std::abs(fn.total);
+  const Vec3 ft = mindlinTangential(pp.effective_shear_Pa, pp.damping_ratio, fn.sqrt_r_delta,
+                                    c.effective_mass_kg, vt, n, dt_s, sw.tangential_dashpot,
+                                    pp.sliding_friction * fn_abs, history);
+
+  const Vec3 n_cross_ft = n.cross(ft);
+  const Vec3 torque_i_t = -c.lever_i_m * n_cross_ft;
+  const Vec3 torque_j_t = -c.lever_j_m * n_cross_ft;
+
+  ContactResult r;
+  r.force_i = fn.total * n + ft;
+  r.normal_force_N = fn.total;
+  if (pp.rolling_friction > 0.0) {
+    const Vec3 predicted = c.omega_i - c.omega_j +
+                           dt_s * (c.inv_inertia_i * torque_i_t - c.inv_inertia_j * torque_j_t);
+    const double inertia_eff = 1.0 / (c.inv_inertia_i + c.inv_inertia_j);
+    const Vec3 m_r = rollingTorqueCdt(pp.rolling_friction, fn_abs, c.reduced_radius_m, predicted,
+                                      inertia_eff, dt_s);
+    r.torque_i = torque_i_t + m_r;
+    r.torque_j = torque_j_t - m_r;
+  } else {
+    r.torque_i = torque_i_t;
+    r.torque_j = torque_j_t;
+  }
+  return r;
+}
+
+}  // namespace poreflow::engine::contact

@@ -1,0 +1,51 @@
+#pragma once
+/// @file TangentialMindlin.hpp
+/// Mindlin tangential spring with history, its dashpot, and the Coulomb cap (Eq. B2c).
+#include <cmath>
+
+#include "engine/Types.hpp"
+#include "engine/contact/NormalHertz.hpp"
+
+namespace poreflow::engine::contact {
+
+/// Advances the tangential spring elongation delta_T (the contact history) by one step and
+/// returns the tangential force on i.
+///
+/// delta_T is first rotated into the current tangent plane (magnitude kept, so that a rolling
+/// contact does not lose its stored force), then integrated with the tangential contact-point
+/// velocity: delta_T += v_t dt. The force is F_S = -k_T delta_T + eta_T v_t with
+/// k_T = 8 G* sqrt(R delta_n) and eta_T = -2 sqrt(5/6) beta sqrt(k_T m*). When |F_S| exceeds
+/// mu_s |F_N| the force is scaled to the cap and delta_T reset so that the spring plus dashpot
+/// give exactly the capped force (the contact slides irreversibly).
+///
+/// @param effective_shear_Pa G*
+/// @param sqrt_r_delta_m sqrt(R delta_n) from hertzNormal
+/// @param tangential_velocity v_t [m/s], the contact-point relative velocity less its normal part
+/// @param normal unit normal n_ij (from j to i)
+/// @param coulomb_limit_N mu_s |F_N|
+/// @param history delta_T [m], in and out
+inline Vec3 mindlinTangential(double effective_shear_Pa, double damping_ratio,
+                              double sqrt_r_delta_m, double effective_mass_kg,
+                              const Vec3& tangential_velocity, const Vec3& normal, double dt_s,
+                              bool dashpot_on, double coulomb_limit_N, Vec3& history) {
+  const double h2 = history.squaredNorm();
+  if (h2 > 0.0) {
+    history -= history.dot(normal) * normal;
+    const double h2_tangent = history.squaredNorm();
+    if (h2_tangent > 0.0) history *= std::sqrt(h2 / h2_tangent);
+  }
+  history += tangential_velocity * dt_s;
+
+  const double k_t = 8.0 * effective_shear_Pa * sqrt_r_delta_m;
+  const double eta_t =
+      dashpot_on ? -kDampingPrefactor * damping_ratio * std::sqrt(k_t * effective_mass_kg) : 0.0;
+  Vec3 force = -k_t * history + eta_t * tangential_velocity;
+  const double f2 = force.squaredNorm();
+  if (f2 > coulomb_limit_N * coulomb_limit_N) {
+    force *= coulomb_limit_N / std::sqrt(f2);
+    history = -(force - eta_t * tangential_velocity) / k_t;
+  }
+  return force;
+}
+
+}  // namespace poreflow::engine::contact

@@ -1,0 +1,7 @@
+# The CLI `poreflow` (later also the daemon poreflowd: SQLite store, queue, HTTP API).
+add_executable(poreflow
+  cli/main.cpp
+  cli/SimCommand.cpp
+  cli/BenchCommand.cpp
+)
+target_link_libraries(poreflow PRIVATE poreflow_engine)

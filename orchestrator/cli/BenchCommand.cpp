@@ -1,0 +1,80 @@
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "engine/BenchCases.hpp"
+#include "engine/Error.hpp"
+#include "orchestrator/cli/Commands.hpp"
+
+namespace poreflow::cli {
+
+using namespace poreflow::engine;
+
+int benchCommand(const Args& args) {
+  std::string case_name, cache_dir = defaultCacheDir(), liggghts_data;
+  int threads = 1;
+  long long steps = -1;
+  bool json = false;
+  auto value = [&](std::size_t& k) -> const std::string& {
+    if (k + 1 >= args.size()) throw InputError("option " + args[k] + " needs a value");
+    return args[++k];
+  };
+  for (std::size_t k = 0; k < args.size(); ++k) {
+    const std::string& a = args[k];
+    if (a == "--case") case_name = value(k);
+    else if (a == "--threads") threads = std::stoi(value(k));
+    else if (a == "--steps") steps = std::stoll(value(k));
+    else if (a == "--json") json = true;
+    else if (a == "--cache-dir") cache_dir = value(k);
+    else if (a == "--write-liggghts-data") liggghts_data = value(k);
+    else {
+      std::fprintf(stderr, "poreflow bench: unknown option '%s'\n", a.c_str());
+      return 2;
+    }
+  }
+  if (case_name != "bed" && case_name != "pour") {
+    std::fputs("poreflow bench: --case must be bed or pour\n", stderr);
+    return 2;
+  }
+  if (threads < 1 || threads > 256) {
+    std::fputs("poreflow bench: --threads must lie in [1, 256]\n", stderr);
+    return 2;
+  }
+  if (steps == -1) steps = case_name == "bed" ? 2000 : 5000;
+  if (steps < 1) {
+    std::fputs("poreflow bench: --steps must be >= 1\n", stderr);
+    return 2;
+  }
+
+  ThreadPool pool(threads);
+  auto log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+  std::unique_ptr<Simulation> sim =
+      case_name == "bed" ? makeBedStart(pool, cache_dir, log) : makePourStart(pool);
+  if (!liggghts_data.empty()) writeLiggghtsData(*sim, liggghts_data, case_name);
+  BenchResult r = timeSteps(*sim, case_name, static_cast<std::uint64_t>(steps));
+  r.threads = threads;
+  if (json) {
+    nlohmann::json j = {{"case", r.case_name},
+                        {"particles", r.particles},
+                        {"steps", r.steps},
+                        {"threads", r.threads},
+                        {"dt_s", r.dt_s},
+                        {"wall_s", r.wall_s},
+                        {"particle_steps_per_second", r.particle_steps_per_second},
+                        {"neighbour_s", r.phases.neighbour_s},
+                        {"force_s", r.phases.force_s},
+                        {"integrate_s", r.phases.integrate_s},
+                        {"rebuilds", r.rebuilds},
+                        {"pairs", r.pairs}};
+    std::cout << j.dump() << std::endl;
+  } else {
+    std::printf("case %s: %zu particles, %llu steps, %d thread(s), dt %.3g s\n", r.case_name.c_str(),
+                r.particles, static_cast<unsigned long long>(r.steps), r.threads, r.dt_s);
+    std::printf("  %.3g particle-steps/s  (wall %.2f s: neighbour %.2f s, force %.2f s, integrate %.2f s; %llu rebuilds)\n",
+                r.particle_steps_per_second, r.wall_s, r.phases.neighbour_s, r.phases.force_s,
+                r.phases.integrate_s, static_cast<unsigned long long>(r.rebuilds));
+  }
+  return 0;
+}
+
+}  // namespace poreflow::cli

@@ -1,0 +1,15 @@
+#pragma once
+/// @file Commands.hpp
+/// Subcommands of the `poreflow` CLI. Each takes the arguments after its name and returns the
+/// process exit status (0 ok, 1 failure of the run, 2 bad usage or input).
+#include <string>
+#include <vector>
+
+namespace poreflow::cli {
+
+using Args = std::vector<std::string>;
+
+int simCommand(const Args& args);
+int benchCommand(const Args& args);
+
+}  // namespace poreflow::cli

@@ -1,0 +1,42 @@
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "orchestrator/cli/Commands.hpp"
+
+namespace {
+void usage() {
+  std::fputs(
+      "usage: poreflow <command> [options]\n"
+      "commands:\n"
+      "  sim SCENE.json --out FILE   run a JSON scene, write the trajectory (CSV or JSON lines)\n"
+      "  sim --schema                print the scene's JSON Schema\n"
+      "  bench --case bed|pour [--threads T] [--steps S] [--json] [--cache-dir DIR]\n"
+      "                              [--write-liggghts-data FILE]\n"
+      "                              time the engine in particle-steps per second\n",
+      stderr);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    usage();
+    return 2;
+  }
+  const std::string cmd = argv[1];
+  poreflow::cli::Args args(argv + 2, argv + argc);
+  try {
+    if (cmd == "sim") return poreflow::cli::simCommand(args);
+    if (cmd == "bench") return poreflow::cli::benchCommand(args);
+    if (cmd == "-h" || cmd == "--help" || cmd == "help") {
+      usage();
+      return 0;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "poreflow %s: %s\n", cmd.c_str(), e.what());
+    return 1;
+  }
+  std::fprintf(stderr, "poreflow: unknown command '%s'\n", cmd.c_str());
+  usage();
+  return 2;
+}

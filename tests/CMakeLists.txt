@@ -1,0 +1,29 @@
+# Test tiers, by ctest label:
+#   unit        analytic per-kernel and per-component tests (seconds)
+#   validation  physics against analytic results and independent integration (under a minute each)
+#   long        opt-in long physics validation, not part of CI: ctest -L long
+# The CI command (deploy/test.sh) runs everything but "long".
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# poreflow_test(NAME LABEL SOURCES...): one test executable per unit, listed explicitly.
+function(poreflow_test name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE poreflow_engine GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    POREFLOW_BINARY="$<TARGET_FILE:poreflow>"
+    POREFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+poreflow_test(test_material unit unit/test_material.cpp)
+poreflow_test(test_contact_law unit unit/test_contact_law.cpp)
+poreflow_test(test_neighbour_list unit unit/test_neighbour_list.cpp)
+poreflow_test(test_simulation unit unit/test_simulation.cpp)
+poreflow_test(test_checkpoint unit unit/test_checkpoint.cpp)
+poreflow_test(test_scene unit unit/test_scene.cpp)
+poreflow_test(test_cli unit unit/test_cli.cpp)
+add_dependencies(test_cli poreflow)
+
+# Validation tests (tests/validation/): added below by their authors, label "validation" or "long".
+include(${CMAKE_CURRENT_SOURCE_DIR}/validation/tests.cmake OPTIONAL)

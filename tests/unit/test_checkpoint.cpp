@@ -1,0 +1,141 @@
+// Checkpoint round trip: bitwise continuation at 1 and 2 threads; damaged files refused.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "engine/Checkpoint.hpp"
+#include "engine/Error.hpp"
+#include "engine/Insertion.hpp"
+
+using namespace poreflow::engine;
+namespace fs = std::filesystem;
+
+namespace {
+
+SimulationConfig config() {
+  SimulationConfig c;
+  c.materials = {Material{}};
+  c.materials[0].name = "paper";
+  c.box.hi_m = Vec3(3e-3, 3e-3, 8e-3);
+  c.box.boundary = {Boundary::Walls, Boundary::Periodic, Boundary::Open};
+  Wall plate;
+  plate.name = "plate";
+  plate.velocity_m_per_s = Vec3(0, 0, -0.01);  // a moving wall: its position is state too
+  c.walls = {plate};
+  c.dt_s = 2.32e-6;
+  c.seed = 42;
+  return c;
+}
+
+std::unique_ptr<Simulation> pour(ThreadPool& pool) {
+  auto sim = std::make_unique<Simulation>(config(), pool);
+  InsertionSpec spec;
+  spec.count = 500;
+  spec.radius_m = 1.5e-4;
+  spec.region_hi_m = Vec3(3e-3, 3e-3, 8e-3);
+  insertRandom(*sim, spec);
+  return sim;
+}
+
+std::vector<double> state(const Simulation& sim) {
+  const auto& p = sim.particles();
+  std::vector<double> s;
+  for (const auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.tx})
+    s.insert(s.end(), a->begin(), a->end());
+  s.push_back(sim.time());
+  s.push_back(sim.walls().back().point_m.z());
+  return s;
+}
+
+bool bitwiseEqual(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+class CheckpointThreads : public ::testing::TestWithParam<int> {
+ protected:
+  fs::path dir = fs::temp_directory_path() / ("poreflow_ckpt_" + std::to_string(::getpid()) + "_" +
+                                              std::to_string(GetParam()));
+  void SetUp() override { fs::create_directories(dir); }
+  void TearDown() override { fs::remove_all(dir); }
+};
+
+}  // namespace
+
+TEST_P(CheckpointThreads, RestoreContinuesBitwise) {
+  ThreadPool pool(GetParam());
+  auto unbroken = pour(pool);
+  unbroken->run(1500);
+  const std::string path = (dir / "a.ckpt").string();
+  saveCheckpoint(*unbroken, path);
+  unbroken->run(1500);  // crosses several rebuilds after the checkpoint
+
+  auto restored = loadCheckpoint(path, pool);
+  EXPECT_EQ(restored->stepCount(), 1500u);
+  restored->run(1500);
+  EXPECT_TRUE(bitwiseEqual(state(*unbroken), state(*restored)));
+  EXPECT_EQ(unbroken->rebuildCount(), restored->rebuildCount());
+  // The RNG continues too.
+  EXPECT_EQ(unbroken->rng().next(), restored->rng().next());
+}
+
+TEST_P(CheckpointThreads, CheckpointOfOtherThreadCountContinuesBitwise) {
+  ThreadPool one(1), many(GetParam());
+  auto sim = pour(one);
+  sim->run(1000);
+  const std::string path = (dir / "b.ckpt").string();
+  saveCheckpoint(*sim, path);
+  sim->run(800);
+  auto restored = loadCheckpoint(path, many);
+  restored->run(800);
+  EXPECT_TRUE(bitwiseEqual(state(*sim), state(*restored)));
+}
+
+INSTANTIATE_TEST_SUITE_P(Threads, CheckpointThreads, ::testing::Values(1, 2));
+
+TEST(Checkpoint, DamagedFilesAreRefusedWithAClearError) {
+  ThreadPool pool(1);
+  auto sim = pour(pool);
+  sim->run(200);
+  const std::string bytes = checkpointBytes(*sim);
+  auto refuse = [&](const std::string& data, const std::string& needle) {
+    try {
+      restoreFromBytes(data, pool, "test.ckpt");
+      ADD_FAILURE() << "accepted a damaged checkpoint (" << needle << ")";
+    } catch (const CheckpointError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("test.ckpt"), std::string::npos) << e.what();
+    }
+  };
+  refuse(bytes.substr(0, bytes.size() / 2), "truncated");
+  refuse(bytes.substr(0, 10), "truncated");
+  std::string flipped = bytes;
+  flipped[bytes.size() / 3] ^= 0x10;
+  refuse(flipped, "checksum");
+  std::string magic = bytes;
+  magic[0] = 'X';
+  refuse(magic, "magic");
+  std::string version = bytes;
+  version[8] = 99;
+  refuse(version, "version");
+  refuse("", "truncated");
+}
+
+TEST(Checkpoint, AtomicWriteLeavesNoTemporaryAndKeepsOldFileOnFailure) {
+  ThreadPool pool(1);
+  auto sim = pour(pool);
+  const fs::path dir = fs::temp_directory_path() / ("poreflow_atomic_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "c.ckpt").string();
+  saveCheckpoint(*sim, path);
+  EXPECT_TRUE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  const auto size = fs::file_size(path);
+  // Writing into a directory that does not exist fails cleanly and the old file stays.
+  EXPECT_THROW(saveCheckpoint(*sim, (dir / "missing" / "c.ckpt").string()), CheckpointError);
+  EXPECT_EQ(fs::file_size(path), size);
+  EXPECT_NO_THROW(loadCheckpoint(path, pool));
+  EXPECT_THROW(loadCheckpoint((dir / "nope.ckpt").string(), pool), CheckpointError);
+  fs::remove_all(dir);
+}

@@ -1,0 +1,84 @@
+// The CLI as a user runs it: a real process, real files.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int status;
+  std::string out;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(POREFLOW_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t k = std::fread(buf, 1, sizeof buf, p)) out.append(buf, k);
+  const int status = pclose(p);
+  return {WEXITSTATUS(status), out};
+}
+
+}  // namespace
+
+TEST(Cli, SimSchemaIsTheCommittedSchema) {
+  const Result r = run("sim --schema");
+  EXPECT_EQ(r.status, 0);
+  std::ifstream f(std::string(POREFLOW_SOURCE_DIR) + "/schema/scene.schema.json");
+  std::stringstream s;
+  s << f.rdbuf();
+  EXPECT_EQ(nlohmann::json::parse(r.out), nlohmann::json::parse(s.str()));
+}
+
+TEST(Cli, SimRunsASceneAndWritesCsv) {
+  const fs::path dir = fs::temp_directory_path() / ("poreflow_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "drop.json") << R"({
+    "materials": [{"name": "g", "e": 0.6}],
+    "box": {"lo_m": [-0.001, -0.001, 0], "hi_m": [0.001, 0.001, 0.002], "boundaries": ["open", "open", "walls"]},
+    "particles": [{"position_m": [0, 0, 0.00016], "velocity_m_per_s": [0, 0, -0.5], "radius_m": 0.00015}],
+    "gravity_m_per_s2": [0, 0, 0], "dt_s": 1e-8, "steps": 6000, "output": {"every": 6000}})";
+  const Result r = run("sim " + (dir / "drop.json").string() + " --out " + (dir / "t.csv").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("ETA"), std::string::npos) << r.out;  // progress is shown
+  std::ifstream csv(dir / "t.csv");
+  std::string header, first, last;
+  std::getline(csv, header);
+  std::getline(csv, first);
+  std::getline(csv, last);
+  EXPECT_EQ(header.rfind("step,time_s,id,x_m", 0), 0u);
+  EXPECT_EQ(last.rfind("6000,", 0), 0u);
+  // The sphere bounced off the floor: vz (column 9) is positive at the end.
+  std::stringstream ls(last);
+  std::string cell;
+  for (int c = 0; c < 9; ++c) std::getline(ls, cell, ',');
+  EXPECT_GT(std::stod(cell), 0.25);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, BadSceneGetsANamedErrorAndStatus2) {
+  const fs::path dir = fs::temp_directory_path() / ("poreflow_cli_bad_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "bad.json") << R"({"materials": [{"name": "g", "e": -1}], "box": {"lo_m": [0,0,0], "hi_m": [1,1,1]}, "steps": 1})";
+  const Result r = run("sim " + (dir / "bad.json").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("scene.materials[0]"), std::string::npos) << r.out;
+  std::ofstream(dir / "broken.json") << "{not json";
+  const Result b = run("sim " + (dir / "broken.json").string());
+  EXPECT_EQ(b.status, 2);
+  EXPECT_NE(b.out.find("malformed JSON"), std::string::npos) << b.out;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, BenchRejectsUnknownCase) {
+  const Result r = run("bench --case nope");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("bed or pour"), std::string::npos);
+}

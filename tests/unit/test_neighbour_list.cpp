@@ -1,0 +1,110 @@
+// The Verlet list against brute force, with periodic and open axes.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "engine/NeighbourList.hpp"
+#include "engine/Rng.hpp"
+
+using namespace poreflow::engine;
+
+namespace {
+
+struct Cloud {
+  std::vector<double> x, y, z, r;
+};
+
+Cloud randomCloud(std::size_t n, const Box& box, std::uint64_t seed, double rmin, double rmax) {
+  Rng rng(seed);
+  Cloud c;
+  for (std::size_t i = 0; i < n; ++i) {
+    c.x.push_back(rng.uniform(box.lo_m.x(), box.hi_m.x()));
+    c.y.push_back(rng.uniform(box.lo_m.y(), box.hi_m.y()));
+    // some particles outside the box along the open z axis, to exercise clamping
+    c.z.push_back(rng.uniform(box.lo_m.z() - 0.2, box.hi_m.z() + 0.2));
+    c.r.push_back(rng.uniform(rmin, rmax));
+  }
+  return c;
+}
+
+std::set<std::pair<std::size_t, std::size_t>> bruteForce(const Cloud& c, const Box& box, double skin) {
+  std::set<std::pair<std::size_t, std::size_t>> pairs;
+  for (std::size_t i = 0; i < c.x.size(); ++i)
+    for (std::size_t j = i + 1; j < c.x.size(); ++j) {
+      double d[3] = {c.x[i] - c.x[j], c.y[i] - c.y[j], c.z[i] - c.z[j]};
+      for (int a = 0; a < 3; ++a)
+        if (box.periodic(a)) d[a] -= box.length(a) * std::round(d[a] / box.length(a));
+      const double cut = c.r[i] + c.r[j] + skin;
+      if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut) pairs.insert({i, j});
+    }
+  return pairs;
+}
+
+class NeighbourListThreads : public ::testing::TestWithParam<int> {};
+
+}  // namespace
+
+TEST_P(NeighbourListThreads, MatchesBruteForce) {
+  Box box;
+  box.lo_m = Vec3(0, 0, 0);
+  box.hi_m = Vec3(1.0, 0.6, 1.0);
+  box.boundary = {Boundary::Walls, Boundary::Periodic, Boundary::Open};
+  const Cloud c = randomCloud(1500, box, 7, 0.01, 0.03);
+  ThreadPool pool(GetParam());
+  NeighbourList list;
+  const double skin = 0.01;
+  list.build(c.x.data(), c.y.data(), c.z.data(), c.r.data(), c.x.size(), box, skin, pool);
+  std::set<std::pair<std::size_t, std::size_t>> found;
+  for (std::size_t i = 0; i < c.x.size(); ++i)
+    for (PairIndex k = list.rowStart()[i]; k < list.rowStart()[i + 1]; ++k) {
+      const std::size_t j = list.neighbours()[k];
+      EXPECT_GT(j, i);
+      EXPECT_TRUE(found.insert({i, j}).second) << "pair listed twice";
+    }
+  EXPECT_EQ(found, bruteForce(c, box, skin));
+  EXPECT_GT(found.size(), 100u);  // the test is not vacuous
+  // The transposed index lists each pair once under its second particle.
+  std::size_t seen = 0;
+  for (std::size_t j = 0; j < c.x.size(); ++j)
+    for (PairIndex m = list.transposedStart()[j]; m < list.transposedStart()[j + 1]; ++m) {
+      EXPECT_EQ(list.neighbours()[list.transposedPairs()[m]], j);
+      ++seen;
+    }
+  EXPECT_EQ(seen, found.size());
+}
+
+INSTANTIATE_TEST_SUITE_P(Threads, NeighbourListThreads, ::testing::Values(1, 2, 3));
+
+TEST(NeighbourList, SmallPeriodicGridFindsEachPairOnce) {
+  // Two cells along the periodic axis: the wrapped stencil must not double-count.
+  Box box;
+  box.hi_m = Vec3(1.0, 0.25, 1.0);
+  box.boundary = {Boundary::Open, Boundary::Periodic, Boundary::Open};
+  const Cloud c = randomCloud(400, box, 3, 0.02, 0.03);
+  ThreadPool pool(1);
+  NeighbourList list;
+  list.build(c.x.data(), c.y.data(), c.z.data(), c.r.data(), c.x.size(), box, 0.005, pool);
+  EXPECT_EQ(list.pairCount(), bruteForce(c, box, 0.005).size());
+}
+
+TEST(NeighbourList, HistorySurvivesRebuildKeyedById) {
+  Box box;
+  box.hi_m = Vec3(1, 1, 1);
+  std::vector<double> x = {0.5, 0.52, 0.9}, y = {0.5, 0.5, 0.9}, z = {0.5, 0.5, 0.9},
+                      r = {0.011, 0.011, 0.01};
+  ThreadPool pool(1);
+  NeighbourList list;
+  list.build(x.data(), y.data(), z.data(), r.data(), 3, box, 0.01, pool);
+  ASSERT_EQ(list.pairCount(), 1u);
+  list.history()[0] = Vec3(1, 2, 3);
+  const std::vector<ParticleId> ids = {10, 20, 30};
+  const auto saved = list.collectHistory(ids);
+  ASSERT_EQ(saved.size(), 1u);
+  // Rebuild with the two particles swapped in memory: the history is seen from the other side.
+  std::swap(x[0], x[1]);
+  const std::vector<ParticleId> swapped = {20, 10, 30};
+  list.build(x.data(), y.data(), z.data(), r.data(), 3, box, 0.01, pool);
+  list.restoreHistory(saved, swapped);
+  ASSERT_EQ(list.pairCount(), 1u);
+  EXPECT_EQ(list.history()[0], Vec3(-1, -2, -3));
+}

@@ -1,0 +1,223 @@
+// Simulation: validation of inputs, conservation, history across rebuilds and periodic wrap,
+// blow-up detection, thread-count independence.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "engine/Error.hpp"
+#include "engine/Insertion.hpp"
+#include "engine/Simulation.hpp"
+#include "engine/TimeStep.hpp"
+
+using namespace poreflow::engine;
+
+namespace {
+
+constexpr double kRadius = 1.5e-4;  // dp = 0.3 mm, the paper's default
+constexpr double kDt = 2.32e-6;
+
+SimulationConfig paperBox(Vec3 hi = Vec3(3e-3, 3e-3, 6e-3)) {
+  SimulationConfig c;
+  c.materials = {Material{}};
+  c.materials[0].name = "paper";
+  c.box.hi_m = hi;
+  c.box.boundary = {Boundary::Walls, Boundary::Periodic, Boundary::Walls};
+  c.dt_s = kDt;
+  return c;
+}
+
+std::string expectInputError(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError";
+  return "";
+}
+
+}  // namespace
+
+TEST(Simulation, RejectsBadParticlesAndSteps) {
+  ThreadPool pool(1);
+  Simulation sim(paperBox(), pool);
+  EXPECT_NE(expectInputError([&] { sim.addParticle(Vec3(1e-3, 1e-3, 1e-3), Vec3::Zero(), Vec3::Zero(), -1e-4, 0); })
+                .find("radius"),
+            std::string::npos);
+  EXPECT_NE(expectInputError([&] { sim.addParticle(Vec3(1e-3, std::nan(""), 1e-3), Vec3::Zero(), Vec3::Zero(), 1e-4, 0); })
+                .find("finite"),
+            std::string::npos);
+  EXPECT_NE(expectInputError([&] { sim.addParticle(Vec3(1e-3, 1e-3, 1e-3), Vec3::Zero(), Vec3::Zero(), 1e-4, 3); })
+                .find("material"),
+            std::string::npos);
+  SimulationConfig c = paperBox();
+  c.dt_s = 1e-4;  // far above the Rayleigh time of a 0.3 mm sphere (1.16e-5 s)
+  Simulation big(c, pool);
+  EXPECT_NE(expectInputError([&] { big.addParticle(Vec3(1e-3, 1e-3, 1e-3), Vec3::Zero(), Vec3::Zero(), kRadius, 0); })
+                .find("stability limit"),
+            std::string::npos);
+  c.dt_s = -1;
+  EXPECT_NE(expectInputError([&] { Simulation s(c, pool); }).find("dt_s"), std::string::npos);
+}
+
+TEST(Simulation, DefaultTimeStepOfThePaper) {
+  Material m;
+  // 0.2 T_R for dp = 0.3 mm is the 2.32e-6 s of the bench (issue text), to 0.5%.
+  EXPECT_NEAR(kRayleighFraction * rayleighTime(kRadius, m), 2.32e-6, 0.005 * 2.32e-6);
+  // At 1 m/s the 20-steps-per-contact rule is the stricter one.
+  const double dt = defaultTimeStep(kRadius, m, 1.0);
+  const PairProperties pp = mixMaterials(m, m);
+  const double mass = 2000 * 4.0 / 3.0 * M_PI * std::pow(kRadius, 3);
+  EXPECT_NEAR(dt, hertzContactDuration(pp.effective_modulus_Pa, 0.5 * kRadius, 0.5 * mass, 1.0) / 20, 1e-15);
+  EXPECT_LT(dt, 2.32e-6);
+}
+
+TEST(Simulation, PairCollisionConservesMomentumAndSeparates) {
+  ThreadPool pool(1);
+  SimulationConfig c = paperBox();
+  c.gravity_m_per_s2.setZero();
+  c.dt_s = 1e-8;
+  Simulation sim(c, pool);
+  sim.addParticle(Vec3(1.0e-3, 1.5e-3, 3e-3), Vec3(0.1, 0.02, 0), Vec3::Zero(), kRadius, 0);
+  sim.addParticle(Vec3(1.31e-3, 1.5e-3, 3e-3), Vec3(-0.1, 0, 0), Vec3(0, 0, 50), kRadius, 0);
+  const auto& p = sim.particles();
+  auto momentum = [&] {
+    return Vec3(p.mass[0] * p.vx[0] + p.mass[1] * p.vx[1], p.mass[0] * p.vy[0] + p.mass[1] * p.vy[1],
+                p.mass[0] * p.vz[0] + p.mass[1] * p.vz[1]);
+  };
+  const Vec3 before = momentum();
+  bool touched = false;
+  for (int s = 0; s < 20000; ++s) {
+    sim.step();
+    touched |= sim.contactSummary(0).contacts > 0;
+  }
+  EXPECT_TRUE(touched);
+  EXPECT_EQ(sim.contactSummary(0).contacts, 0);  // apart again
+  // Pairwise forces cancel exactly in the gather (F and -F of one pair): only rounding remains.
+  EXPECT_NEAR((momentum() - before).norm(), 0.0, 1e-12 * before.norm());
+}
+
+namespace {
+struct ShearRun {
+  double max_history_m = 0.0;
+  Vec3 final_velocity_upper = Vec3::Zero();
+  std::uint64_t rebuilds = 0;
+  bool wrapped = false;
+  bool contact_seen = false;
+};
+
+// An upper sphere meets a lower one at 0.01 m/s (a contact of ~7e-5 s) while both travel along
+// the periodic y axis at 0.5 m/s and the upper one shears along x at 1 mm/s. Friction is high so
+// the tangential spring only grows.
+ShearRun shearRun(double y0, double skin_m) {
+  ThreadPool pool(1);
+  SimulationConfig c = paperBox(Vec3(3e-3, 1.5e-3, 6e-3));
+  c.box.boundary = {Boundary::Open, Boundary::Periodic, Boundary::Open};
+  c.gravity_m_per_s2.setZero();
+  c.dt_s = 1e-8;
+  c.skin_m = skin_m;
+  c.materials[0].sliding_friction = 10.0;
+  c.materials[0].rolling_friction = 0.0;
+  Simulation sim(c, pool);
+  sim.addParticle(Vec3(1.5e-3, y0, 3e-3), Vec3(0, 0.5, 0), Vec3::Zero(), kRadius, 0);
+  sim.addParticle(Vec3(1.5e-3, y0, 3e-3 + 2 * kRadius), Vec3(1e-3, 0.5, -0.01), Vec3::Zero(), kRadius, 0);
+  ShearRun r;
+  sim.prepare();
+  const std::uint64_t rebuilds0 = sim.rebuildCount();
+  for (int s = 0; s < 6000; ++s) {
+    sim.step();
+    for (const auto& v : sim.neighbourList().history()) r.max_history_m = std::max(r.max_history_m, v.norm());
+    r.wrapped |= sim.particles().y[0] < y0 - 0.5e-3 || sim.particles().y[1] < y0 - 0.5e-3;
+    r.contact_seen |= sim.contactSummary(0).contacts > 0;
+  }
+  r.final_velocity_upper = sim.particles().velocity(sim.indexOf(1).value());
+  r.rebuilds = sim.rebuildCount() - rebuilds0;
+  return r;
+}
+}  // namespace
+
+TEST(Simulation, TangentialHistorySurvivesRebuildsAndPeriodicWrap) {
+  const ShearRun wrapping = shearRun(1.49e-3, 1e-6);   // crosses y = L, rebuilds often
+  const ShearRun reference = shearRun(0.5e-3, 1e-4);  // far from the face, never rebuilds
+  ASSERT_TRUE(wrapping.contact_seen);
+  EXPECT_TRUE(wrapping.wrapped);
+  EXPECT_FALSE(reference.wrapped);
+  EXPECT_GE(wrapping.rebuilds, 5u);
+  EXPECT_EQ(reference.rebuilds, 0u);
+  EXPECT_GT(reference.max_history_m, 1e-9);
+  // Same physics up to rounding of positions shifted by 1 mm: a lost or reset history would
+  // change the tangential force by 100% and the x velocity at the percent level.
+  EXPECT_NEAR(wrapping.max_history_m, reference.max_history_m, 1e-9 * reference.max_history_m);
+  EXPECT_NEAR(wrapping.final_velocity_upper.x(), reference.final_velocity_upper.x(), 1e-9);
+  EXPECT_NEAR(wrapping.final_velocity_upper.z(), reference.final_velocity_upper.z(), 1e-9);
+}
+
+TEST(Simulation, BlowUpNamesParticleAndStep) {
+  ThreadPool pool(1);
+  SimulationConfig c = paperBox();
+  c.gravity_m_per_s2.setZero();
+  c.dt_s = 2e-6;  // fine for 0.3 mm spheres at moderate speed, not at 30 m/s
+  Simulation sim(c, pool);
+  sim.addParticle(Vec3(1.0e-3, 1.5e-3, 3e-3), Vec3(30, 0, 0), Vec3::Zero(), kRadius, 0);
+  sim.addParticle(Vec3(1.32e-3, 1.5e-3, 3e-3), Vec3(-30, 0, 0), Vec3::Zero(), kRadius, 0);
+  try {
+    sim.run(100);
+    FAIL() << "no blow-up detected";
+  } catch (const BlowUpError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("particle id 0"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("step"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("time step"), std::string::npos) << msg;
+  }
+}
+
+TEST(Simulation, RemovingParticlesKeepsOthersHistory) {
+  ThreadPool pool(1);
+  SimulationConfig c = paperBox();
+  Simulation sim(c, pool);
+  InsertionSpec spec;
+  spec.count = 300;
+  spec.radius_m = kRadius;
+  spec.region_hi_m = Vec3(3e-3, 3e-3, 6e-3);
+  insertRandom(sim, spec);
+  sim.run(15000);  // 35 ms: the spheres have landed and touch
+  const auto before = sim.neighbourList().collectHistory(sim.particles().id);
+  ASSERT_FALSE(before.empty());
+  std::vector<char> remove(sim.particles().size(), 0);
+  remove[0] = 1;
+  const ParticleId gone = sim.particles().id[0];
+  sim.removeParticles(remove);
+  sim.prepare();
+  const auto after = sim.neighbourList().collectHistory(sim.particles().id);
+  std::size_t kept = 0;
+  for (const auto& h : before)
+    if ((h.key >> 32) != gone && (h.key & 0xffffffffu) != gone) ++kept;
+  EXPECT_EQ(after.size(), kept);
+  EXPECT_FALSE(sim.indexOf(gone).has_value());
+}
+
+namespace {
+// Thread-count independence: the same body run at 1 and 2 threads gives bitwise equal states.
+std::vector<double> pourState(int threads) {
+  ThreadPool pool(threads);
+  Simulation sim(paperBox(), pool);
+  InsertionSpec spec;
+  spec.count = 400;
+  spec.radius_m = kRadius;
+  spec.region_hi_m = Vec3(3e-3, 3e-3, 6e-3);
+  insertRandom(sim, spec);
+  sim.run(2000);
+  const auto& p = sim.particles();
+  std::vector<double> s;
+  for (const auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.wx, &p.fz})
+    s.insert(s.end(), a->begin(), a->end());
+  return s;
+}
+}  // namespace
+
+TEST(Simulation, BitwiseIdenticalAtOneAndTwoThreads) {
+  const auto a = pourState(1), b = pourState(2), c = pourState(1);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(a.data(), c.data(), a.size() * sizeof(double)), 0);
+}

@@ -1,0 +1,4 @@
+# Bulk physics validation: one sphere rolling on a floor against the closed forms of the
+# constant-torque rolling model, and a poured bed's packing fraction.
+poreflow_test(test_rolling validation validation/test_rolling.cpp)
+poreflow_test(test_packing validation validation/test_packing.cpp)
