@@ -174,7 +174,6 @@ void Simulation::rebuild() {
   const std::size_t pairs = m_list.pairCount();
   m_pair_contact.assign(pairs, 0);
   m_pair_force.resize(pairs);
-  m_pair_torque_i.resize(pairs);
   m_pair_torque_j.resize(pairs);
   m_list_valid = true;
   ++m_rebuilds;
@@ -195,12 +194,19 @@ void Simulation::computeForces(bool update_history) {
   const int threads = m_pool.threads();
   std::vector<OverlapViolation> violation(static_cast<std::size_t>(threads));
 
-  // Pass 1: every listed pair, results into the pair arrays (each pair written by one thread).
+  // Pass 1, per row particle i: every listed pair (i, j). The i side is summed here in row
+  // order; the j side (force and torque on j) goes to the pair arrays for pass 2.
   m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int t) {
     OverlapViolation& bad = violation[static_cast<std::size_t>(t)];
     contact::ContactPoint c;
     for (std::size_t i = b; i < e; ++i) {
       const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
+      const double mi = p.mass[i];
+      const MaterialIndex mat_i = p.material[i];
+      c.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
+      c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
+      c.inv_inertia_i = p.inv_inertia[i];
+      Vec3 f_i = Vec3::Zero(), t_i = Vec3::Zero();
       for (PairIndex k = row[i]; k < row[i + 1]; ++k) {
         const ParticleIndex j = nbr[k];
         double d[3] = {xi - p.x[j], yi - p.y[j], zi - p.z[j]};
@@ -225,29 +231,28 @@ void Simulation::computeForces(bool update_history) {
         c.normal = Vec3(d[0] * inv_dist, d[1] * inv_dist, d[2] * inv_dist);
         c.overlap_m = overlap;
         c.reduced_radius_m = ri * rj / sum_r;
-        c.effective_mass_kg = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+        c.effective_mass_kg = mi * p.mass[j] / (mi + p.mass[j]);
         c.lever_i_m = ri - 0.5 * overlap;
         c.lever_j_m = rj - 0.5 * overlap;
-        c.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
         c.velocity_j = Vec3(p.vx[j], p.vy[j], p.vz[j]);
-        c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
         c.omega_j = Vec3(p.wx[j], p.wy[j], p.wz[j]);
-        c.inv_inertia_i = p.inv_inertia[i];
         c.inv_inertia_j = p.inv_inertia[j];
         Vec3 h = hist[k];
-        const auto res = contact::evaluateContact(m_pair_table(p.material[i], p.material[j]),
-                                                  model, c, dt, h);
+        const auto res = contact::evaluateContact(m_pair_table(mat_i, p.material[j]), model, c, dt, h);
         if (update_history) hist[k] = h;
+        f_i += res.force_i;
+        t_i += res.torque_i;
         m_pair_force[k] = res.force_i;
-        m_pair_torque_i[k] = res.torque_i;
         m_pair_torque_j[k] = res.torque_j;
         m_pair_contact[k] = 1;
       }
+      p.fx[i] = f_i.x(); p.fy[i] = f_i.y(); p.fz[i] = f_i.z();
+      p.tx[i] = t_i.x(); p.ty[i] = t_i.y(); p.tz[i] = t_i.z();
     }
   });
 
-  // Pass 2: per particle, in a fixed order (own pairs, pairs as second, walls): the sum does not
-  // depend on the thread count.
+  // Pass 2, per particle: add the pairs in which it is the second particle, then the walls, in
+  // a fixed order, so that the sum does not depend on the thread count.
   const auto& tstart = m_list.transposedStart();
   const auto& tpair = m_list.transposedPairs();
   const std::size_t nw = m_walls.size();
@@ -258,12 +263,7 @@ void Simulation::computeForces(bool update_history) {
     c.omega_j.setZero();
     c.inv_inertia_j = 0.0;
     for (std::size_t i = b; i < e; ++i) {
-      Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
-      for (PairIndex k = row[i]; k < row[i + 1]; ++k)
-        if (m_pair_contact[k]) {
-          f += m_pair_force[k];
-          tq += m_pair_torque_i[k];
-        }
+      Vec3 f(p.fx[i], p.fy[i], p.fz[i]), tq(p.tx[i], p.ty[i], p.tz[i]);
       for (PairIndex m = tstart[i]; m < tstart[i + 1]; ++m) {
         const PairIndex k = tpair[m];
         if (m_pair_contact[k]) {
@@ -511,8 +511,7 @@ void Simulation::restoreRawState(const RawState& s) {
     const std::size_t pairs = m_list.pairCount();
     m_pair_contact.assign(pairs, 0);
     m_pair_force.resize(pairs);
-    m_pair_torque_i.resize(pairs);
-    m_pair_torque_j.resize(pairs);
+      m_pair_torque_j.resize(pairs);
     m_list_valid = true;
   } else {
     m_pending_history = s.pair_history;

@@ -131,9 +131,10 @@ class Simulation {
   ParticleStore m_particles;
   NeighbourList m_list;
   std::vector<Vec3> m_wall_history;   ///< delta_T per (particle, wall)
-  // Per-pair results of the last force evaluation, parallel to the list's pairs.
+  // Per-pair results of the last force evaluation, parallel to the list's pairs (pass 1 sums the
+  // i side itself; pass 2 gathers the j side).
   std::vector<char> m_pair_contact;
-  std::vector<Vec3> m_pair_force, m_pair_torque_i, m_pair_torque_j;
+  std::vector<Vec3> m_pair_force, m_pair_torque_j;  ///< force and torque on j of pair k
   std::vector<HistoryEntry> m_pending_history;  ///< saved when the list was invalidated
   Rng m_rng;
   double m_time_s = 0.0;

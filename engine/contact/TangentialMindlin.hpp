@@ -15,8 +15,13 @@ namespace poreflow::engine::contact {
 /// contact does not lose its stored force), then integrated with the tangential contact-point
 /// velocity: delta_T += v_t dt. The force is F_S = -k_T delta_T + eta_T v_t with
 /// k_T = 8 G* sqrt(R delta_n) and eta_T = -2 sqrt(5/6) beta sqrt(k_T m*). When |F_S| exceeds
-/// mu_s |F_N| the force is scaled to the cap and delta_T reset so that the spring plus dashpot
-/// give exactly the capped force (the contact slides irreversibly).
+/// Coulomb (Eq. B2c, F_S = min[k_T delta_T + eta_T v_t, mu_s F_N]): when the spring alone exceeds
+/// mu_s |F_N| the contact slides and delta_T is scaled back so that |k_T delta_T| = mu_s |F_N|;
+/// the total, spring plus dashpot, is then capped at mu_s |F_N| too. The spring alone decides
+/// sliding: resetting delta_T to make spring plus dashpot equal the cap (as a literal reading
+/// would) stores, at the onset of a sliding contact where F_N is nearly all damping, an
+/// elongation ~ dt^(-1/4) along the slip, and the rebound then depends on dt without converging
+/// (tests/validation/test_oblique_impact.cpp, PartialSlipOnsetConvergesWithStep).
 ///
 /// @param effective_shear_Pa G*
 /// @param sqrt_r_delta_m sqrt(R delta_n) from hertzNormal
@@ -39,12 +44,17 @@ inline Vec3 mindlinTangential(double effective_shear_Pa, double damping_ratio,
   const double k_t = 8.0 * effective_shear_Pa * sqrt_r_delta_m;
   const double eta_t =
       dashpot_on ? -kDampingPrefactor * damping_ratio * std::sqrt(k_t * effective_mass_kg) : 0.0;
-  Vec3 force = -k_t * history + eta_t * tangential_velocity;
-  const double f2 = force.squaredNorm();
-  if (f2 > coulomb_limit_N * coulomb_limit_N) {
-    force *= coulomb_limit_N / std::sqrt(f2);
-    history = -(force - eta_t * tangential_velocity) / k_t;
+  const double cap2 = coulomb_limit_N * coulomb_limit_N;
+  Vec3 spring = -k_t * history;
+  const double s2 = spring.squaredNorm();
+  if (s2 > cap2) {
+    const double scale = coulomb_limit_N / std::sqrt(s2);
+    history *= scale;
+    spring *= scale;
   }
+  Vec3 force = spring + eta_t * tangential_velocity;
+  const double f2 = force.squaredNorm();
+  if (f2 > cap2) force *= coulomb_limit_N / std::sqrt(f2);
   return force;
 }
 

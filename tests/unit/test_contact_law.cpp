@@ -63,10 +63,25 @@ TEST(MindlinTangential, CoulombCapResetsSpring) {
   const Vec3 f = mindlinTangential(g, beta, srd, kM, vt, n, 1e-7, true, cap, h);
   EXPECT_NEAR(f.norm(), cap, 1e-18);
   EXPECT_LT(f.x(), 0.0);
-  // The reset spring plus the dashpot give exactly the capped force.
+  // The spring alone exceeded the cap: it is scaled back to carry exactly the cap.
+  const double kt = 8 * g * srd;
+  EXPECT_NEAR((kt * h).norm(), cap, 1e-18);
+  EXPECT_GT(h.x(), 0.0);
+}
+
+TEST(MindlinTangential, DashpotAloneAboveCapDoesNotResetSpring) {
+  // At contact onset the dashpot can exceed mu_s |F_N| while the spring is tiny: the total is
+  // capped, but the spring keeps its elongation (no sliding reset).
+  Vec3 h = Vec3::Zero();
+  const Vec3 n = Vec3::UnitZ();
+  const Vec3 vt(0.1, 0, 0);
+  const double g = 3e6, srd = 1e-6, beta = dampingRatioFromRestitution(0.6), dt = 1e-8;
   const double kt = 8 * g * srd;
   const double eta = -2 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(kt * kM);
-  EXPECT_NEAR((-kt * h + eta * vt).x(), f.x(), 1e-18);
+  const double cap = 0.5 * std::abs(eta) * 0.1;
+  const Vec3 f = mindlinTangential(g, beta, srd, kM, vt, n, dt, true, cap, h);
+  EXPECT_NEAR(f.norm(), cap, 1e-15 * cap);
+  EXPECT_NEAR(h.x(), 0.1 * dt, 1e-22);
 }
 
 TEST(MindlinTangential, HistoryIsRotatedIntoTangentPlaneKeepingMagnitude) {

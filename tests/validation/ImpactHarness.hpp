@@ -77,6 +77,10 @@ struct EngineImpact {
   double px_in = 0, px_out = 0;      ///< pair impacts: total momentum along the line of centres
   double normal_impulse_Ns = 0;      ///< sum of F_N dt over the contact
   double abs_normal_impulse_Ns = 0;  ///< sum of |F_N| dt
+  // Wall impacts, tangential: per step of contact, with v_t = vx - (r - delta) omega_y.
+  double vt_min = 0;                 ///< smallest contact-point tangential velocity in contact
+  long slide_steps = 0;              ///< steps with |F_t| at the Coulomb cap mu_s |F_N|
+  long driving_steps = 0;            ///< steps with F_t v_t > 0 (friction pushing the slip on)
   double restitution() const { return vn_out / vn_in; }
 };
 
@@ -96,10 +100,12 @@ inline eng::SimulationConfig impactConfig(const eng::Material& m, double dt, boo
 /// Sphere (radius kRadius) hitting a fixed wall z = 0 (normal +z) with velocity
 /// (vx, 0, -vn) and spin (0, omega_y, 0). dt = Hertz duration at vn / steps_per_contact.
 inline EngineImpact runWallImpact(const eng::Material& m, bool tensile, double vn, double vx,
-                                  double steps_per_contact, double omega_y = 0.0) {
+                                  double steps_per_contact, double omega_y = 0.0,
+                                  bool tangential_dashpot = true) {
   const HertzTheory th = hertzTheory(effectiveModulus(), kRadius, sphereMass(), vn);
   const double dt = th.duration_s / steps_per_contact;
   eng::SimulationConfig cfg = impactConfig(m, dt, tensile);
+  cfg.model.tangential_dashpot = tangential_dashpot;
   eng::Wall floor;
   floor.name = "floor";
   floor.point_m = eng::Vec3::Zero();
@@ -130,6 +136,13 @@ inline EngineImpact runWallImpact(const eng::Material& m, bool tensile, double v
       r.force_max_N = std::max(r.force_max_N, p.fz[0]);
       r.normal_impulse_Ns += p.fz[0] * dt;
       r.abs_normal_impulse_Ns += std::abs(p.fz[0]) * dt;
+      const double vt = p.vx[0] - (kRadius - overlap) * p.wy[0];
+      r.vt_min = r.contact_steps == 1 ? vt : std::min(r.vt_min, vt);
+      const double cap = m.sliding_friction * std::abs(p.fz[0]);
+      if (cap > 0.0 && std::abs(p.fx[0]) >= cap * (1.0 - 1e-9)) {
+        ++r.slide_steps;
+        if (p.fx[0] * vt > 0.0) ++r.driving_steps;
+      }
     } else if (in_contact) {
       const double t_out = prev_t + (t - prev_t) * prev_overlap / (prev_overlap - overlap);
       r.duration_s = t_out - t_in;

@@ -7,12 +7,14 @@
 /// same equations.
 ///
 /// Method: classical fourth-order Runge-Kutta with a fixed step h = t_c / steps_per_contact
-/// (default 2e5 steps per Hertz contact duration), contact end located by linear interpolation
-/// of the overlap between the last two steps. The right-hand sides contain delta^(1/4) and
-/// delta^(1/2) terms whose derivatives are unbounded at delta = 0, so RK4 is not fourth order
-/// globally; the steps touching delta = 0 contribute an error of order h^(5/4) relative, i.e.
-/// ~1e-6 at 2e5 steps. The tests check this by halving h (see ReferenceSelfCheck in
-/// test_normal_impact.cpp): the results move by less than 1e-6 relative.
+/// (default 5e4 steps per Hertz contact duration t_c at the impact speed), contact end located
+/// by linear interpolation of the overlap between the last two steps. The right-hand sides
+/// contain delta^(1/4) and delta^(1/2) terms whose derivatives are unbounded at delta = 0, so
+/// RK4 is not fourth order globally; the steps touching delta = 0 contribute an error of order
+/// (h/t_c)^(5/4), ~1e-6 at 5e4 steps. The tests check this by halving h
+/// (ReferenceIntegrator.ScaleInvariantAndConverged in test_normal_impact.cpp and
+/// ObliqueReference.Converged in test_oblique_impact.cpp). The engine's errors at 100 steps per
+/// contact are 1e-4..1e-2, so the reference is effectively exact for the comparisons.
 ///
 /// Conventions (as in the engine): n is the unit normal from the wall (or particle j) to the
 /// sphere i, v_n = v_rel . n < 0 while approaching, delta = overlap > 0, F_N > 0 repulsive.
@@ -85,7 +87,7 @@ struct NormalImpactResult {
 
 /// Head-on impact: m* d2(delta)/dt2 = -F_N(delta, d(delta)/dt), delta(0) = 0, d(delta)/dt(0) = v.
 inline NormalImpactResult integrateNormalImpact(const ReferenceContact& c, double v,
-                                                double steps_per_contact = 2e5) {
+                                                double steps_per_contact = 5e4) {
   const HertzTheory th = hertzTheory(c.e_star_Pa, c.r_star_m, c.m_star_kg, v);
   const double h = th.duration_s / steps_per_contact;
   auto acc = [&](double d, double u) { return -referenceNormalForce(c, d, u) / c.m_star_kg; };
@@ -126,6 +128,8 @@ struct ObliqueImpactResult {
   double vt_out;     ///< contact-point tangential velocity after, vx - r omega
   double duration_s;
   double slide_fraction;  ///< fraction of the contact time spent at the Coulomb cap
+  double driving_fraction;  ///< fraction of the contact time at the cap with F_t v_t > 0
+  double vt_min;     ///< smallest contact-point tangential velocity during the contact
 };
 
 /// 2-D oblique impact of a sphere on a fixed wall with normal +z, moving along +x, spin about y.
@@ -134,12 +138,21 @@ struct ObliqueImpactResult {
 ///   k_T = 8 G* sqrt(R delta), eta_T = -2 sqrt(5/6) beta sqrt(k_T m*)
 ///   F_t = -k_T delta_t + eta_T v_t, capped at mu_s |F_N|
 ///   m* u' = -F_N,  m vx' = F_t,  I omega_y' = -L F_t,  delta_t' = v_t
-/// and, after each step, the sliding reset delta_t = -(F_capped - eta_T v_t) / k_T when the trial
-/// force exceeds the cap (the continuous limit of the engine's per-step reset; first order in h,
-/// ~1e-5 of the result at the default step, checked by halving h in the tests).
+/// and, after each step, the sliding reset |k_T delta_t| = mu_s |F_N| when the spring alone
+/// exceeds the cap (the continuous limit of the engine's per-step reset; first order in h,
+/// <~1e-5 of the result at the default step, checked by halving h in the tests).
+///
+/// Caveat, a property of the law itself (not of this integrator): at contact onset the dashpot
+/// alone gives |eta_T v_t| / (mu_s |F_N|) -> sqrt(k_T/k_n) (v_t/v_n) / mu_s as delta -> 0
+/// (F_N is then all damping). When that exceeds 1 the first step slides and the reset stores
+/// delta_t = -(F_cap - eta_T v_t)/k_T ~ delta^(-1/4), which grows without bound as h -> 0; that
+/// stored elongation then makes the spring push the contact point forward (friction along the
+/// slip) for the first few % of the contact. Where later sliding overwrites it (tan(angle) well
+/// above the threshold) the result still converges; near the threshold (about 18-30 degrees for
+/// mu_s = 0.3, e = 0.6) it does not converge in h. See test_oblique_impact.cpp.
 inline ObliqueImpactResult integrateObliqueImpact(const ReferenceContact& c, double vn_in,
                                                   double vx_in, double omega_in = 0.0,
-                                                  double steps_per_contact = 2e5) {
+                                                  double steps_per_contact = 5e4) {
   const HertzTheory th = hertzTheory(c.e_star_Pa, c.r_star_m, c.m_star_kg, vn_in);
   const double h = th.duration_s / steps_per_contact;
   const double beta = referenceBeta(c.restitution);
@@ -175,7 +188,8 @@ inline ObliqueImpactResult integrateObliqueImpact(const ReferenceContact& c, dou
   };
   S s{0.0, vn_in, vx_in, omega_in, 0.0};
   double t = 0.0;
-  long sliding_steps = 0, contact_steps = 0;
+  long sliding_steps = 0, contact_steps = 0, driving_steps = 0;
+  double vt_min = vx_in - c.sphere_radius_m * omega_in;
   const long max_steps = static_cast<long>(20.0 * steps_per_contact);
   for (long k = 0; k < max_steps; ++k) {
     const S k1 = rhs(s);
@@ -197,21 +211,26 @@ inline ObliqueImpactResult integrateObliqueImpact(const ReferenceContact& c, dou
       r.omega_out = s.w + frac * (n.w - s.w);
       r.vt_out = r.vx_out - c.sphere_radius_m * r.omega_out;
       r.slide_fraction = contact_steps > 0 ? double(sliding_steps) / double(contact_steps) : 0.0;
+      r.driving_fraction = contact_steps > 0 ? double(driving_steps) / double(contact_steps) : 0.0;
+      r.vt_min = vt_min;
       return r;
     }
     // Sliding reset (Coulomb): the stored elongation gives exactly the capped force.
     const Tangential tg = tangential(n);
     if (n.d > 0.0) {
       ++contact_steps;
-      if (std::abs(tg.trial) > tg.cap) {
+      vt_min = std::min(vt_min, tg.v_t);
+      if (std::abs(tg.k_t * n.dt) > tg.cap) {
         ++sliding_steps;
-        n.dt = -(tg.force - tg.eta_t * tg.v_t) / tg.k_t;
+        if (tg.force * tg.v_t > 0.0) ++driving_steps;
+        n.dt = std::copysign(tg.cap / tg.k_t, n.dt);
       }
     }
     s = n;
     t += h;
   }
-  return ObliqueImpactResult{std::nan(""), std::nan(""), std::nan(""), std::nan(""), 0.0, 0.0};
+  const double nan = std::nan("");
+  return ObliqueImpactResult{nan, nan, nan, nan, 0.0, 0.0, 0.0, nan};
 }
 
 }  // namespace poreflow::validation

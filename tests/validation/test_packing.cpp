@@ -14,8 +14,9 @@
 // with mu_s = mu_r = 0.3, has phi ~ 0.575. The lower edge leaves room for the loosest frictional
 // packings, the upper edge lies well below RCP, which frictional spheres poured at rest do not
 // reach: a value outside points at a contact-law or settling defect (too little friction, a
-// missing rolling torque, a bed still moving), not at statistics (the slab holds ~1000 spheres:
-// the sampling scatter of phi is ~0.01).
+// missing rolling torque, a bed still moving), not at statistics (the slab holds ~800 spheres:
+// the sampling scatter of phi is ~0.01; measured 0.5645 with this seed, 0.5711 with seed 7).
+// Runtime: 35-65 s on 2 threads (the settling time varies with the seed, 0.10-0.17 s simulated).
 //
 // The measured volume is exact: each sphere's volume inside the slab (x and z bounded, y the full
 // periodic length) is integrated over z, the cross-section being a disc cut by the x strip (closed
@@ -90,8 +91,9 @@ TEST(Packing, PouredBedSettlesAtTheRandomPackingFractionOfFrictionalSpheres) {
   const auto t_start = std::chrono::steady_clock::now();
   const std::size_t count = 3000;
   const double v_solid = count * 4.0 / 3.0 * std::numbers::pi * std::pow(kRadius, 3);
-  // Insertion column with a loose fraction of 0.3 (random sequential addition jams at ~0.38).
-  const double fill_height = v_solid / (0.3 * kLx * kLy);
+  // Insertion column with a loose fraction of 0.25 (random sequential addition jams at ~0.38;
+  // with 1000 attempts per sphere it gives up near 0.28 once the wall margins are counted).
+  const double fill_height = v_solid / (0.25 * kLx * kLy);
 
   SimulationConfig c;
   Material m;

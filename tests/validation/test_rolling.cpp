@@ -39,16 +39,23 @@
 //   oscillation has a period 2 pi sqrt(m/(3.5 k_t)) ~ 1.4e-4 s, about 1% of t_s (~1e-2 s), and is
 //   damped within a few periods (beta of e = 0.6). During sliding the force sits at the cap and the
 //   closed form holds to rounding. The slip while rolling stays below 1e-3 of v.
+//   The spring transient shifts the speed by ~ dF / (m omega_t) ~ 5e-5 m/s (1e-3 of v_s) at most.
 // - the discrete step: velocity Verlet is exact for constant forces; the transition and stop
-//   instants are located to one step (2.3e-6 s, 2e-4 of t_s) by interpolation.
-// Hence: sliding decelerations to 0.2%, transition time and speed to 1%, rolling deceleration to
-// 0.5%, stopping times and distances to 1%.
+//   instants are located to within a step (2.3e-6 s, 2e-4 of t_s) by linear interpolation.
+// Expected deviations are thus a few 1e-4 (measured: 1e-6 for the sliding deceleration, 1e-4 for
+// the spin-up, which sees the lever r - delta, 3e-4 for t_s, 6e-5 for the rolling deceleration,
+// 1e-4..2e-4 for stopping times and distances). Tolerances: sliding deceleration 0.1%, spin-up
+// 0.2%, transition time and speed 0.5% (speed relative to v0), rolling deceleration 0.2%,
+// stopping time and distance 0.5%: a few times the budget above, and far below what a modelling
+// error gives (R = r/2 for the wall, a torque on the wrong lever, a missing 2/5 in I, the rolling
+// torque acting in the sliding phase with the wrong sign: 10% or more).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <numbers>
+#include <ostream>
 #include <vector>
 
 #include "engine/Material.hpp"
@@ -200,6 +207,10 @@ struct LaunchClosedForm {
 struct LaunchCase {
   double mu_s, mu_r, v0;
 };
+// Readable parameters in test listings (and so in ctest's test names).
+void PrintTo(const LaunchCase& c, std::ostream* os) {
+  *os << "mu_s " << c.mu_s << ", mu_r " << c.mu_r << ", v0 " << c.v0 << " m/s";
+}
 
 class SlidingToRolling : public ::testing::TestWithParam<LaunchCase> {};
 
@@ -231,7 +242,7 @@ TEST_P(SlidingToRolling, MatchesTheConstantTorqueClosedForms) {
   const double wdot_expected =
       std::max(lc.mu_s * lever - lc.mu_r * kRadius, 0.0) * sphereMass() * kG /
       (0.4 * sphereMass() * kRadius * kRadius);
-  EXPECT_NEAR(a_slide, cf.a_slide, 0.002 * std::abs(cf.a_slide));
+  EXPECT_NEAR(a_slide, cf.a_slide, 0.001 * std::abs(cf.a_slide));
   EXPECT_NEAR(wdot, wdot_expected, 0.002 * std::max(std::abs(wdot_expected), 2.5 * lc.mu_s * kG / kRadius));
   EXPECT_NEAR(wdot_expected, cf.omega_dot, 1e-3 * 2.5 * lc.mu_s * kG / kRadius);
 
@@ -243,8 +254,8 @@ TEST_P(SlidingToRolling, MatchesTheConstantTorqueClosedForms) {
   const auto [k_s, t_s] = firstCrossing(tr, 1, [&](std::size_t k) { return tr.slip(k); });
   ASSERT_NE(k_s, std::string::npos) << "the slip never vanished";
   const double v_s = lerp(tr.vx, k_s, t_s, tr);
-  EXPECT_NEAR(t_s, cf.t_s, 0.01 * cf.t_s);
-  EXPECT_NEAR(v_s, cf.v_s, 0.01 * lc.v0);
+  EXPECT_NEAR(t_s, cf.t_s, 0.005 * cf.t_s);
+  EXPECT_NEAR(v_s, cf.v_s, 0.005 * lc.v0);
   std::printf("  transition t_s = %.6f s (closed form %.6f, rel %.2e), v_s = %.6f m/s (closed "
               "form %.6f, rel to v0 %.2e)\n",
               t_s, cf.t_s, t_s / cf.t_s - 1, v_s, cf.v_s, (v_s - cf.v_s) / lc.v0);
@@ -272,7 +283,7 @@ TEST_P(SlidingToRolling, MatchesTheConstantTorqueClosedForms) {
       const std::size_t r_lo = tr.indexAt(t_s + 0.1 * (cf.t_stop - cf.t_s));
       const std::size_t r_hi = tr.indexAt(t_s + 0.9 * (cf.t_stop - cf.t_s));
       const double a_roll = slope(tr.t, tr.vx, r_lo, r_hi);
-      EXPECT_NEAR(a_roll, cf.a_roll, 0.005 * std::abs(cf.a_roll));
+      EXPECT_NEAR(a_roll, cf.a_roll, 0.002 * std::abs(cf.a_roll));
       std::printf("  rolling: a = %.5f m/s^2 (closed form -(5/7) mu_r g = %.5f, rel %.2e), worst "
                   "slip/v %.1e\n",
                   a_roll, cf.a_roll, a_roll / cf.a_roll - 1, worst_slip);
@@ -284,8 +295,8 @@ TEST_P(SlidingToRolling, MatchesTheConstantTorqueClosedForms) {
                                                 [&](std::size_t k) { return tr.vx[k]; });
     ASSERT_NE(k_stop, std::string::npos) << "never stopped";
     const double x_stop = lerp(tr.x, k_stop, t_stop, tr);
-    EXPECT_NEAR(t_stop, cf.t_stop, 0.01 * cf.t_stop);
-    EXPECT_NEAR(x_stop, cf.x_stop, 0.01 * cf.x_stop);
+    EXPECT_NEAR(t_stop, cf.t_stop, 0.005 * cf.t_stop);
+    EXPECT_NEAR(x_stop, cf.x_stop, 0.005 * cf.x_stop);
     // And it stays stopped: the final position is the stopping point, no creep, no spin.
     const std::size_t k_end = tr.size() - 1;
     EXPECT_NEAR(tr.x[k_end], x_stop, 1e-4 * kRadius);
@@ -303,7 +314,7 @@ INSTANTIATE_TEST_SUITE_P(
     Launch, SlidingToRolling,
     ::testing::Values(LaunchCase{0.3, 0.0, 0.1},    // the classic 2 v0/(7 mu_s g), 5/7 v0
                       LaunchCase{0.3, 0.1, 0.1},    // slide, then roll to rest
-                      LaunchCase{0.3, 0.2, 0.2},
+                      LaunchCase{0.3, 0.2, 0.15},
                       LaunchCase{0.3, 0.3, 0.1}),   // paper: mu_r = mu_s, slides unspun to rest
     [](const ::testing::TestParamInfo<LaunchCase>& info) {
       const auto& c = info.param;
@@ -316,6 +327,7 @@ namespace {
 struct RollCase {
   double mu_r, v0;
 };
+void PrintTo(const RollCase& c, std::ostream* os) { *os << "mu_r " << c.mu_r << ", v0 " << c.v0 << " m/s"; }
 class RollingResistance : public ::testing::TestWithParam<RollCase> {};
 }  // namespace
 
@@ -338,14 +350,14 @@ TEST_P(RollingResistance, DeceleratesAtFiveSeventhsMuRG) {
 
   const double a_fit = slope(tr.t, tr.vx, tr.indexAt(0.1 * t_stop), tr.indexAt(0.9 * t_stop));
   const double alpha_fit = slope(tr.t, tr.wy, tr.indexAt(0.1 * t_stop), tr.indexAt(0.9 * t_stop));
-  EXPECT_NEAR(a_fit, -a, 0.005 * a);
-  EXPECT_NEAR(alpha_fit * kRadius, -a, 0.005 * a);
+  EXPECT_NEAR(a_fit, -a, 0.002 * a);
+  EXPECT_NEAR(alpha_fit * kRadius, -a, 0.002 * a);
 
   const auto [k_stop, t_cross] = firstCrossing(tr, 1, [&](std::size_t k) { return tr.vx[k]; });
   ASSERT_NE(k_stop, std::string::npos) << "never stopped";
   const double x_cross = lerp(tr.x, k_stop, t_cross, tr) - tr.x[0];
-  EXPECT_NEAR(t_cross, t_stop, 0.01 * t_stop);
-  EXPECT_NEAR(x_cross, x_stop, 0.01 * x_stop);
+  EXPECT_NEAR(t_cross, t_stop, 0.005 * t_stop);
+  EXPECT_NEAR(x_cross, x_stop, 0.005 * x_stop);
   const std::size_t k_end = tr.size() - 1;
   EXPECT_NEAR(tr.x[k_end] - tr.x[0], x_cross, 1e-4 * kRadius) << "creeps after stopping";
   EXPECT_LT(std::abs(tr.wy[k_end]) * kRadius, 1e-6 * rc.v0);
@@ -434,7 +446,7 @@ TEST(RollDownIncline, AcceleratesAsTheClosedFormWhenTanThetaExceedsMuR) {
     double worst_slip = 0.0;
     for (std::size_t k = tr.indexAt(0.1 * duration); k < tr.size(); ++k)
       worst_slip = std::max(worst_slip, std::abs(tr.slip(k)) / tr.vx[k]);
-    EXPECT_NEAR(a_fit, a, 0.005 * a) << "mu_r " << mu_r;
+    EXPECT_NEAR(a_fit, a, 0.002 * a) << "mu_r " << mu_r;
     EXPECT_LT(worst_slip, 1e-3) << "mu_r " << mu_r;
     std::printf("  theta 5 deg, mu_r %.2f: a = %.5f m/s^2 (closed form %.5f, rel %.2e), worst "
                 "slip/v %.1e\n",
