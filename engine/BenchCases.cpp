@@ -14,7 +14,7 @@ namespace poreflow::engine {
 
 namespace {
 /// Bump when the bed's recipe or the engine's physics changes, to invalidate cached beds.
-constexpr int kBedCacheVersion = 1;
+constexpr int kBedCacheVersion = 2;
 
 void insertPour(Simulation& sim) {
   InsertionSpec spec;
@@ -68,6 +68,10 @@ std::unique_ptr<Simulation> makeBedStart(ThreadPool& pool, const std::string& ca
   if (log) log("bed: pouring and settling " + std::to_string(kBenchParticles) +
                " spheres (once; cached in " + path.string() + ")");
   SettleSpec spec;
+  // 1e-5 m g dp per particle (rms speed ~0.4% of sqrt(g dp)): this bed, held loose by rolling
+  // resistance, keeps compacting slowly (~1e-4 m/s at its top after 0.15 s) and reaches 1e-6
+  // only after a much longer time; for timing a static bed 1e-5 is at rest.
+  spec.ke_ratio = 1e-5;
   spec.min_steps = 20000;
   spec.check_every = 2000;
   spec.max_steps = 400000;

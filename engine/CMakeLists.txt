@@ -23,3 +23,6 @@ add_library(poreflow_engine STATIC
 )
 target_include_directories(poreflow_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(poreflow_engine PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
+# sqrt never needs to set errno here; without this flag g++ guards every sqrt with a branch to the
+# library call. Results are unchanged (IEEE arithmetic is kept; this is not -ffast-math).
+target_compile_options(poreflow_engine PRIVATE -fno-math-errno)

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "engine/Error.hpp"
+#include "engine/Integrator.hpp"
 #include "engine/TimeStep.hpp"
 
 namespace poreflow::engine {
@@ -60,6 +61,9 @@ Simulation::Simulation(SimulationConfig config, ThreadPool& pool)
   m_walls = m_config.box.boundaryWalls();
   m_walls.insert(m_walls.end(), m_config.walls.begin(), m_config.walls.end());
   m_rng.reseed(m_config.seed);
+  for (std::size_t a = 0; a < m_config.materials.size(); ++a)
+    for (std::size_t b = 0; b < m_config.materials.size(); ++b)
+      m_any_rolling_friction |= m_pair_table(static_cast<MaterialIndex>(a), static_cast<MaterialIndex>(b)).rolling_friction > 0.0;
 }
 
 ParticleId Simulation::addParticle(const Vec3& p, const Vec3& v, const Vec3& w, double r,
@@ -171,12 +175,21 @@ void Simulation::rebuild() {
                m_config.skin_m, m_pool);
   m_list.restoreHistory(m_pending_history, p.id);
   m_pending_history.clear();
-  const std::size_t pairs = m_list.pairCount();
+  resizeContactArrays();
+  m_list_valid = true;
+  ++m_rebuilds;
+}
+
+void Simulation::resizeContactArrays() {
+  const std::size_t pairs = m_list.pairCount(), n = m_particles.size();
   m_pair_contact.assign(pairs, 0);
   m_pair_force.resize(pairs);
   m_pair_torque_j.resize(pairs);
-  m_list_valid = true;
-  ++m_rebuilds;
+  m_pair_rolling_capacity.resize(pairs);
+  m_pair_rolling.resize(pairs);
+  m_rolling_capacity.assign(n, 0.0);
+  m_rolling_own.resize(n);
+  m_wall_rolling_capacity.assign(n * m_walls.size(), 0.0);
 }
 
 void Simulation::computeForces(bool update_history) {
@@ -194,8 +207,8 @@ void Simulation::computeForces(bool update_history) {
   const int threads = m_pool.threads();
   std::vector<OverlapViolation> violation(static_cast<std::size_t>(threads));
 
-  // Pass 1, per row particle i: every listed pair (i, j). The i side is summed here in row
-  // order; the j side (force and torque on j) goes to the pair arrays for pass 2.
+  // Pass 1, per row particle i: normal and tangential laws of every listed pair (i, j). The i side
+  // is summed here in row order; the j side (force and torque on j) goes to the pair arrays.
   m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int t) {
     OverlapViolation& bad = violation[static_cast<std::size_t>(t)];
     contact::ContactPoint c;
@@ -205,7 +218,6 @@ void Simulation::computeForces(bool update_history) {
       const MaterialIndex mat_i = p.material[i];
       c.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
       c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
-      c.inv_inertia_i = p.inv_inertia[i];
       Vec3 f_i = Vec3::Zero(), t_i = Vec3::Zero();
       for (PairIndex k = row[i]; k < row[i + 1]; ++k) {
         const ParticleIndex j = nbr[k];
@@ -236,7 +248,6 @@ void Simulation::computeForces(bool update_history) {
         c.lever_j_m = rj - 0.5 * overlap;
         c.velocity_j = Vec3(p.vx[j], p.vy[j], p.vz[j]);
         c.omega_j = Vec3(p.wx[j], p.wy[j], p.wz[j]);
-        c.inv_inertia_j = p.inv_inertia[j];
         Vec3 h = hist[k];
         const auto res = contact::evaluateContact(m_pair_table(mat_i, p.material[j]), model, c, dt, h);
         if (update_history) hist[k] = h;
@@ -244,6 +255,8 @@ void Simulation::computeForces(bool update_history) {
         t_i += res.torque_i;
         m_pair_force[k] = res.force_i;
         m_pair_torque_j[k] = res.torque_j;
+        m_pair_rolling_capacity[k] = m_pair_table(mat_i, p.material[j]).rolling_friction *
+                                     std::abs(res.normal_force_N) * c.reduced_radius_m;
         m_pair_contact[k] = 1;
       }
       p.fx[i] = f_i.x(); p.fy[i] = f_i.y(); p.fz[i] = f_i.z();
@@ -252,23 +265,28 @@ void Simulation::computeForces(bool update_history) {
   });
 
   // Pass 2, per particle: add the pairs in which it is the second particle, then the walls, in
-  // a fixed order, so that the sum does not depend on the thread count.
+  // a fixed order, so that the sum does not depend on the thread count; count rolling contacts.
   const auto& tstart = m_list.transposedStart();
   const auto& tpair = m_list.transposedPairs();
   const std::size_t nw = m_walls.size();
+  const bool rolling = m_any_rolling_friction;
   m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int t) {
     OverlapViolation& bad = violation[static_cast<std::size_t>(t)];
     contact::ContactPoint c;
     c.lever_j_m = 0.0;
     c.omega_j.setZero();
-    c.inv_inertia_j = 0.0;
     for (std::size_t i = b; i < e; ++i) {
       Vec3 f(p.fx[i], p.fy[i], p.fz[i]), tq(p.tx[i], p.ty[i], p.tz[i]);
+      double capacity = 0.0;  // summed rolling capacity mu_r |F_N| R of i's contacts
+      if (rolling)
+        for (PairIndex k = row[i]; k < row[i + 1]; ++k)
+          if (m_pair_contact[k]) capacity += m_pair_rolling_capacity[k];
       for (PairIndex m = tstart[i]; m < tstart[i + 1]; ++m) {
         const PairIndex k = tpair[m];
         if (m_pair_contact[k]) {
           f -= m_pair_force[k];
           tq += m_pair_torque_j[k];
+          capacity += m_pair_rolling_capacity[k];
         }
       }
       const double ri = p.radius[i];
@@ -279,6 +297,7 @@ void Simulation::computeForces(bool update_history) {
         const double overlap = ri - (xi - wall.point_m).dot(wall.normal);
         if (overlap <= 0.0) {
           if (update_history) wh.setZero();
+          m_wall_rolling_capacity[i * nw + w] = 0.0;
           continue;
         }
         if (overlap > frac * ri && !bad.found)
@@ -291,18 +310,24 @@ void Simulation::computeForces(bool update_history) {
         c.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
         c.velocity_j = wall.velocity_m_per_s;
         c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
-        c.inv_inertia_i = p.inv_inertia[i];
         Vec3 h = wh;
         const auto res = contact::evaluateContact(m_pair_table(p.material[i], wall.material),
                                                   model, c, dt, h);
         if (update_history) wh = h;
         f += res.force_i;
         tq += res.torque_i;
+        const double cap_w = m_pair_table(p.material[i], wall.material).rolling_friction *
+                             std::abs(res.normal_force_N) * ri;
+        m_wall_rolling_capacity[i * nw + w] = cap_w;
+        capacity += cap_w;
       }
+      m_rolling_capacity[i] = capacity;
       p.fx[i] = f.x(); p.fy[i] = f.y(); p.fz[i] = f.z();
       p.tx[i] = tq.x(); p.ty[i] = tq.y(); p.tz[i] = tq.z();
     }
   });
+
+  if (rolling) applyRollingTorques();
 
   const OverlapViolation* worst = nullptr;
   for (const auto& v : violation)
@@ -319,6 +344,61 @@ void Simulation::computeForces(bool update_history) {
        << " s is too large for the impact speeds, or particles were placed overlapping";
     throw BlowUpError(os.str());
   }
+}
+
+void Simulation::applyRollingTorques() {
+  // Passes 3 and 4: the rolling torque of every contact from the spins the particles would reach
+  // this step under all their other torques (RollingCdt.hpp), gathered in a fixed order.
+  auto& p = m_particles;
+  const std::size_t n = p.size();
+  const double dt = m_config.dt_s;
+  const auto& row = m_list.rowStart();
+  const auto& nbr = m_list.neighbours();
+  auto predicted = [&](std::size_t i) {
+    const double s = dt * p.inv_inertia[i];
+    return Vec3(p.wx[i] + s * p.tx[i], p.wy[i] + s * p.ty[i], p.wz[i] + s * p.tz[i]);
+  };
+  m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) {
+      Vec3 m_i = Vec3::Zero();
+      const Vec3 w_i = predicted(i);
+      for (PairIndex k = row[i]; k < row[i + 1]; ++k) {
+        if (!m_pair_contact[k]) continue;
+        const double cap = m_pair_rolling_capacity[k];
+        if (cap == 0.0) {
+          m_pair_rolling[k].setZero();
+          continue;
+        }
+        const ParticleIndex j = nbr[k];
+        const double share = cap / std::max(m_rolling_capacity[i], m_rolling_capacity[j]);
+        const double inertia = share / (p.inv_inertia[i] + p.inv_inertia[j]);
+        const Vec3 m = contact::rollingTorqueCdt(cap, w_i - predicted(j), inertia, dt);
+        m_pair_rolling[k] = m;
+        m_i += m;
+      }
+      m_rolling_own[i] = m_i;
+    }
+  });
+  const auto& tstart = m_list.transposedStart();
+  const auto& tpair = m_list.transposedPairs();
+  const std::size_t nw = m_walls.size();
+  m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) {
+      Vec3 m = m_rolling_own[i];
+      for (PairIndex q = tstart[i]; q < tstart[i + 1]; ++q) {
+        const PairIndex k = tpair[q];
+        if (m_pair_contact[k]) m -= m_pair_rolling[k];
+      }
+      const Vec3 w_i = predicted(i);
+      for (std::size_t w = 0; w < nw; ++w) {
+        const double cap = m_wall_rolling_capacity[i * nw + w];
+        if (cap == 0.0) continue;
+        const double inertia = cap / (m_rolling_capacity[i] * p.inv_inertia[i]);
+        m += contact::rollingTorqueCdt(cap, w_i, inertia, dt);
+      }
+      p.tx[i] += m.x(); p.ty[i] += m.y(); p.tz[i] += m.z();
+    }
+  });
 }
 
 double Simulation::drift() {
@@ -339,13 +419,7 @@ double Simulation::drift() {
     double* pos[3] = {p.x.data(), p.y.data(), p.z.data()};
     const double* ref[3] = {rx.data(), ry.data(), rz.data()};
     for (std::size_t i = b; i < e; ++i) {
-      const double im = p.inv_mass[i], ii = p.inv_inertia[i];
-      p.vx[i] += (p.fx[i] * im + g.x()) * half;
-      p.vy[i] += (p.fy[i] * im + g.y()) * half;
-      p.vz[i] += (p.fz[i] * im + g.z()) * half;
-      p.wx[i] += p.tx[i] * ii * half;
-      p.wy[i] += p.ty[i] * ii * half;
-      p.wz[i] += p.tz[i] * ii * half;
+      halfKick(p, i, g, half);
       p.x[i] += p.vx[i] * dt;
       p.y[i] += p.vy[i] * dt;
       p.z[i] += p.vz[i] * dt;
@@ -376,13 +450,7 @@ void Simulation::kick(double half) {
   std::vector<std::size_t> bad(static_cast<std::size_t>(m_pool.threads()), p.size());
   m_pool.parallelFor(p.size(), [&](std::size_t b, std::size_t e, int t) {
     for (std::size_t i = b; i < e; ++i) {
-      const double im = p.inv_mass[i], ii = p.inv_inertia[i];
-      p.vx[i] += (p.fx[i] * im + g.x()) * half;
-      p.vy[i] += (p.fy[i] * im + g.y()) * half;
-      p.vz[i] += (p.fz[i] * im + g.z()) * half;
-      p.wx[i] += p.tx[i] * ii * half;
-      p.wy[i] += p.ty[i] * ii * half;
-      p.wz[i] += p.tz[i] * ii * half;
+      halfKick(p, i, g, half);
       // One test per particle catches NaN or Inf in any component (a sum of finite values that
       // overflows is also a blow-up).
       const double s = p.x[i] + p.y[i] + p.z[i] + p.vx[i] + p.vy[i] + p.vz[i] + p.wx[i] +
@@ -508,10 +576,7 @@ void Simulation::restoreRawState(const RawState& s) {
     m_list.build(s.ref_x.data(), s.ref_y.data(), s.ref_z.data(), m_particles.radius.data(), n,
                  m_config.box, m_config.skin_m, m_pool);
     m_list.restoreHistory(s.pair_history, m_particles.id);
-    const std::size_t pairs = m_list.pairCount();
-    m_pair_contact.assign(pairs, 0);
-    m_pair_force.resize(pairs);
-      m_pair_torque_j.resize(pairs);
+    resizeContactArrays();
     m_list_valid = true;
   } else {
     m_pending_history = s.pair_history;

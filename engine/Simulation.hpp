@@ -119,6 +119,8 @@ class Simulation {
  private:
   void rebuild();
   void computeForces(bool update_history);
+  void applyRollingTorques();
+  void resizeContactArrays();
   void kick(double half_dt);
   /// Drift plus periodic wrap; returns the largest squared displacement since the last build.
   double drift();
@@ -134,7 +136,13 @@ class Simulation {
   // Per-pair results of the last force evaluation, parallel to the list's pairs (pass 1 sums the
   // i side itself; pass 2 gathers the j side).
   std::vector<char> m_pair_contact;
-  std::vector<Vec3> m_pair_force, m_pair_torque_j;  ///< force and torque on j of pair k
+  std::vector<Vec3> m_pair_force, m_pair_torque_j;  ///< force and tangential torque on j of pair k
+  std::vector<double> m_pair_rolling_capacity;    ///< mu_r |F_N| R of pair k [N m]
+  std::vector<Vec3> m_pair_rolling;               ///< rolling torque on i of pair k (j: minus it)
+  std::vector<double> m_rolling_capacity;         ///< summed capacity of each particle's contacts
+  std::vector<Vec3> m_rolling_own;                ///< rolling torque summed over i's own pairs
+  std::vector<double> m_wall_rolling_capacity;    ///< mu_r |F_N| r per (particle, wall), 0: none
+  bool m_any_rolling_friction = false;
   std::vector<HistoryEntry> m_pending_history;  ///< saved when the list was invalidated
   Rng m_rng;
   double m_time_s = 0.0;

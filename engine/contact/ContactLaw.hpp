@@ -1,7 +1,8 @@
 #pragma once
 /// @file ContactLaw.hpp
-/// The paper's contact law composed from its role slots (normal, damping, tangential, rolling),
-/// evaluated for one contact. Used unchanged for particle-particle and particle-wall contacts.
+/// The paper's contact law composed from its role slots (normal with damping, tangential; the
+/// rolling slot is RollingCdt.hpp), evaluated for one contact. Used unchanged for
+/// particle-particle and particle-wall contacts.
 #include "engine/Material.hpp"
 #include "engine/Types.hpp"
 #include "engine/contact/NormalHertz.hpp"
@@ -29,10 +30,12 @@ struct ContactPoint {
   double lever_j_m;        ///< same for j (0 for a wall)
   Vec3 velocity_i, velocity_j;  ///< [m/s]; velocity_j of a wall is its prescribed velocity
   Vec3 omega_i, omega_j;        ///< [rad/s]; zero for a wall
-  double inv_inertia_i, inv_inertia_j;  ///< 1/I [1/(kg m^2)]; 0 for a wall
 };
 
-/// Result of one contact: force on i (j gets -force_i), torques on i and on j.
+/// Result of one contact's normal and tangential laws: force on i (j gets -force_i), and the
+/// tangential force's torques on i and on j. The rolling torque is applied afterwards, from the
+/// particles' predicted spins (Simulation::computeForces, RollingCdt.hpp), because its guard
+/// needs every contact's tangential torque on both particles.
 struct ContactResult {
   Vec3 force_i;
   Vec3 torque_i;
@@ -59,24 +62,12 @@ struct ContactResult {
                                     pp.sliding_friction * fn_abs, history);
 
   const Vec3 n_cross_ft = n.cross(ft);
-  const Vec3 torque_i_t = -c.lever_i_m * n_cross_ft;
-  const Vec3 torque_j_t = -c.lever_j_m * n_cross_ft;
 
   ContactResult r;
   r.force_i = fn.total * n + ft;
   r.normal_force_N = fn.total;
-  if (pp.rolling_friction > 0.0) {
-    const Vec3 predicted = c.omega_i - c.omega_j +
-                           dt_s * (c.inv_inertia_i * torque_i_t - c.inv_inertia_j * torque_j_t);
-    const double inertia_eff = 1.0 / (c.inv_inertia_i + c.inv_inertia_j);
-    const Vec3 m_r = rollingTorqueCdt(pp.rolling_friction, fn_abs, c.reduced_radius_m, predicted,
-                                      inertia_eff, dt_s);
-    r.torque_i = torque_i_t + m_r;
-    r.torque_j = torque_j_t - m_r;
-  } else {
-    r.torque_i = torque_i_t;
-    r.torque_j = torque_j_t;
-  }
+  r.torque_i = -c.lever_i_m * n_cross_ft;
+  r.torque_j = -c.lever_j_m * n_cross_ft;
   return r;
 }
 

@@ -7,25 +7,30 @@
 
 namespace poreflow::engine::contact {
 
-/// Rolling torque on i (j receives the opposite).
+/// Rolling torque on i (j receives the opposite), M_R = -mu_r |F_N| R xi_R.
 ///
 /// xi_R is the unit relative angular velocity omega_i - omega_j. The constant-torque model is
 /// discontinuous at zero relative rotation: applied at full strength to a contact at rest it
 /// reverses the spin every step (chatter). The guard caps |M_R| at the torque that brings the
-/// relative rotation to rest within one step, I* |omega*| / dt with 1/I* = 1/I_i + 1/I_j, where
-/// omega* is the relative angular velocity this step would reach under this contact's own
-/// tangential torque. A contact that can hold (|M| needed <= mu_r |F_N| R) then holds exactly;
-/// in full rolling the model is the paper's.
+/// relative rotation to rest within one step, I_stop |omega*| / dt. omega* is the relative
+/// angular velocity this step would reach under all the other torques on both particles (the
+/// tangential torques of every contact), and I_stop is this contact's share of the pair's
+/// effective inertia (1/I_i + 1/I_j)^-1: its rolling capacity mu_r |F_N| R over the larger of
+/// the two particles' summed capacities. The contacts of one particle then together stop its
+/// rotation exactly whenever their summed capacity suffices (a static packing holds), without
+/// overshooting; in full rolling the torque is the paper's. (A guard that saw only its own
+/// contact's tangential torque left spurious torques in static packings, where tangential
+/// torques cancel between contacts, and a settled bed crept.)
 ///
+/// @param max_torque_Nm mu_r |F_N| R [N m], R the reduced radius (a wall: the sphere's radius)
 /// @param predicted_relative_omega omega* [rad/s]
-/// @param effective_inertia_kg_m2 I*
-inline Vec3 rollingTorqueCdt(double rolling_friction, double normal_force_abs_N,
-                             double reduced_radius_m, const Vec3& predicted_relative_omega,
-                             double effective_inertia_kg_m2, double dt_s) {
+/// @param stop_inertia_kg_m2 I_stop as above
+inline Vec3 rollingTorqueCdt(double max_torque_Nm, const Vec3& predicted_relative_omega,
+                             double stop_inertia_kg_m2, double dt_s) {
   const double w = predicted_relative_omega.norm();
   if (w == 0.0) return Vec3::Zero();
-  double magnitude = rolling_friction * normal_force_abs_N * reduced_radius_m;
-  const double stop_in_one_step = effective_inertia_kg_m2 * w / dt_s;
+  double magnitude = max_torque_Nm;
+  const double stop_in_one_step = stop_inertia_kg_m2 * w / dt_s;
   if (magnitude > stop_in_one_step) magnitude = stop_in_one_step;
   return (-magnitude / w) * predicted_relative_omega;
 }

@@ -95,7 +95,7 @@ TEST(MindlinTangential, HistoryIsRotatedIntoTangentPlaneKeepingMagnitude) {
 TEST(RollingCdt, FullTorqueWhileRolling) {
   const Vec3 w(0, 100.0, 0);
   const double inertia = 1e-15, dt = 1e-6;
-  const Vec3 m = rollingTorqueCdt(0.3, 1e-6, kR, w, inertia, dt);
+  const Vec3 m = rollingTorqueCdt(0.3 * 1e-6 * kR, w, inertia, dt);
   // I w / dt = 1e-7 exceeds mu_r F R = 2.25e-11, so the paper's torque applies.
   EXPECT_NEAR(m.y(), -0.3 * 1e-6 * kR, 1e-20);
   EXPECT_EQ(m.x(), 0.0);
@@ -104,11 +104,11 @@ TEST(RollingCdt, FullTorqueWhileRolling) {
 TEST(RollingCdt, GuardStopsRotationWithoutReversingIt) {
   const Vec3 w(0, 1e-6, 0);
   const double inertia = 1e-15, dt = 1e-6;
-  const Vec3 m = rollingTorqueCdt(0.3, 1e-6, kR, w, inertia, dt);
+  const Vec3 m = rollingTorqueCdt(0.3 * 1e-6 * kR, w, inertia, dt);
   // Capped at I w / dt: one step of this torque brings w to exactly zero, not beyond.
   EXPECT_NEAR(m.y(), -inertia * 1e-6 / dt, 1e-30);
   EXPECT_NEAR(w.y() + m.y() * dt / inertia, 0.0, 1e-18);
-  EXPECT_EQ(rollingTorqueCdt(0.3, 1e-6, kR, Vec3::Zero(), inertia, dt), Vec3::Zero());
+  EXPECT_EQ(rollingTorqueCdt(0.3 * 1e-6 * kR, Vec3::Zero(), inertia, dt), Vec3::Zero());
 }
 
 TEST(ContactLaw, ActionEqualsReactionAndTorqueBalance) {
@@ -127,7 +127,6 @@ TEST(ContactLaw, ActionEqualsReactionAndTorqueBalance) {
   c.velocity_j = Vec3(-0.01, 0.0, 0.01);
   c.omega_i = Vec3(5, 0, -3);
   c.omega_j = Vec3(0, 2, 1);
-  c.inv_inertia_i = c.inv_inertia_j = 1.0 / (0.4 * 2 * kM * 1.5e-4 * 1.5e-4);
   Vec3 h = Vec3::Zero();
   const ModelSwitches sw;
   const ContactResult r = evaluateContact(pp, sw, c, 1e-6, h);
