@@ -46,6 +46,8 @@ void SimulationConfig::validate() const {
     if (w.material >= materials.size())
       throw InputError("wall '" + w.name + "': material index out of range");
   }
+  if (walls.size() > kMaxWalls - 6)
+    throw InputError("walls: at most " + std::to_string(kMaxWalls - 6) + " plane walls besides the box's");
   if (!finite3(gravity_m_per_s2)) throw InputError("gravity_m_per_s2 must be finite");
   if (!(std::isfinite(dt_s) && dt_s > 0)) throw InputError("dt_s must be a positive number");
   if (!(std::isfinite(skin_m) && skin_m >= 0)) throw InputError("skin_m must be >= 0");
@@ -187,9 +189,11 @@ void Simulation::resizeContactArrays() {
   m_pair_torque_j.resize(pairs);
   m_pair_rolling_capacity.resize(pairs);
   m_pair_rolling.resize(pairs);
-  m_rolling_capacity.assign(n, 0.0);
+  m_inv_rolling_capacity.assign(n, 0.0);
+  m_predicted_omega.resize(n);
   m_rolling_own.resize(n);
   m_wall_rolling_capacity.assign(n * m_walls.size(), 0.0);
+  m_wall_contacts.assign(n, 0);
 }
 
 void Simulation::computeForces(bool update_history) {
@@ -232,7 +236,7 @@ void Simulation::computeForces(bool update_history) {
         const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         if (d2 >= sum_r * sum_r) {
           m_pair_contact[k] = 0;
-          if (update_history) hist[k].setZero();
+          if (update_history && !hist[k].isZero(0.0)) hist[k].setZero();
           continue;
         }
         const double dist = std::sqrt(d2);
@@ -291,15 +295,16 @@ void Simulation::computeForces(bool update_history) {
       }
       const double ri = p.radius[i];
       const Vec3 xi(p.x[i], p.y[i], p.z[i]);
+      std::uint32_t wall_contacts = 0;
       for (std::size_t w = 0; w < nw; ++w) {
         const Wall& wall = m_walls[w];
         Vec3& wh = m_wall_history[i * nw + w];
         const double overlap = ri - (xi - wall.point_m).dot(wall.normal);
         if (overlap <= 0.0) {
-          if (update_history) wh.setZero();
-          m_wall_rolling_capacity[i * nw + w] = 0.0;
+          if (update_history && !wh.isZero(0.0)) wh.setZero();  // read, write only if needed
           continue;
         }
+        wall_contacts |= 1u << w;
         if (overlap > frac * ri && !bad.found)
           bad = {true, static_cast<ParticleIndex>(i), -static_cast<long>(w) - 2, overlap, ri};
         c.normal = wall.normal;
@@ -321,7 +326,11 @@ void Simulation::computeForces(bool update_history) {
         m_wall_rolling_capacity[i * nw + w] = cap_w;
         capacity += cap_w;
       }
-      m_rolling_capacity[i] = capacity;
+      m_wall_contacts[i] = wall_contacts;
+      if (rolling) {
+        m_inv_rolling_capacity[i] = capacity > 0.0 ? 1.0 / capacity : 0.0;
+        m_predicted_omega[i] = Vec3(p.wx[i], p.wy[i], p.wz[i]) + (dt * p.inv_inertia[i]) * tq;
+      }
       p.fx[i] = f.x(); p.fy[i] = f.y(); p.fz[i] = f.z();
       p.tx[i] = tq.x(); p.ty[i] = tq.y(); p.tz[i] = tq.z();
     }
@@ -354,14 +363,15 @@ void Simulation::applyRollingTorques() {
   const double dt = m_config.dt_s;
   const auto& row = m_list.rowStart();
   const auto& nbr = m_list.neighbours();
-  auto predicted = [&](std::size_t i) {
-    const double s = dt * p.inv_inertia[i];
-    return Vec3(p.wx[i] + s * p.tx[i], p.wy[i] + s * p.ty[i], p.wz[i] + s * p.tz[i]);
-  };
+  const auto& predicted = m_predicted_omega;
   m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) {
       Vec3 m_i = Vec3::Zero();
-      const Vec3 w_i = predicted(i);
+      if (m_inv_rolling_capacity[i] == 0.0) {  // no contact with rolling friction
+        m_rolling_own[i] = m_i;
+        continue;
+      }
+      const Vec3 w_i = predicted[i];
       for (PairIndex k = row[i]; k < row[i + 1]; ++k) {
         if (!m_pair_contact[k]) continue;
         const double cap = m_pair_rolling_capacity[k];
@@ -370,9 +380,9 @@ void Simulation::applyRollingTorques() {
           continue;
         }
         const ParticleIndex j = nbr[k];
-        const double share = cap / std::max(m_rolling_capacity[i], m_rolling_capacity[j]);
+        const double share = cap * std::min(m_inv_rolling_capacity[i], m_inv_rolling_capacity[j]);
         const double inertia = share / (p.inv_inertia[i] + p.inv_inertia[j]);
-        const Vec3 m = contact::rollingTorqueCdt(cap, w_i - predicted(j), inertia, dt);
+        const Vec3 m = contact::rollingTorqueCdt(cap, w_i - predicted[j], inertia, dt);
         m_pair_rolling[k] = m;
         m_i += m;
       }
@@ -384,16 +394,18 @@ void Simulation::applyRollingTorques() {
   const std::size_t nw = m_walls.size();
   m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) {
+      if (m_inv_rolling_capacity[i] == 0.0) continue;  // no contact with rolling friction
       Vec3 m = m_rolling_own[i];
       for (PairIndex q = tstart[i]; q < tstart[i + 1]; ++q) {
         const PairIndex k = tpair[q];
         if (m_pair_contact[k]) m -= m_pair_rolling[k];
       }
-      const Vec3 w_i = predicted(i);
-      for (std::size_t w = 0; w < nw; ++w) {
+      const Vec3& w_i = predicted[i];
+      for (std::uint32_t mask = m_wall_contacts[i]; mask != 0; mask &= mask - 1) {
+        const std::size_t w = static_cast<std::size_t>(__builtin_ctz(mask));
         const double cap = m_wall_rolling_capacity[i * nw + w];
         if (cap == 0.0) continue;
-        const double inertia = cap / (m_rolling_capacity[i] * p.inv_inertia[i]);
+        const double inertia = cap * m_inv_rolling_capacity[i] / p.inv_inertia[i];
         m += contact::rollingTorqueCdt(cap, w_i, inertia, dt);
       }
       p.tx[i] += m.x(); p.ty[i] += m.y(); p.tz[i] += m.z();

@@ -17,6 +17,9 @@
 
 namespace poreflow::engine {
 
+/// Most plane walls a simulation holds (box walls included): wall contacts are a 32-bit mask.
+inline constexpr std::size_t kMaxWalls = 32;
+
 /// Everything that defines a simulation except its particles.
 struct SimulationConfig {
   std::vector<Material> materials;  ///< at least one
@@ -139,9 +142,11 @@ class Simulation {
   std::vector<Vec3> m_pair_force, m_pair_torque_j;  ///< force and tangential torque on j of pair k
   std::vector<double> m_pair_rolling_capacity;    ///< mu_r |F_N| R of pair k [N m]
   std::vector<Vec3> m_pair_rolling;               ///< rolling torque on i of pair k (j: minus it)
-  std::vector<double> m_rolling_capacity;         ///< summed capacity of each particle's contacts
+  std::vector<double> m_inv_rolling_capacity;     ///< 1 / summed capacity of a particle's contacts
+  std::vector<Vec3> m_predicted_omega;            ///< omega + dt T/I before rolling torques
   std::vector<Vec3> m_rolling_own;                ///< rolling torque summed over i's own pairs
-  std::vector<double> m_wall_rolling_capacity;    ///< mu_r |F_N| r per (particle, wall), 0: none
+  std::vector<double> m_wall_rolling_capacity;    ///< mu_r |F_N| r per (particle, wall), if touching
+  std::vector<std::uint32_t> m_wall_contacts;     ///< bit w set: particle touches wall w
   bool m_any_rolling_friction = false;
   std::vector<HistoryEntry> m_pending_history;  ///< saved when the list was invalidated
   Rng m_rng;
