@@ -185,10 +185,12 @@ void Simulation::rebuild() {
 void Simulation::resizeContactArrays() {
   const std::size_t pairs = m_list.pairCount(), n = m_particles.size();
   m_pair_contact.assign(pairs, 0);
-  m_pair_force.resize(pairs);
-  m_pair_torque_j.resize(pairs);
   m_pair_rolling_capacity.resize(pairs);
-  m_pair_rolling.resize(pairs);
+  m_slot_contact.assign(pairs, 0);
+  m_slot_force.resize(pairs);
+  m_slot_torque.resize(pairs);
+  m_slot_capacity.resize(pairs);
+  m_slot_rolling.resize(pairs);
   m_inv_rolling_capacity.assign(n, 0.0);
   m_predicted_omega.resize(n);
   m_rolling_own.resize(n);
@@ -207,6 +209,7 @@ void Simulation::computeForces(bool update_history) {
   const double len[3] = {box.length(0), box.length(1), box.length(2)};
   const auto& row = m_list.rowStart();
   const auto& nbr = m_list.neighbours();
+  const auto& slot = m_list.transposedSlot();
   auto& hist = m_list.history();
   const int threads = m_pool.threads();
   std::vector<OverlapViolation> violation(static_cast<std::size_t>(threads));
@@ -236,6 +239,7 @@ void Simulation::computeForces(bool update_history) {
         const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         if (d2 >= sum_r * sum_r) {
           m_pair_contact[k] = 0;
+          m_slot_contact[slot[k]] = 0;
           if (update_history && !hist[k].isZero(0.0)) hist[k].setZero();
           continue;
         }
@@ -257,11 +261,15 @@ void Simulation::computeForces(bool update_history) {
         if (update_history) hist[k] = h;
         f_i += res.force_i;
         t_i += res.torque_i;
-        m_pair_force[k] = res.force_i;
-        m_pair_torque_j[k] = res.torque_j;
-        m_pair_rolling_capacity[k] = m_pair_table(mat_i, p.material[j]).rolling_friction *
-                                     std::abs(res.normal_force_N) * c.reduced_radius_m;
+        const double capacity = m_pair_table(mat_i, p.material[j]).rolling_friction *
+                                std::abs(res.normal_force_N) * c.reduced_radius_m;
+        m_pair_rolling_capacity[k] = capacity;
         m_pair_contact[k] = 1;
+        const PairIndex m = slot[k];  // scattered writes here, sequential reads in pass 2
+        m_slot_force[m] = res.force_i;
+        m_slot_torque[m] = res.torque_j;
+        m_slot_capacity[m] = capacity;
+        m_slot_contact[m] = 1;
       }
       p.fx[i] = f_i.x(); p.fy[i] = f_i.y(); p.fz[i] = f_i.z();
       p.tx[i] = t_i.x(); p.ty[i] = t_i.y(); p.tz[i] = t_i.z();
@@ -271,7 +279,6 @@ void Simulation::computeForces(bool update_history) {
   // Pass 2, per particle: add the pairs in which it is the second particle, then the walls, in
   // a fixed order, so that the sum does not depend on the thread count; count rolling contacts.
   const auto& tstart = m_list.transposedStart();
-  const auto& tpair = m_list.transposedPairs();
   const std::size_t nw = m_walls.size();
   const bool rolling = m_any_rolling_friction;
   m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int t) {
@@ -286,11 +293,10 @@ void Simulation::computeForces(bool update_history) {
         for (PairIndex k = row[i]; k < row[i + 1]; ++k)
           if (m_pair_contact[k]) capacity += m_pair_rolling_capacity[k];
       for (PairIndex m = tstart[i]; m < tstart[i + 1]; ++m) {
-        const PairIndex k = tpair[m];
-        if (m_pair_contact[k]) {
-          f -= m_pair_force[k];
-          tq += m_pair_torque_j[k];
-          capacity += m_pair_rolling_capacity[k];
+        if (m_slot_contact[m]) {
+          f -= m_slot_force[m];
+          tq += m_slot_torque[m];
+          capacity += m_slot_capacity[m];
         }
       }
       const double ri = p.radius[i];
@@ -363,6 +369,7 @@ void Simulation::applyRollingTorques() {
   const double dt = m_config.dt_s;
   const auto& row = m_list.rowStart();
   const auto& nbr = m_list.neighbours();
+  const auto& slot = m_list.transposedSlot();
   const auto& predicted = m_predicted_omega;
   m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) {
@@ -375,31 +382,25 @@ void Simulation::applyRollingTorques() {
       for (PairIndex k = row[i]; k < row[i + 1]; ++k) {
         if (!m_pair_contact[k]) continue;
         const double cap = m_pair_rolling_capacity[k];
-        if (cap == 0.0) {
-          m_pair_rolling[k].setZero();
-          continue;
-        }
+        if (cap == 0.0) continue;  // pass 4 reads the slot only where the capacity is positive
         const ParticleIndex j = nbr[k];
         const double share = cap * std::min(m_inv_rolling_capacity[i], m_inv_rolling_capacity[j]);
         const double inertia = share / (p.inv_inertia[i] + p.inv_inertia[j]);
         const Vec3 m = contact::rollingTorqueCdt(cap, w_i - predicted[j], inertia, dt);
-        m_pair_rolling[k] = m;
+        m_slot_rolling[slot[k]] = m;
         m_i += m;
       }
       m_rolling_own[i] = m_i;
     }
   });
   const auto& tstart = m_list.transposedStart();
-  const auto& tpair = m_list.transposedPairs();
   const std::size_t nw = m_walls.size();
   m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) {
       if (m_inv_rolling_capacity[i] == 0.0) continue;  // no contact with rolling friction
       Vec3 m = m_rolling_own[i];
-      for (PairIndex q = tstart[i]; q < tstart[i + 1]; ++q) {
-        const PairIndex k = tpair[q];
-        if (m_pair_contact[k]) m -= m_pair_rolling[k];
-      }
+      for (PairIndex q = tstart[i]; q < tstart[i + 1]; ++q)
+        if (m_slot_contact[q] && m_slot_capacity[q] > 0.0) m -= m_slot_rolling[q];
       const Vec3& w_i = predicted[i];
       for (std::uint32_t mask = m_wall_contacts[i]; mask != 0; mask &= mask - 1) {
         const std::size_t w = static_cast<std::size_t>(__builtin_ctz(mask));

@@ -139,9 +139,13 @@ class Simulation {
   // Per-pair results of the last force evaluation, parallel to the list's pairs (pass 1 sums the
   // i side itself; pass 2 gathers the j side).
   std::vector<char> m_pair_contact;
-  std::vector<Vec3> m_pair_force, m_pair_torque_j;  ///< force and tangential torque on j of pair k
   std::vector<double> m_pair_rolling_capacity;    ///< mu_r |F_N| R of pair k [N m]
-  std::vector<Vec3> m_pair_rolling;               ///< rolling torque on i of pair k (j: minus it)
+  // The j side of each pair, in transposed order (slot = NeighbourList::transposedSlot()[k]).
+  std::vector<char> m_slot_contact;
+  std::vector<Vec3> m_slot_force;     ///< force on i of the pair (j gets minus it)
+  std::vector<Vec3> m_slot_torque;    ///< tangential torque on j
+  std::vector<double> m_slot_capacity;  ///< rolling capacity of the pair
+  std::vector<Vec3> m_slot_rolling;   ///< rolling torque on i of the pair (j gets minus it)
   std::vector<double> m_inv_rolling_capacity;     ///< 1 / summed capacity of a particle's contacts
   std::vector<Vec3> m_predicted_omega;            ///< omega + dt T/I before rolling torques
   std::vector<Vec3> m_rolling_own;                ///< rolling torque summed over i's own pairs
