@@ -184,7 +184,9 @@ void Simulation::rebuild() {
 
 void Simulation::resizeContactArrays() {
   const std::size_t pairs = m_list.pairCount(), n = m_particles.size();
-  m_pair_contact.assign(pairs, 0);
+  // "Touched at the last evaluation" is unknown after a rebuild or restore: 1 makes the next
+  // evaluation clear any history that is left.
+  m_pair_contact.assign(pairs, 1);
   m_pair_rolling_capacity.resize(pairs);
   m_slot_contact.assign(pairs, 0);
   m_slot_force.resize(pairs);
@@ -192,10 +194,11 @@ void Simulation::resizeContactArrays() {
   m_slot_capacity.resize(pairs);
   m_slot_rolling.resize(pairs);
   m_inv_rolling_capacity.assign(n, 0.0);
+  m_own_capacity.resize(n);
   m_predicted_omega.resize(n);
   m_rolling_own.resize(n);
   m_wall_rolling_capacity.assign(n * m_walls.size(), 0.0);
-  m_wall_contacts.assign(n, 0);
+  m_wall_contacts.assign(n, ~0u);
 }
 
 void Simulation::computeForces(bool update_history) {
@@ -226,6 +229,7 @@ void Simulation::computeForces(bool update_history) {
       c.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
       c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
       Vec3 f_i = Vec3::Zero(), t_i = Vec3::Zero();
+      double capacity_i = 0.0;
       for (PairIndex k = row[i]; k < row[i + 1]; ++k) {
         const ParticleIndex j = nbr[k];
         double d[3] = {xi - p.x[j], yi - p.y[j], zi - p.z[j]};
@@ -238,9 +242,16 @@ void Simulation::computeForces(bool update_history) {
         const double sum_r = ri + rj;
         const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         if (d2 >= sum_r * sum_r) {
-          m_pair_contact[k] = 0;
+          // The history can only be non-zero if the pair touched at the last evaluation.
+          if (m_pair_contact[k]) {
+            if (update_history) {
+              hist[k].setZero();
+              m_pair_contact[k] = 0;
+            } else {
+              m_pair_rolling_capacity[k] = 0.0;  // flag kept: the history is still to clear
+            }
+          }
           m_slot_contact[slot[k]] = 0;
-          if (update_history && !hist[k].isZero(0.0)) hist[k].setZero();
           continue;
         }
         const double dist = std::sqrt(d2);
@@ -264,6 +275,7 @@ void Simulation::computeForces(bool update_history) {
         const double capacity = m_pair_table(mat_i, p.material[j]).rolling_friction *
                                 std::abs(res.normal_force_N) * c.reduced_radius_m;
         m_pair_rolling_capacity[k] = capacity;
+        capacity_i += capacity;
         m_pair_contact[k] = 1;
         const PairIndex m = slot[k];  // scattered writes here, sequential reads in pass 2
         m_slot_force[m] = res.force_i;
@@ -273,6 +285,7 @@ void Simulation::computeForces(bool update_history) {
       }
       p.fx[i] = f_i.x(); p.fy[i] = f_i.y(); p.fz[i] = f_i.z();
       p.tx[i] = t_i.x(); p.ty[i] = t_i.y(); p.tz[i] = t_i.z();
+      m_own_capacity[i] = capacity_i;
     }
   });
 
@@ -288,10 +301,7 @@ void Simulation::computeForces(bool update_history) {
     c.omega_j.setZero();
     for (std::size_t i = b; i < e; ++i) {
       Vec3 f(p.fx[i], p.fy[i], p.fz[i]), tq(p.tx[i], p.ty[i], p.tz[i]);
-      double capacity = 0.0;  // summed rolling capacity mu_r |F_N| R of i's contacts
-      if (rolling)
-        for (PairIndex k = row[i]; k < row[i + 1]; ++k)
-          if (m_pair_contact[k]) capacity += m_pair_rolling_capacity[k];
+      double capacity = m_own_capacity[i];  // summed rolling capacity mu_r |F_N| R of i's contacts
       for (PairIndex m = tstart[i]; m < tstart[i + 1]; ++m) {
         if (m_slot_contact[m]) {
           f -= m_slot_force[m];
@@ -301,15 +311,24 @@ void Simulation::computeForces(bool update_history) {
       }
       const double ri = p.radius[i];
       const Vec3 xi(p.x[i], p.y[i], p.z[i]);
+      const std::uint32_t touched_before = m_wall_contacts[i];
       std::uint32_t wall_contacts = 0;
       for (std::size_t w = 0; w < nw; ++w) {
         const Wall& wall = m_walls[w];
-        Vec3& wh = m_wall_history[i * nw + w];
         const double overlap = ri - (xi - wall.point_m).dot(wall.normal);
         if (overlap <= 0.0) {
-          if (update_history && !wh.isZero(0.0)) wh.setZero();  // read, write only if needed
+          // The history can only be non-zero if the particle touched this wall last time.
+          if (touched_before >> w & 1u) {
+            if (update_history) {
+              m_wall_history[i * nw + w].setZero();
+            } else {  // bit kept: the history is still to clear
+              wall_contacts |= 1u << w;
+              m_wall_rolling_capacity[i * nw + w] = 0.0;
+            }
+          }
           continue;
         }
+        Vec3& wh = m_wall_history[i * nw + w];
         wall_contacts |= 1u << w;
         if (overlap > frac * ri && !bad.found)
           bad = {true, static_cast<ParticleIndex>(i), -static_cast<long>(w) - 2, overlap, ri};
@@ -464,10 +483,9 @@ void Simulation::kick(double half) {
   m_pool.parallelFor(p.size(), [&](std::size_t b, std::size_t e, int t) {
     for (std::size_t i = b; i < e; ++i) {
       halfKick(p, i, g, half);
-      // One test per particle catches NaN or Inf in any component (a sum of finite values that
-      // overflows is also a blow-up).
-      const double s = p.x[i] + p.y[i] + p.z[i] + p.vx[i] + p.vy[i] + p.vz[i] + p.wx[i] +
-                       p.wy[i] + p.wz[i];
+      // One test per particle catches NaN or Inf in any velocity component (positions follow
+      // from velocities; a sum of finite values that overflows is also a blow-up).
+      const double s = p.vx[i] + p.vy[i] + p.vz[i] + p.wx[i] + p.wy[i] + p.wz[i];
       if (!std::isfinite(s) && bad[static_cast<std::size_t>(t)] == p.size())
         bad[static_cast<std::size_t>(t)] = i;
     }
@@ -479,7 +497,7 @@ void Simulation::kick(double half) {
 void Simulation::reportNonFinite(std::size_t i) const {
   std::ostringstream os;
   os << "blow-up at step " << m_step << " (t = " << m_time_s << " s): particle id "
-     << m_particles.id[i] << " has a non-finite position or velocity; likely cause: the time step dt = "
+     << m_particles.id[i] << " has a non-finite velocity; likely cause: the time step dt = "
      << m_config.dt_s << " s is too large (it must stay well below the Rayleigh time)";
   throw BlowUpError(os.str());
 }

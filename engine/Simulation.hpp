@@ -146,6 +146,7 @@ class Simulation {
   std::vector<Vec3> m_slot_torque;    ///< tangential torque on j
   std::vector<double> m_slot_capacity;  ///< rolling capacity of the pair
   std::vector<Vec3> m_slot_rolling;   ///< rolling torque on i of the pair (j gets minus it)
+  std::vector<double> m_own_capacity;             ///< capacity summed over i's own pairs (pass 1)
   std::vector<double> m_inv_rolling_capacity;     ///< 1 / summed capacity of a particle's contacts
   std::vector<Vec3> m_predicted_omega;            ///< omega + dt T/I before rolling torques
   std::vector<Vec3> m_rolling_own;                ///< rolling torque summed over i's own pairs
