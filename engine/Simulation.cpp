@@ -139,7 +139,7 @@ double Simulation::kineticEnergy() const {
 void Simulation::prepare() {
   if (!m_list_valid) rebuild();
   if (!m_forces_valid) {
-    computeForces(false);
+    computeForces(false, false);
     m_forces_valid = true;
   }
 }
@@ -201,7 +201,7 @@ void Simulation::resizeContactArrays() {
   m_wall_contacts.assign(n, ~0u);
 }
 
-void Simulation::computeForces(bool update_history) {
+void Simulation::computeForces(bool update_history, bool close_step) {
   auto& p = m_particles;
   const std::size_t n = p.size();
   const double dt = m_config.dt_s;
@@ -216,6 +216,7 @@ void Simulation::computeForces(bool update_history) {
   auto& hist = m_list.history();
   const int threads = m_pool.threads();
   std::vector<OverlapViolation> violation(static_cast<std::size_t>(threads));
+  m_nonfinite.assign(static_cast<std::size_t>(threads), n);
 
   // Pass 1, per row particle i: normal and tangential laws of every listed pair (i, j). The i side
   // is summed here in row order; the j side (force and torque on j) goes to the pair arrays.
@@ -358,10 +359,11 @@ void Simulation::computeForces(bool update_history) {
       }
       p.fx[i] = f.x(); p.fy[i] = f.y(); p.fz[i] = f.z();
       p.tx[i] = tq.x(); p.ty[i] = tq.y(); p.tz[i] = tq.z();
+      if (close_step && !rolling) closeStep(i, t);
     }
   });
 
-  if (rolling) applyRollingTorques();
+  if (rolling) applyRollingTorques(close_step);
 
   const OverlapViolation* worst = nullptr;
   for (const auto& v : violation)
@@ -378,9 +380,11 @@ void Simulation::computeForces(bool update_history) {
        << " s is too large for the impact speeds, or particles were placed overlapping";
     throw BlowUpError(os.str());
   }
+  for (std::size_t b : m_nonfinite)
+    if (b != n) reportNonFinite(b);
 }
 
-void Simulation::applyRollingTorques() {
+void Simulation::applyRollingTorques(bool close_step) {
   // Passes 3 and 4: the rolling torque of every contact from the spins the particles would reach
   // this step under all their other torques (RollingCdt.hpp), gathered in a fixed order.
   auto& p = m_particles;
@@ -414,9 +418,12 @@ void Simulation::applyRollingTorques() {
   });
   const auto& tstart = m_list.transposedStart();
   const std::size_t nw = m_walls.size();
-  m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int) {
+  m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int t) {
     for (std::size_t i = b; i < e; ++i) {
-      if (m_inv_rolling_capacity[i] == 0.0) continue;  // no contact with rolling friction
+      if (m_inv_rolling_capacity[i] == 0.0) {  // no contact with rolling friction
+        if (close_step) closeStep(i, t);
+        continue;
+      }
       Vec3 m = m_rolling_own[i];
       for (PairIndex q = tstart[i]; q < tstart[i + 1]; ++q)
         if (m_slot_contact[q] && m_slot_capacity[q] > 0.0) m -= m_slot_rolling[q];
@@ -429,6 +436,7 @@ void Simulation::applyRollingTorques() {
         m += contact::rollingTorqueCdt(cap, w_i, inertia, dt);
       }
       p.tx[i] += m.x(); p.ty[i] += m.y(); p.tz[i] += m.z();
+      if (close_step) closeStep(i, t);
     }
   });
 }
@@ -476,22 +484,14 @@ double Simulation::drift() {
   return *std::max_element(max_d2.begin(), max_d2.end());
 }
 
-void Simulation::kick(double half) {
+void Simulation::closeStep(std::size_t i, int thread) {
   auto& p = m_particles;
-  const Vec3 g = m_config.gravity_m_per_s2;
-  std::vector<std::size_t> bad(static_cast<std::size_t>(m_pool.threads()), p.size());
-  m_pool.parallelFor(p.size(), [&](std::size_t b, std::size_t e, int t) {
-    for (std::size_t i = b; i < e; ++i) {
-      halfKick(p, i, g, half);
-      // One test per particle catches NaN or Inf in any velocity component (positions follow
-      // from velocities; a sum of finite values that overflows is also a blow-up).
-      const double s = p.vx[i] + p.vy[i] + p.vz[i] + p.wx[i] + p.wy[i] + p.wz[i];
-      if (!std::isfinite(s) && bad[static_cast<std::size_t>(t)] == p.size())
-        bad[static_cast<std::size_t>(t)] = i;
-    }
-  });
-  for (std::size_t b : bad)
-    if (b != p.size()) reportNonFinite(b);
+  halfKick(p, i, m_config.gravity_m_per_s2, 0.5 * m_config.dt_s);
+  // One test per particle catches NaN or Inf in any velocity component (positions follow from
+  // velocities; a sum of finite values that overflows is also a blow-up).
+  const double s = p.vx[i] + p.vy[i] + p.vz[i] + p.wx[i] + p.wy[i] + p.wz[i];
+  auto& bad = m_nonfinite[static_cast<std::size_t>(thread)];
+  if (!std::isfinite(s) && bad == p.size()) bad = i;
 }
 
 void Simulation::reportNonFinite(std::size_t i) const {
@@ -513,11 +513,9 @@ void Simulation::step() {
   const double half_skin = 0.5 * m_config.skin_m;
   if (!m_list_valid || max_d2 > half_skin * half_skin) rebuild();
   const auto t2 = Clock::now();
-  computeForces(true);
+  computeForces(true, true);
   const auto t3 = Clock::now();
-  kick(0.5 * m_config.dt_s);
-  const auto t4 = Clock::now();
-  m_times.integrate_s += seconds(t0, t1) + seconds(t3, t4);
+  m_times.integrate_s += seconds(t0, t1);
   m_times.neighbour_s += seconds(t1, t2);
   m_times.force_s += seconds(t2, t3);
 }

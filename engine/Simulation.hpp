@@ -41,8 +41,8 @@ struct SimulationConfig {
 /// Wall-clock seconds spent in each phase of the step, for the benchmark's split.
 struct PhaseTimes {
   double neighbour_s = 0.0;  ///< displacement checks, re-sorting and list builds
-  double force_s = 0.0;      ///< pair and wall contacts, gather
-  double integrate_s = 0.0;  ///< kicks and drift
+  double force_s = 0.0;      ///< pair and wall contacts, gather, and the closing half kick
+  double integrate_s = 0.0;  ///< opening half kick and drift
 };
 
 /// Summary of the contacts of one particle, for trajectory output.
@@ -121,10 +121,13 @@ class Simulation {
 
  private:
   void rebuild();
-  void computeForces(bool update_history);
-  void applyRollingTorques();
+  /// All contact forces and torques of the current state. With close_step, each particle's
+  /// closing half kick (and its NaN check) follows as soon as its force is complete, which
+  /// saves a pass over the particles.
+  void computeForces(bool update_history, bool close_step);
+  void applyRollingTorques(bool close_step);
+  void closeStep(std::size_t i, int thread);
   void resizeContactArrays();
-  void kick(double half_dt);
   /// Drift plus periodic wrap; returns the largest squared displacement since the last build.
   double drift();
   [[noreturn]] void reportNonFinite(std::size_t i) const;
@@ -153,6 +156,7 @@ class Simulation {
   std::vector<double> m_wall_rolling_capacity;    ///< mu_r |F_N| r per (particle, wall), if touching
   std::vector<std::uint32_t> m_wall_contacts;     ///< bit w set: particle touches wall w
   bool m_any_rolling_friction = false;
+  std::vector<std::size_t> m_nonfinite;           ///< per thread: first non-finite particle
   std::vector<HistoryEntry> m_pending_history;  ///< saved when the list was invalidated
   Rng m_rng;
   double m_time_s = 0.0;
