@@ -40,7 +40,8 @@ PairProperties mixMaterials(const Material& a, const Material& b) {
   const double e = 0.5 * (a.restitution + b.restitution);
   return PairProperties{1.0 / inv_e, 1.0 / inv_g, dampingRatioFromRestitution(e),
                         0.5 * (a.sliding_friction + b.sliding_friction),
-                        0.5 * (a.rolling_friction + b.rolling_friction)};
+                        0.5 * (a.rolling_friction + b.rolling_friction),
+                        std::sqrt(4.0 * inv_e / inv_g)};
 }
 
 PairTable::PairTable(const std::vector<Material>& materials) : m_count(materials.size()) {

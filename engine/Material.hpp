@@ -30,6 +30,9 @@ struct PairProperties {
   double damping_ratio;         ///< beta = -ln e / sqrt(ln^2 e + pi^2)  (below Eq. B4), >= 0
   double sliding_friction;      ///< mu_s of the pair
   double rolling_friction;      ///< mu_r of the pair
+  /// sqrt(k_T / k_n) = sqrt(4 G* / E*): eta_T = eta_N times this (both from Eq. B4), which
+  /// spares the contact loop a square root.
+  double tangential_damping_factor;
 };
 
 /// Damping factor beta of the paper for a coefficient of restitution e in (0, 1].

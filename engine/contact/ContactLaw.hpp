@@ -57,10 +57,10 @@ struct ContactResult {
       hertzNormal(pp.effective_modulus_Pa, pp.damping_ratio, c.reduced_radius_m,
                   c.effective_mass_kg, c.overlap_m, vn, sw.tensile_normal_force);
   const double fn_abs = std::abs(fn.total);
-  const Vec3 ft = mindlinTangential(pp.effective_shear_Pa, pp.damping_ratio, fn.sqrt_r_delta,
-                                    c.effective_mass_kg, vt, n, dt_s, sw.tangential_dashpot,
+  // eta_T from eta_N: sqrt(k_T m*) = sqrt(k_n m*) sqrt(k_T/k_n), one square root less.
+  const double eta_t = sw.tangential_dashpot ? fn.eta_n * pp.tangential_damping_factor : 0.0;
+  const Vec3 ft = mindlinTangential(pp.effective_shear_Pa, fn.sqrt_r_delta, eta_t, vt, n, dt_s,
                                     pp.sliding_friction * fn_abs, history);
-
   const Vec3 n_cross_ft = n.cross(ft);
 
   ContactResult r;

@@ -15,6 +15,7 @@ struct NormalForce {
   double damping;     ///< F_ND = eta_N (v_ij . n_ij) [N], eta_N <= 0          (Eq. B2b, B4)
   double total;       ///< F_N = F_NE + F_ND [N]; clamped at 0 when tensile is not allowed
   double sqrt_r_delta;  ///< sqrt(R delta_n) [m], reused by the tangential law
+  double eta_n;         ///< eta_N [kg/s], Eq. B4
 };
 
 /// @param effective_modulus_Pa E* (Eq. B3a)
@@ -34,7 +35,7 @@ inline NormalForce hertzNormal(double effective_modulus_Pa, double damping_ratio
   const double damping = eta_n * normal_velocity_m_per_s;
   double total = elastic + damping;
   if (!allow_tensile && total < 0.0) total = 0.0;
-  return NormalForce{elastic, damping, total, sqrt_rd};
+  return NormalForce{elastic, damping, total, sqrt_rd, eta_n};
 }
 
 }  // namespace poreflow::engine::contact

@@ -25,14 +25,14 @@ namespace poreflow::engine::contact {
 ///
 /// @param effective_shear_Pa G*
 /// @param sqrt_r_delta_m sqrt(R delta_n) from hertzNormal
+/// @param eta_t eta_T = -2 sqrt(5/6) beta sqrt(k_T m*) [kg/s], 0 with the dashpot off
 /// @param tangential_velocity v_t [m/s], the contact-point relative velocity less its normal part
 /// @param normal unit normal n_ij (from j to i)
 /// @param coulomb_limit_N mu_s |F_N|
 /// @param history delta_T [m], in and out
-inline Vec3 mindlinTangential(double effective_shear_Pa, double damping_ratio,
-                              double sqrt_r_delta_m, double effective_mass_kg,
+inline Vec3 mindlinTangential(double effective_shear_Pa, double sqrt_r_delta_m, double eta_t,
                               const Vec3& tangential_velocity, const Vec3& normal, double dt_s,
-                              bool dashpot_on, double coulomb_limit_N, Vec3& history) {
+                              double coulomb_limit_N, Vec3& history) {
   const double h2 = history.squaredNorm();
   if (h2 > 0.0) {
     history -= history.dot(normal) * normal;
@@ -42,8 +42,6 @@ inline Vec3 mindlinTangential(double effective_shear_Pa, double damping_ratio,
   history += tangential_velocity * dt_s;
 
   const double k_t = 8.0 * effective_shear_Pa * sqrt_r_delta_m;
-  const double eta_t =
-      dashpot_on ? -kDampingPrefactor * damping_ratio * std::sqrt(k_t * effective_mass_kg) : 0.0;
   const double cap2 = coulomb_limit_N * coulomb_limit_N;
   Vec3 spring = -k_t * history;
   const double s2 = spring.squaredNorm();

@@ -49,7 +49,7 @@ TEST(MindlinTangential, ElasticBelowCoulombLimit) {
   const Vec3 n = Vec3::UnitZ();
   const Vec3 vt(1e-3, 0, 0);
   const double dt = 1e-6, g = 3e6, srd = 1e-5;
-  const Vec3 f = mindlinTangential(g, 0.0, srd, kM, vt, n, dt, true, 1.0, h);
+  const Vec3 f = mindlinTangential(g, srd, 0.0, vt, n, dt, 1.0, h);
   EXPECT_NEAR(h.x(), 1e-9, 1e-24);
   EXPECT_NEAR(f.x(), -8 * g * srd * 1e-9, 1e-18);
   EXPECT_EQ(f.y(), 0.0);
@@ -60,7 +60,8 @@ TEST(MindlinTangential, CoulombCapResetsSpring) {
   const Vec3 n = Vec3::UnitZ();
   const Vec3 vt(1e-2, 0, 0);
   const double g = 3e6, srd = 1e-5, beta = dampingRatioFromRestitution(0.6), cap = 1e-6;
-  const Vec3 f = mindlinTangential(g, beta, srd, kM, vt, n, 1e-7, true, cap, h);
+  const double eta = -2 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(8 * g * srd * kM);
+  const Vec3 f = mindlinTangential(g, srd, eta, vt, n, 1e-7, cap, h);
   EXPECT_NEAR(f.norm(), cap, 1e-18);
   EXPECT_LT(f.x(), 0.0);
   // The spring alone exceeded the cap: it is scaled back to carry exactly the cap.
@@ -79,7 +80,7 @@ TEST(MindlinTangential, DashpotAloneAboveCapDoesNotResetSpring) {
   const double kt = 8 * g * srd;
   const double eta = -2 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(kt * kM);
   const double cap = 0.5 * std::abs(eta) * 0.1;
-  const Vec3 f = mindlinTangential(g, beta, srd, kM, vt, n, dt, true, cap, h);
+  const Vec3 f = mindlinTangential(g, srd, eta, vt, n, dt, cap, h);
   EXPECT_NEAR(f.norm(), cap, 1e-15 * cap);
   EXPECT_NEAR(h.x(), 0.1 * dt, 1e-22);
 }
@@ -87,7 +88,7 @@ TEST(MindlinTangential, DashpotAloneAboveCapDoesNotResetSpring) {
 TEST(MindlinTangential, HistoryIsRotatedIntoTangentPlaneKeepingMagnitude) {
   Vec3 h(1e-8, 0, 0);
   const Vec3 n = Vec3(1, 0, 1).normalized();  // the normal has turned
-  mindlinTangential(3e6, 0.0, 1e-5, kM, Vec3::Zero(), n, 1e-6, true, 1.0, h);
+  mindlinTangential(3e6, 1e-5, 0.0, Vec3::Zero(), n, 1e-6, 1.0, h);
   EXPECT_NEAR(h.dot(n), 0.0, 1e-22);
   EXPECT_NEAR(h.norm(), 1e-8, 1e-20);
 }
@@ -109,6 +110,18 @@ TEST(RollingCdt, GuardStopsRotationWithoutReversingIt) {
   EXPECT_NEAR(m.y(), -inertia * 1e-6 / dt, 1e-30);
   EXPECT_NEAR(w.y() + m.y() * dt / inertia, 0.0, 1e-18);
   EXPECT_EQ(rollingTorqueCdt(0.3 * 1e-6 * kR, Vec3::Zero(), inertia, dt), Vec3::Zero());
+}
+
+TEST(ContactLaw, TangentialDampingFromNormalDampingFollowsEqB4) {
+  // eta_T = -2 sqrt(5/6) beta sqrt(k_T m*) with k_T = 8 G* sqrt(R delta): the pair table's factor
+  // times eta_N must give it.
+  Material m;
+  const PairProperties pp = mixMaterials(m, m);
+  const double delta = 1e-6;
+  const NormalForce fn = hertzNormal(pp.effective_modulus_Pa, pp.damping_ratio, kR, kM, delta, 0.0, true);
+  const double kt = 8 * pp.effective_shear_Pa * std::sqrt(kR * delta);
+  const double eta_t = -2 * std::sqrt(5.0 / 6.0) * pp.damping_ratio * std::sqrt(kt * kM);
+  EXPECT_NEAR(fn.eta_n * pp.tangential_damping_factor, eta_t, 1e-12 * std::abs(eta_t));
 }
 
 TEST(ContactLaw, ActionEqualsReactionAndTorqueBalance) {

@@ -144,8 +144,12 @@ TEST(Packing, PouredBedSettlesAtTheRandomPackingFractionOfFrictionalSpheres) {
   ASSERT_TRUE(res.settled) << "KE criterion not met in " << ss.max_steps << " steps";
   EXPECT_LT(res.ke_per_particle_J, ss.ke_ratio * mass * g * kDp);
   EXPECT_TRUE(inside) << "a particle left the box";
-  // Mean speed ~1e-3 sqrt(g dp) at the criterion; no particle much faster (no rattler flying).
-  EXPECT_LT(v_max, 2e-2 * std::sqrt(g * kDp));
+  // Mean speed ~1e-3 sqrt(g dp) at the criterion, and no particle still falling or flying: one
+  // falling from even a diameter above the bed would move at sqrt(2 g dp) = 1.4 sqrt(g dp). The
+  // last surface spheres rolling into their dips are slower than 0.1 sqrt(g dp) (measured
+  // 1.8e-2 and 2.3e-2 sqrt(g dp) in runs that differ only by rounding; the bound leaves room for
+  // that chaos without letting a falling sphere pass).
+  EXPECT_LT(v_max, 0.1 * std::sqrt(g * kDp));
 
   // Profile over the full width, for the record.
   std::printf("  phi(z), full width, bins of 1 dp:");
