@@ -354,8 +354,10 @@ void Simulation::computeForces(bool update_history, bool close_step) {
       }
       m_wall_contacts[i] = wall_contacts;
       if (rolling) {
+        // Passes 3 and 4 read omega* only of particles with a rolling contact.
         m_inv_rolling_capacity[i] = capacity > 0.0 ? 1.0 / capacity : 0.0;
-        m_predicted_omega[i] = Vec3(p.wx[i], p.wy[i], p.wz[i]) + (dt * p.inv_inertia[i]) * tq;
+        if (capacity > 0.0)
+          m_predicted_omega[i] = Vec3(p.wx[i], p.wy[i], p.wz[i]) + (dt * p.inv_inertia[i]) * tq;
       }
       p.fx[i] = f.x(); p.fy[i] = f.y(); p.fz[i] = f.z();
       p.tx[i] = tq.x(); p.ty[i] = tq.y(); p.tz[i] = tq.z();
