@@ -291,7 +291,7 @@ void Simulation::computeForces(bool update_history, bool close_step) {
   });
 
   // Pass 2, per particle: add the pairs in which it is the second particle, then the walls, in
-  // a fixed order, so that the sum does not depend on the thread count; count rolling contacts.
+  // a fixed order, so that the sum does not depend on the thread count; sum rolling capacities.
   const auto& tstart = m_list.transposedStart();
   const std::size_t nw = m_walls.size();
   const bool rolling = m_any_rolling_friction;
