@@ -410,8 +410,8 @@ void Simulation::applyRollingTorques(bool close_step) {
         if (cap == 0.0) continue;  // pass 4 reads the slot only where the capacity is positive
         const ParticleIndex j = nbr[k];
         const double share = cap * std::min(m_inv_rolling_capacity[i], m_inv_rolling_capacity[j]);
-        const double inertia = share / (p.inv_inertia[i] + p.inv_inertia[j]);
-        const Vec3 m = contact::rollingTorqueCdt(cap, w_i - predicted[j], inertia, dt);
+        const double stop_gain = share / ((p.inv_inertia[i] + p.inv_inertia[j]) * dt);
+        const Vec3 m = contact::rollingTorqueCdt(cap, w_i - predicted[j], stop_gain);
         m_slot_rolling[slot[k]] = m;
         m_i += m;
       }
@@ -434,8 +434,8 @@ void Simulation::applyRollingTorques(bool close_step) {
         const std::size_t w = static_cast<std::size_t>(__builtin_ctz(mask));
         const double cap = m_wall_rolling_capacity[i * nw + w];
         if (cap == 0.0) continue;
-        const double inertia = cap * m_inv_rolling_capacity[i] / p.inv_inertia[i];
-        m += contact::rollingTorqueCdt(cap, w_i, inertia, dt);
+        const double stop_gain = cap * m_inv_rolling_capacity[i] / (p.inv_inertia[i] * dt);
+        m += contact::rollingTorqueCdt(cap, w_i, stop_gain);
       }
       p.tx[i] += m.x(); p.ty[i] += m.y(); p.tz[i] += m.z();
       if (close_step) closeStep(i, t);

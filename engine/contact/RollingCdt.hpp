@@ -24,15 +24,16 @@ namespace poreflow::engine::contact {
 ///
 /// @param max_torque_Nm mu_r |F_N| R [N m], R the reduced radius (a wall: the sphere's radius)
 /// @param predicted_relative_omega omega* [rad/s]
-/// @param stop_inertia_kg_m2 I_stop as above
+/// @param stop_gain_Nms I_stop / dt [N m s]: the torque per unit of relative spin that stops it
+///        within one step
 inline Vec3 rollingTorqueCdt(double max_torque_Nm, const Vec3& predicted_relative_omega,
-                             double stop_inertia_kg_m2, double dt_s) {
-  const double w = predicted_relative_omega.norm();
-  if (w == 0.0) return Vec3::Zero();
-  double magnitude = max_torque_Nm;
-  const double stop_in_one_step = stop_inertia_kg_m2 * w / dt_s;
-  if (magnitude > stop_in_one_step) magnitude = stop_in_one_step;
-  return (-magnitude / w) * predicted_relative_omega;
+                             double stop_gain_Nms) {
+  const double w2 = predicted_relative_omega.squaredNorm();
+  if (w2 == 0.0) return Vec3::Zero();
+  // Guarded (the stopping torque k |omega*| is below the capacity): M = -k omega*, no sqrt.
+  if (max_torque_Nm * max_torque_Nm > stop_gain_Nms * stop_gain_Nms * w2)
+    return -stop_gain_Nms * predicted_relative_omega;
+  return (-max_torque_Nm / std::sqrt(w2)) * predicted_relative_omega;
 }
 
 }  // namespace poreflow::engine::contact

@@ -96,7 +96,7 @@ TEST(MindlinTangential, HistoryIsRotatedIntoTangentPlaneKeepingMagnitude) {
 TEST(RollingCdt, FullTorqueWhileRolling) {
   const Vec3 w(0, 100.0, 0);
   const double inertia = 1e-15, dt = 1e-6;
-  const Vec3 m = rollingTorqueCdt(0.3 * 1e-6 * kR, w, inertia, dt);
+  const Vec3 m = rollingTorqueCdt(0.3 * 1e-6 * kR, w, inertia / dt);
   // I w / dt = 1e-7 exceeds mu_r F R = 2.25e-11, so the paper's torque applies.
   EXPECT_NEAR(m.y(), -0.3 * 1e-6 * kR, 1e-20);
   EXPECT_EQ(m.x(), 0.0);
@@ -105,11 +105,11 @@ TEST(RollingCdt, FullTorqueWhileRolling) {
 TEST(RollingCdt, GuardStopsRotationWithoutReversingIt) {
   const Vec3 w(0, 1e-6, 0);
   const double inertia = 1e-15, dt = 1e-6;
-  const Vec3 m = rollingTorqueCdt(0.3 * 1e-6 * kR, w, inertia, dt);
+  const Vec3 m = rollingTorqueCdt(0.3 * 1e-6 * kR, w, inertia / dt);
   // Capped at I w / dt: one step of this torque brings w to exactly zero, not beyond.
   EXPECT_NEAR(m.y(), -inertia * 1e-6 / dt, 1e-30);
   EXPECT_NEAR(w.y() + m.y() * dt / inertia, 0.0, 1e-18);
-  EXPECT_EQ(rollingTorqueCdt(0.3 * 1e-6 * kR, Vec3::Zero(), inertia, dt), Vec3::Zero());
+  EXPECT_EQ(rollingTorqueCdt(0.3 * 1e-6 * kR, Vec3::Zero(), inertia / dt), Vec3::Zero());
 }
 
 TEST(ContactLaw, TangentialDampingFromNormalDampingFollowsEqB4) {
