@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -10,6 +11,22 @@ namespace poreflow::cli {
 
 using namespace poreflow::engine;
 
+namespace {
+/// Parses a whole decimal integer option value, naming the option when it is not one.
+long long integerOption(const std::string& option, const std::string& text) {
+  std::size_t used = 0;
+  long long v = 0;
+  try {
+    v = std::stoll(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size())
+    throw InputError(option + " expects an integer, got '" + text + "'");
+  return v;
+}
+}  // namespace
+
 int benchCommand(const Args& args) {
   std::string case_name, cache_dir = defaultCacheDir(), liggghts_data;
   int threads = 1;
@@ -19,11 +36,12 @@ int benchCommand(const Args& args) {
     if (k + 1 >= args.size()) throw InputError("option " + args[k] + " needs a value");
     return args[++k];
   };
+  try {
   for (std::size_t k = 0; k < args.size(); ++k) {
     const std::string& a = args[k];
     if (a == "--case") case_name = value(k);
-    else if (a == "--threads") threads = std::stoi(value(k));
-    else if (a == "--steps") steps = std::stoll(value(k));
+    else if (a == "--threads") threads = static_cast<int>(std::clamp(integerOption(a, value(k)), -1LL, 100000LL));
+    else if (a == "--steps") steps = integerOption(a, value(k));
     else if (a == "--json") json = true;
     else if (a == "--cache-dir") cache_dir = value(k);
     else if (a == "--write-liggghts-data") liggghts_data = value(k);
@@ -31,6 +49,10 @@ int benchCommand(const Args& args) {
       std::fprintf(stderr, "poreflow bench: unknown option '%s'\n", a.c_str());
       return 2;
     }
+  }
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "poreflow bench: %s\n", e.what());
+    return 2;
   }
   if (case_name != "bed" && case_name != "pour") {
     std::fputs("poreflow bench: --case must be bed or pour\n", stderr);

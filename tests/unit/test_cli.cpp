@@ -77,8 +77,32 @@ TEST(Cli, BadSceneGetsANamedErrorAndStatus2) {
   fs::remove_all(dir);
 }
 
-TEST(Cli, BenchRejectsUnknownCase) {
+TEST(Cli, BenchRejectsBadOptions) {
   const Result r = run("bench --case nope");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.out.find("bed or pour"), std::string::npos);
+  const Result t = run("bench --case pour --threads two");
+  EXPECT_EQ(t.status, 2);
+  EXPECT_NE(t.out.find("--threads expects an integer, got 'two'"), std::string::npos) << t.out;
+  const Result s = run("bench --case pour --steps 0");
+  EXPECT_EQ(s.status, 2);
+  EXPECT_NE(s.out.find("--steps must be >= 1"), std::string::npos) << s.out;
+  const Result z = run("bench --case pour --threads 0");
+  EXPECT_EQ(z.status, 2);
+  EXPECT_NE(z.out.find("--threads must lie in [1, 256]"), std::string::npos) << z.out;
+}
+
+TEST(Cli, BenchPourPrintsTheScriptInterface) {
+  // A short real run: the JSON keys other tools read (README "Benchmarks").
+  const Result r = run("bench --case pour --steps 20 --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  for (const char* key : {"case", "particles", "steps", "threads", "dt_s", "wall_s",
+                          "particle_steps_per_second"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["case"], "pour");
+  EXPECT_EQ(j["particles"], 20000);
+  EXPECT_EQ(j["steps"], 20);
+  EXPECT_EQ(j["dt_s"], 2.32e-6);
+  EXPECT_GT(j["particle_steps_per_second"].get<double>(), 0.0);
 }
