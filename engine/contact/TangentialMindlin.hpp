@@ -11,9 +11,9 @@ namespace poreflow::engine::contact {
 /// Advances the tangential spring elongation delta_T (the contact history) by one step and
 /// returns the tangential force on i.
 ///
-/// delta_T is first rotated into the current tangent plane (magnitude kept, so that a rolling
-/// contact does not lose its stored force), then integrated with the tangential contact-point
-/// velocity: delta_T += v_t dt. The force is F_S = -k_T delta_T + eta_T v_t with
+/// delta_T is first projected onto the current tangent plane (as DESIGN.md and LIGGGHTS do; a
+/// normal turning by theta per step shortens it by theta^2/2, a loss that vanishes as dt -> 0),
+/// then integrated with the tangential contact-point velocity: delta_T += v_t dt. The force is F_S = -k_T delta_T + eta_T v_t with
 /// k_T = 8 G* sqrt(R delta_n) and eta_T = -2 sqrt(5/6) beta sqrt(k_T m*). When |F_S| exceeds
 /// Coulomb (Eq. B2c, F_S = min[k_T delta_T + eta_T v_t, mu_s F_N]): when the spring alone exceeds
 /// mu_s |F_N| the contact slides and delta_T is scaled back so that |k_T delta_T| = mu_s |F_N|;
@@ -33,12 +33,7 @@ namespace poreflow::engine::contact {
 inline Vec3 mindlinTangential(double effective_shear_Pa, double sqrt_r_delta_m, double eta_t,
                               const Vec3& tangential_velocity, const Vec3& normal, double dt_s,
                               double coulomb_limit_N, Vec3& history) {
-  const double h2 = history.squaredNorm();
-  if (h2 > 0.0) {
-    history -= history.dot(normal) * normal;
-    const double h2_tangent = history.squaredNorm();
-    if (h2_tangent > 0.0) history *= std::sqrt(h2 / h2_tangent);
-  }
+  history -= history.dot(normal) * normal;
   history += tangential_velocity * dt_s;
 
   const double k_t = 8.0 * effective_shear_Pa * sqrt_r_delta_m;

@@ -85,12 +85,12 @@ TEST(MindlinTangential, DashpotAloneAboveCapDoesNotResetSpring) {
   EXPECT_NEAR(h.x(), 0.1 * dt, 1e-22);
 }
 
-TEST(MindlinTangential, HistoryIsRotatedIntoTangentPlaneKeepingMagnitude) {
+TEST(MindlinTangential, HistoryIsProjectedOntoTangentPlane) {
   Vec3 h(1e-8, 0, 0);
-  const Vec3 n = Vec3(1, 0, 1).normalized();  // the normal has turned
+  const Vec3 n = Vec3(1, 0, 1).normalized();  // the normal has turned by 45 degrees
   mindlinTangential(3e6, 1e-5, 0.0, Vec3::Zero(), n, 1e-6, 1.0, h);
   EXPECT_NEAR(h.dot(n), 0.0, 1e-22);
-  EXPECT_NEAR(h.norm(), 1e-8, 1e-20);
+  EXPECT_NEAR(h.norm(), 1e-8 * std::sqrt(0.5), 1e-20);  // the projection of (1e-8, 0, 0)
 }
 
 TEST(RollingCdt, FullTorqueWhileRolling) {
