@@ -40,9 +40,9 @@ struct SimulationConfig {
 
 /// Wall-clock seconds spent in each phase of the step, for the benchmark's split.
 struct PhaseTimes {
-  double neighbour_s = 0.0;  ///< displacement checks, re-sorting and list builds
+  double neighbour_s = 0.0;  ///< re-sorting and list builds (the displacement check is in drift)
   double force_s = 0.0;      ///< pair and wall contacts, gather, and the closing half kick
-  double integrate_s = 0.0;  ///< opening half kick and drift
+  double integrate_s = 0.0;  ///< opening half kick, drift and the displacement check
 };
 
 /// Summary of the contacts of one particle, for trajectory output.
