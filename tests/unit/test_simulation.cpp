@@ -60,6 +60,15 @@ TEST(Simulation, RejectsBadParticlesAndSteps) {
   EXPECT_NE(expectInputError([&] { Simulation s(c, pool); }).find("dt_s"), std::string::npos);
 }
 
+TEST(Simulation, RejectsMoreWallsThanTheContactMaskHolds) {
+  ThreadPool pool(1);
+  SimulationConfig c = paperBox();
+  c.walls.resize(kMaxWalls - 6 + 1);
+  EXPECT_NE(expectInputError([&] { Simulation s(c, pool); }).find("walls: at most 26"), std::string::npos);
+  c.walls.resize(kMaxWalls - 6);
+  EXPECT_NO_THROW(Simulation(c, pool));
+}
+
 TEST(Simulation, DefaultTimeStepOfThePaper) {
   Material m;
   // 0.2 T_R for dp = 0.3 mm is the 2.32e-6 s of the bench (issue text), to 0.5%.
