@@ -18,6 +18,14 @@ enum class Boundary {
 
 const char* boundaryName(Boundary b);
 
+/// Minimum image of a coordinate difference d along a periodic axis of length len, for
+/// |d| < 1.5 len (positions are kept wrapped into the box, so differences are below len).
+inline double minimumImage(double d, double len) {
+  if (d > 0.5 * len) return d - len;
+  if (d < -0.5 * len) return d + len;
+  return d;
+}
+
 /// An infinite plane. Particles interact with the half-space behind it: a sphere of radius r at
 /// x overlaps by r - (x - point).normal when that is positive.
 struct Wall {

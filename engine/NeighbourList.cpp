@@ -125,10 +125,7 @@ void NeighbourList::build(const double* x, const double* y, const double* z,
           if (j <= i) continue;
           double d[3] = {x[i] - x[j], y[i] - y[j], z[i] - z[j]};
           for (int a = 0; a < 3; ++a)
-            if (per[a]) {
-              if (d[a] > 0.5 * len[a]) d[a] -= len[a];
-              else if (d[a] < -0.5 * len[a]) d[a] += len[a];
-            }
+            if (per[a]) d[a] = minimumImage(d[a], len[a]);
           const double cut = radius[i] + radius[j] + skin_m;
           if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut) out.push_back(j);
         }

@@ -235,10 +235,7 @@ void Simulation::computeForces(bool update_history, bool close_step) {
         const ParticleIndex j = nbr[k];
         double d[3] = {xi - p.x[j], yi - p.y[j], zi - p.z[j]};
         for (int a = 0; a < 3; ++a)
-          if (per[a]) {
-            if (d[a] > 0.5 * len[a]) d[a] -= len[a];
-            else if (d[a] < -0.5 * len[a]) d[a] += len[a];
-          }
+          if (per[a]) d[a] = minimumImage(d[a], len[a]);
         const double rj = p.radius[j];
         const double sum_r = ri + rj;
         const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
@@ -473,10 +470,7 @@ double Simulation::drift() {
           else if (q < lo[a]) q += len[a];
         }
         double d = q - ref[a][i];
-        if (per[a]) {
-          if (d > 0.5 * len[a]) d -= len[a];
-          else if (d < -0.5 * len[a]) d += len[a];
-        }
+        if (per[a]) d = minimumImage(d, len[a]);
         d2 += d * d;
       }
       local = std::max(local, d2);
@@ -529,11 +523,7 @@ ContactSummary Simulation::contactSummary(ParticleIndex i) const {
   auto consider = [&](std::size_t a, std::size_t b) {
     double d[3] = {p.x[a] - p.x[b], p.y[a] - p.y[b], p.z[a] - p.z[b]};
     for (int ax = 0; ax < 3; ++ax)
-      if (box.periodic(ax)) {
-        const double len = box.length(ax);
-        if (d[ax] > 0.5 * len) d[ax] -= len;
-        else if (d[ax] < -0.5 * len) d[ax] += len;
-      }
+      if (box.periodic(ax)) d[ax] = minimumImage(d[ax], box.length(ax));
     const double overlap = p.radius[a] + p.radius[b] - std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     if (overlap > 0) {
       ++s.contacts;
