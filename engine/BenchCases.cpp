@@ -76,25 +76,15 @@ std::unique_ptr<Simulation> makeBedStart(ThreadPool& pool, const std::string& ca
   spec.check_every = 2000;
   spec.max_steps = 400000;
   const auto start = std::chrono::steady_clock::now();
-  std::uint64_t done = 0;
-  for (;;) {
-    SettleSpec chunk = spec;
-    chunk.max_steps = spec.check_every;
-    chunk.min_steps = 0;
-    const SettleResult r = settle(*sim, chunk);
-    done += r.steps;
-    const double mgd = sim->particles().mass[0] * 9.81 * kBenchDiameter_m;
-    const double ratio = r.ke_per_particle_J / mgd;
-    if (log) {
-      char buf[200];
-      std::snprintf(buf, sizeof buf, "bed: settling, step %llu, t = %.4f s, KE/(m g dp) = %.3g, %.0f s",
-                    static_cast<unsigned long long>(done), sim->time(), ratio,
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-      log(buf);
-    }
-    if (done >= spec.min_steps && ratio < spec.ke_ratio) break;
-    if (done >= spec.max_steps) throw BlowUpError("bed: did not settle within the step limit");
-  }
+  const SettleResult r = settle(*sim, spec, [&](const SettleResult& now) {
+    if (!log) return;
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "bed: settling, step %llu, t = %.4f s, KE/(m g dp) = %.3g, %.0f s",
+                  static_cast<unsigned long long>(now.steps), sim->time(), now.ke_ratio,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    log(buf);
+  });
+  if (!r.settled) throw BlowUpError("bed: did not settle within the step limit");
   fs::create_directories(cache_dir);
   saveCheckpoint(*sim, path.string());
   return sim;

@@ -98,23 +98,25 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec) {
   return first;
 }
 
-SettleResult settle(Simulation& sim, const SettleSpec& spec) {
+SettleResult settle(Simulation& sim, const SettleSpec& spec,
+                    const std::function<void(const SettleResult&)>& progress) {
   const auto& p = sim.particles();
-  std::uint64_t steps = 0;
-  double ke = 0.0;
   const double g = sim.config().gravity_m_per_s2.norm();
-  while (steps < spec.max_steps) {
+  SettleResult r{false, 0, 0.0, 0.0};
+  while (r.steps < spec.max_steps) {
     sim.run(spec.check_every);
-    steps += spec.check_every;
+    r.steps += spec.check_every;
     const std::size_t n = p.size();
-    if (n == 0) return {true, steps, 0.0};
+    if (n == 0) return {true, r.steps, 0.0, 0.0};
     double mgd = 0.0;
     for (std::size_t i = 0; i < n; ++i) mgd += p.mass[i] * g * 2.0 * p.radius[i];
-    ke = sim.kineticEnergy() / static_cast<double>(n);
-    if (steps >= spec.min_steps && ke < spec.ke_ratio * mgd / static_cast<double>(n))
-      return {true, steps, ke};
+    r.ke_per_particle_J = sim.kineticEnergy() / static_cast<double>(n);
+    r.ke_ratio = r.ke_per_particle_J * static_cast<double>(n) / mgd;
+    r.settled = r.steps >= spec.min_steps && r.ke_ratio < spec.ke_ratio;
+    if (progress) progress(r);
+    if (r.settled) return r;
   }
-  return {false, steps, ke};
+  return r;
 }
 
 }  // namespace poreflow::engine

@@ -2,6 +2,7 @@
 /// @file Insertion.hpp
 /// Random insertion of non-overlapping spheres, and settling a packing to rest.
 #include <cstdint>
+#include <functional>
 
 #include "engine/Simulation.hpp"
 
@@ -41,9 +42,12 @@ struct SettleResult {
   bool settled;
   std::uint64_t steps;
   double ke_per_particle_J;
+  double ke_ratio;  ///< ke_per_particle_J over the mean m g d, the quantity compared with spec
 };
 
-/// Steps until the criterion holds or max_steps pass.
-SettleResult settle(Simulation& sim, const SettleSpec& spec);
+/// Steps until the criterion holds or max_steps pass; `progress`, if given, sees the state at
+/// every check.
+SettleResult settle(Simulation& sim, const SettleSpec& spec,
+                    const std::function<void(const SettleResult&)>& progress = {});
 
 }  // namespace poreflow::engine

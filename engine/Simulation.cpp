@@ -266,11 +266,12 @@ void Simulation::computeForces(bool update_history, bool close_step) {
         c.velocity_j = Vec3(p.vx[j], p.vy[j], p.vz[j]);
         c.omega_j = Vec3(p.wx[j], p.wy[j], p.wz[j]);
         Vec3 h = hist[k];
-        const auto res = contact::evaluateContact(m_pair_table(mat_i, p.material[j]), model, c, dt, h);
+        const PairProperties& pp = m_pair_table(mat_i, p.material[j]);
+        const auto res = contact::evaluateContact(pp, model, c, dt, h);
         if (update_history) hist[k] = h;
         f_i += res.force_i;
         t_i += res.torque_i;
-        const double capacity = m_pair_table(mat_i, p.material[j]).rolling_friction *
+        const double capacity = pp.rolling_friction *
                                 std::abs(res.normal_force_N) * c.reduced_radius_m;
         m_pair_rolling_capacity[k] = capacity;
         capacity_i += capacity;
@@ -339,13 +340,12 @@ void Simulation::computeForces(bool update_history, bool close_step) {
         c.velocity_j = wall.velocity_m_per_s;
         c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
         Vec3 h = wh;
-        const auto res = contact::evaluateContact(m_pair_table(p.material[i], wall.material),
-                                                  model, c, dt, h);
+        const PairProperties& pp = m_pair_table(p.material[i], wall.material);
+        const auto res = contact::evaluateContact(pp, model, c, dt, h);
         if (update_history) wh = h;
         f += res.force_i;
         tq += res.torque_i;
-        const double cap_w = m_pair_table(p.material[i], wall.material).rolling_friction *
-                             std::abs(res.normal_force_N) * ri;
+        const double cap_w = pp.rolling_friction * std::abs(res.normal_force_N) * ri;
         m_wall_rolling_capacity[i * nw + w] = cap_w;
         capacity += cap_w;
       }
