@@ -9,6 +9,7 @@ add_library(poreflow_engine STATIC
   BenchCases.cpp
   Checkpoint.cpp
   Domain.cpp
+  ForceLoop.cpp
   Insertion.cpp
   Material.cpp
   NeighbourList.cpp

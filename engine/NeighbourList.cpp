@@ -147,12 +147,9 @@ void NeighbourList::build(const double* x, const double* y, const double* z,
   for (ParticleIndex j : m_neighbour) ++m_trans_start[j + 1];
   for (std::size_t i = 0; i < n; ++i) m_trans_start[i + 1] += m_trans_start[i];
   m_trans_pair.resize(m_neighbour.size());
-  m_trans_slot.resize(m_neighbour.size());
   std::vector<PairIndex> fill(m_trans_start.begin(), m_trans_start.end() - 1);
   for (PairIndex k = 0; k < m_neighbour.size(); ++k) {
-    const PairIndex slot = fill[m_neighbour[k]]++;
-    m_trans_pair[slot] = k;
-    m_trans_slot[k] = slot;
+    m_trans_pair[fill[m_neighbour[k]]++] = k;
   }
 }
 

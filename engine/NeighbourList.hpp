@@ -1,8 +1,8 @@
 #pragma once
 /// @file NeighbourList.hpp
 /// Cell list plus Verlet list with a skin, as a half list in CSR form (pairs i<j by index), with
-/// the tangential contact history stored parallel to the pairs and a transposed index so that
-/// forces can be gathered per particle in a fixed order (the deterministic reduction).
+/// the tangential contact history stored parallel to the pairs and a transposed index (the pairs
+/// in which a particle is the second one).
 #include <vector>
 
 #include "engine/Domain.hpp"
@@ -63,9 +63,6 @@ class NeighbourList {
   // Transposed: the pairs in which i is the second particle, as indices into the pair arrays.
   const std::vector<PairIndex>& transposedStart() const { return m_trans_start; }
   const std::vector<PairIndex>& transposedPairs() const { return m_trans_pair; }
-  /// Inverse of transposedPairs: the transposed position of pair k. Pass 1 of the force loop
-  /// writes a pair's j-side result there, so that pass 2 reads it sequentially.
-  const std::vector<PairIndex>& transposedSlot() const { return m_trans_slot; }
 
   /// delta_T per pair, as seen from the row particle i.
   std::vector<Vec3>& history() { return m_history; }
@@ -87,7 +84,6 @@ class NeighbourList {
   std::vector<ParticleIndex> m_neighbour;
   std::vector<PairIndex> m_trans_start;
   std::vector<PairIndex> m_trans_pair;
-  std::vector<PairIndex> m_trans_slot;
   std::vector<Vec3> m_history;
   std::vector<double> m_ref_x, m_ref_y, m_ref_z;
 };

@@ -121,13 +121,15 @@ class Simulation {
 
  private:
   void rebuild();
-  /// All contact forces and torques of the current state. With close_step, each particle's
-  /// closing half kick (and its NaN check) follows as soon as its force is complete, which
-  /// saves a pass over the particles.
+  /// All contact forces and torques of the current state (ForceLoop.cpp). With close_step, each
+  /// particle's closing half kick (and its NaN check) follows as soon as its force is complete,
+  /// which saves a pass over the particles.
   void computeForces(bool update_history, bool close_step);
   void applyRollingTorques(bool close_step);
   void closeStep(std::size_t i, int thread);
   void resizeContactArrays();
+  /// The crossing pairs of the current list and thread count (ForceLoop.cpp).
+  void indexChunkCrossings();
   /// Drift plus periodic wrap; returns the largest squared displacement since the last build.
   double drift();
   [[noreturn]] void reportNonFinite(std::size_t i) const;
@@ -139,22 +141,39 @@ class Simulation {
   ParticleStore m_particles;
   NeighbourList m_list;
   std::vector<Vec3> m_wall_history;   ///< delta_T per (particle, wall)
-  // Per-pair results of the last force evaluation, parallel to the list's pairs (pass 1 sums the
-  // i side itself; pass 2 gathers the j side).
-  std::vector<char> m_pair_contact;
-  std::vector<double> m_pair_rolling_capacity;    ///< mu_r |F_N| R of pair k [N m]
-  // The j side of each pair, in transposed order (slot = NeighbourList::transposedSlot()[k]).
-  std::vector<char> m_slot_contact;
-  std::vector<Vec3> m_slot_force;     ///< force on i of the pair (j gets minus it)
-  std::vector<Vec3> m_slot_torque;    ///< tangential torque on j
-  std::vector<double> m_slot_capacity;  ///< rolling capacity of the pair
-  std::vector<Vec3> m_slot_rolling;   ///< rolling torque on i of the pair (j gets minus it)
-  std::vector<double> m_own_capacity;             ///< capacity summed over i's own pairs (pass 1)
-  std::vector<double> m_inv_rolling_capacity;     ///< 1 / summed capacity of a particle's contacts
-  std::vector<Vec3> m_predicted_omega;            ///< omega + dt T/I before rolling torques
-  std::vector<Vec3> m_rolling_own;                ///< rolling torque summed over i's own pairs
+  // Per-pair results of the last force evaluation, parallel to the list's pairs.
+  std::vector<char> m_pair_contact;               ///< touched at the last evaluation
+  std::vector<double> m_pair_rolling_capacity;    ///< mu_r |F_N| R of pair k [N m], 0 if apart
+  /// A particle's sums during the force loop; one cache line, as the j side is scattered.
+  struct alignas(64) Accumulator {
+    Vec3 force = Vec3::Zero();
+    Vec3 torque = Vec3::Zero();
+    double capacity = 0.0;  ///< summed rolling capacity of its contacts [N m]
+  };
+  std::vector<Accumulator> m_acc;
+  /// What the rolling sweep reads of a particle with a rolling contact.
+  struct RollingState {
+    Vec3 predicted_omega = Vec3::Zero();  ///< omega + dt T/I before rolling torques [rad/s]
+    double inv_capacity = 0.0;            ///< 1 / summed capacity, 0 without a rolling contact
+    double inv_inertia = 0.0;             ///< 1/I [1/(kg m^2)]
+  };
+  std::vector<RollingState> m_rolling_state;
+  std::vector<Vec3> m_rolling_acc;                ///< rolling torque sums [N m]
   std::vector<double> m_wall_rolling_capacity;    ///< mu_r |F_N| r per (particle, wall), if touching
   std::vector<std::uint32_t> m_wall_contacts;     ///< bit w set: particle touches wall w
+  // Crossing pairs (ForceLoop.cpp): row i in one thread's chunk, j in a later one.
+  struct CrossResult {
+    Vec3 force_i, torque_i, torque_j;
+    double capacity;
+    bool contact;
+  };
+  std::vector<PairIndex> m_cross_pair;            ///< pair index, ascending
+  std::vector<ParticleIndex> m_cross_row;         ///< its row particle i
+  std::vector<std::size_t> m_cross_start;         ///< per chunk of i: its range of crossings
+  std::vector<std::uint32_t> m_incoming;          ///< crossings by (j, row), grouped by chunk of j
+  std::vector<std::size_t> m_incoming_start;      ///< per chunk of j: its range of m_incoming
+  std::vector<CrossResult> m_cross_result;
+  std::vector<Vec3> m_cross_rolling;              ///< rolling torque on i of each crossing
   bool m_any_rolling_friction = false;
   std::vector<std::size_t> m_nonfinite;           ///< per thread: first non-finite particle
   std::vector<HistoryEntry> m_pending_history;  ///< saved when the list was invalidated

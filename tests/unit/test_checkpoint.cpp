@@ -92,7 +92,7 @@ TEST_P(CheckpointThreads, CheckpointOfOtherThreadCountContinuesBitwise) {
   EXPECT_TRUE(bitwiseEqual(state(*sim), state(*restored)));
 }
 
-INSTANTIATE_TEST_SUITE_P(Threads, CheckpointThreads, ::testing::Values(1, 2));
+INSTANTIATE_TEST_SUITE_P(Threads, CheckpointThreads, ::testing::Values(1, 2, 3));
 
 TEST(Checkpoint, DamagedFilesAreRefusedWithAClearError) {
   ThreadPool pool(1);

@@ -2,6 +2,7 @@
 // blow-up detection, thread-count independence.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "engine/Error.hpp"
@@ -206,15 +207,28 @@ TEST(Simulation, RemovingParticlesKeepsOthersHistory) {
 }
 
 namespace {
-// Thread-count independence: the same body run at 1 and 2 threads gives bitwise equal states.
-std::vector<double> pourState(int threads) {
+// Thread-count independence: the same body run at any thread count gives bitwise equal states.
+// Three and five threads put chunk borders inside the bed, where pairs cross between threads
+// (ForceLoop.cpp).
+std::vector<double> pourState(int threads, double mu_r) {
   ThreadPool pool(threads);
-  Simulation sim(paperBox(), pool);
+  SimulationConfig config = paperBox();
+  config.materials[0].rolling_friction = mu_r;
+  Simulation sim(config, pool);
   InsertionSpec spec;
   spec.count = 400;
   spec.radius_m = kRadius;
-  spec.region_hi_m = Vec3(3e-3, 3e-3, 6e-3);
+  spec.region_hi_m = Vec3(3e-3, 3e-3, 3e-3);
   insertRandom(sim, spec);
+  // Stirred, so that most particles collide within the run (a fixed pattern, not the Rng).
+  auto& stirred = sim.mutableParticles();
+  for (std::size_t i = 0; i < stirred.size(); ++i) {
+    const double s = static_cast<double>(i);
+    stirred.vx[i] = 0.4 * std::sin(1.7 * s);
+    stirred.vy[i] = 0.4 * std::cos(2.3 * s);
+    stirred.vz[i] = -0.4 * std::abs(std::sin(0.7 * s));
+    stirred.wx[i] = 300.0 * std::sin(1.1 * s);
+  }
   sim.run(2000);
   const auto& p = sim.particles();
   std::vector<double> s;
@@ -224,9 +238,16 @@ std::vector<double> pourState(int threads) {
 }
 }  // namespace
 
-TEST(Simulation, BitwiseIdenticalAtOneAndTwoThreads) {
-  const auto a = pourState(1), b = pourState(2), c = pourState(1);
-  ASSERT_EQ(a.size(), b.size());
-  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
-  EXPECT_EQ(std::memcmp(a.data(), c.data(), a.size() * sizeof(double)), 0);
+TEST(Simulation, BitwiseIdenticalAtAnyThreadCount) {
+  for (double mu_r : {0.3, 0.0}) {  // with and without the rolling sweep
+    SCOPED_TRACE("mu_r = " + std::to_string(mu_r));
+    const auto a = pourState(1, mu_r);
+    EXPECT_EQ(a, pourState(1, mu_r));
+    for (int threads : {2, 3, 5}) {
+      SCOPED_TRACE("threads = " + std::to_string(threads));
+      const auto b = pourState(threads, mu_r);
+      ASSERT_EQ(a.size(), b.size());
+      EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
+    }
+  }
 }

@@ -1,0 +1,391 @@
+/// @file ForceLoop.cpp
+/// Simulation's force loop: every contact's force and torque, summed per particle in one fixed
+/// order whatever the thread count, with the closing half kick fused in.
+///
+/// The order is that of one thread going through the half list row by row (pairs i < j, rows
+/// sorted by j): a particle receives the j sides of the rows before its own in row order, then
+/// its own row, then its walls. One thread does exactly that, adding each pair's result to both
+/// particles as it goes (no per-pair buffer). With T threads each owns a contiguous chunk of
+/// particles and runs the same loop over its rows. A pair whose j lies in a later chunk (a
+/// "crossing" pair, a few percent of all with spatially sorted particles) is evaluated first, in
+/// its own parallel phase, into a buffer; the owner of j starts its accumulators with the
+/// crossings into its chunk in row order, which is where a single thread would have added them,
+/// and the owner of i adds the buffered result at the pair's place in its row. Every particle
+/// thus sees the same additions in the same order, and results are bitwise the same for any
+/// thread count.
+///
+/// A particle's velocity is read only by its own row and the rows before it, so its closing half
+/// kick can follow its row at once. The rolling torques need every particle's complete
+/// tangential torque (the predicted spins, RollingCdt.hpp) and run as a second sweep of the
+/// same shape.
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "engine/Error.hpp"
+#include "engine/Integrator.hpp"
+#include "engine/Simulation.hpp"
+
+namespace poreflow::engine {
+
+namespace {
+
+/// The first offending contact a thread saw: the smallest (particle, other) key wins, so the
+/// message does not depend on the thread count.
+struct OverlapViolation {
+  bool found = false;
+  ParticleIndex i = 0;
+  std::size_t other = 0;  ///< particle index, or particles + wall for a wall
+  double overlap_m = 0.0;
+  double radius_m = 0.0;
+
+  void record(ParticleIndex a, std::size_t b, double overlap, double radius) {
+    if (found && (a > i || (a == i && b >= other))) return;
+    *this = {true, a, b, overlap, radius};
+  }
+};
+
+/// One pair's contribution: the force on i (j gets minus it) and the tangential torques.
+struct PairOutcome {
+  Vec3 force_i;
+  Vec3 torque_i;
+  Vec3 torque_j;
+  double capacity;  ///< rolling capacity mu_r |F_N| R [N m]
+  bool contact;
+};
+
+}  // namespace
+
+void Simulation::resizeContactArrays() {
+  const std::size_t pairs = m_list.pairCount(), n = m_particles.size();
+  // "Touched at the last evaluation" is unknown after a rebuild or restore: 1 makes the next
+  // evaluation clear any history that is left.
+  m_pair_contact.assign(pairs, 1);
+  m_pair_rolling_capacity.assign(pairs, 0.0);
+  m_acc.resize(n);
+  m_rolling_state.assign(n, RollingState{});
+  m_rolling_acc.resize(n);
+  m_wall_rolling_capacity.assign(n * m_walls.size(), 0.0);
+  m_wall_contacts.assign(n, ~0u);
+  indexChunkCrossings();
+}
+
+void Simulation::indexChunkCrossings() {
+  const std::size_t n = m_particles.size();
+  const int chunks = m_pool.threads();
+  const auto& row = m_list.rowStart();
+  const auto& nbr = m_list.neighbours();
+  m_cross_pair.clear();
+  m_cross_row.clear();
+  m_cross_start.assign(static_cast<std::size_t>(chunks) + 1, 0);
+  for (int t = 0; t < chunks; ++t) {
+    const std::size_t b = ThreadPool::chunkBegin(n, chunks, t), e = ThreadPool::chunkBegin(n, chunks, t + 1);
+    for (std::size_t i = b; i < e; ++i)
+      for (PairIndex k = row[i]; k < row[i + 1]; ++k)
+        if (nbr[k] >= e) {
+          m_cross_pair.push_back(k);
+          m_cross_row.push_back(static_cast<ParticleIndex>(i));
+        }
+    m_cross_start[static_cast<std::size_t>(t) + 1] = m_cross_pair.size();
+  }
+  // Into each chunk, by (j, row): the order in which one thread would have added them.
+  m_incoming.resize(m_cross_pair.size());
+  for (std::size_t c = 0; c < m_incoming.size(); ++c) m_incoming[c] = static_cast<std::uint32_t>(c);
+  std::sort(m_incoming.begin(), m_incoming.end(), [&](std::uint32_t a, std::uint32_t b) {
+    const ParticleIndex ja = nbr[m_cross_pair[a]], jb = nbr[m_cross_pair[b]];
+    return ja != jb ? ja < jb : a < b;
+  });
+  m_incoming_start.assign(static_cast<std::size_t>(chunks) + 1, 0);
+  std::size_t q = 0;
+  for (int t = 0; t < chunks; ++t) {
+    const std::size_t e = ThreadPool::chunkBegin(n, chunks, t + 1);
+    while (q < m_incoming.size() && nbr[m_cross_pair[m_incoming[q]]] < e) ++q;
+    m_incoming_start[static_cast<std::size_t>(t) + 1] = q;
+  }
+  m_cross_result.resize(m_cross_pair.size());
+  m_cross_rolling.resize(m_cross_pair.size());
+}
+
+void Simulation::computeForces(bool update_history, bool close_step) {
+  auto& p = m_particles;
+  const std::size_t n = p.size();
+  const double dt = m_config.dt_s;
+  const auto& model = m_config.model;
+  const double frac = m_config.max_overlap_fraction;
+  const Box& box = m_config.box;
+  const bool per[3] = {box.periodic(0), box.periodic(1), box.periodic(2)};
+  const double len[3] = {box.length(0), box.length(1), box.length(2)};
+  const auto& row = m_list.rowStart();
+  const auto& nbr = m_list.neighbours();
+  auto& hist = m_list.history();
+  const std::size_t nw = m_walls.size();
+  const bool rolling = m_any_rolling_friction;
+  const int threads = m_pool.threads();
+  std::vector<OverlapViolation> violation(static_cast<std::size_t>(threads));
+  m_nonfinite.assign(static_cast<std::size_t>(threads), n);
+
+  // The normal and tangential laws of pair k = (i, j); updates its history and flags.
+  auto evaluatePair = [&](std::size_t i, PairIndex k, OverlapViolation& bad,
+                          PairOutcome& out) __attribute__((always_inline)) {
+    const ParticleIndex j = nbr[k];
+    double d[3] = {p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]};
+    for (int a = 0; a < 3; ++a)
+      if (per[a]) d[a] = minimumImage(d[a], len[a]);
+    const double ri = p.radius[i], rj = p.radius[j];
+    const double sum_r = ri + rj;
+    const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    if (d2 >= sum_r * sum_r) {
+      // The history can only be non-zero if the pair touched at the last evaluation.
+      if (m_pair_contact[k]) {
+        m_pair_rolling_capacity[k] = 0.0;
+        if (update_history) {
+          hist[k].setZero();
+          m_pair_contact[k] = 0;
+        }  // else the flag is kept: the history is still to clear
+      }
+      out.contact = false;
+      return;
+    }
+    const double dist = std::sqrt(d2);
+    const double overlap = sum_r - dist;
+    if (overlap > frac * std::min(ri, rj)) bad.record(static_cast<ParticleIndex>(i), j, overlap, std::min(ri, rj));
+    const double inv_dist = 1.0 / dist;
+    const double mi = p.mass[i], mj = p.mass[j];
+    contact::ContactPoint c;
+    c.normal = Vec3(d[0] * inv_dist, d[1] * inv_dist, d[2] * inv_dist);
+    c.overlap_m = overlap;
+    c.reduced_radius_m = ri * rj / sum_r;
+    c.effective_mass_kg = mi * mj / (mi + mj);
+    c.lever_i_m = ri - 0.5 * overlap;
+    c.lever_j_m = rj - 0.5 * overlap;
+    c.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
+    c.velocity_j = Vec3(p.vx[j], p.vy[j], p.vz[j]);
+    c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
+    c.omega_j = Vec3(p.wx[j], p.wy[j], p.wz[j]);
+    Vec3 h = hist[k];
+    const PairProperties& pp = m_pair_table(p.material[i], p.material[j]);
+    const auto res = contact::evaluateContact(pp, model, c, dt, h);
+    if (update_history) hist[k] = h;
+    out.force_i = res.force_i;
+    out.torque_i = res.torque_i;
+    out.torque_j = res.torque_j;
+    out.capacity = pp.rolling_friction * std::abs(res.normal_force_N) * c.reduced_radius_m;
+    out.contact = true;
+    m_pair_rolling_capacity[k] = out.capacity;
+    m_pair_contact[k] = 1;
+  };
+
+  // Particle i against every wall, added to its sums.
+  auto addWalls = [&](std::size_t i, Vec3& f, Vec3& tq, double& capacity, OverlapViolation& bad)
+                      __attribute__((always_inline)) {
+    const double ri = p.radius[i];
+    const Vec3 xi(p.x[i], p.y[i], p.z[i]);
+    const std::uint32_t touched_before = m_wall_contacts[i];
+    std::uint32_t wall_contacts = 0;
+    contact::ContactPoint c;
+    c.lever_j_m = 0.0;
+    c.omega_j.setZero();
+    for (std::size_t w = 0; w < nw; ++w) {
+      const Wall& wall = m_walls[w];
+      const double overlap = ri - (xi - wall.point_m).dot(wall.normal);
+      if (overlap <= 0.0) {
+        // The history can only be non-zero if the particle touched this wall last time.
+        if (touched_before >> w & 1u) {
+          m_wall_rolling_capacity[i * nw + w] = 0.0;
+          if (update_history) m_wall_history[i * nw + w].setZero();
+          else wall_contacts |= 1u << w;  // bit kept: the history is still to clear
+        }
+        continue;
+      }
+      Vec3& wh = m_wall_history[i * nw + w];
+      wall_contacts |= 1u << w;
+      if (overlap > frac * ri) bad.record(static_cast<ParticleIndex>(i), n + w, overlap, ri);
+      c.normal = wall.normal;
+      c.overlap_m = overlap;
+      c.reduced_radius_m = ri;
+      c.effective_mass_kg = p.mass[i];
+      c.lever_i_m = ri - overlap;
+      c.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
+      c.velocity_j = wall.velocity_m_per_s;
+      c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
+      Vec3 h = wh;
+      const PairProperties& pp = m_pair_table(p.material[i], wall.material);
+      const auto res = contact::evaluateContact(pp, model, c, dt, h);
+      if (update_history) wh = h;
+      f += res.force_i;
+      tq += res.torque_i;
+      const double cap_w = pp.rolling_friction * std::abs(res.normal_force_N) * ri;
+      m_wall_rolling_capacity[i * nw + w] = cap_w;
+      capacity += cap_w;
+    }
+    m_wall_contacts[i] = wall_contacts;
+  };
+
+  // Phase 0: the crossing pairs, by the owner of their row.
+  if (threads > 1)
+    m_pool.parallelFor(n, [&](std::size_t, std::size_t, int t) {
+      OverlapViolation& bad = violation[static_cast<std::size_t>(t)];
+      PairOutcome out;
+      for (std::size_t c = m_cross_start[static_cast<std::size_t>(t)]; c < m_cross_start[static_cast<std::size_t>(t) + 1]; ++c) {
+        evaluatePair(m_cross_row[c], m_cross_pair[c], bad, out);
+        CrossResult& r = m_cross_result[c];
+        r.contact = out.contact;
+        if (out.contact) {
+          r.force_i = out.force_i;
+          r.torque_i = out.torque_i;
+          r.torque_j = out.torque_j;
+          r.capacity = out.capacity;
+        }
+      }
+    });
+
+  // Phase 1: rows in order, both sides of every pair added as it is evaluated.
+  m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int t) {
+    OverlapViolation& bad = violation[static_cast<std::size_t>(t)];
+    for (std::size_t i = b; i < e; ++i) m_acc[i] = Accumulator{};
+    for (std::size_t q = m_incoming_start[static_cast<std::size_t>(t)]; q < m_incoming_start[static_cast<std::size_t>(t) + 1]; ++q) {
+      const std::uint32_t c = m_incoming[q];
+      const CrossResult& r = m_cross_result[c];
+      if (!r.contact) continue;
+      Accumulator& a = m_acc[nbr[m_cross_pair[c]]];
+      a.force -= r.force_i;
+      a.torque += r.torque_j;
+      a.capacity += r.capacity;
+    }
+    std::size_t cross = m_cross_start[static_cast<std::size_t>(t)];
+    PairOutcome out;
+    for (std::size_t i = b; i < e; ++i) {
+      Vec3 f = m_acc[i].force, tq = m_acc[i].torque;
+      double capacity = m_acc[i].capacity;  // summed rolling capacity mu_r |F_N| R of i's contacts
+      for (PairIndex k = row[i]; k < row[i + 1]; ++k) {
+        const ParticleIndex j = nbr[k];
+        if (j >= e) {  // a crossing pair: the rest of the row (rows are sorted by j)
+          for (; k < row[i + 1]; ++k, ++cross) {
+            const CrossResult& r = m_cross_result[cross];
+            if (!r.contact) continue;
+            f += r.force_i;
+            tq += r.torque_i;
+            capacity += r.capacity;
+          }
+          break;
+        }
+        evaluatePair(i, k, bad, out);
+        if (!out.contact) continue;
+        f += out.force_i;
+        tq += out.torque_i;
+        capacity += out.capacity;
+        Accumulator& a = m_acc[j];
+        a.force -= out.force_i;
+        a.torque += out.torque_j;
+        a.capacity += out.capacity;
+      }
+      addWalls(i, f, tq, capacity, bad);
+      p.fx[i] = f.x(); p.fy[i] = f.y(); p.fz[i] = f.z();
+      p.tx[i] = tq.x(); p.ty[i] = tq.y(); p.tz[i] = tq.z();
+      if (rolling) {
+        // The rolling sweep reads these only for particles with a rolling contact.
+        RollingState& s = m_rolling_state[i];
+        s.inv_capacity = capacity > 0.0 ? 1.0 / capacity : 0.0;
+        if (capacity > 0.0) {
+          s.inv_inertia = p.inv_inertia[i];
+          s.predicted_omega = Vec3(p.wx[i], p.wy[i], p.wz[i]) + (dt * s.inv_inertia) * tq;
+        }
+      } else if (close_step) {
+        closeStep(i, t);
+      }
+    }
+  });
+
+  if (rolling) applyRollingTorques(close_step);
+
+  const OverlapViolation* worst = nullptr;
+  for (const auto& v : violation)
+    if (v.found && (!worst || v.i < worst->i || (v.i == worst->i && v.other < worst->other))) worst = &v;
+  if (worst) {
+    std::ostringstream os;
+    os << "blow-up at step " << m_step << " (t = " << m_time_s << " s): particle id "
+       << p.id[worst->i] << " overlaps ";
+    if (worst->other < n) os << "particle id " << p.id[worst->other];
+    else os << "wall '" << m_walls[worst->other - n].name << "'";
+    os << " by " << worst->overlap_m << " m, " << 100.0 * worst->overlap_m / worst->radius_m
+       << "% of its radius (limit " << 100.0 * frac
+       << "%); likely cause: the time step dt = " << dt
+       << " s is too large for the impact speeds, or particles were placed overlapping";
+    throw BlowUpError(os.str());
+  }
+  for (std::size_t b : m_nonfinite)
+    if (b != n) reportNonFinite(b);
+}
+
+void Simulation::applyRollingTorques(bool close_step) {
+  // The rolling torque of every contact from the spins the particles would reach this step under
+  // all their other torques (RollingCdt.hpp), in the same order and chunking as the forces.
+  auto& p = m_particles;
+  const std::size_t n = p.size();
+  const double dt = m_config.dt_s;
+  const auto& row = m_list.rowStart();
+  const auto& nbr = m_list.neighbours();
+  const std::size_t nw = m_walls.size();
+  const auto& state = m_rolling_state;
+
+  auto pairTorque = [&](double cap, std::size_t i, ParticleIndex j)
+                        __attribute__((always_inline)) {
+    const RollingState& si = state[i];
+    const RollingState& sj = state[j];
+    const double share = cap * std::min(si.inv_capacity, sj.inv_capacity);
+    const double stop_gain = share / ((si.inv_inertia + sj.inv_inertia) * dt);
+    return contact::rollingTorqueCdt(cap, si.predicted_omega - sj.predicted_omega, stop_gain);
+  };
+
+  if (m_pool.threads() > 1)
+    m_pool.parallelFor(n, [&](std::size_t, std::size_t, int t) {
+      for (std::size_t c = m_cross_start[static_cast<std::size_t>(t)]; c < m_cross_start[static_cast<std::size_t>(t) + 1]; ++c) {
+        const PairIndex k = m_cross_pair[c];
+        const double cap = m_pair_rolling_capacity[k];
+        if (cap > 0.0) m_cross_rolling[c] = pairTorque(cap, m_cross_row[c], nbr[k]);
+      }
+    });
+
+  m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int t) {
+    for (std::size_t i = b; i < e; ++i) m_rolling_acc[i].setZero();
+    for (std::size_t q = m_incoming_start[static_cast<std::size_t>(t)]; q < m_incoming_start[static_cast<std::size_t>(t) + 1]; ++q) {
+      const std::uint32_t c = m_incoming[q];
+      const PairIndex k = m_cross_pair[c];
+      if (m_pair_rolling_capacity[k] > 0.0) m_rolling_acc[nbr[k]] -= m_cross_rolling[c];
+    }
+    std::size_t cross = m_cross_start[static_cast<std::size_t>(t)];
+    for (std::size_t i = b; i < e; ++i) {
+      if (state[i].inv_capacity == 0.0) {  // no contact with rolling friction
+        for (PairIndex k = row[i]; k < row[i + 1]; ++k) cross += nbr[k] >= e;
+        if (close_step) closeStep(i, t);
+        continue;
+      }
+      Vec3 m = m_rolling_acc[i];
+      for (PairIndex k = row[i]; k < row[i + 1]; ++k) {
+        const ParticleIndex j = nbr[k];
+        const double cap = m_pair_rolling_capacity[k];
+        if (j >= e) {
+          if (cap > 0.0) m += m_cross_rolling[cross];
+          ++cross;
+          continue;
+        }
+        if (cap == 0.0) continue;
+        const Vec3 mk = pairTorque(cap, i, j);
+        m += mk;
+        m_rolling_acc[j] -= mk;
+      }
+      const RollingState& si = state[i];
+      for (std::uint32_t mask = m_wall_contacts[i]; mask != 0; mask &= mask - 1) {
+        const std::size_t w = static_cast<std::size_t>(__builtin_ctz(mask));
+        const double cap = m_wall_rolling_capacity[i * nw + w];
+        if (cap == 0.0) continue;
+        const double stop_gain = cap * si.inv_capacity / (si.inv_inertia * dt);
+        m += contact::rollingTorqueCdt(cap, si.predicted_omega, stop_gain);
+      }
+      p.tx[i] += m.x(); p.ty[i] += m.y(); p.tz[i] += m.z();
+      if (close_step) closeStep(i, t);
+    }
+  });
+}
+
+}  // namespace poreflow::engine
