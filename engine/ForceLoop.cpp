@@ -68,6 +68,26 @@ void Simulation::resizeContactArrays() {
   m_wall_rolling_capacity.assign(n * m_walls.size(), 0.0);
   m_wall_contacts.assign(n, ~0u);
   indexChunkCrossings();
+  findWallCandidates();
+}
+
+void Simulation::findWallCandidates() {
+  // Within the skin of a wall at the list's reference positions. A particle moves at most half a
+  // skin before the list is rebuilt, so one that is not a candidate cannot reach a wall that
+  // stays where it was at the build; walls that move are tested by every particle.
+  const std::size_t n = m_particles.size(), nw = m_walls.size();
+  const double skin = m_config.skin_m;
+  const auto &rx = m_list.refX(), &ry = m_list.refY(), &rz = m_list.refZ();
+  m_wall_candidates.assign(n, 0u);
+  m_wall_ref_points.resize(nw);
+  for (std::size_t w = 0; w < nw; ++w) {
+    const Wall& wall = m_walls[w];
+    m_wall_ref_points[w] = wall.point_m;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double gap = (Vec3(rx[i], ry[i], rz[i]) - wall.point_m).dot(wall.normal) - m_particles.radius[i];
+      if (gap < skin) m_wall_candidates[i] |= 1u << w;
+    }
+  }
 }
 
 void Simulation::indexChunkCrossings() {
@@ -106,6 +126,16 @@ void Simulation::indexChunkCrossings() {
   m_cross_rolling.resize(m_cross_pair.size());
 }
 
+inline void Simulation::closeStep(std::size_t i, int thread) {
+  auto& p = m_particles;
+  halfKick(p, i, m_config.gravity_m_per_s2, 0.5 * m_config.dt_s);
+  // One test per particle catches NaN or Inf in any velocity component (positions follow from
+  // velocities; a sum of finite values that overflows is also a blow-up).
+  const double s = p.vx[i] + p.vy[i] + p.vz[i] + p.wx[i] + p.wy[i] + p.wz[i];
+  auto& bad = m_nonfinite[static_cast<std::size_t>(thread)];
+  if (!std::isfinite(s) && bad == p.size()) bad = i;
+}
+
 void Simulation::computeForces(bool update_history, bool close_step) {
   auto& p = m_particles;
   const std::size_t n = p.size();
@@ -123,6 +153,10 @@ void Simulation::computeForces(bool update_history, bool close_step) {
   const int threads = m_pool.threads();
   std::vector<OverlapViolation> violation(static_cast<std::size_t>(threads));
   m_nonfinite.assign(static_cast<std::size_t>(threads), n);
+  const std::uint32_t all_walls = nw == 32 ? ~0u : (1u << nw) - 1u;
+  std::uint32_t moved_walls = 0;  // walls away from where they were at the list's build
+  for (std::size_t w = 0; w < nw; ++w)
+    if (m_walls[w].point_m != m_wall_ref_points[w]) moved_walls |= 1u << w;
 
   // The normal and tangential laws of pair k = (i, j); updates its history and flags.
   auto evaluatePair = [&](std::size_t i, PairIndex k, OverlapViolation& bad,
@@ -185,7 +219,9 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     contact::ContactPoint c;
     c.lever_j_m = 0.0;
     c.omega_j.setZero();
-    for (std::size_t w = 0; w < nw; ++w) {
+    for (std::uint32_t mask = m_wall_candidates[i] | moved_walls | (touched_before & all_walls);
+         mask != 0; mask &= mask - 1) {
+      const std::size_t w = static_cast<std::size_t>(__builtin_ctz(mask));
       const Wall& wall = m_walls[w];
       const double overlap = ri - (xi - wall.point_m).dot(wall.normal);
       if (overlap <= 0.0) {

@@ -214,16 +214,6 @@ double Simulation::drift() {
   return *std::max_element(max_d2.begin(), max_d2.end());
 }
 
-void Simulation::closeStep(std::size_t i, int thread) {
-  auto& p = m_particles;
-  halfKick(p, i, m_config.gravity_m_per_s2, 0.5 * m_config.dt_s);
-  // One test per particle catches NaN or Inf in any velocity component (positions follow from
-  // velocities; a sum of finite values that overflows is also a blow-up).
-  const double s = p.vx[i] + p.vy[i] + p.vz[i] + p.wx[i] + p.wy[i] + p.wz[i];
-  auto& bad = m_nonfinite[static_cast<std::size_t>(thread)];
-  if (!std::isfinite(s) && bad == p.size()) bad = i;
-}
-
 void Simulation::reportNonFinite(std::size_t i) const {
   std::ostringstream os;
   os << "blow-up at step " << m_step << " (t = " << m_time_s << " s): particle id "

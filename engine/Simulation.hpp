@@ -130,6 +130,8 @@ class Simulation {
   void resizeContactArrays();
   /// The crossing pairs of the current list and thread count (ForceLoop.cpp).
   void indexChunkCrossings();
+  /// The walls each particle may touch before the next rebuild (ForceLoop.cpp).
+  void findWallCandidates();
   /// Drift plus periodic wrap; returns the largest squared displacement since the last build.
   double drift();
   [[noreturn]] void reportNonFinite(std::size_t i) const;
@@ -161,6 +163,8 @@ class Simulation {
   std::vector<Vec3> m_rolling_acc;                ///< rolling torque sums [N m]
   std::vector<double> m_wall_rolling_capacity;    ///< mu_r |F_N| r per (particle, wall), if touching
   std::vector<std::uint32_t> m_wall_contacts;     ///< bit w set: particle touches wall w
+  std::vector<std::uint32_t> m_wall_candidates;   ///< bit w set: within the skin of wall w at the build
+  std::vector<Vec3> m_wall_ref_points;            ///< wall points at the build
   // Crossing pairs (ForceLoop.cpp): row i in one thread's chunk, j in a later one.
   struct CrossResult {
     Vec3 force_i, torque_i, torque_j;

@@ -162,6 +162,31 @@ TEST(Simulation, TangentialHistorySurvivesRebuildsAndPeriodicWrap) {
   EXPECT_NEAR(wrapping.final_velocity_upper.z(), reference.final_velocity_upper.z(), 1e-9);
 }
 
+// Particles test only the walls within a skin of them at the list's build; a wall that moves is
+// tested by all. Here nothing moves but the plate, so the list is never rebuilt, and the plate
+// must still reach the particle it starts far (0.85 mm, ~30 skins) below.
+TEST(Simulation, MovingWallReachesParticlesBeyondTheSkinWithoutARebuild) {
+  ThreadPool pool(1);
+  SimulationConfig config = paperBox();
+  config.gravity_m_per_s2 = Vec3::Zero();
+  Wall plate;
+  plate.name = "plate";
+  plate.point_m = Vec3(0.0, 0.0, 1e-3);
+  plate.velocity_m_per_s = Vec3(0.0, 0.0, 0.5);
+  config.walls = {plate};
+  Simulation sim(config, pool);
+  sim.addParticle(Vec3(1.5e-3, 1.5e-3, 2e-3), Vec3::Zero(), Vec3::Zero(), kRadius, 0);
+  std::uint64_t steps = 0;
+  while (sim.particles().vz[0] == 0.0 && steps < 1500) {
+    sim.step();
+    ++steps;
+  }
+  EXPECT_NEAR(static_cast<double>(steps), 0.85e-3 / 0.5 / kDt, 2.0);  // touched on time
+  EXPECT_EQ(sim.rebuildCount(), 1u) << "the list of the start was still in use";
+  sim.run(1000);
+  EXPECT_GT(sim.particles().vz[0], 0.5);  // pushed ahead of the plate, then bounced off it
+}
+
 TEST(Simulation, BlowUpNamesParticleAndStep) {
   ThreadPool pool(1);
   SimulationConfig c = paperBox();
