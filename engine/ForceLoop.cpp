@@ -60,7 +60,7 @@ void Simulation::resizeContactArrays() {
   const std::size_t pairs = m_list.pairCount(), n = m_particles.size();
   // "Touched at the last evaluation" is unknown after a rebuild or restore: 1 makes the next
   // evaluation clear any history that is left.
-  m_pair_contact.assign(pairs, 1);
+  m_pair_contact.assign(pairs, Touched::Yes);
   m_pair_rolling_capacity.assign(pairs, 0.0);
   m_acc.resize(n);
   m_rolling_state.assign(n, RollingState{});
@@ -170,11 +170,11 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     if (d2 >= sum_r * sum_r) {
       // The history can only be non-zero if the pair touched at the last evaluation.
-      if (m_pair_contact[k]) {
+      if (m_pair_contact[k] == Touched::Yes) {
         m_pair_rolling_capacity[k] = 0.0;
         if (update_history) {
           hist[k].setZero();
-          m_pair_contact[k] = 0;
+          m_pair_contact[k] = Touched::No;
         }  // else the flag is kept: the history is still to clear
       }
       out.contact = false;
@@ -206,7 +206,7 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     out.capacity = pp.rolling_friction * std::abs(res.normal_force_N) * c.reduced_radius_m;
     out.contact = true;
     m_pair_rolling_capacity[k] = out.capacity;
-    m_pair_contact[k] = 1;
+    m_pair_contact[k] = Touched::Yes;
   };
 
   // Particle i against every wall, added to its sums.

@@ -144,7 +144,10 @@ class Simulation {
   NeighbourList m_list;
   std::vector<Vec3> m_wall_history;   ///< delta_T per (particle, wall)
   // Per-pair results of the last force evaluation, parallel to the list's pairs.
-  std::vector<char> m_pair_contact;               ///< touched at the last evaluation
+  /// Touched at the last evaluation. Not a char type: stores through char may alias anything, and
+  /// the compiler would then reload every array pointer in the pair loop after each store.
+  enum class Touched : std::uint8_t { No, Yes };
+  std::vector<Touched> m_pair_contact;
   std::vector<double> m_pair_rolling_capacity;    ///< mu_r |F_N| R of pair k [N m], 0 if apart
   /// A particle's sums during the force loop; one cache line, as the j side is scattered.
   struct alignas(64) Accumulator {
