@@ -1,8 +1,23 @@
 #include "engine/ThreadPool.hpp"
 
+#include <chrono>
 #include <stdexcept>
 
 namespace poreflow::engine {
+
+namespace {
+
+/// How long an idle worker spins before it sleeps: longer than the gaps between the phases of
+/// a step, short enough not to hold a core for long once the work stops.
+constexpr std::chrono::microseconds kSpin{200};
+
+inline void cpuRelax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
+}  // namespace
 
 ThreadPool::ThreadPool(int threads) : m_threads(threads) {
   if (threads < 1) throw std::invalid_argument("ThreadPool: threads must be >= 1");
@@ -12,7 +27,8 @@ ThreadPool::ThreadPool(int threads) : m_threads(threads) {
 ThreadPool::~ThreadPool() {
   {
     std::lock_guard lock(m_mutex);
-    m_stop = true;
+    m_stop.store(true);
+    m_generation.fetch_add(1);
   }
   m_start.notify_all();
   for (auto& t : m_workers) t.join();
@@ -28,34 +44,41 @@ void ThreadPool::parallelFor(std::size_t n,
     std::lock_guard lock(m_mutex);
     m_body = &body;
     m_n = n;
-    m_pending = m_threads - 1;
-    ++m_generation;
+    m_pending.store(m_threads - 1, std::memory_order_relaxed);
+    m_generation.fetch_add(1, std::memory_order_release);
   }
   m_start.notify_all();
   body(chunkBegin(n, m_threads, 0), chunkBegin(n, m_threads, 1), 0);
-  std::unique_lock lock(m_mutex);
-  m_done.wait(lock, [this] { return m_pending == 0; });
-  m_body = nullptr;
+  // The other chunks are running or about to: wait without sleeping.
+  while (m_pending.load(std::memory_order_acquire) != 0) cpuRelax();
 }
 
 void ThreadPool::workerLoop(int k) {
-  std::size_t seen = 0;
+  std::uint64_t seen = 0;
   for (;;) {
+    // Spin a while for the next body, then sleep until one comes.
+    const auto spin_until = std::chrono::steady_clock::now() + kSpin;
+    std::uint32_t spins = 0;
+    while (m_generation.load(std::memory_order_acquire) == seen) {
+      cpuRelax();
+      if ((++spins & 63u) == 0 && std::chrono::steady_clock::now() > spin_until) {
+        std::unique_lock lock(m_mutex);
+        m_start.wait(lock, [&] { return m_generation.load() != seen; });
+        break;
+      }
+    }
+    if (m_stop.load()) return;
     const std::function<void(std::size_t, std::size_t, int)>* body;
     std::size_t n;
     {
-      std::unique_lock lock(m_mutex);
-      m_start.wait(lock, [&] { return m_stop || m_generation != seen; });
-      if (m_stop) return;
-      seen = m_generation;
+      // parallelFor wrote these under the mutex before bumping the generation.
+      std::lock_guard lock(m_mutex);
+      seen = m_generation.load();
       body = m_body;
       n = m_n;
     }
     (*body)(chunkBegin(n, m_threads, k), chunkBegin(n, m_threads, k + 1), k);
-    {
-      std::lock_guard lock(m_mutex);
-      if (--m_pending == 0) m_done.notify_one();
-    }
+    m_pending.fetch_sub(1, std::memory_order_release);
   }
 }
 

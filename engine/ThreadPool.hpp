@@ -3,8 +3,10 @@
 /// A fixed set of worker threads running static, contiguous chunks of an index range. Chunks
 /// depend only on the range and the thread count, and each task writes disjoint memory, so the
 /// engine's results do not depend on scheduling.
+#include <atomic>
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <mutex>
 #include <thread>
@@ -23,7 +25,8 @@ class ThreadPool {
   int threads() const { return m_threads; }
 
   /// Runs body(begin, end, chunk) over [0, n) in threads() contiguous chunks, chunk k on thread
-  /// k (the caller runs chunk 0), and returns when all are done. Not reentrant.
+  /// k (the caller runs chunk 0), and returns when all are done. Not reentrant; body must not
+  /// throw.
   void parallelFor(std::size_t n, const std::function<void(std::size_t, std::size_t, int)>& body);
 
   /// Start of chunk k of [0, n) split into `chunks` parts.
@@ -36,13 +39,15 @@ class ThreadPool {
 
   int m_threads;
   std::vector<std::thread> m_workers;
+  // A step calls parallelFor several times, a few hundred microseconds apart: workers spin for
+  // a while before they sleep, since waking a sleeping thread costs tens of microseconds.
   std::mutex m_mutex;
-  std::condition_variable m_start, m_done;
+  std::condition_variable m_start;
   const std::function<void(std::size_t, std::size_t, int)>* m_body = nullptr;
   std::size_t m_n = 0;
-  std::size_t m_generation = 0;
-  int m_pending = 0;
-  bool m_stop = false;
+  std::atomic<std::uint64_t> m_generation{0};  ///< bumped (under m_mutex) for each parallelFor
+  std::atomic<int> m_pending{0};               ///< workers still running the current body
+  std::atomic<bool> m_stop{false};
 };
 
 }  // namespace poreflow::engine
