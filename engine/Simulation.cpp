@@ -152,6 +152,20 @@ void Simulation::rebuild() {
       throw InputError(os.str());
     }
 
+  // Periodic axes: positions come back into the box here, at the build, not at every step (as
+  // LAMMPS does). Between builds a particle moves less than half a skin, so it stays within half
+  // a skin of the box, the displacement since the build needs no minimum image, and the drift is
+  // a plain loop that vectorises.
+  for (int a = 0; a < 3; ++a) {
+    if (!m_config.box.periodic(a)) continue;
+    double* q = a == 0 ? p.x.data() : a == 1 ? p.y.data() : p.z.data();
+    const double lo = m_config.box.lo_m[a], hi = m_config.box.hi_m[a], len = m_config.box.length(a);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (q[i] >= hi) q[i] -= len;
+      else if (q[i] < lo) q[i] += len;
+    }
+  }
+
   // Spatial sort: neighbours in memory are neighbours in space.
   const auto grid = NeighbourList::makeGrid(m_config.box, cutoff);
   const auto order = NeighbourList::cellOrder(grid, p.x.data(), p.y.data(), p.z.data(), n);
@@ -174,41 +188,52 @@ void Simulation::rebuild() {
   ++m_rebuilds;
 }
 
+namespace {
+
+// The drift of one axis over [b, e) (Simulation::drift): plain arrays that do not alias, so that
+// the compiler vectorises the loops.
+void kickSpinAxis(double* __restrict w, const double* __restrict tq,
+                  const double* __restrict inv_inertia, double half_dt, std::size_t b,
+                  std::size_t e) {
+  for (std::size_t i = b; i < e; ++i) w[i] += tq[i] * inv_inertia[i] * half_dt;
+}
+
+void driftAxis(double* __restrict q, double* __restrict v, const double* __restrict f,
+               const double* __restrict inv_mass, const double* __restrict ref,
+               double* __restrict d2, double g, double dt, std::size_t b, std::size_t e) {
+  const double half = 0.5 * dt;
+  for (std::size_t i = b; i < e; ++i) {
+    v[i] += (f[i] * inv_mass[i] + g) * half;
+    q[i] += v[i] * dt;
+    const double d = q[i] - ref[i];
+    d2[i] += d * d;
+  }
+}
+
+}  // namespace
+
 double Simulation::drift() {
   auto& p = m_particles;
-  const double dt = m_config.dt_s, half = 0.5 * dt;
+  const double dt = m_config.dt_s;
   const Vec3 g = m_config.gravity_m_per_s2;
-  const Box& box = m_config.box;
-  const bool per[3] = {box.periodic(0), box.periodic(1), box.periodic(2)};
-  const double lo[3] = {box.lo_m.x(), box.lo_m.y(), box.lo_m.z()};
-  const double hi[3] = {box.hi_m.x(), box.hi_m.y(), box.hi_m.z()};
-  const double len[3] = {box.length(0), box.length(1), box.length(2)};
-  const auto& rx = m_list.refX();
-  const auto& ry = m_list.refY();
-  const auto& rz = m_list.refZ();
+  const std::size_t n = p.size();
+  m_drift_d2.resize(n);
   std::vector<double> max_d2(static_cast<std::size_t>(m_pool.threads()), 0.0);
-  m_pool.parallelFor(p.size(), [&](std::size_t b, std::size_t e, int t) {
-    double local = 0.0;
-    double* pos[3] = {p.x.data(), p.y.data(), p.z.data()};
-    const double* ref[3] = {rx.data(), ry.data(), rz.data()};
-    for (std::size_t i = b; i < e; ++i) {
-      halfKick(p, i, g, half);
-      p.x[i] += p.vx[i] * dt;
-      p.y[i] += p.vy[i] * dt;
-      p.z[i] += p.vz[i] * dt;
-      double d2 = 0.0;
-      for (int a = 0; a < 3; ++a) {
-        double& q = pos[a][i];
-        if (per[a]) {
-          if (q >= hi[a]) q -= len[a];
-          else if (q < lo[a]) q += len[a];
-        }
-        double d = q - ref[a][i];
-        if (per[a]) d = minimumImage(d, len[a]);
-        d2 += d * d;
-      }
-      local = std::max(local, d2);
+  m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int t) {
+    double* const pos[3] = {p.x.data(), p.y.data(), p.z.data()};
+    double* const vel[3] = {p.vx.data(), p.vy.data(), p.vz.data()};
+    double* const spin[3] = {p.wx.data(), p.wy.data(), p.wz.data()};
+    const double* const force[3] = {p.fx.data(), p.fy.data(), p.fz.data()};
+    const double* const torque[3] = {p.tx.data(), p.ty.data(), p.tz.data()};
+    const double* const ref[3] = {m_list.refX().data(), m_list.refY().data(), m_list.refZ().data()};
+    double* d2 = m_drift_d2.data();
+    std::fill(d2 + b, d2 + e, 0.0);
+    for (int a = 0; a < 3; ++a) {
+      kickSpinAxis(spin[a], torque[a], p.inv_inertia.data(), 0.5 * dt, b, e);
+      driftAxis(pos[a], vel[a], force[a], p.inv_mass.data(), ref[a], d2, g[a], dt, b, e);
     }
+    double local = 0.0;
+    for (std::size_t i = b; i < e; ++i) local = std::max(local, d2[i]);
     max_d2[static_cast<std::size_t>(t)] = local;
   });
   return *std::max_element(max_d2.begin(), max_d2.end());

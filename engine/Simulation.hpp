@@ -71,6 +71,8 @@ class Simulation {
   }
 
   const SimulationConfig& config() const { return m_config; }
+  /// The particles. Along a periodic axis a position is brought back into the box at each
+  /// neighbour-list build, so between builds it may lie up to half a skin outside.
   const ParticleStore& particles() const { return m_particles; }
   /// All walls: those of the box's walled axes first, then config().walls.
   const std::vector<Wall>& walls() const { return m_walls; }
@@ -132,7 +134,7 @@ class Simulation {
   void indexChunkCrossings();
   /// The walls each particle may touch before the next rebuild (ForceLoop.cpp).
   void findWallCandidates();
-  /// Drift plus periodic wrap; returns the largest squared displacement since the last build.
+  /// Opening half kick and drift; returns the largest squared displacement since the last build.
   double drift();
   [[noreturn]] void reportNonFinite(std::size_t i) const;
 
@@ -182,6 +184,7 @@ class Simulation {
   std::vector<CrossResult> m_cross_result;
   std::vector<Vec3> m_cross_rolling;              ///< rolling torque on i of each crossing
   bool m_any_rolling_friction = false;
+  std::vector<double> m_drift_d2;                 ///< squared displacement per particle (drift)
   std::vector<std::size_t> m_nonfinite;           ///< per thread: first non-finite particle
   std::vector<HistoryEntry> m_pending_history;  ///< saved when the list was invalidated
   Rng m_rng;
