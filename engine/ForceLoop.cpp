@@ -67,6 +67,17 @@ void Simulation::resizeContactArrays() {
   m_rolling_acc.resize(n);
   m_wall_rolling_capacity.assign(n * m_walls.size(), 0.0);
   m_wall_contacts.assign(n, ~0u);
+  const auto& row = m_list.rowStart();
+  m_pair_row.resize(pairs);
+  for (std::size_t i = 0; i < n; ++i)
+    std::fill(m_pair_row.begin() + static_cast<std::ptrdiff_t>(row[i]),
+              m_pair_row.begin() + static_cast<std::ptrdiff_t>(row[i + 1]), static_cast<ParticleIndex>(i));
+  const int chunks = m_pool.threads();
+  m_touching.resize(static_cast<std::size_t>(chunks));
+  m_touching_count.assign(static_cast<std::size_t>(chunks), 0);
+  for (int t = 0; t < chunks; ++t)
+    m_touching[static_cast<std::size_t>(t)].resize(row[ThreadPool::chunkBegin(n, chunks, t + 1)] -
+                                                   row[ThreadPool::chunkBegin(n, chunks, t)]);
   indexChunkCrossings();
   findWallCandidates();
 }
@@ -158,28 +169,31 @@ void Simulation::computeForces(bool update_history, bool close_step) {
   for (std::size_t w = 0; w < nw; ++w)
     if (m_walls[w].point_m != m_wall_ref_points[w]) moved_walls |= 1u << w;
 
-  // The normal and tangential laws of pair k = (i, j); updates its history and flags.
-  auto evaluatePair = [&](std::size_t i, PairIndex k, OverlapViolation& bad,
-                          PairOutcome& out) __attribute__((always_inline)) {
-    const ParticleIndex j = nbr[k];
-    double d[3] = {p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]};
+  // Pair k = (i, j) stops touching: its history can only be non-zero if it touched at the last
+  // evaluation.
+  auto separate = [&](PairIndex k) __attribute__((always_inline)) {
+    m_pair_rolling_capacity[k] = 0.0;
+    if (update_history) {
+      hist[k].setZero();
+      m_pair_contact[k] = Touched::No;
+    }  // else the flag is kept: the history is still to clear
+  };
+  // x_i - x_j (minimum image) and its square.
+  auto separation = [&](std::size_t i, ParticleIndex j, double d[3]) __attribute__((always_inline)) {
+    d[0] = p.x[i] - p.x[j];
+    d[1] = p.y[i] - p.y[j];
+    d[2] = p.z[i] - p.z[j];
     for (int a = 0; a < 3; ++a)
       if (per[a]) d[a] = minimumImage(d[a], len[a]);
+    return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  };
+  // The normal and tangential laws of a touching pair k = (i, j), at squared distance d2 < (r_i +
+  // r_j)^2; updates its history and flags. Every phase evaluates a pair through this one
+  // function, so its result does not depend on which phase did.
+  auto pairLaw = [&](std::size_t i, PairIndex k, ParticleIndex j, const double d[3], double d2,
+                     OverlapViolation& bad, PairOutcome& out) __attribute__((always_inline)) {
     const double ri = p.radius[i], rj = p.radius[j];
     const double sum_r = ri + rj;
-    const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    if (d2 >= sum_r * sum_r) {
-      // The history can only be non-zero if the pair touched at the last evaluation.
-      if (m_pair_contact[k] == Touched::Yes) {
-        m_pair_rolling_capacity[k] = 0.0;
-        if (update_history) {
-          hist[k].setZero();
-          m_pair_contact[k] = Touched::No;
-        }  // else the flag is kept: the history is still to clear
-      }
-      out.contact = false;
-      return;
-    }
     const double dist = std::sqrt(d2);
     const double overlap = sum_r - dist;
     if (overlap > frac * std::min(ri, rj)) bad.record(static_cast<ParticleIndex>(i), j, overlap, std::min(ri, rj));
@@ -204,7 +218,6 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     out.torque_i = res.torque_i;
     out.torque_j = res.torque_j;
     out.capacity = pp.rolling_friction * std::abs(res.normal_force_N) * c.reduced_radius_m;
-    out.contact = true;
     m_pair_rolling_capacity[k] = out.capacity;
     m_pair_contact[k] = Touched::Yes;
   };
@@ -262,20 +275,33 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     m_pool.parallelFor(n, [&](std::size_t, std::size_t, int t) {
       OverlapViolation& bad = violation[static_cast<std::size_t>(t)];
       PairOutcome out;
+      double d[3];
       for (std::size_t c = m_cross_start[static_cast<std::size_t>(t)]; c < m_cross_start[static_cast<std::size_t>(t) + 1]; ++c) {
-        evaluatePair(m_cross_row[c], m_cross_pair[c], bad, out);
+        const std::size_t i = m_cross_row[c];
+        const PairIndex k = m_cross_pair[c];
+        const ParticleIndex j = nbr[k];
+        const double d2 = separation(i, j, d);
+        const double sum_r = p.radius[i] + p.radius[j];
         CrossResult& r = m_cross_result[c];
-        r.contact = out.contact;
-        if (out.contact) {
-          r.force_i = out.force_i;
-          r.torque_i = out.torque_i;
-          r.torque_j = out.torque_j;
-          r.capacity = out.capacity;
+        r.contact = d2 < sum_r * sum_r;
+        if (!r.contact) {
+          if (m_pair_contact[k] == Touched::Yes) separate(k);
+          continue;
         }
+        pairLaw(i, k, j, d, d2, bad, out);
+        r.force_i = out.force_i;
+        r.torque_i = out.torque_i;
+        r.torque_j = out.torque_j;
+        r.capacity = out.capacity;
       }
     });
 
-  // Phase 1: rows in order, both sides of every pair added as it is evaluated.
+  // Phase 1, a block of rows at a time: (1) the touching pairs of the block are listed without a
+  // branch (touching or not is unpredictable from one pair to the next, and a mispredicted branch
+  // also stops the square roots of consecutive pairs from overlapping in the pipeline); (2) their
+  // laws run in pair order, both sides added to the particles' sums as they go; (3) the rows are
+  // closed: crossing pairs, walls, the closing half kick. The sums see the same additions in the
+  // same order as a single thread going row by row.
   m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int t) {
     OverlapViolation& bad = violation[static_cast<std::size_t>(t)];
     for (std::size_t i = b; i < e; ++i) m_acc[i] = Accumulator{};
@@ -288,48 +314,71 @@ void Simulation::computeForces(bool update_history, bool close_step) {
       a.torque += r.torque_j;
       a.capacity += r.capacity;
     }
+    PairIndex* const touching = m_touching[static_cast<std::size_t>(t)].data();
+    std::size_t touching_count = 0;
     std::size_t cross = m_cross_start[static_cast<std::size_t>(t)];
     PairOutcome out;
-    for (std::size_t i = b; i < e; ++i) {
-      Vec3 f = m_acc[i].force, tq = m_acc[i].torque;
-      double capacity = m_acc[i].capacity;  // summed rolling capacity mu_r |F_N| R of i's contacts
-      for (PairIndex k = row[i]; k < row[i + 1]; ++k) {
+    double d[3];
+    for (std::size_t i0 = b; i0 < e;) {
+      std::size_t i1 = i0 + 1;
+      while (i1 < e && row[i1 + 1] - row[i0] <= kBlockPairs) ++i1;
+      const std::size_t block_first = touching_count;
+      for (PairIndex k = row[i0]; k < row[i1]; ++k) {
         const ParticleIndex j = nbr[k];
-        if (j >= e) {  // a crossing pair: the rest of the row (rows are sorted by j)
-          for (; k < row[i + 1]; ++k, ++cross) {
-            const CrossResult& r = m_cross_result[cross];
-            if (!r.contact) continue;
-            f += r.force_i;
-            tq += r.torque_i;
-            capacity += r.capacity;
+        const double d2 = separation(m_pair_row[k], j, d);
+        const double sum_r = p.radius[m_pair_row[k]] + p.radius[j];
+        const bool in_chunk = j < e;  // crossing pairs belong to phase 0
+        const bool touches = d2 < sum_r * sum_r;
+        if (!touches && in_chunk && m_pair_contact[k] == Touched::Yes) separate(k);  // rare
+        touching[touching_count] = k;
+        touching_count += touches & in_chunk;
+      }
+      for (std::size_t q = block_first; q < touching_count; ++q) {
+        const PairIndex k = touching[q];
+        const std::size_t i = m_pair_row[k];
+        const ParticleIndex j = nbr[k];
+        const double d2 = separation(i, j, d);
+        pairLaw(i, k, j, d, d2, bad, out);
+        Accumulator& ai = m_acc[i];
+        ai.force += out.force_i;
+        ai.torque += out.torque_i;
+        ai.capacity += out.capacity;
+        Accumulator& aj = m_acc[j];
+        aj.force -= out.force_i;
+        aj.torque += out.torque_j;
+        aj.capacity += out.capacity;
+      }
+      for (std::size_t i = i0; i < i1; ++i) {
+        Vec3 f = m_acc[i].force, tq = m_acc[i].torque;
+        double capacity = m_acc[i].capacity;  // summed rolling capacity mu_r |F_N| R of i's contacts
+        // The crossing pairs close the row (rows are sorted by j).
+        for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k, ++cross) {
+          const CrossResult& r = m_cross_result[cross];
+          if (!r.contact) continue;
+          f += r.force_i;
+          tq += r.torque_i;
+          capacity += r.capacity;
+        }
+        addWalls(i, f, tq, capacity, bad);
+        p.fx[i] = f.x(); p.fy[i] = f.y(); p.fz[i] = f.z();
+        p.tx[i] = tq.x(); p.ty[i] = tq.y(); p.tz[i] = tq.z();
+        if (rolling) {
+          // The rolling sweep reads these only for particles with a rolling contact.
+          RollingState& s = m_rolling_state[i];
+          s.inv_capacity = capacity > 0.0 ? 1.0 / capacity : 0.0;
+          if (capacity > 0.0) {
+            s.inv_inertia = p.inv_inertia[i];
+            s.predicted_omega = Vec3(p.wx[i], p.wy[i], p.wz[i]) + (dt * s.inv_inertia) * tq;
+          } else if (close_step) {  // no rolling torque will come
+            closeStep(i, t);
           }
-          break;
+        } else if (close_step) {
+          closeStep(i, t);
         }
-        evaluatePair(i, k, bad, out);
-        if (!out.contact) continue;
-        f += out.force_i;
-        tq += out.torque_i;
-        capacity += out.capacity;
-        Accumulator& a = m_acc[j];
-        a.force -= out.force_i;
-        a.torque += out.torque_j;
-        a.capacity += out.capacity;
       }
-      addWalls(i, f, tq, capacity, bad);
-      p.fx[i] = f.x(); p.fy[i] = f.y(); p.fz[i] = f.z();
-      p.tx[i] = tq.x(); p.ty[i] = tq.y(); p.tz[i] = tq.z();
-      if (rolling) {
-        // The rolling sweep reads these only for particles with a rolling contact.
-        RollingState& s = m_rolling_state[i];
-        s.inv_capacity = capacity > 0.0 ? 1.0 / capacity : 0.0;
-        if (capacity > 0.0) {
-          s.inv_inertia = p.inv_inertia[i];
-          s.predicted_omega = Vec3(p.wx[i], p.wy[i], p.wz[i]) + (dt * s.inv_inertia) * tq;
-        }
-      } else if (close_step) {
-        closeStep(i, t);
-      }
+      i0 = i1;
     }
+    m_touching_count[static_cast<std::size_t>(t)] = touching_count;
   });
 
   if (rolling) applyRollingTorques(close_step);
@@ -382,6 +431,7 @@ void Simulation::applyRollingTorques(bool close_step) {
       }
     });
 
+  // The touching pairs of phase 1 in pair order, then each row closed.
   m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int t) {
     for (std::size_t i = b; i < e; ++i) m_rolling_acc[i].setZero();
     for (std::size_t q = m_incoming_start[static_cast<std::size_t>(t)]; q < m_incoming_start[static_cast<std::size_t>(t) + 1]; ++q) {
@@ -389,28 +439,28 @@ void Simulation::applyRollingTorques(bool close_step) {
       const PairIndex k = m_cross_pair[c];
       if (m_pair_rolling_capacity[k] > 0.0) m_rolling_acc[nbr[k]] -= m_cross_rolling[c];
     }
+    const PairIndex* const touching = m_touching[static_cast<std::size_t>(t)].data();
+    const std::size_t touching_count = m_touching_count[static_cast<std::size_t>(t)];
+    for (std::size_t q = 0; q < touching_count; ++q) {
+      const PairIndex k = touching[q];
+      const double cap = m_pair_rolling_capacity[k];
+      if (cap == 0.0) continue;  // mu_r = 0, or F_N = 0
+      const std::size_t i = m_pair_row[k];
+      const ParticleIndex j = nbr[k];
+      const Vec3 mk = pairTorque(cap, i, j);
+      m_rolling_acc[i] += mk;
+      m_rolling_acc[j] -= mk;
+    }
     std::size_t cross = m_cross_start[static_cast<std::size_t>(t)];
     for (std::size_t i = b; i < e; ++i) {
-      if (state[i].inv_capacity == 0.0) {  // no contact with rolling friction
-        for (PairIndex k = row[i]; k < row[i + 1]; ++k) cross += nbr[k] >= e;
-        if (close_step) closeStep(i, t);
+      const RollingState& si = state[i];
+      if (si.inv_capacity == 0.0) {  // no contact with rolling friction: closed in phase 1
+        for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k) ++cross;
         continue;
       }
       Vec3 m = m_rolling_acc[i];
-      for (PairIndex k = row[i]; k < row[i + 1]; ++k) {
-        const ParticleIndex j = nbr[k];
-        const double cap = m_pair_rolling_capacity[k];
-        if (j >= e) {
-          if (cap > 0.0) m += m_cross_rolling[cross];
-          ++cross;
-          continue;
-        }
-        if (cap == 0.0) continue;
-        const Vec3 mk = pairTorque(cap, i, j);
-        m += mk;
-        m_rolling_acc[j] -= mk;
-      }
-      const RollingState& si = state[i];
+      for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k, ++cross)
+        if (m_pair_rolling_capacity[m_cross_pair[cross]] > 0.0) m += m_cross_rolling[cross];
       for (std::uint32_t mask = m_wall_contacts[i]; mask != 0; mask &= mask - 1) {
         const std::size_t w = static_cast<std::size_t>(__builtin_ctz(mask));
         const double cap = m_wall_rolling_capacity[i * nw + w];

@@ -183,6 +183,13 @@ class Simulation {
   std::vector<std::size_t> m_incoming_start;      ///< per chunk of j: its range of m_incoming
   std::vector<CrossResult> m_cross_result;
   std::vector<Vec3> m_cross_rolling;              ///< rolling torque on i of each crossing
+  std::vector<ParticleIndex> m_pair_row;          ///< row particle i of pair k
+  /// Per thread: the touching pairs of its chunk found by phase 1, in pair order, which the
+  /// rolling sweep reuses (ForceLoop.cpp).
+  std::vector<std::vector<PairIndex>> m_touching;
+  std::vector<std::size_t> m_touching_count;
+  /// Phase 1 lists the touching pairs of about this many listed pairs at a time.
+  static constexpr PairIndex kBlockPairs = 256;
   bool m_any_rolling_friction = false;
   std::vector<double> m_drift_d2;                 ///< squared displacement per particle (drift)
   std::vector<std::size_t> m_nonfinite;           ///< per thread: first non-finite particle
