@@ -62,9 +62,10 @@ void Simulation::resizeContactArrays() {
   // evaluation clear any history that is left.
   m_pair_contact.assign(pairs, Touched::Yes);
   m_pair_rolling_capacity.assign(pairs, 0.0);
-  m_acc.resize(n);
+  m_acc.assign(n, Accumulator{});  // phase 1 leaves every sum zero again after using it
   m_rolling_state.assign(n, RollingState{});
-  m_rolling_acc.resize(n);
+  m_inv_rolling_capacity.assign(n, 0.0);
+  m_rolling_acc.assign(n, Vec3::Zero());  // the sweep leaves every sum zero again
   m_wall_rolling_capacity.assign(n * m_walls.size(), 0.0);
   m_wall_contacts.assign(n, ~0u);
   const auto& row = m_list.rowStart();
@@ -304,7 +305,6 @@ void Simulation::computeForces(bool update_history, bool close_step) {
   // same order as a single thread going row by row.
   m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int t) {
     OverlapViolation& bad = violation[static_cast<std::size_t>(t)];
-    for (std::size_t i = b; i < e; ++i) m_acc[i] = Accumulator{};
     for (std::size_t q = m_incoming_start[static_cast<std::size_t>(t)]; q < m_incoming_start[static_cast<std::size_t>(t) + 1]; ++q) {
       const std::uint32_t c = m_incoming[q];
       const CrossResult& r = m_cross_result[c];
@@ -351,6 +351,7 @@ void Simulation::computeForces(bool update_history, bool close_step) {
       for (std::size_t i = i0; i < i1; ++i) {
         Vec3 f = m_acc[i].force, tq = m_acc[i].torque;
         double capacity = m_acc[i].capacity;  // summed rolling capacity mu_r |F_N| R of i's contacts
+        m_acc[i] = Accumulator{};  // zero for the next evaluation, while the line is in cache
         // The crossing pairs close the row (rows are sorted by j).
         for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k, ++cross) {
           const CrossResult& r = m_cross_result[cross];
@@ -364,9 +365,9 @@ void Simulation::computeForces(bool update_history, bool close_step) {
         p.tx[i] = tq.x(); p.ty[i] = tq.y(); p.tz[i] = tq.z();
         if (rolling) {
           // The rolling sweep reads these only for particles with a rolling contact.
-          RollingState& s = m_rolling_state[i];
-          s.inv_capacity = capacity > 0.0 ? 1.0 / capacity : 0.0;
+          m_inv_rolling_capacity[i] = capacity > 0.0 ? 1.0 / capacity : 0.0;
           if (capacity > 0.0) {
+            RollingState& s = m_rolling_state[i];
             s.inv_inertia = p.inv_inertia[i];
             s.predicted_omega = Vec3(p.wx[i], p.wy[i], p.wz[i]) + (dt * s.inv_inertia) * tq;
           } else if (close_step) {  // no rolling torque will come
@@ -417,7 +418,7 @@ void Simulation::applyRollingTorques(bool close_step) {
                         __attribute__((always_inline)) {
     const RollingState& si = state[i];
     const RollingState& sj = state[j];
-    const double share = cap * std::min(si.inv_capacity, sj.inv_capacity);
+    const double share = cap * std::min(m_inv_rolling_capacity[i], m_inv_rolling_capacity[j]);
     const double stop_gain = share / ((si.inv_inertia + sj.inv_inertia) * dt);
     return contact::rollingTorqueCdt(cap, si.predicted_omega - sj.predicted_omega, stop_gain);
   };
@@ -433,7 +434,6 @@ void Simulation::applyRollingTorques(bool close_step) {
 
   // The touching pairs of phase 1 in pair order, then each row closed.
   m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int t) {
-    for (std::size_t i = b; i < e; ++i) m_rolling_acc[i].setZero();
     for (std::size_t q = m_incoming_start[static_cast<std::size_t>(t)]; q < m_incoming_start[static_cast<std::size_t>(t) + 1]; ++q) {
       const std::uint32_t c = m_incoming[q];
       const PairIndex k = m_cross_pair[c];
@@ -454,18 +454,20 @@ void Simulation::applyRollingTorques(bool close_step) {
     std::size_t cross = m_cross_start[static_cast<std::size_t>(t)];
     for (std::size_t i = b; i < e; ++i) {
       const RollingState& si = state[i];
-      if (si.inv_capacity == 0.0) {  // no contact with rolling friction: closed in phase 1
+      const double inv_capacity = m_inv_rolling_capacity[i];
+      if (inv_capacity == 0.0) {  // no contact with rolling friction: closed in phase 1
         for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k) ++cross;
         continue;
       }
       Vec3 m = m_rolling_acc[i];
+      m_rolling_acc[i].setZero();  // zero for the next sweep
       for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k, ++cross)
         if (m_pair_rolling_capacity[m_cross_pair[cross]] > 0.0) m += m_cross_rolling[cross];
       for (std::uint32_t mask = m_wall_contacts[i]; mask != 0; mask &= mask - 1) {
         const std::size_t w = static_cast<std::size_t>(__builtin_ctz(mask));
         const double cap = m_wall_rolling_capacity[i * nw + w];
         if (cap == 0.0) continue;
-        const double stop_gain = cap * si.inv_capacity / (si.inv_inertia * dt);
+        const double stop_gain = cap * inv_capacity / (si.inv_inertia * dt);
         m += contact::rollingTorqueCdt(cap, si.predicted_omega, stop_gain);
       }
       p.tx[i] += m.x(); p.ty[i] += m.y(); p.tz[i] += m.z();

@@ -161,10 +161,10 @@ class Simulation {
   /// What the rolling sweep reads of a particle with a rolling contact.
   struct RollingState {
     Vec3 predicted_omega = Vec3::Zero();  ///< omega + dt T/I before rolling torques [rad/s]
-    double inv_capacity = 0.0;            ///< 1 / summed capacity, 0 without a rolling contact
     double inv_inertia = 0.0;             ///< 1/I [1/(kg m^2)]
   };
   std::vector<RollingState> m_rolling_state;
+  std::vector<double> m_inv_rolling_capacity;     ///< 1 / summed capacity, 0 without a rolling contact
   std::vector<Vec3> m_rolling_acc;                ///< rolling torque sums [N m]
   std::vector<double> m_wall_rolling_capacity;    ///< mu_r |F_N| r per (particle, wall), if touching
   std::vector<std::uint32_t> m_wall_contacts;     ///< bit w set: particle touches wall w
