@@ -28,6 +28,8 @@ endif()
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
+# Debian's libcgal-dev (header-only CGAL 5): the Voronoi frame.
+find_package(CGAL REQUIRED)
 
 add_subdirectory(engine)
 add_subdirectory(orchestrator)

@@ -27,3 +27,15 @@ target_link_libraries(poreflow_engine PUBLIC Eigen3::Eigen nlohmann_json::nlohma
 # sqrt never needs to set errno here; without this flag g++ guards every sqrt with a branch to the
 # library call. Results are unchanged (IEEE arithmetic is kept; this is not -ffast-math).
 target_compile_options(poreflow_engine PRIVATE -fno-math-errno)
+
+# The porous frame (engine/frame/): the only part of the engine that needs CGAL, kept in its
+# own library so that the DEM core builds and links without it.
+add_library(poreflow_frame STATIC
+  frame/Frame.cpp
+  frame/FrameGrid.cpp
+  frame/FrameMesh.cpp
+  frame/FrameVolume.cpp
+  frame/VoronoiFrame.cpp
+)
+target_link_libraries(poreflow_frame PUBLIC poreflow_engine PRIVATE CGAL::CGAL)
+target_compile_options(poreflow_frame PRIVATE -fno-math-errno)

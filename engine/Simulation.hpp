@@ -41,7 +41,7 @@ struct SimulationConfig {
 /// Wall-clock seconds spent in each phase of the step, for the benchmark's split.
 struct PhaseTimes {
   double neighbour_s = 0.0;  ///< re-sorting and list builds (the displacement check is in drift)
-  double force_s = 0.0;      ///< pair and wall contacts, gather, and the closing half kick
+  double force_s = 0.0;      ///< pair and wall contacts, rolling torques, the closing half kick
   double integrate_s = 0.0;  ///< opening half kick, drift and the displacement check
 };
 

@@ -3,5 +3,7 @@ add_executable(poreflow
   cli/main.cpp
   cli/SimCommand.cpp
   cli/BenchCommand.cpp
+  cli/FrameCommand.cpp
+  cli/Options.cpp
 )
-target_link_libraries(poreflow PRIVATE poreflow_engine)
+target_link_libraries(poreflow PRIVATE poreflow_engine poreflow_frame)

@@ -27,3 +27,7 @@ add_dependencies(test_cli poreflow)
 
 # Validation tests (tests/validation/): added below by their authors, label "validation" or "long".
 include(${CMAKE_CURRENT_SOURCE_DIR}/validation/tests.cmake OPTIONAL)
+
+# The porous frame (engine/frame/, CGAL).
+poreflow_test(test_frame_geometry unit unit/test_frame_geometry.cpp)
+target_link_libraries(test_frame_geometry PRIVATE poreflow_frame)

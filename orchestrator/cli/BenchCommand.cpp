@@ -6,26 +6,12 @@
 #include "engine/BenchCases.hpp"
 #include "engine/Error.hpp"
 #include "orchestrator/cli/Commands.hpp"
+#include "orchestrator/cli/Options.hpp"
 
 namespace poreflow::cli {
 
 using namespace poreflow::engine;
 
-namespace {
-/// Parses a whole decimal integer option value, naming the option when it is not one.
-long long integerOption(const std::string& option, const std::string& text) {
-  std::size_t used = 0;
-  long long v = 0;
-  try {
-    v = std::stoll(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size())
-    throw InputError(option + " expects an integer, got '" + text + "'");
-  return v;
-}
-}  // namespace
 
 int benchCommand(const Args& args) {
   std::string case_name, cache_dir = defaultCacheDir(), liggghts_data;

@@ -13,7 +13,10 @@ void usage() {
       "  sim --schema                print the scene's JSON Schema\n"
       "  bench --case bed|pour [--threads T] [--steps S] [--json] [--cache-dir DIR]\n"
       "                              [--write-liggghts-data FILE]\n"
-      "                              time the engine in particle-steps per second\n",
+      "                              time the engine in particle-steps per second\n"
+      "  frame [--lx-mm 6 --ly-mm 3 --lz-mm 20 --spacing-mm 1 --seed N --section-mm2 0.0104\n"
+      "         --taper 0.6 --samples N --vtk FILE --stl FILE --json]\n"
+      "                              build the Voronoi frame, print N_D, V_F, D, V_p\n",
       stderr);
 }
 }  // namespace
@@ -28,6 +31,7 @@ int main(int argc, char** argv) {
   try {
     if (cmd == "sim") return poreflow::cli::simCommand(args);
     if (cmd == "bench") return poreflow::cli::benchCommand(args);
+    if (cmd == "frame") return poreflow::cli::frameCommand(args);
     if (cmd == "-h" || cmd == "--help" || cmd == "help") {
       usage();
       return 0;

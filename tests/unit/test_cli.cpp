@@ -106,3 +106,36 @@ TEST(Cli, BenchPourPrintsTheScriptInterface) {
   EXPECT_EQ(j["dt_s"], 2.32e-6);
   EXPECT_GT(j["particle_steps_per_second"].get<double>(), 0.0);
 }
+
+TEST(Cli, FramePrintsTheScriptInterfaceAndWritesMeshes) {
+  const fs::path dir = fs::temp_directory_path() / ("poreflow_cli_frame_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const Result r = run("frame --lx-mm 6 --ly-mm 3 --lz-mm 20 --spacing-mm 1 --seed 4 --samples 200000 --json --vtk " +
+                       (dir / "f.vtk").string() + " --stl " + (dir / "f.stl").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  for (const char* key : {"cells", "struts", "strut_length_mm", "V_mm3", "V_F_mm3", "V_F_stderr_mm3",
+                          "D_mm", "mean_Vp_mm3", "std_Vp_mm3"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["cells"], 360);
+  EXPECT_EQ(j["V_mm3"].get<double>(), 360.0);
+  EXPECT_NEAR(j["D_mm"].get<double>(), 1.22, 0.02);
+  EXPECT_GT(fs::file_size(dir / "f.vtk"), 1000u);
+  EXPECT_GT(fs::file_size(dir / "f.stl"), 1000u);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, FrameRejectsBadOptions) {
+  const Result a = run("frame --ly-mm 2");
+  EXPECT_EQ(a.status, 2);
+  EXPECT_NE(a.out.find("at least three cells along y"), std::string::npos) << a.out;
+  const Result b = run("frame --spacing-mm one");
+  EXPECT_EQ(b.status, 2);
+  EXPECT_NE(b.out.find("--spacing-mm expects a finite number"), std::string::npos) << b.out;
+  const Result c = run("frame --periodic");
+  EXPECT_EQ(c.status, 2);
+  EXPECT_NE(c.out.find("unknown option '--periodic'"), std::string::npos) << c.out;
+  const Result d = run("frame --samples 10");
+  EXPECT_EQ(d.status, 2);
+  EXPECT_NE(d.out.find("--samples must lie in"), std::string::npos) << d.out;
+}

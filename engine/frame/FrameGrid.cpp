@@ -1,0 +1,74 @@
+#include "engine/frame/FrameGrid.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace poreflow::engine::frame {
+
+namespace {
+
+/// Lists item k in every cell of the box [lo, hi] (clamped to the grid), as CSR.
+template <class BoxOf>
+void fill(std::size_t count, BoxOf boxOf, const Vec3& grid_lo, double inv_cell, const int n[3],
+          std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& items) {
+  const std::size_t cells = static_cast<std::size_t>(n[0]) * n[1] * n[2];
+  std::vector<std::vector<std::uint32_t>> per(cells);
+  for (std::size_t k = 0; k < count; ++k) {
+    Vec3 lo, hi;
+    boxOf(k, lo, hi);
+    int c0[3], c1[3];
+    for (int a = 0; a < 3; ++a) {
+      c0[a] = std::clamp(static_cast<int>(std::floor((lo[a] - grid_lo[a]) * inv_cell)), 0, n[a] - 1);
+      c1[a] = std::clamp(static_cast<int>(std::floor((hi[a] - grid_lo[a]) * inv_cell)), 0, n[a] - 1);
+    }
+    for (int z = c0[2]; z <= c1[2]; ++z)
+      for (int y = c0[1]; y <= c1[1]; ++y)
+        for (int x = c0[0]; x <= c1[0]; ++x)
+          per[(static_cast<std::size_t>(z) * n[1] + y) * n[0] + x].push_back(static_cast<std::uint32_t>(k));
+  }
+  start.assign(cells + 1, 0);
+  for (std::size_t c = 0; c < cells; ++c) start[c + 1] = start[c] + static_cast<std::uint32_t>(per[c].size());
+  items.clear();
+  items.reserve(start[cells]);
+  for (const auto& v : per) items.insert(items.end(), v.begin(), v.end());
+}
+
+}  // namespace
+
+FrameGrid::FrameGrid(const Frame& frame, double cell_m) : m_frame(frame), m_lo(frame.lo_m) {
+  m_inv_cell = 1.0 / cell_m;
+  for (int a = 0; a < 3; ++a)
+    m_n[a] = std::max(1, static_cast<int>(std::ceil((frame.hi_m[a] - frame.lo_m[a]) * m_inv_cell)));
+  fill(frame.struts.size(),
+       [&](std::size_t k, Vec3& lo, Vec3& hi) {
+         const Strut& s = frame.struts[k];
+         const Vec3 r = Vec3::Constant(std::max(s.end_radius_m, s.mid_radius_m));
+         lo = s.a_m.cwiseMin(s.b_m) - r;
+         hi = s.a_m.cwiseMax(s.b_m) + r;
+       },
+       m_lo, m_inv_cell, m_n, m_strut_start, m_struts);
+  fill(frame.nodes.size(),
+       [&](std::size_t k, Vec3& lo, Vec3& hi) {
+         const FrameNode& nd = frame.nodes[k];
+         lo = nd.centre_m - Vec3::Constant(nd.radius_m);
+         hi = nd.centre_m + Vec3::Constant(nd.radius_m);
+       },
+       m_lo, m_inv_cell, m_n, m_node_start, m_nodes);
+}
+
+std::size_t FrameGrid::cellOf(const Vec3& p) const {
+  std::size_t c[3];
+  for (int a = 0; a < 3; ++a)
+    c[a] = static_cast<std::size_t>(std::clamp(static_cast<int>(std::floor((p[a] - m_lo[a]) * m_inv_cell)), 0, m_n[a] - 1));
+  return (c[2] * static_cast<std::size_t>(m_n[1]) + c[1]) * static_cast<std::size_t>(m_n[0]) + c[0];
+}
+
+bool FrameGrid::inside(const Vec3& p) const {
+  for (std::uint32_t k : nodesNear(p))
+    if (insideNode(m_frame.nodes[k], p)) return true;
+  for (std::uint32_t k : strutsNear(p))
+    if (insideStrut(m_frame.struts[k], p)) return true;
+  return false;
+}
+
+}  // namespace poreflow::engine::frame

@@ -1,0 +1,41 @@
+#pragma once
+/// @file FrameGrid.hpp
+/// A static grid over the frame, built once: each cell lists the struts and nodes whose
+/// bounding boxes (radius included) meet it, so that a point or a sphere finds the few frame
+/// parts near it without looking at the others.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "engine/frame/Frame.hpp"
+
+namespace poreflow::engine::frame {
+
+class FrameGrid {
+ public:
+  /// @param cell_m edge of a grid cell [m]; parts are listed in every cell their box meets.
+  /// The grid refers to `frame`, which must outlive it.
+  FrameGrid(const Frame& frame, double cell_m);
+
+  std::span<const std::uint32_t> strutsNear(const Vec3& p) const { return range(m_strut_start, m_struts, cellOf(p)); }
+  std::span<const std::uint32_t> nodesNear(const Vec3& p) const { return range(m_node_start, m_nodes, cellOf(p)); }
+
+  /// Whether p lies inside the frame (any strut or node).
+  bool inside(const Vec3& p) const;
+
+ private:
+  std::size_t cellOf(const Vec3& p) const;
+  static std::span<const std::uint32_t> range(const std::vector<std::uint32_t>& start,
+                                              const std::vector<std::uint32_t>& items, std::size_t c) {
+    return {items.data() + start[c], items.data() + start[c + 1]};
+  }
+
+  const Frame& m_frame;
+  Vec3 m_lo;
+  double m_inv_cell;
+  int m_n[3];
+  std::vector<std::uint32_t> m_strut_start, m_struts;  ///< CSR by cell
+  std::vector<std::uint32_t> m_node_start, m_nodes;
+};
+
+}  // namespace poreflow::engine::frame

@@ -1,0 +1,129 @@
+// `poreflow frame`: builds the paper's Voronoi frame, prints its figures (N_D, struts, V_F, D,
+// V_p statistics), and writes it as VTK and STL.
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "engine/Error.hpp"
+#include "engine/frame/FrameMesh.hpp"
+#include "engine/frame/FrameVolume.hpp"
+#include "engine/frame/VoronoiFrame.hpp"
+#include "orchestrator/cli/Commands.hpp"
+#include "orchestrator/cli/Options.hpp"
+
+namespace poreflow::cli {
+
+using namespace poreflow::engine;
+
+int frameCommand(const Args& args) {
+  frame::FrameSpec spec;
+  std::optional<double> spacing_mm, spacing_mm_axis[3];
+  long long samples = 2000000;
+  bool json = false;
+  std::string vtk_path, stl_path;
+  try {
+    for (std::size_t k = 0; k < args.size(); ++k) {
+      const std::string& a = args[k];
+      auto value = [&]() -> const std::string& {
+        if (k + 1 >= args.size()) throw InputError("option " + a + " needs a value");
+        return args[++k];
+      };
+      if (a == "--lx-mm") spec.box_m.x() = 1e-3 * numberOption(a, value());
+      else if (a == "--ly-mm") spec.box_m.y() = 1e-3 * numberOption(a, value());
+      else if (a == "--lz-mm") spec.box_m.z() = 1e-3 * numberOption(a, value());
+      else if (a == "--spacing-mm") spacing_mm = numberOption(a, value());
+      else if (a == "--spacing-x-mm") spacing_mm_axis[0] = numberOption(a, value());
+      else if (a == "--spacing-y-mm") spacing_mm_axis[1] = numberOption(a, value());
+      else if (a == "--spacing-z-mm") spacing_mm_axis[2] = numberOption(a, value());
+      else if (a == "--section-mm2") spec.mean_section_m2 = 1e-6 * numberOption(a, value());
+      else if (a == "--taper") spec.mid_to_end_area_ratio = numberOption(a, value());
+      else if (a == "--seed") {
+        const long long s = integerOption(a, value());
+        if (s < 0) throw InputError("--seed must be >= 0");
+        spec.seed = static_cast<std::uint64_t>(s);
+      } else if (a == "--samples") samples = integerOption(a, value());
+      else if (a == "--vtk") vtk_path = value();
+      else if (a == "--stl") stl_path = value();
+      else if (a == "--json") json = true;
+      else throw InputError("unknown option '" + a + "'");
+    }
+    if (spacing_mm) spec.spacing_x_m = spec.spacing_y_m = spec.spacing_z_m = 1e-3 * *spacing_mm;
+    if (spacing_mm_axis[0]) spec.spacing_x_m = 1e-3 * *spacing_mm_axis[0];
+    if (spacing_mm_axis[1]) spec.spacing_y_m = 1e-3 * *spacing_mm_axis[1];
+    if (spacing_mm_axis[2]) spec.spacing_z_m = 1e-3 * *spacing_mm_axis[2];
+    if (samples < 1000 || samples > 1000000000LL)
+      throw InputError("--samples must lie in [1000, 1e9] (got " + std::to_string(samples) + ")");
+    spec.validate();
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "poreflow frame: %s\n", e.what());
+    return 2;
+  }
+
+  const frame::Frame f = frame::buildVoronoiFrame(spec);
+  const frame::FrameVolumes v = frame::measureFrameVolumes(f, static_cast<std::size_t>(samples));
+  const frame::Lattice lattice = frame::latticeOf(spec);
+  const double mm3 = 1e9;
+  nlohmann::ordered_json out;
+  out["lx_mm"] = spec.box_m.x() * 1e3;
+  out["ly_mm"] = spec.box_m.y() * 1e3;
+  out["lz_mm"] = spec.box_m.z() * 1e3;
+  out["spacing_mm"] = {lattice.spacing_m[0] * 1e3, lattice.spacing_m[1] * 1e3, lattice.spacing_m[2] * 1e3};
+  out["seed"] = spec.seed;
+  out["cells"] = v.cells;
+  out["struts"] = f.struts.size();
+  out["nodes"] = f.nodes.size();
+  out["strut_length_mm"] = f.totalStrutLength_m() * 1e3;
+  out["section_mm2"] = spec.mean_section_m2 * 1e6;
+  out["strut_end_diameter_mm"] = 2e3 * f.struts.front().end_radius_m;
+  out["strut_mid_diameter_mm"] = 2e3 * f.struts.front().mid_radius_m;
+  out["V_mm3"] = v.box_m3 * mm3;
+  out["V_F_mm3"] = v.frame_m3 * mm3;
+  out["V_F_stderr_mm3"] = v.frame_stderr_m3 * mm3;
+  out["strut_volume_mm3"] = f.strutVolume_m3() * mm3;
+  out["D_mm"] = v.pore_size_m * 1e3;
+  // D with V_F = S x total strut length, the nominal volume (overlaps and the parts outside the
+  // box counted): the paper's figures (D 1.21 mm, <V_p> 0.937 mm^3) match this one.
+  const double nominal_pore_m3 = (v.box_m3 - f.strutVolume_m3()) / static_cast<double>(v.cells);
+  out["D_nominal_mm"] = std::cbrt(6.0 * nominal_pore_m3 / 3.14159265358979323846) * 1e3;
+  out["mean_Vp_nominal_mm3"] = nominal_pore_m3 * mm3;
+  out["mean_Vp_mm3"] = v.mean_pore_m3 * mm3;
+  out["std_Vp_mm3"] = v.std_pore_m3 * mm3;
+  out["samples"] = v.samples;
+
+  try {
+    if (!vtk_path.empty() || !stl_path.empty()) {
+      const frame::TriangleMesh mesh = frame::frameSurface(f);
+      if (!vtk_path.empty()) frame::writeVtk(mesh, vtk_path);
+      if (!stl_path.empty()) frame::writeStl(mesh, stl_path);
+      out["triangles"] = mesh.triangles.size();
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "poreflow frame: %s\n", e.what());
+    return 1;
+  }
+
+  if (json) {
+    std::printf("%s\n", out.dump().c_str());
+  } else {
+    std::printf("frame %g x %g x %g mm, lattice spacing %g/%g/%g mm, seed %llu\n",
+                spec.box_m.x() * 1e3, spec.box_m.y() * 1e3, spec.box_m.z() * 1e3,
+                lattice.spacing_m[0] * 1e3, lattice.spacing_m[1] * 1e3, lattice.spacing_m[2] * 1e3,
+                static_cast<unsigned long long>(spec.seed));
+    std::printf("cells N_D           %zu\n", v.cells);
+    std::printf("struts              %zu (%.1f mm in all), nodes %zu\n", f.struts.size(),
+                f.totalStrutLength_m() * 1e3, f.nodes.size());
+    std::printf("V                   %.3f mm^3\n", v.box_m3 * mm3);
+    std::printf("V_F                 %.3f +- %.3f mm^3 (struts alone %.3f mm^3)\n", v.frame_m3 * mm3,
+                v.frame_stderr_m3 * mm3, f.strutVolume_m3() * mm3);
+    std::printf("D                   %.4f mm (with V_F = S L, the nominal volume: %.4f mm)\n",
+                v.pore_size_m * 1e3, out["D_nominal_mm"].get<double>());
+    std::printf("<V_p>, std(V_p)     %.4f, %.4f mm^3\n", v.mean_pore_m3 * mm3, v.std_pore_m3 * mm3);
+    if (!vtk_path.empty()) std::printf("wrote %s\n", vtk_path.c_str());
+    if (!stl_path.empty()) std::printf("wrote %s\n", stl_path.c_str());
+  }
+  return 0;
+}
+
+}  // namespace poreflow::cli

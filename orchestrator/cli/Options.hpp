@@ -1,0 +1,13 @@
+#pragma once
+/// @file Options.hpp
+/// Parsing of CLI option values, with errors that name the option (engine::InputError).
+#include <string>
+
+namespace poreflow::cli {
+
+/// A whole decimal integer, e.g. "--steps 100".
+long long integerOption(const std::string& option, const std::string& text);
+/// A finite decimal number, e.g. "--lx-mm 6.5".
+double numberOption(const std::string& option, const std::string& text);
+
+}  // namespace poreflow::cli

@@ -1,0 +1,188 @@
+// The Voronoi frame (engine/frame/): cells, struts, volumes and the pore size D against the
+// paper's Appendix A, the Monte Carlo against exact volumes, bad parameters, mesh output.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <string>
+#include <unistd.h>
+
+#include "engine/Error.hpp"
+#include "engine/frame/FrameMesh.hpp"
+#include "engine/frame/FrameVolume.hpp"
+#include "engine/frame/VoronoiFrame.hpp"
+
+using namespace poreflow::engine;
+using namespace poreflow::engine::frame;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string expectInputError(const FrameSpec& spec) {
+  try {
+    spec.validate();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError";
+  return "";
+}
+
+}  // namespace
+
+TEST(FrameGeometry, CellsTileTheBoxAndStrutsStayInside) {
+  const Frame f = buildVoronoiFrame(FrameSpec{});
+  ASSERT_EQ(f.seeds_m.size(), 360u);  // 6 x 3 x 20 cells of 1 mm, the paper's N_p
+  ASSERT_EQ(f.cell_volumes_m3.size(), 360u);
+  // The clipped cells partition the box: their volumes sum to it up to rounding.
+  const double sum = std::accumulate(f.cell_volumes_m3.begin(), f.cell_volumes_m3.end(), 0.0);
+  EXPECT_NEAR(sum, f.boxVolume_m3(), 1e-9 * f.boxVolume_m3());
+  for (double v : f.cell_volumes_m3) EXPECT_GT(v, 0.0);
+  const double tol = 1e-12;
+  for (const Strut& s : f.struts)
+    for (const Vec3* p : {&s.a_m, &s.b_m})
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_GE((*p)[a], f.lo_m[a] - tol);
+        EXPECT_LE((*p)[a], f.hi_m[a] + tol);
+      }
+  // Every strut has the mean section S: pi (re^2 + re rm + rm^2) / 3 = S, rm^2 / re^2 = 0.6.
+  const Strut& s = f.struts.front();
+  const double re = s.end_radius_m, rm = s.mid_radius_m;
+  EXPECT_NEAR(kPi * (re * re + re * rm + rm * rm) / 3.0, 0.0104e-6, 1e-18);
+  EXPECT_NEAR(rm * rm / (re * re), 0.6, 1e-12);
+}
+
+TEST(FrameGeometry, SameSeedSameFrameOtherSeedOtherFrame) {
+  FrameSpec spec;
+  const Frame a = buildVoronoiFrame(spec), b = buildVoronoiFrame(spec);
+  ASSERT_EQ(a.struts.size(), b.struts.size());
+  for (std::size_t k = 0; k < a.struts.size(); ++k) EXPECT_EQ(a.struts[k].a_m, b.struts[k].a_m);
+  spec.seed = 2;
+  const Frame c = buildVoronoiFrame(spec);
+  EXPECT_NE(a.seeds_m.front(), c.seeds_m.front());
+}
+
+// The seeds follow Eq. A1: each within R_m = min(a, b, c)/3 of its lattice point on each axis.
+TEST(FrameGeometry, SeedsLieInTheirJitterCubes) {
+  const Frame f = buildVoronoiFrame(FrameSpec{});
+  const double r_m = 1e-3 / 3.0;
+  std::size_t k = 0;
+  for (int z = 0; z < 20; ++z)
+    for (int y = 0; y < 3; ++y)
+      for (int x = 0; x < 6; ++x, ++k) {
+        const Vec3 lattice((x + 0.5) * 1e-3, (y + 0.5) * 1e-3, (z + 0.5) * 1e-3);
+        EXPECT_LE((f.seeds_m[k] - lattice).cwiseAbs().maxCoeff(), r_m);
+      }
+}
+
+// D and <V_p> of the default frame against the paper (D ~ 1.21 mm, <V_p> ~ 0.937 mm^3) over
+// several seeds. Two figures: V_F by Monte Carlo inside the box (the volume a particle meets),
+// and the nominal S x total strut length, which counts the halves of the face struts outside
+// the box and the overlaps at the joints. The paper's figures match the nominal one to its three
+// digits (tolerance 0.005 mm and 0.003 mm^3, rounding of the quoted values plus the seed
+// spread, ~0.001); the Monte Carlo V_F is ~7 mm^3 smaller, which raises D by 0.7% and <V_p> by
+// 2%: allowed 1.5% and 3%.
+TEST(FrameGeometry, DefaultFrameReproducesThePapersPoreSize) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    FrameSpec spec;
+    spec.seed = seed;
+    const Frame f = buildVoronoiFrame(spec);
+    const FrameVolumes v = measureFrameVolumes(f, 400000);
+    const double nominal_pore = (v.box_m3 - f.strutVolume_m3()) / static_cast<double>(v.cells);
+    const double nominal_d = std::cbrt(6.0 * nominal_pore / kPi);
+    EXPECT_NEAR(nominal_d * 1e3, 1.21, 0.005);
+    EXPECT_NEAR(nominal_pore * 1e9, 0.937, 0.003);
+    EXPECT_NEAR(v.pore_size_m * 1e3, 1.21, 0.015 * 1.21);
+    EXPECT_NEAR(v.mean_pore_m3 * 1e9, 0.937, 0.03 * 0.937);
+    // Eq. A2 from the measured V_F.
+    EXPECT_NEAR(v.pore_size_m, std::cbrt(6.0 * (v.box_m3 - v.frame_m3) / (kPi * 360.0)), 1e-15);
+  }
+}
+
+// Fig. 5(c): V_p near-normal. Skewness and excess kurtosis of the 360 cells lie near zero (their
+// sampling error for 360 normal values is sqrt(6/360) = 0.13 and sqrt(24/360) = 0.26; allowed
+// 4 of those), and ~68% of cells lie within one standard deviation (binomial error 2.5%;
+// allowed 4 of those).
+TEST(FrameGeometry, PoreVolumesAreNearNormal) {
+  const Frame f = buildVoronoiFrame(FrameSpec{});
+  const FrameVolumes v = measureFrameVolumes(f, 400000);
+  double m2 = 0, m3 = 0, m4 = 0;
+  for (double x : v.pore_m3) {
+    const double d = x - v.mean_pore_m3;
+    m2 += d * d;
+    m3 += d * d * d;
+    m4 += d * d * d * d;
+  }
+  const double n = static_cast<double>(v.pore_m3.size());
+  m2 /= n;
+  m3 /= n;
+  m4 /= n;
+  EXPECT_LT(std::abs(m3 / std::pow(m2, 1.5)), 4 * 0.13);
+  EXPECT_LT(std::abs(m4 / (m2 * m2) - 3.0), 4 * 0.26);
+  const double sd = std::sqrt(m2);
+  double within = 0;
+  for (double x : v.pore_m3) within += std::abs(x - v.mean_pore_m3) < sd;
+  EXPECT_NEAR(within / n, 0.683, 4 * 0.025);
+}
+
+// The Monte Carlo against exact volumes: one isolated strut (two frusta) and one node sphere in
+// a 1 mm box with one cell. Agreement within 4 standard errors.
+TEST(FrameVolume, MonteCarloMatchesExactVolumes) {
+  Frame f;
+  f.hi_m = Vec3(1e-3, 1e-3, 1e-3);
+  f.seeds_m = {Vec3(0.5e-3, 0.5e-3, 0.5e-3)};
+  f.cell_volumes_m3 = {1e-9};
+  f.struts = {{Vec3(0.1e-3, 0.3e-3, 0.3e-3), Vec3(0.9e-3, 0.3e-3, 0.7e-3), 0.1e-3, 0.06e-3}};
+  f.nodes = {{Vec3(0.6e-3, 0.75e-3, 0.4e-3), 0.15e-3}};
+  const double exact = f.struts[0].volume_m3() + 4.0 / 3.0 * kPi * std::pow(0.15e-3, 3);
+  const FrameVolumes v = measureFrameVolumes(f, 2000000);
+  EXPECT_NEAR(v.frame_m3, exact, 4.0 * v.frame_stderr_m3);
+  EXPECT_LT(v.frame_stderr_m3, 0.01 * exact);  // the test has the power to see a 4% error
+  EXPECT_NEAR(v.pore_m3[0], 1e-9 - v.frame_m3, 1e-18);
+}
+
+TEST(FrameGeometry, BadParametersAreRefusedWithAClearError) {
+  FrameSpec s;
+  s.box_m.y() = 2e-3;
+  EXPECT_NE(expectInputError(s).find("at least three cells along y"), std::string::npos);
+  s = FrameSpec{};
+  s.spacing_x_m = 0.5e-3;
+  EXPECT_NE(expectInputError(s).find("spacing along x must lie in [1, 1.5] mm"), std::string::npos);
+  s = FrameSpec{};
+  s.spacing_z_m = 2e-3;
+  EXPECT_NE(expectInputError(s).find("spacing along z"), std::string::npos);
+  s = FrameSpec{};
+  s.mean_section_m2 = 0.2e-6;  // 0.5 mm thick struts in 1 mm cells
+  EXPECT_NE(expectInputError(s).find("too thick"), std::string::npos);
+  s = FrameSpec{};
+  s.box_m.x() = std::nan("");
+  EXPECT_NE(expectInputError(s).find("Lx must be a positive length"), std::string::npos);
+  s = FrameSpec{};
+  s.mid_to_end_area_ratio = 1.5;
+  EXPECT_NE(expectInputError(s).find("S_min/S_max"), std::string::npos);
+}
+
+TEST(FrameMesh, StlAndVtkHoldEveryTriangle) {
+  const Frame f = buildVoronoiFrame(FrameSpec{});
+  const TriangleMesh m = frameSurface(f, 8);
+  EXPECT_EQ(m.triangles.size(), f.struts.size() * 2 * 2 * 8 + f.nodes.size() * 128);
+  const auto dir = std::filesystem::temp_directory_path() / ("poreflow_frame_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  writeStl(m, (dir / "f.stl").string());
+  writeVtk(m, (dir / "f.vtk").string());
+  std::ifstream stl(dir / "f.stl");
+  std::string line;
+  std::size_t facets = 0;
+  while (std::getline(stl, line)) facets += line.rfind("facet normal", 0) == 0;
+  EXPECT_EQ(facets, m.triangles.size());
+  std::ifstream vtk(dir / "f.vtk");
+  std::string header;
+  std::getline(vtk, header);
+  EXPECT_EQ(header, "# vtk DataFile Version 3.0");
+  std::filesystem::remove_all(dir);
+  EXPECT_THROW(writeStl(m, "/nonexistent-dir/f.stl"), std::runtime_error);
+}
