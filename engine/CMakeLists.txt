@@ -10,6 +10,9 @@ add_library(poreflow_engine STATIC
   Checkpoint.cpp
   Domain.cpp
   ForceLoop.cpp
+  frame/Frame.cpp
+  frame/FrameContact.cpp
+  frame/FrameGrid.cpp
   Insertion.cpp
   Material.cpp
   NeighbourList.cpp
@@ -28,11 +31,10 @@ target_link_libraries(poreflow_engine PUBLIC Eigen3::Eigen nlohmann_json::nlohma
 # library call. Results are unchanged (IEEE arithmetic is kept; this is not -ffast-math).
 target_compile_options(poreflow_engine PRIVATE -fno-math-errno)
 
-# The porous frame (engine/frame/): the only part of the engine that needs CGAL, kept in its
-# own library so that the DEM core builds and links without it.
+# Building the porous frame (engine/frame/VoronoiFrame.cpp) is the only part of the engine that
+# needs CGAL: kept in its own library so that the DEM core (which holds the frame's geometry and
+# contact, frame/Frame.hpp) builds and links without it.
 add_library(poreflow_frame STATIC
-  frame/Frame.cpp
-  frame/FrameGrid.cpp
   frame/FrameMesh.cpp
   frame/FrameVolume.cpp
   frame/VoronoiFrame.cpp

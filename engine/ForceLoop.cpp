@@ -25,6 +25,7 @@
 #include "engine/Error.hpp"
 #include "engine/Integrator.hpp"
 #include "engine/Simulation.hpp"
+#include "engine/frame/FrameContact.hpp"
 
 namespace poreflow::engine {
 
@@ -271,6 +272,87 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     m_wall_contacts[i] = wall_contacts;
   };
 
+  // Particle i against the frame: every strut surface and node it overlaps (FrameContact.hpp),
+  // with the law of walls (infinite mass, no spin) and the Hertz radius of the touch.
+  //  - Where struts meet, a sphere can overlap a strut and a node (or two struts) at nearly the
+  //    same point: touches whose normals lie within 30 degrees of a deeper one are the same
+  //    contact and are dropped, so a joint is as stiff as a plain strut.
+  //  - A touch keeps the history of the particle's previous touch of the same part or, failing
+  //    that, of a previous touch within 30 degrees of it: sliding from a strut over a node onto
+  //    the next strut keeps its tangential spring.
+  const double kSameContactCos = std::cos(30.0 * 3.14159265358979323846 / 180.0);
+  auto addFrame = [&](std::size_t i, Vec3& f, Vec3& tq, double& capacity, OverlapViolation& bad) {
+    if (!m_frame) return;
+    const frame::Frame& fr = *m_frame;
+    const Vec3 c(p.x[i], p.y[i], p.z[i]);
+    const double ri = p.radius[i];
+    struct Candidate {
+      std::uint32_t part;
+      frame::FrameTouch touch;
+    };
+    Candidate found[16];
+    std::size_t count = 0;
+    for (std::uint32_t k : m_frame_grid->strutsNear(c))
+      if (auto t = frame::touchStrut(fr.struts[k], c, ri); t && count < 16) found[count++] = {k, *t};
+    const auto strut_count = static_cast<std::uint32_t>(fr.struts.size());
+    for (std::uint32_t k : m_frame_grid->nodesNear(c))
+      if (auto t = frame::touchNode(fr.nodes[k], c, ri); t && count < 16) found[count++] = {strut_count + k, *t};
+    std::sort(found, found + count, [](const Candidate& a, const Candidate& b) {
+      return a.touch.overlap_m != b.touch.overlap_m ? a.touch.overlap_m > b.touch.overlap_m : a.part < b.part;
+    });
+    const FrameSlots before = m_frame_slots[i];
+    FrameSlots after{};
+    bool inherited[kMaxFrameContacts] = {};
+    std::size_t accepted = 0;
+    contact::ContactPoint cp;
+    cp.lever_j_m = 0.0;
+    cp.omega_j.setZero();
+    cp.velocity_j.setZero();
+    for (std::size_t q = 0; q < count && accepted < kMaxFrameContacts; ++q) {
+      const frame::FrameTouch& t = found[q].touch;
+      bool same = false;
+      for (std::size_t a = 0; a < accepted && !same; ++a) same = t.normal.dot(after[a].normal) > kSameContactCos;
+      if (same) continue;
+      // History: the same part's, else the closest previous touch within 30 degrees.
+      Vec3 h = Vec3::Zero();
+      int from = -1;
+      for (std::size_t b = 0; b < kMaxFrameContacts; ++b)
+        if (before[b].part == found[q].part) from = static_cast<int>(b);
+      if (from < 0) {
+        double best = kSameContactCos;
+        for (std::size_t b = 0; b < kMaxFrameContacts; ++b)
+          if (before[b].part != kNoFramePart && !inherited[b] && before[b].normal.dot(t.normal) > best) {
+            best = before[b].normal.dot(t.normal);
+            from = static_cast<int>(b);
+          }
+      }
+      if (from >= 0) {
+        h = before[static_cast<std::size_t>(from)].history;
+        inherited[from] = true;
+      }
+      if (t.overlap_m > frac * ri) bad.record(static_cast<ParticleIndex>(i), n + nw + found[q].part, t.overlap_m, ri);
+      cp.normal = t.normal;
+      cp.overlap_m = t.overlap_m;
+      cp.reduced_radius_m = t.reduced_radius_m;
+      cp.effective_mass_kg = p.mass[i];
+      cp.lever_i_m = ri - t.overlap_m;
+      cp.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
+      cp.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
+      const PairProperties& pp = m_pair_table(p.material[i], m_frame_material);
+      const Vec3 h_before = h;
+      const auto res = contact::evaluateContact(pp, model, cp, dt, h);
+      f += res.force_i;
+      tq += res.torque_i;
+      FrameContactSlot& slot = after[accepted++];
+      slot.part = found[q].part;
+      slot.normal = t.normal;
+      slot.history = update_history ? h : h_before;
+      slot.rolling_capacity = pp.rolling_friction * std::abs(res.normal_force_N) * t.reduced_radius_m;
+      capacity += slot.rolling_capacity;
+    }
+    m_frame_slots[i] = after;
+  };
+
   // Phase 0: the crossing pairs, by the owner of their row.
   if (threads > 1)
     m_pool.parallelFor(n, [&](std::size_t, std::size_t, int t) {
@@ -361,6 +443,7 @@ void Simulation::computeForces(bool update_history, bool close_step) {
           capacity += r.capacity;
         }
         addWalls(i, f, tq, capacity, bad);
+        addFrame(i, f, tq, capacity, bad);
         p.fx[i] = f.x(); p.fy[i] = f.y(); p.fz[i] = f.z();
         p.tx[i] = tq.x(); p.ty[i] = tq.y(); p.tz[i] = tq.z();
         if (rolling) {
@@ -392,7 +475,9 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     os << "blow-up at step " << m_step << " (t = " << m_time_s << " s): particle id "
        << p.id[worst->i] << " overlaps ";
     if (worst->other < n) os << "particle id " << p.id[worst->other];
-    else os << "wall '" << m_walls[worst->other - n].name << "'";
+    else if (worst->other < n + nw) os << "wall '" << m_walls[worst->other - n].name << "'";
+    else if (worst->other - n - nw < m_frame->struts.size()) os << "frame strut " << worst->other - n - nw;
+    else os << "frame node " << worst->other - n - nw - m_frame->struts.size();
     os << " by " << worst->overlap_m << " m, " << 100.0 * worst->overlap_m / worst->radius_m
        << "% of its radius (limit " << 100.0 * frac
        << "%); likely cause: the time step dt = " << dt
@@ -470,6 +555,12 @@ void Simulation::applyRollingTorques(bool close_step) {
         const double stop_gain = cap * inv_capacity / (si.inv_inertia * dt);
         m += contact::rollingTorqueCdt(cap, si.predicted_omega, stop_gain);
       }
+      if (m_frame)
+        for (const FrameContactSlot& slot : m_frame_slots[i]) {
+          if (slot.part == kNoFramePart || slot.rolling_capacity == 0.0) continue;
+          const double stop_gain = slot.rolling_capacity * inv_capacity / (si.inv_inertia * dt);
+          m += contact::rollingTorqueCdt(slot.rolling_capacity, si.predicted_omega, stop_gain);
+        }
       p.tx[i] += m.x(); p.ty[i] += m.y(); p.tz[i] += m.z();
       if (close_step) closeStep(i, t);
     }

@@ -82,6 +82,7 @@ ParticleId Simulation::addParticle(const Vec3& p, const Vec3& v, const Vec3& w, 
   }
   m_particles.add(m_next_id, p, v, w, r, m.density_kg_m3, mat);
   m_wall_history.resize(m_particles.size() * m_walls.size(), Vec3::Zero());
+  m_frame_slots.resize(m_particles.size());
   return m_next_id++;
 }
 
@@ -102,7 +103,31 @@ void Simulation::removeParticles(const std::vector<char>& remove) {
       ++out;
     }
   m_wall_history.resize(out * nw);
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    if (keep[i]) m_frame_slots[kept++] = m_frame_slots[i];
+  m_frame_slots.resize(kept);
   m_particles.compact(keep);
+}
+
+void Simulation::setFrame(std::shared_ptr<const frame::Frame> frame, MaterialIndex material) {
+  if (material >= m_config.materials.size()) throw InputError("frame: material index out of range");
+  m_frame = std::move(frame);
+  m_frame_material = material;
+  m_frame_grid.reset();
+  m_frame_slots.assign(m_particles.size(), FrameSlots{});
+  if (m_list_valid) {  // the next step rebuilds, and with it the frame's grid
+    m_pending_history = m_list.collectHistory(m_particles.id);
+    m_list_valid = false;
+  }
+  m_forces_valid = false;
+}
+
+int Simulation::frameContactCount(ParticleIndex i) const {
+  int count = 0;
+  if (i < m_frame_slots.size())
+    for (const auto& slot : m_frame_slots[i]) count += slot.part != kNoFramePart;
+  return count;
 }
 
 void Simulation::setWallVelocity(std::size_t wall, const Vec3& v) {
@@ -152,6 +177,7 @@ void Simulation::rebuild() {
       throw InputError(os.str());
     }
 
+  m_frame_slots.resize(n);  // a restored store arrives without them
   // Periodic axes: positions come back into the box here, at the build, not at every step (as
   // LAMMPS does). Between builds a particle moves less than half a skin, so it stays within half
   // a skin of the box, the displacement since the build needs no minimum image, and the drift is
@@ -178,6 +204,16 @@ void Simulation::rebuild() {
     for (std::size_t k = 0; k < n; ++k)
       for (std::size_t w = 0; w < nw; ++w) wh[k * nw + w] = m_wall_history[order[k] * nw + w];
     m_wall_history.swap(wh);
+    std::vector<FrameSlots> fs(n);
+    for (std::size_t k = 0; k < n; ++k) fs[k] = m_frame_slots[order[k]];
+    m_frame_slots.swap(fs);
+  }
+  if (m_frame && (!m_frame_grid || r_max > m_frame_grid_margin_m)) {
+    // Cells a few strut radii wide, parts listed within the largest particle radius of them.
+    double strut_r = 0.0;
+    for (const auto& st : m_frame->struts) strut_r = std::max(strut_r, st.end_radius_m);
+    m_frame_grid_margin_m = r_max;
+    m_frame_grid = std::make_unique<frame::FrameGrid>(*m_frame, std::max(4.0 * strut_r, 2.0 * r_max), r_max);
   }
   m_list.build(p.x.data(), p.y.data(), p.z.data(), p.radius.data(), n, m_config.box,
                m_config.skin_m, m_pool);
@@ -300,6 +336,9 @@ ContactSummary Simulation::contactSummary(ParticleIndex i) const {
 }
 
 Simulation::RawState Simulation::rawState() const {
+  if (m_frame)
+    throw CheckpointError("checkpoint: a simulation with a porous frame cannot be checkpointed yet "
+                          "(its frame contacts are not stored)");
   RawState s;
   s.time_s = m_time_s;
   s.step = m_step;

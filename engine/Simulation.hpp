@@ -2,7 +2,9 @@
 /// @file Simulation.hpp
 /// A DEM simulation: particles, walls, neighbour list, contact history and the velocity-Verlet
 /// step. Built from a validated SimulationConfig; the thread pool is injected.
+#include <array>
 #include <chrono>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +16,8 @@
 #include "engine/Rng.hpp"
 #include "engine/ThreadPool.hpp"
 #include "engine/contact/ContactLaw.hpp"
+#include "engine/frame/Frame.hpp"
+#include "engine/frame/FrameGrid.hpp"
 
 namespace poreflow::engine {
 
@@ -76,6 +80,14 @@ class Simulation {
   const ParticleStore& particles() const { return m_particles; }
   /// All walls: those of the box's walled axes first, then config().walls.
   const std::vector<Wall>& walls() const { return m_walls; }
+  /// Puts a porous frame (struts and nodes, engine/frame/Frame.hpp) into the box, of the given
+  /// material. Spheres touch it with the same law as everything else (ForceLoop.cpp); it is
+  /// fixed, of infinite mass. Throws InputError for a bad material index.
+  void setFrame(std::shared_ptr<const frame::Frame> frame, MaterialIndex material);
+  const frame::Frame* frame() const { return m_frame.get(); }
+  /// Contacts of particle i with the frame at the last force evaluation.
+  int frameContactCount(ParticleIndex i) const;
+
   /// Sets a wall's prescribed velocity (e.g. releasing the plate).
   void setWallVelocity(std::size_t wall, const Vec3& velocity_m_per_s);
 
@@ -191,6 +203,21 @@ class Simulation {
   /// Phase 1 lists the touching pairs of about this many listed pairs at a time.
   static constexpr PairIndex kBlockPairs = 256;
   bool m_any_rolling_friction = false;
+  // The porous frame: parts found through a static grid; per particle, its frame contacts.
+  std::shared_ptr<const frame::Frame> m_frame;
+  MaterialIndex m_frame_material = 0;
+  std::unique_ptr<frame::FrameGrid> m_frame_grid;
+  double m_frame_grid_margin_m = 0.0;             ///< the largest particle radius it was built for
+  static constexpr std::uint32_t kNoFramePart = ~0u;
+  struct FrameContactSlot {
+    std::uint32_t part = kNoFramePart;  ///< strut index, or struts + node index
+    Vec3 normal = Vec3::Zero();
+    Vec3 history = Vec3::Zero();        ///< delta_T [m]
+    double rolling_capacity = 0.0;      ///< mu_r |F_N| R [N m]
+  };
+  static constexpr std::size_t kMaxFrameContacts = 4;
+  using FrameSlots = std::array<FrameContactSlot, kMaxFrameContacts>;
+  std::vector<FrameSlots> m_frame_slots;          ///< per particle
   std::vector<double> m_drift_d2;                 ///< squared displacement per particle (drift)
   std::vector<std::size_t> m_nonfinite;           ///< per thread: first non-finite particle
   std::vector<HistoryEntry> m_pending_history;  ///< saved when the list was invalidated

@@ -31,3 +31,4 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/validation/tests.cmake OPTIONAL)
 # The porous frame (engine/frame/, CGAL).
 poreflow_test(test_frame_geometry unit unit/test_frame_geometry.cpp)
 target_link_libraries(test_frame_geometry PRIVATE poreflow_frame)
+poreflow_test(test_frame_contact unit unit/test_frame_contact.cpp)

@@ -35,14 +35,14 @@ void fill(std::size_t count, BoxOf boxOf, const Vec3& grid_lo, double inv_cell, 
 
 }  // namespace
 
-FrameGrid::FrameGrid(const Frame& frame, double cell_m) : m_frame(frame), m_lo(frame.lo_m) {
+FrameGrid::FrameGrid(const Frame& frame, double cell_m, double margin_m) : m_frame(frame), m_lo(frame.lo_m) {
   m_inv_cell = 1.0 / cell_m;
   for (int a = 0; a < 3; ++a)
     m_n[a] = std::max(1, static_cast<int>(std::ceil((frame.hi_m[a] - frame.lo_m[a]) * m_inv_cell)));
   fill(frame.struts.size(),
        [&](std::size_t k, Vec3& lo, Vec3& hi) {
          const Strut& s = frame.struts[k];
-         const Vec3 r = Vec3::Constant(std::max(s.end_radius_m, s.mid_radius_m));
+         const Vec3 r = Vec3::Constant(std::max(s.end_radius_m, s.mid_radius_m) + margin_m);
          lo = s.a_m.cwiseMin(s.b_m) - r;
          hi = s.a_m.cwiseMax(s.b_m) + r;
        },
@@ -50,8 +50,8 @@ FrameGrid::FrameGrid(const Frame& frame, double cell_m) : m_frame(frame), m_lo(f
   fill(frame.nodes.size(),
        [&](std::size_t k, Vec3& lo, Vec3& hi) {
          const FrameNode& nd = frame.nodes[k];
-         lo = nd.centre_m - Vec3::Constant(nd.radius_m);
-         hi = nd.centre_m + Vec3::Constant(nd.radius_m);
+         lo = nd.centre_m - Vec3::Constant(nd.radius_m + margin_m);
+         hi = nd.centre_m + Vec3::Constant(nd.radius_m + margin_m);
        },
        m_lo, m_inv_cell, m_n, m_node_start, m_nodes);
 }

@@ -14,8 +14,10 @@ namespace poreflow::engine::frame {
 class FrameGrid {
  public:
   /// @param cell_m edge of a grid cell [m]; parts are listed in every cell their box meets.
+  /// @param margin_m the boxes are grown by this much: with the largest particle radius, the
+  ///        cell of a sphere's centre lists every part the sphere can touch.
   /// The grid refers to `frame`, which must outlive it.
-  FrameGrid(const Frame& frame, double cell_m);
+  FrameGrid(const Frame& frame, double cell_m, double margin_m = 0.0);
 
   std::span<const std::uint32_t> strutsNear(const Vec3& p) const { return range(m_strut_start, m_struts, cellOf(p)); }
   std::span<const std::uint32_t> nodesNear(const Vec3& p) const { return range(m_node_start, m_nodes, cellOf(p)); }

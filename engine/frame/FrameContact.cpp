@@ -1,0 +1,49 @@
+#include "engine/frame/FrameContact.hpp"
+
+#include <cmath>
+
+namespace poreflow::engine::frame {
+
+std::optional<FrameTouch> touchStrut(const Strut& s, const Vec3& c, double r) {
+  const Vec3 axis = s.b_m - s.a_m;
+  const double length = axis.norm();
+  if (length <= 0.0) return std::nullopt;
+  const Vec3 u = axis / length;
+  const Vec3 ac = c - s.a_m;
+  const double t = ac.dot(u);
+  if (t <= 0.0 || t >= length) return std::nullopt;
+  const Vec3 radial = ac - t * u;
+  const double rho = radial.norm();
+  if (rho <= 0.0) return std::nullopt;  // centre on the axis: no defined normal
+  const Vec3 e_rho = radial / rho;
+  // The profile in the (t, rho) plane: (0, r_e) -> (L/2, r_m) -> (L, r_e).
+  const double half = 0.5 * length;
+  const double seg_t[2][2] = {{0.0, half}, {half, length}};
+  const double seg_r[2][2] = {{s.end_radius_m, s.mid_radius_m}, {s.mid_radius_m, s.end_radius_m}};
+  std::optional<FrameTouch> best;
+  double best_gap = 0.0;
+  for (int k = 0; k < 2; ++k) {
+    const double dt = seg_t[k][1] - seg_t[k][0], dr = seg_r[k][1] - seg_r[k][0];
+    const double seg_len = std::hypot(dt, dr);
+    const double along = ((t - seg_t[k][0]) * dt + (rho - seg_r[k][0]) * dr) / (seg_len * seg_len);
+    if (along < 0.0 || along > 1.0) continue;  // the nearest point is not on this segment
+    const double n_t = -dr / seg_len, n_rho = dt / seg_len;  // outward normal of the segment
+    const double gap = (t - seg_t[k][0]) * n_t + (rho - seg_r[k][0]) * n_rho;  // signed distance
+    if (gap >= r || (best && gap >= best_gap)) continue;
+    const double local_radius = seg_r[k][0] + along * dr;
+    const double across = 1.0 / (1.0 / r + n_rho / local_radius);  // n_rho = cos(taper angle)
+    best = FrameTouch{r - gap, (n_t * u + n_rho * e_rho).normalized(), std::sqrt(across * r)};
+    best_gap = gap;
+  }
+  return best;
+}
+
+std::optional<FrameTouch> touchNode(const FrameNode& n, const Vec3& c, double r) {
+  const Vec3 d = c - n.centre_m;
+  const double dist = d.norm();
+  const double overlap = r + n.radius_m - dist;
+  if (overlap <= 0.0 || dist <= 0.0) return std::nullopt;
+  return FrameTouch{overlap, d / dist, r * n.radius_m / (r + n.radius_m)};
+}
+
+}  // namespace poreflow::engine::frame

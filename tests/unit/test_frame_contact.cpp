@@ -1,0 +1,148 @@
+// Contact of spheres with the frame (engine/frame/FrameContact.hpp, ForceLoop.cpp): the touch
+// geometry against its closed forms, a sphere resting on a strut against Hertz with the chosen
+// radius, a drop on a strut against the same drop on a plane, and the tangential history across
+// a junction.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "engine/Simulation.hpp"
+#include "engine/ThreadPool.hpp"
+#include "engine/frame/FrameContact.hpp"
+
+using namespace poreflow::engine;
+using namespace poreflow::engine::frame;
+
+namespace {
+
+constexpr double kR = 1.5e-4;       // particle radius, dp = 0.3 mm
+constexpr double kRho = 0.06e-3;    // straight strut radius
+constexpr double kDt = 2.32e-6;
+
+SimulationConfig openBox() {
+  SimulationConfig c;
+  c.materials = {Material{}};
+  c.box.hi_m = Vec3(4e-3, 3e-3, 3e-3);
+  c.box.boundary = {Boundary::Open, Boundary::Open, Boundary::Open};
+  c.dt_s = kDt;
+  return c;
+}
+
+/// Two straight struts along x at (y, z) = (1.5, 1) mm, meeting at x = 2 mm, with nodes.
+std::shared_ptr<Frame> ridge() {
+  auto f = std::make_shared<Frame>();
+  f->hi_m = Vec3(4e-3, 3e-3, 3e-3);
+  const Vec3 a(0.5e-3, 1.5e-3, 1e-3), m(2e-3, 1.5e-3, 1e-3), b(3.5e-3, 1.5e-3, 1e-3);
+  f->struts = {{a, m, kRho, kRho}, {m, b, kRho, kRho}};
+  f->nodes = {{a, kRho}, {m, kRho}, {b, kRho}};
+  return f;
+}
+
+}  // namespace
+
+TEST(FrameContact, TouchGeometryMatchesClosedForms) {
+  const Strut s{Vec3::Zero(), Vec3(1e-3, 0, 0), kRho, kRho};
+  const double gap = 0.01e-3;  // centre at rho + r - gap from the axis
+  const auto t = touchStrut(s, Vec3(0.4e-3, 0, kRho + kR - gap), kR);
+  ASSERT_TRUE(t.has_value());
+  EXPECT_NEAR(t->overlap_m, gap, 1e-15);
+  EXPECT_NEAR(t->normal.z(), 1.0, 1e-12);
+  const double across = 1.0 / (1.0 / kR + 1.0 / kRho);
+  EXPECT_NEAR(t->reduced_radius_m, std::sqrt(across * kR), 1e-15);
+  // Beyond the end planes the strut is not the surface (the node is).
+  EXPECT_FALSE(touchStrut(s, Vec3(-0.01e-3, 0, kRho + kR - gap), kR).has_value());
+  EXPECT_FALSE(touchStrut(s, Vec3(0.4e-3, 0, kRho + kR + gap), kR).has_value());
+  // A tapered strut: at the middle the radius is r_mid.
+  const Strut taper{Vec3::Zero(), Vec3(1e-3, 0, 0), 0.065e-3, 0.05e-3};
+  const auto m = touchStrut(taper, Vec3(0.5e-3, 0.05e-3 + kR - gap, 0), kR);
+  ASSERT_TRUE(m.has_value());
+  // At the waist the nearest point lies on a cone's generator, tilted by alpha from the axis:
+  // the distance to the surface is (rho - r_mid) cos(alpha).
+  const double cos_alpha = 0.5e-3 / std::hypot(0.5e-3, 0.015e-3);
+  EXPECT_NEAR(m->overlap_m, kR - (kR - gap) * cos_alpha, 1e-15);
+  const auto node = touchNode({Vec3::Zero(), kRho}, Vec3(0, 0, kRho + kR - gap), kR);
+  ASSERT_TRUE(node.has_value());
+  EXPECT_NEAR(node->overlap_m, gap, 1e-15);
+  EXPECT_NEAR(node->reduced_radius_m, kR * kRho / (kR + kRho), 1e-18);
+}
+
+// At rest on a strut the sphere's weight m g balances 4/3 E* sqrt(R_e) delta^(3/2): delta
+// within 0.5% of (3 m g / (4 E* sqrt(R_e)))^(2/3) once the bounce has died out (e = 0.3).
+TEST(FrameContact, SphereRestingOnAStrutHasTheHertzOverlapOfItsRadius) {
+  ThreadPool pool(1);
+  SimulationConfig config = openBox();
+  config.materials[0].restitution = 0.3;
+  Simulation sim(config, pool);
+  sim.setFrame(ridge(), 0);
+  sim.addParticle(Vec3(1.2e-3, 1.5e-3, 1e-3 + kRho + kR + 1e-6), Vec3::Zero(), Vec3::Zero(), kR, 0);
+  sim.run(40000);
+  const auto& p = sim.particles();
+  ASSERT_EQ(sim.frameContactCount(0), 1);
+  EXPECT_LT(std::abs(p.vz[0]), 1e-6);
+  const double overlap = 1e-3 + kRho + kR - p.z[0];
+  const PairProperties pp = PairTable(config.materials)(0, 0);
+  const double r_e = std::sqrt(kR / (1.0 + kR / kRho) * kR);
+  const double expected = std::pow(3.0 * p.mass[0] * 9.81 / (4.0 * pp.effective_modulus_Pa * std::sqrt(r_e)), 2.0 / 3.0);
+  EXPECT_NEAR(overlap, expected, 0.005 * expected);
+}
+
+// In this law the restitution depends on e alone, not on the contact's radius or stiffness
+// (the dashpot scales as sqrt(k_n m*)): an impact on a strut rebounds as one on a plane. Without
+// gravity, at 0.5 m/s, with dt = 0.29 us for ~120 steps per contact, where the time
+// discretisation of the two contacts (of different durations) costs under 0.3%: allowed 0.5%.
+// The law's realised restitution for e = 0.6 is 0.599 (README validation table): allowed 0.01.
+TEST(FrameContact, DropOnAStrutReboundsAsOnAPlane) {
+  auto rebound = [](bool on_strut) {
+    ThreadPool pool(1);
+    SimulationConfig config = openBox();
+    config.gravity_m_per_s2 = Vec3::Zero();
+    config.dt_s = kDt / 8;
+    if (!on_strut) {
+      Wall floor;
+      floor.name = "floor";
+      floor.point_m = Vec3(0, 0, 1e-3 + kRho);
+      config.walls = {floor};
+    }
+    Simulation sim(config, pool);
+    if (on_strut) sim.setFrame(ridge(), 0);
+    sim.addParticle(Vec3(1.2e-3, 1.5e-3, 1e-3 + kRho + kR + 2e-6), Vec3(0, 0, -0.5), Vec3::Zero(), kR, 0);
+    sim.run(16000);  // 4.6 ms: contact and rebound, now in free flight
+    return sim.particles().vz[0] / 0.5;
+  };
+  const double e_strut = rebound(true), e_plane = rebound(false);
+  EXPECT_NEAR(e_strut, 0.6, 0.01);
+  EXPECT_NEAR(e_strut, e_plane, 0.005 * e_plane);
+}
+
+// A sphere rolling along the ridge over the joint of two struts: its contact passes from strut
+// 0 over the node onto strut 1, and the tangential spring goes with it. A spring restarted from
+// zero would drop the tangential force for several steps; here the force changes from step to
+// step no more than along a plain strut.
+TEST(FrameContact, TangentialHistoryCarriesAcrossAJunction) {
+  auto maxJump = [](double x0) {
+    ThreadPool pool(1);
+    SimulationConfig config = openBox();
+    config.gravity_m_per_s2 = Vec3(2.0, 0.0, -9.81);  // pulls it along the ridge
+    Simulation sim(config, pool);
+    sim.setFrame(ridge(), 0);
+    sim.addParticle(Vec3(x0, 1.5e-3, 1e-3 + kRho + kR - 1e-7), Vec3::Zero(), Vec3::Zero(), kR, 0);
+    sim.run(500);  // settled onto the strut, rolling
+    double jump = 0.0, prev = sim.particles().fx[0], sum = 0.0;
+    int steps = 0;
+    while (sim.particles().x[0] < x0 + 0.3e-3 && steps < 100000) {
+      sim.step();
+      jump = std::max(jump, std::abs(sim.particles().fx[0] - prev));
+      prev = sim.particles().fx[0];
+      sum += std::abs(prev);
+      ++steps;
+    }
+    EXPECT_LT(steps, 100000);
+    return std::make_pair(jump, sum / steps);
+  };
+  const auto [across_joint, mean_force] = maxJump(1.85e-3);  // crosses x = 2 mm
+  const auto [plain, plain_force] = maxJump(0.9e-3);         // stays on strut 0
+  EXPECT_GT(mean_force, 0.0);
+  EXPECT_LT(across_joint, 2.0 * plain + 0.05 * mean_force);
+}
