@@ -7,9 +7,18 @@ namespace poreflow::engine::frame {
 
 namespace {
 
-/// Lists item k in every cell of the box [lo, hi] (clamped to the grid), as CSR.
-template <class BoxOf>
-void fill(std::size_t count, BoxOf boxOf, const Vec3& grid_lo, double inv_cell, const int n[3],
+/// Distance from p to the segment ab.
+double segmentDistance(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double l2 = ab.squaredNorm();
+  const double t = l2 > 0.0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+  return (p - (a + t * ab)).norm();
+}
+
+/// Lists item k in every cell of the box [lo, hi] (clamped to the grid) for which keep(k, cell
+/// centre) holds, as CSR.
+template <class BoxOf, class Keep>
+void fill(std::size_t count, BoxOf boxOf, Keep keep, const Vec3& grid_lo, double inv_cell, const int n[3],
           std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& items) {
   const std::size_t cells = static_cast<std::size_t>(n[0]) * n[1] * n[2];
   std::vector<std::vector<std::uint32_t>> per(cells);
@@ -23,8 +32,10 @@ void fill(std::size_t count, BoxOf boxOf, const Vec3& grid_lo, double inv_cell, 
     }
     for (int z = c0[2]; z <= c1[2]; ++z)
       for (int y = c0[1]; y <= c1[1]; ++y)
-        for (int x = c0[0]; x <= c1[0]; ++x)
-          per[(static_cast<std::size_t>(z) * n[1] + y) * n[0] + x].push_back(static_cast<std::uint32_t>(k));
+        for (int x = c0[0]; x <= c1[0]; ++x) {
+          const Vec3 centre = grid_lo + (Vec3(x, y, z) + Vec3::Constant(0.5)) / inv_cell;
+          if (keep(k, centre)) per[(static_cast<std::size_t>(z) * n[1] + y) * n[0] + x].push_back(static_cast<std::uint32_t>(k));
+        }
   }
   start.assign(cells + 1, 0);
   for (std::size_t c = 0; c < cells; ++c) start[c + 1] = start[c] + static_cast<std::uint32_t>(per[c].size());
@@ -46,6 +57,13 @@ FrameGrid::FrameGrid(const Frame& frame, double cell_m, double margin_m) : m_fra
          lo = s.a_m.cwiseMin(s.b_m) - r;
          hi = s.a_m.cwiseMax(s.b_m) + r;
        },
+       // A long diagonal strut's box holds many cells it does not come near: keep a cell only
+       // if its centre is within reach (radius, margin and half the cell's diagonal) of the axis.
+       [&](std::size_t k, const Vec3& centre) {
+         const Strut& s = frame.struts[k];
+         const double reach = std::max(s.end_radius_m, s.mid_radius_m) + margin_m + 0.8660254037844386 * cell_m;
+         return segmentDistance(centre, s.a_m, s.b_m) <= reach;
+       },
        m_lo, m_inv_cell, m_n, m_strut_start, m_struts);
   fill(frame.nodes.size(),
        [&](std::size_t k, Vec3& lo, Vec3& hi) {
@@ -53,6 +71,7 @@ FrameGrid::FrameGrid(const Frame& frame, double cell_m, double margin_m) : m_fra
          lo = nd.centre_m - Vec3::Constant(nd.radius_m + margin_m);
          hi = nd.centre_m + Vec3::Constant(nd.radius_m + margin_m);
        },
+       [](std::size_t, const Vec3&) { return true; },
        m_lo, m_inv_cell, m_n, m_node_start, m_nodes);
 }
 

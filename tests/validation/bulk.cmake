@@ -2,3 +2,5 @@
 # constant-torque rolling model, and a poured bed's packing fraction.
 poreflow_test(test_rolling validation validation/test_rolling.cpp)
 poreflow_test(test_packing validation validation/test_packing.cpp)
+poreflow_test(test_frame_flow validation validation/test_frame_flow.cpp)
+target_link_libraries(test_frame_flow PRIVATE poreflow_frame)
