@@ -33,8 +33,10 @@ NeighbourList::Grid NeighbourList::makeGrid(const Box& box, double cell_size_m) 
 std::vector<ParticleIndex> NeighbourList::cellOrder(const Grid& grid, const double* x,
                                                     const double* y, const double* z,
                                                     std::size_t n) {
-  std::vector<std::size_t> cell(n);
-  std::vector<std::size_t> start(grid.count() + 1, 0);
+  auto& cell = m_scratch_cell;
+  auto& start = m_scratch_start;
+  cell.resize(n);
+  start.assign(grid.count() + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     cell[i] = grid.cellOf(x[i], y[i], z[i]);
     ++start[cell[i] + 1];
@@ -58,16 +60,20 @@ void NeighbourList::build(const double* x, const double* y, const double* z,
   const Grid grid = makeGrid(box, 2.0 * r_max + skin_m);
 
   // Bin (counting sort) without moving particles.
-  std::vector<std::size_t> cell_start(grid.count() + 1, 0);
-  std::vector<std::uint32_t> cell_of(n);
+  auto& cell_start = m_scratch_start;
+  auto& cell_of = m_scratch_cell_of;
+  cell_start.assign(grid.count() + 1, 0);
+  cell_of.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     cell_of[i] = static_cast<std::uint32_t>(grid.cellOf(x[i], y[i], z[i]));
     ++cell_start[cell_of[i] + 1];
   }
   for (std::size_t c = 0; c < grid.count(); ++c) cell_start[c + 1] += cell_start[c];
-  std::vector<ParticleIndex> cell_members(n);
+  auto& cell_members = m_scratch_members;
+  cell_members.resize(n);
   {
-    std::vector<std::size_t> fill(cell_start.begin(), cell_start.end() - 1);
+    auto& fill = m_scratch_fill;
+    fill.assign(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t i = 0; i < n; ++i)
       cell_members[fill[cell_of[i]]++] = static_cast<ParticleIndex>(i);
   }

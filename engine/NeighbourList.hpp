@@ -43,8 +43,8 @@ class NeighbourList {
   /// Stable counting-sort order of the particles by cell: order[k] is the old index of the
   /// particle that goes to k. Applied to the store before build() it gives a spatially sorted
   /// store (cache locality) and leaves build() sorting nothing.
-  static std::vector<ParticleIndex> cellOrder(const Grid& grid, const double* x, const double* y,
-                                              const double* z, std::size_t n);
+  std::vector<ParticleIndex> cellOrder(const Grid& grid, const double* x, const double* y,
+                                       const double* z, std::size_t n);
 
   /// Builds the pairs (i, j>i) whose distance (minimum image on periodic axes) is below
   /// r_i + r_j + skin, from the given positions, which become the reference positions for
@@ -84,6 +84,12 @@ class NeighbourList {
   std::vector<ParticleIndex> m_neighbour;
   std::vector<PairIndex> m_trans_start;
   std::vector<PairIndex> m_trans_pair;
+  // Scratch of the cell sort and the build, kept between builds: a grid of the box can hold
+  // 1e5 cells, and allocating it anew at every build costs page faults (a sparse, falling
+  // system rebuilds every ~10 steps).
+  std::vector<std::size_t> m_scratch_start, m_scratch_fill, m_scratch_cell;
+  std::vector<std::uint32_t> m_scratch_cell_of;
+  std::vector<ParticleIndex> m_scratch_members;
   std::vector<Vec3> m_history;
   std::vector<double> m_ref_x, m_ref_y, m_ref_z;
 };

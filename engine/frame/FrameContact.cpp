@@ -1,5 +1,6 @@
 #include "engine/frame/FrameContact.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace poreflow::engine::frame {
@@ -13,7 +14,11 @@ std::optional<FrameTouch> touchStrut(const Strut& s, const Vec3& c, double r) {
   const double t = ac.dot(u);
   if (t <= 0.0 || t >= length) return std::nullopt;
   const Vec3 radial = ac - t * u;
-  const double rho = radial.norm();
+  // Most struts near a sphere are out of reach: reject them before the profile.
+  const double reach = std::max(s.end_radius_m, s.mid_radius_m) + r;
+  const double rho2 = radial.squaredNorm();
+  if (rho2 >= reach * reach) return std::nullopt;
+  const double rho = std::sqrt(rho2);
   if (rho <= 0.0) return std::nullopt;  // centre on the axis: no defined normal
   const Vec3 e_rho = radial / rho;
   // The profile in the (t, rho) plane: (0, r_e) -> (L/2, r_m) -> (L, r_e).
@@ -24,7 +29,7 @@ std::optional<FrameTouch> touchStrut(const Strut& s, const Vec3& c, double r) {
   double best_gap = 0.0;
   for (int k = 0; k < 2; ++k) {
     const double dt = seg_t[k][1] - seg_t[k][0], dr = seg_r[k][1] - seg_r[k][0];
-    const double seg_len = std::hypot(dt, dr);
+    const double seg_len = std::sqrt(dt * dt + dr * dr);
     const double along = ((t - seg_t[k][0]) * dt + (rho - seg_r[k][0]) * dr) / (seg_len * seg_len);
     if (along < 0.0 || along > 1.0) continue;  // the nearest point is not on this segment
     const double n_t = -dr / seg_len, n_rho = dt / seg_len;  // outward normal of the segment
