@@ -1,5 +1,6 @@
 #include "engine/frame/Frame.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace poreflow::engine::frame {
@@ -15,13 +16,13 @@ double Strut::volume_m3() const {
 
 double Frame::totalStrutLength_m() const {
   double l = 0.0;
-  for (const auto& s : struts) l += s.length_m();
+  for (std::size_t k = 0; k < strutCount(); ++k) l += struts[k].length_m();
   return l;
 }
 
 double Frame::strutVolume_m3() const {
   double v = 0.0;
-  for (const auto& s : struts) v += s.volume_m3();
+  for (std::size_t k = 0; k < strutCount(); ++k) v += struts[k].volume_m3();
   return v;
 }
 

@@ -41,8 +41,19 @@ struct FrameNode {
   double radius_m;
 };
 
+/// How far from a y face a part of a periodic frame gets an image beyond the other face [m]:
+/// more than any particle radius plus half a skin that poreflow runs with (dp <= 1.5 mm).
+inline constexpr double kPeriodicImageReach_m = 1e-3;
+
 struct Frame {
   Vec3 lo_m = Vec3::Zero(), hi_m = Vec3::Zero();  ///< the box the frame fills
+  bool periodic_y = false;
+  /// struts[0, frame_struts) and nodes[0, frame_nodes) are the frame; the rest are images of
+  /// parts near the y faces of a periodic frame, shifted by -+Ly, for contact and sampling.
+  /// Frames built by hand leave these at their default: all parts are the frame.
+  std::size_t frame_struts = ~std::size_t{0}, frame_nodes = ~std::size_t{0};
+  std::size_t strutCount() const { return std::min(frame_struts, struts.size()); }
+  std::size_t nodeCount() const { return std::min(frame_nodes, nodes.size()); }
   std::vector<Vec3> seeds_m;       ///< Voronoi seeds: one cell each
   std::vector<double> cell_volumes_m3;  ///< volume of each seed's cell, clipped to the box
   std::vector<Strut> struts;       ///< Voronoi edges clipped to the box

@@ -67,7 +67,8 @@ TriangleMesh unitSphere() {
 
 TriangleMesh frameSurface(const Frame& frame, int segments) {
   TriangleMesh m;
-  for (const Strut& s : frame.struts) {
+  for (std::size_t k = 0; k < frame.strutCount(); ++k) {
+    const Strut& s = frame.struts[k];
     const Vec3 axis = s.b_m - s.a_m;
     const double length = axis.norm();
     if (length <= 0.0) continue;
@@ -78,7 +79,8 @@ TriangleMesh frameSurface(const Frame& frame, int segments) {
     addFrustumBand(m, mid, s.mid_radius_m, s.b_m, s.end_radius_m, e1, e2, segments);
   }
   const TriangleMesh unit = unitSphere();
-  for (const FrameNode& n : frame.nodes) {
+  for (std::size_t k = 0; k < frame.nodeCount(); ++k) {
+    const FrameNode& n = frame.nodes[k];
     const std::uint32_t base = static_cast<std::uint32_t>(m.points.size());
     for (const Vec3& p : unit.points) m.points.push_back(n.centre_m + n.radius_m * p);
     for (const auto& t : unit.triangles) m.triangles.push_back({base + t[0], base + t[1], base + t[2]});

@@ -19,9 +19,19 @@ constexpr double kPi = 3.14159265358979323846;
 /// at least R cells away, so the search stops once the best distance is below that.
 class SeedLocator {
  public:
-  explicit SeedLocator(const Frame& f) : m_seeds(f.seeds_m), m_lo(f.lo_m) {
-    const Vec3 size = f.hi_m - f.lo_m;
-    const double cell = std::cbrt(f.boxVolume_m3() / static_cast<double>(std::max<std::size_t>(1, m_seeds.size())));
+  /// With a periodic frame the seeds' images at y -+ Ly are searched too (nearest() returns the
+  /// original's index), so a point near a y face finds its cell across it.
+  explicit SeedLocator(const Frame& f) : m_seeds(f.seeds_m), m_lo(f.lo_m), m_count(f.seeds_m.size()) {
+    Vec3 hi = f.hi_m;
+    if (f.periodic_y) {
+      const double ly = f.hi_m.y() - f.lo_m.y();
+      for (double shift : {-ly, ly})
+        for (std::size_t k = 0; k < m_count; ++k) m_seeds.push_back(f.seeds_m[k] + Vec3(0, shift, 0));
+      m_lo.y() -= ly;
+      hi.y() += ly;
+    }
+    const Vec3 size = hi - m_lo;
+    const double cell = std::cbrt(size.x() * size.y() * size.z() / static_cast<double>(std::max<std::size_t>(1, m_seeds.size())));
     for (int a = 0; a < 3; ++a) {
       m_n[a] = std::max(1, static_cast<int>(std::floor(size[a] / cell)));
       m_cell[a] = size[a] / m_n[a];
@@ -63,7 +73,7 @@ class SeedLocator {
       const double reach = ring * m_min_cell;  // no unseen seed is closer than this
       if (best <= reach * reach) break;
     }
-    return best_seed;
+    return best_seed % m_count;
   }
 
  private:
@@ -77,8 +87,9 @@ class SeedLocator {
     return (static_cast<std::size_t>(c[2]) * m_n[1] + c[1]) * m_n[0] + c[0];
   }
 
-  const std::vector<Vec3>& m_seeds;
+  std::vector<Vec3> m_seeds;
   Vec3 m_lo;
+  std::size_t m_count;  ///< seeds without their images
   int m_n[3];
   double m_cell[3];
   double m_min_cell;

@@ -178,48 +178,84 @@ Frame buildVoronoiFrame(const FrameSpec& spec) {
         frame.seeds_m.push_back(p);
       }
 
+  // Periodic in y: the seeds' images at y -+ Ly take part in the triangulation, so that the
+  // cells near the y faces continue across them.
+  const std::size_t n_seeds = frame.seeds_m.size();
+  const double ly = spec.box_m.y();
+  std::vector<Vec3> all = frame.seeds_m;
+  if (spec.periodic_y)
+    for (double shift : {-ly, ly})
+      for (std::size_t k = 0; k < n_seeds; ++k) all.push_back(frame.seeds_m[k] + Vec3(0, shift, 0));
   std::vector<std::pair<Point, std::size_t>> points;
-  points.reserve(frame.seeds_m.size());
-  for (std::size_t k = 0; k < frame.seeds_m.size(); ++k) {
-    const Vec3& s = frame.seeds_m[k];
-    points.emplace_back(Point(s.x(), s.y(), s.z()), k);
-  }
+  points.reserve(all.size());
+  for (std::size_t k = 0; k < all.size(); ++k) points.emplace_back(Point(all[k].x(), all[k].y(), all[k].z()), k);
   const Delaunay dt(points.begin(), points.end());
 
   // Each seed's cell: the box cut by the bisector planes with its Delaunay neighbours. The
-  // struts are the edges of all cells, those on the box faces included (see the header).
+  // struts are the edges of all cells, those on the box faces included (see the header). With
+  // periodic y the box is not cut in y (the images bound the cells there), and every edge and
+  // vertex is moved by a multiple of Ly to where its midpoint lies in [0, Ly): the copies of
+  // one edge from cells on both sides of the boundary are then one strut.
+  auto wrapShift = [&](const Vec3& mid) {
+    return spec.periodic_y ? Vec3(0, -ly * std::floor(mid.y() / ly), 0) : Vec3::Zero();
+  };
   const StrutRadii radii = strutRadiiForMeanSection(spec.mean_section_m2, spec.mid_to_end_area_ratio);
   std::map<std::pair<PointKey, PointKey>, std::pair<Vec3, Vec3>> edges;
   std::map<PointKey, Vec3> vertices;
-  frame.cell_volumes_m3.assign(frame.seeds_m.size(), 0.0);
+  frame.cell_volumes_m3.assign(n_seeds, 0.0);
   std::vector<Delaunay::Vertex_handle> neighbours;
+  Vec3 cell_lo = frame.lo_m, cell_hi = frame.hi_m;
+  if (spec.periodic_y) {
+    cell_lo.y() -= ly;
+    cell_hi.y() += ly;
+  }
   for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v) {
     const std::size_t k = v->info();
-    const Vec3& s = frame.seeds_m[k];
-    Polyhedron cell = boxPolyhedron(frame.lo_m, frame.hi_m);
+    if (k >= n_seeds) continue;  // an image: its cell is its original's
+    const Vec3& s = all[k];
+    Polyhedron cell = boxPolyhedron(cell_lo, cell_hi);
     neighbours.clear();
     dt.finite_adjacent_vertices(v, std::back_inserter(neighbours));
     for (const auto& w : neighbours) {
-      const Vec3& q = frame.seeds_m[w->info()];
+      const Vec3& q = all[w->info()];
       const Vec3 n = q - s;
       clip(cell, n, n.dot(0.5 * (s + q)));
     }
     frame.cell_volumes_m3[k] = polyhedronVolume(cell);
     for (const Polygon& f : cell)
       for (std::size_t e = 0; e < f.size(); ++e) {
-        const Vec3& p = f[e];
-        const Vec3& q = f[(e + 1) % f.size()];
+        const Vec3 shift = wrapShift(0.5 * (f[e] + f[(e + 1) % f.size()]));
+        const Vec3 p = f[e] + shift, q = f[(e + 1) % f.size()] + shift;
         PointKey kp = keyOf(p), kq = keyOf(q);
         if (kp == kq) continue;  // a sliver edge of rounding size
-        vertices.emplace(kp, p);
-        vertices.emplace(kq, q);
+        vertices.emplace(keyOf(p + wrapShift(p)), p + wrapShift(p));
+        vertices.emplace(keyOf(q + wrapShift(q)), q + wrapShift(q));
         if (kq < kp) std::swap(kp, kq);
-        edges.emplace(std::make_pair(kp, kq), std::make_pair(vertices.at(kp), vertices.at(kq)));
+        edges.emplace(std::make_pair(kp, kq), std::make_pair(p, q));
       }
   }
   for (const auto& [key, ends] : edges)
     frame.struts.push_back({ends.first, ends.second, radii.end_m, radii.mid_m});
   for (const auto& [key, p] : vertices) frame.nodes.push_back({p, radii.end_m});
+  frame.periodic_y = spec.periodic_y;
+  frame.frame_struts = frame.struts.size();
+  frame.frame_nodes = frame.nodes.size();
+  if (spec.periodic_y) {
+    // Images of the parts within reach of a y face, for the contact and the volume sampling
+    // near the faces (a particle or a sample at y ~ 0 meets the struts at y ~ Ly).
+    const double reach = kPeriodicImageReach_m;
+    for (std::size_t k = 0; k < frame.frame_struts; ++k) {
+      const Strut st = frame.struts[k];
+      const double lo = std::min(st.a_m.y(), st.b_m.y()) - st.end_radius_m, hi = std::max(st.a_m.y(), st.b_m.y()) + st.end_radius_m;
+      if (hi > ly - reach) frame.struts.push_back({st.a_m - Vec3(0, ly, 0), st.b_m - Vec3(0, ly, 0), st.end_radius_m, st.mid_radius_m});
+      if (lo < reach) frame.struts.push_back({st.a_m + Vec3(0, ly, 0), st.b_m + Vec3(0, ly, 0), st.end_radius_m, st.mid_radius_m});
+    }
+    for (std::size_t k = 0; k < frame.frame_nodes; ++k) {
+      const FrameNode nd = frame.nodes[k];
+      if (nd.centre_m.y() + nd.radius_m > ly - reach) frame.nodes.push_back({nd.centre_m - Vec3(0, ly, 0), nd.radius_m});
+      if (nd.centre_m.y() - nd.radius_m < reach) frame.nodes.push_back({nd.centre_m + Vec3(0, ly, 0), nd.radius_m});
+    }
+  }
   return frame;
 }
 

@@ -20,6 +20,9 @@ struct FrameSpec {
   /// S_min / S_max, the middle's area over the ends' (paper: ~0.6); 1 gives straight struts.
   double mid_to_end_area_ratio = kPaperMidToEndAreaRatio;
   std::uint64_t seed = 1;           ///< the seeds' jitter; the same seed, the same frame
+  /// Periodic in y (for the DEM box, which is): the cells continue across the y faces, which
+  /// then carry no struts of their own, and struts that cross them continue on the other side.
+  bool periodic_y = false;
 
   /// Throws InputError naming what is wrong: a box under three cells on an axis, a spacing
   /// outside [1, 1.5] mm, a strut as thick as a cell, a ratio outside (0, 1].
@@ -46,6 +49,10 @@ Lattice latticeOf(const FrameSpec& spec);
 /// boundary"), and the box's own edges. Without them the default frame's V_F would be 12.4
 /// instead of the paper's ~22.7 mm^3. Each strut tapers over its own length. Nodes: a sphere of
 /// radius r_end at every cell vertex.
+///
+/// Periodic in y: the seeds' images at y -+ Ly take part in the triangulation (CGAL's periodic
+/// triangulation is periodic on all three axes, this frame on one), the cells are cut by the
+/// box in x and z only, and each edge is kept once, where its midpoint lies in [0, Ly).
 Frame buildVoronoiFrame(const FrameSpec& spec);
 
 }  // namespace poreflow::engine::frame

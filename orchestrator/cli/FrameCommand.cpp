@@ -47,6 +47,7 @@ int frameCommand(const Args& args) {
       else if (a == "--vtk") vtk_path = value();
       else if (a == "--stl") stl_path = value();
       else if (a == "--json") json = true;
+      else if (a == "--periodic-y") spec.periodic_y = true;
       else throw InputError("unknown option '" + a + "'");
     }
     if (spacing_mm) spec.spacing_x_m = spec.spacing_y_m = spec.spacing_z_m = 1e-3 * *spacing_mm;
@@ -72,8 +73,9 @@ int frameCommand(const Args& args) {
   out["spacing_mm"] = {lattice.spacing_m[0] * 1e3, lattice.spacing_m[1] * 1e3, lattice.spacing_m[2] * 1e3};
   out["seed"] = spec.seed;
   out["cells"] = v.cells;
-  out["struts"] = f.struts.size();
-  out["nodes"] = f.nodes.size();
+  out["struts"] = f.strutCount();
+  out["nodes"] = f.nodeCount();
+  out["periodic_y"] = spec.periodic_y;
   out["strut_length_mm"] = f.totalStrutLength_m() * 1e3;
   out["section_mm2"] = spec.mean_section_m2 * 1e6;
   out["strut_end_diameter_mm"] = 2e3 * f.struts.front().end_radius_m;
@@ -112,8 +114,8 @@ int frameCommand(const Args& args) {
                 lattice.spacing_m[0] * 1e3, lattice.spacing_m[1] * 1e3, lattice.spacing_m[2] * 1e3,
                 static_cast<unsigned long long>(spec.seed));
     std::printf("cells N_D           %zu\n", v.cells);
-    std::printf("struts              %zu (%.1f mm in all), nodes %zu\n", f.struts.size(),
-                f.totalStrutLength_m() * 1e3, f.nodes.size());
+    std::printf("struts              %zu (%.1f mm in all), nodes %zu%s\n", f.strutCount(),
+                f.totalStrutLength_m() * 1e3, f.nodeCount(), spec.periodic_y ? ", periodic in y" : "");
     std::printf("V                   %.3f mm^3\n", v.box_m3 * mm3);
     std::printf("V_F                 %.3f +- %.3f mm^3 (struts alone %.3f mm^3)\n", v.frame_m3 * mm3,
                 v.frame_stderr_m3 * mm3, f.strutVolume_m3() * mm3);

@@ -15,7 +15,7 @@ void usage() {
       "                              [--write-liggghts-data FILE]\n"
       "                              time the engine in particle-steps per second\n"
       "  frame [--lx-mm 6 --ly-mm 3 --lz-mm 20 --spacing-mm 1 --seed N --section-mm2 0.0104\n"
-      "         --taper 0.6 --samples N --vtk FILE --stl FILE --json]\n"
+      "         --taper 0.6 --periodic-y --samples N --vtk FILE --stl FILE --json]\n"
       "                              build the Voronoi frame, print N_D, V_F, D, V_p\n",
       stderr);
 }

@@ -186,3 +186,45 @@ TEST(FrameMesh, StlAndVtkHoldEveryTriangle) {
   std::filesystem::remove_all(dir);
   EXPECT_THROW(writeStl(m, "/nonexistent-dir/f.stl"), std::runtime_error);
 }
+
+// The periodic-in-y frame: the cells still tile the box; no struts lie in the y faces; every
+// strut ends at a node modulo Ly (struts that cross a y face continue on the other side, where
+// their other cell is); nodes are listed once, inside [0, Ly).
+TEST(FrameGeometry, PeriodicFrameIsPeriodicInY) {
+  FrameSpec spec;
+  spec.periodic_y = true;
+  const Frame f = buildVoronoiFrame(spec);
+  const double ly = spec.box_m.y();
+  const double sum = std::accumulate(f.cell_volumes_m3.begin(), f.cell_volumes_m3.end(), 0.0);
+  EXPECT_NEAR(sum, f.boxVolume_m3(), 1e-9 * f.boxVolume_m3());
+  ASSERT_GT(f.strutCount(), 0u);
+  std::vector<Vec3> nodes;
+  for (std::size_t k = 0; k < f.nodeCount(); ++k) {
+    nodes.push_back(f.nodes[k].centre_m);
+    EXPECT_GE(f.nodes[k].centre_m.y(), 0.0);
+    EXPECT_LT(f.nodes[k].centre_m.y(), ly);
+  }
+  auto atNodeModLy = [&](const Vec3& p) {
+    for (const Vec3& q : nodes) {
+      Vec3 d = p - q;
+      d.y() -= ly * std::round(d.y() / ly);
+      if (d.norm() < 1e-9) return true;
+    }
+    return false;
+  };
+  std::size_t crossing = 0;
+  for (std::size_t k = 0; k < f.strutCount(); ++k) {
+    const Strut& s = f.struts[k];
+    EXPECT_TRUE(atNodeModLy(s.a_m) && atNodeModLy(s.b_m)) << "strut " << k;
+    const bool in_face = (std::abs(s.a_m.y()) < 1e-12 && std::abs(s.b_m.y()) < 1e-12) ||
+                         (std::abs(s.a_m.y() - ly) < 1e-12 && std::abs(s.b_m.y() - ly) < 1e-12);
+    EXPECT_FALSE(in_face) << "strut " << k;
+    crossing += s.a_m.y() < 0.0 || s.b_m.y() < 0.0 || s.a_m.y() > ly || s.b_m.y() > ly;
+  }
+  EXPECT_GT(crossing, 20u);  // ~ the 18 cells on a y face, each crossed by a few struts
+  // The images of the parts near the faces follow the frame's parts.
+  EXPECT_GT(f.struts.size(), f.strutCount());
+  // D of the periodic frame lies near the paper's too (no y-face struts: V_F a little smaller).
+  const FrameVolumes v = measureFrameVolumes(f, 400000);
+  EXPECT_NEAR(v.pore_size_m * 1e3, 1.21, 0.015 * 1.21);
+}
