@@ -297,6 +297,9 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     const auto strut_count = static_cast<std::uint32_t>(fr.struts.size());
     for (std::uint32_t k : m_frame_grid->nodesNear(c))
       if (auto t = frame::touchNode(fr.nodes[k], c, ri); t && count < 16) found[count++] = {strut_count + k, *t};
+    const auto node_count = static_cast<std::uint32_t>(fr.nodes.size());
+    for (std::uint32_t k = 0; k < fr.plates.size(); ++k)
+      if (auto t = frame::touchPlate(fr.plates[k], c, ri); t && count < 16) found[count++] = {strut_count + node_count + k, *t};
     std::sort(found, found + count, [](const Candidate& a, const Candidate& b) {
       return a.touch.overlap_m != b.touch.overlap_m ? a.touch.overlap_m > b.touch.overlap_m : a.part < b.part;
     });
@@ -477,7 +480,9 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     if (worst->other < n) os << "particle id " << p.id[worst->other];
     else if (worst->other < n + nw) os << "wall '" << m_walls[worst->other - n].name << "'";
     else if (worst->other - n - nw < m_frame->struts.size()) os << "frame strut " << worst->other - n - nw;
-    else os << "frame node " << worst->other - n - nw - m_frame->struts.size();
+    else if (worst->other - n - nw - m_frame->struts.size() < m_frame->nodes.size())
+      os << "frame node " << worst->other - n - nw - m_frame->struts.size();
+    else os << "the orifice plate";
     os << " by " << worst->overlap_m << " m, " << 100.0 * worst->overlap_m / worst->radius_m
        << "% of its radius (limit " << 100.0 * frac
        << "%); likely cause: the time step dt = " << dt

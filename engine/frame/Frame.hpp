@@ -41,6 +41,15 @@ struct FrameNode {
   double radius_m;
 };
 
+/// A flat horizontal plate with one circular hole, for the paper's single-bottleneck case: faces
+/// at z_top and z_top - t, and a rim rounded as a half torus (tube radius t/2), so the hole is
+/// D_o wide at mid-thickness and every point of the surface has a tangent plane.
+struct OrificePlate {
+  Vec3 centre_m;            ///< hole axis at the top face: (x, y, z_top)
+  double hole_diameter_m;   ///< D_o, at mid-thickness
+  double thickness_m;       ///< t > 0
+};
+
 /// How far from a y face a part of a periodic frame gets an image beyond the other face [m]:
 /// more than any particle radius plus half a skin that poreflow runs with (dp <= 1.5 mm).
 inline constexpr double kPeriodicImageReach_m = 1e-3;
@@ -58,6 +67,7 @@ struct Frame {
   std::vector<double> cell_volumes_m3;  ///< volume of each seed's cell, clipped to the box
   std::vector<Strut> struts;       ///< Voronoi edges clipped to the box
   std::vector<FrameNode> nodes;    ///< Voronoi vertices inside the box
+  std::vector<OrificePlate> plates;  ///< orifice plates (with or instead of struts)
 
   double boxVolume_m3() const {
     const Vec3 d = hi_m - lo_m;

@@ -51,4 +51,27 @@ std::optional<FrameTouch> touchNode(const FrameNode& n, const Vec3& c, double r)
   return FrameTouch{overlap, d / dist, r * n.radius_m / (r + n.radius_m)};
 }
 
+std::optional<FrameTouch> touchPlate(const OrificePlate& plate, const Vec3& c, double r) {
+  const double half_t = 0.5 * plate.thickness_m;
+  const double z_mid = plate.centre_m.z() - half_t;
+  const double dz = c.z() - z_mid;
+  if (std::abs(dz) >= half_t + r) return std::nullopt;
+  const Vec3 radial(c.x() - plate.centre_m.x(), c.y() - plate.centre_m.y(), 0.0);
+  const double rho = radial.norm();
+  const double rim = 0.5 * plate.hole_diameter_m + half_t;  // the tube's centre circle
+  if (rho >= rim) {  // over a face
+    const double overlap = half_t + r - std::abs(dz);
+    return FrameTouch{overlap, Vec3(0, 0, dz >= 0.0 ? 1.0 : -1.0), r};
+  }
+  // The rim: nearest point on the tube, in the plane through c and the axis.
+  const Vec3 e_rho = rho > 0.0 ? Vec3(radial / rho) : Vec3::UnitX();
+  const double d_rho = rho - rim, dist = std::hypot(d_rho, dz);
+  const double overlap = r + half_t - dist;
+  if (overlap <= 0.0 || dist <= 0.0) return std::nullopt;
+  const Vec3 normal = (d_rho / dist) * e_rho + Vec3(0, 0, dz / dist);
+  const double across = 1.0 / (1.0 / r + 1.0 / half_t);
+  const double along = rim > 1.01 * r ? std::min(100.0 * r, 1.0 / (1.0 / r - 1.0 / rim)) : 100.0 * r;
+  return FrameTouch{overlap, normal, std::sqrt(across * along)};
+}
+
 }  // namespace poreflow::engine::frame

@@ -27,5 +27,11 @@ struct FrameTouch {
 /// sphere at the vertex is the surface.
 std::optional<FrameTouch> touchStrut(const Strut& s, const Vec3& c, double r);
 std::optional<FrameTouch> touchNode(const FrameNode& n, const Vec3& c, double r);
+/// The sphere against an orifice plate: a face (Hertz radius r) away from the hole, the rim's
+/// torus near it. On the rim the surface is convex across the tube (radius t/2) and concave
+/// along the rim (radius ~ D_o/2 + t/2 around the axis): R_across = (1/r + 2/t)^-1,
+/// R_along = (1/r - 1/R_rim)^-1 (capped at 100 r where the rim is as curved as the sphere),
+/// and the Hertz radius their geometric mean, as for struts.
+std::optional<FrameTouch> touchPlate(const OrificePlate& plate, const Vec3& c, double r);
 
 }  // namespace poreflow::engine::frame

@@ -146,3 +146,26 @@ TEST(FrameContact, TangentialHistoryCarriesAcrossAJunction) {
   EXPECT_GT(mean_force, 0.0);
   EXPECT_LT(across_joint, 2.0 * plain + 0.05 * mean_force);
 }
+
+TEST(FrameContact, OrificePlateFacesAndRim) {
+  const OrificePlate plate{Vec3(1e-3, 1e-3, 0.0), 0.6e-3, 0.1e-3};  // D_o 0.6 mm, t 0.1 mm
+  const double gap = 0.01e-3;
+  // Over the top face, far from the hole.
+  const auto top = touchPlate(plate, Vec3(2e-3, 1e-3, kR - gap), kR);
+  ASSERT_TRUE(top.has_value());
+  EXPECT_NEAR(top->overlap_m, gap, 1e-15);
+  EXPECT_EQ(top->normal, Vec3(0, 0, 1));
+  EXPECT_NEAR(top->reduced_radius_m, kR, 1e-18);
+  // Under the bottom face.
+  const auto bottom = touchPlate(plate, Vec3(2e-3, 1e-3, -0.1e-3 - kR + gap), kR);
+  ASSERT_TRUE(bottom.has_value());
+  EXPECT_EQ(bottom->normal, Vec3(0, 0, -1));
+  // In the hole at mid-thickness, against the rim tube (centre circle at D_o/2 + t/2).
+  const double rim = 0.3e-3 + 0.05e-3;
+  const auto edge = touchPlate(plate, Vec3(1e-3 + rim - 0.05e-3 - kR + gap, 1e-3, -0.05e-3), kR);
+  ASSERT_TRUE(edge.has_value());
+  EXPECT_NEAR(edge->overlap_m, gap, 1e-15);
+  EXPECT_NEAR(edge->normal.x(), -1.0, 1e-12);
+  // Through the middle of the hole a small sphere touches nothing.
+  EXPECT_FALSE(touchPlate(plate, Vec3(1e-3, 1e-3, -0.05e-3), 0.2e-3).has_value());
+}
