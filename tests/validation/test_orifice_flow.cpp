@@ -49,9 +49,9 @@ TEST(OrificeFlow, SpheresLargerThanTheHoleStay) {
   EXPECT_EQ(drainThroughOrifice(1.0e-3, 0.9e-3, 30, 0.12), 0.0);
 }
 
-// dp = 0.3 mm on a hole of 2.4 mm (D_o = 8 dp): the bed drains until only the heaps against the
-// walls outside the hole's reach are left: 48% of 300 spheres pass within 0.25 s, over a third is asked (the
-// flat plate keeps the rest in dead zones; Beverloo's rate is a later validation).
+// dp = 0.3 mm on a hole of 2.4 mm (D_o = 8 dp): the bed drains until only the heaps outside
+// the hole's reach are left on the flat plate. 48% of 300 spheres pass within 0.25 s; over a
+// third is asked. (Beverloo's rate is a later validation.)
 TEST(OrificeFlow, ABedDrainsThroughALargeHole) {
   const double passed = drainThroughOrifice(0.3e-3, 2.4e-3, 300, 0.25);
   RecordProperty("passed_fraction", std::to_string(passed));
