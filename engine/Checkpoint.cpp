@@ -213,6 +213,42 @@ std::string checkpointBytes(const Simulation& sim) {
     w.pod(h.key);
     w.vec3(h.delta_t_m);
   }
+  // Version 2: the frame, its parts and every particle's contacts with it.
+  w.pod(static_cast<std::uint8_t>(raw.frame != nullptr));
+  if (raw.frame) {
+    const frame::Frame& f = *raw.frame;
+    w.pod(raw.frame_material);
+    w.vec3(f.lo_m);
+    w.vec3(f.hi_m);
+    w.pod(static_cast<std::uint8_t>(f.periodic_y));
+    w.pod(static_cast<std::uint64_t>(f.strutCount()));
+    w.pod(static_cast<std::uint64_t>(f.nodeCount()));
+    w.pod(static_cast<std::uint64_t>(f.struts.size()));
+    for (const auto& st : f.struts) {
+      w.vec3(st.a_m);
+      w.vec3(st.b_m);
+      w.pod(st.end_radius_m);
+      w.pod(st.mid_radius_m);
+    }
+    w.pod(static_cast<std::uint64_t>(f.nodes.size()));
+    for (const auto& nd : f.nodes) {
+      w.vec3(nd.centre_m);
+      w.pod(nd.radius_m);
+    }
+    w.pod(static_cast<std::uint64_t>(f.plates.size()));
+    for (const auto& pl : f.plates) {
+      w.vec3(pl.centre_m);
+      w.pod(pl.hole_diameter_m);
+      w.pod(pl.thickness_m);
+    }
+    for (const auto& slots : raw.frame_slots)
+      for (const auto& slot : slots) {
+        w.pod(slot.part);
+        w.vec3(slot.normal);
+        w.vec3(slot.history);
+        w.pod(slot.rolling_capacity);
+      }
+  }
 
   std::string& payload = w.bytes();
   std::string out(kMagic, sizeof kMagic);
@@ -258,9 +294,9 @@ std::unique_ptr<Simulation> restoreFromBytes(const std::string& bytes, ThreadPoo
   std::uint64_t len;
   std::memcpy(&version, bytes.data() + sizeof kMagic, sizeof version);
   std::memcpy(&len, bytes.data() + sizeof kMagic + sizeof version, sizeof len);
-  if (version != kCheckpointVersion)
+  if (version != kCheckpointVersion && version != 1)
     throw CheckpointError(source + ": unsupported checkpoint version " + std::to_string(version) +
-                          " (this build reads version " + std::to_string(kCheckpointVersion) + ")");
+                          " (this build reads versions 1 and " + std::to_string(kCheckpointVersion) + ")");
   if (len != bytes.size() - header - sizeof(std::uint64_t))
     throw CheckpointError(source + ": truncated or padded (payload length " + std::to_string(len) +
                           ", file holds " +
@@ -315,6 +351,55 @@ std::unique_ptr<Simulation> restoreFromBytes(const std::string& bytes, ThreadPoo
   for (std::uint64_t k = 0; k < nh; ++k) {
     const auto key = r.pod<std::uint64_t>("pair history");
     raw.pair_history.push_back({key, r.vec3("pair history")});
+  }
+  if (version >= 2 && r.pod<std::uint8_t>("frame flag") != 0) {
+    auto f = std::make_shared<frame::Frame>();
+    raw.frame_material = r.pod<MaterialIndex>("frame material");
+    f->lo_m = r.vec3("frame box");
+    f->hi_m = r.vec3("frame box");
+    f->periodic_y = r.pod<std::uint8_t>("frame") != 0;
+    f->frame_struts = r.pod<std::uint64_t>("frame");
+    f->frame_nodes = r.pod<std::uint64_t>("frame");
+    auto count = [&](const char* what, std::size_t bytes_each) {
+      const auto k = r.pod<std::uint64_t>(what);
+      if (k > len / bytes_each) r.fail(std::string("truncated in ") + what);
+      return k;
+    };
+    const auto ns = count("frame struts", 64);
+    for (std::uint64_t k = 0; k < ns; ++k) {
+      frame::Strut st;
+      st.a_m = r.vec3("frame strut");
+      st.b_m = r.vec3("frame strut");
+      st.end_radius_m = r.pod<double>("frame strut");
+      st.mid_radius_m = r.pod<double>("frame strut");
+      f->struts.push_back(st);
+    }
+    const auto nn = count("frame nodes", 32);
+    for (std::uint64_t k = 0; k < nn; ++k) {
+      frame::FrameNode nd;
+      nd.centre_m = r.vec3("frame node");
+      nd.radius_m = r.pod<double>("frame node");
+      f->nodes.push_back(nd);
+    }
+    const auto np = count("frame plates", 40);
+    for (std::uint64_t k = 0; k < np; ++k) {
+      frame::OrificePlate pl;
+      pl.centre_m = r.vec3("frame plate");
+      pl.hole_diameter_m = r.pod<double>("frame plate");
+      pl.thickness_m = r.pod<double>("frame plate");
+      f->plates.push_back(pl);
+    }
+    const std::size_t parts = f->struts.size() + f->nodes.size() + f->plates.size();
+    raw.frame_slots.resize(n);
+    for (auto& slots : raw.frame_slots)
+      for (auto& slot : slots) {
+        slot.part = r.pod<std::uint32_t>("frame contacts");
+        if (slot.part != Simulation::kNoFramePart && slot.part >= parts) r.fail("frame contact names no part");
+        slot.normal = r.vec3("frame contacts");
+        slot.history = r.vec3("frame contacts");
+        slot.rolling_capacity = r.pod<double>("frame contacts");
+      }
+    raw.frame = std::move(f);
   }
   if (!r.atEnd()) r.fail("unexpected bytes after the state");
   sim->restoreRawState(raw);

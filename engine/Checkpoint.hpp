@@ -1,7 +1,8 @@
 #pragma once
 /// @file Checkpoint.hpp
 /// Checkpoint and restore of a Simulation's complete state: configuration, particles, contact
-/// history (pairs and walls), walls, neighbour-list reference positions, RNG and time.
+/// history (pairs, walls and frame), walls, the porous frame if any, neighbour-list reference
+/// positions, RNG and time.
 ///
 /// File layout (little-endian, as written by x86-64 and ARM64):
 ///   8 bytes  magic "PFCKPT\0\n"
@@ -19,7 +20,7 @@
 
 namespace poreflow::engine {
 
-inline constexpr std::uint32_t kCheckpointVersion = 1;
+inline constexpr std::uint32_t kCheckpointVersion = 2;  ///< 2 adds the frame; 1 is still read
 
 /// Serialises the state to bytes (the payload framed as above).
 std::string checkpointBytes(const Simulation& sim);

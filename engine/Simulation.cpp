@@ -112,6 +112,11 @@ void Simulation::removeParticles(const std::vector<char>& remove) {
 
 void Simulation::setFrame(std::shared_ptr<const frame::Frame> frame, MaterialIndex material) {
   if (material >= m_config.materials.size()) throw InputError("frame: material index out of range");
+  if (frame && m_config.box.periodic(1) && !frame->periodic_y && frame->strutCount() > 0)
+    throw InputError("frame: the box is periodic in y but the frame is not: a particle that wraps "
+                     "across y would land among the struts of the other face; build the frame "
+                     "periodic in y (FrameSpec::periodic_y, poreflow frame --periodic-y) or put "
+                     "walls in y");
   m_frame = std::move(frame);
   m_frame_material = material;
   m_frame_grid.reset();
@@ -208,13 +213,7 @@ void Simulation::rebuild() {
     for (std::size_t k = 0; k < n; ++k) fs[k] = m_frame_slots[order[k]];
     m_frame_slots.swap(fs);
   }
-  if (m_frame && (!m_frame_grid || r_max > m_frame_grid_margin_m)) {
-    // Cells a few strut radii wide, parts listed within the largest particle radius of them.
-    double strut_r = 0.0;
-    for (const auto& st : m_frame->struts) strut_r = std::max(strut_r, st.end_radius_m);
-    m_frame_grid_margin_m = r_max;
-    m_frame_grid = std::make_unique<frame::FrameGrid>(*m_frame, std::max(4.0 * strut_r, 2.0 * r_max), r_max);
-  }
+  ensureFrameGrid(r_max);
   m_list.build(p.x.data(), p.y.data(), p.z.data(), p.radius.data(), n, m_config.box,
                m_config.skin_m, m_pool);
   m_list.restoreHistory(m_pending_history, p.id);
@@ -301,6 +300,15 @@ void Simulation::step() {
   m_times.force_s += seconds(t2, t3);
 }
 
+void Simulation::ensureFrameGrid(double r_max) {
+  if (!m_frame || (m_frame_grid && r_max <= m_frame_grid_margin_m)) return;
+  // Cells a few strut radii wide, parts listed within the largest particle radius of them.
+  double strut_r = 0.0;
+  for (const auto& st : m_frame->struts) strut_r = std::max(strut_r, st.end_radius_m);
+  m_frame_grid_margin_m = r_max;
+  m_frame_grid = std::make_unique<frame::FrameGrid>(*m_frame, std::max(4.0 * strut_r, 2.0 * r_max), r_max);
+}
+
 ContactSummary Simulation::contactSummary(ParticleIndex i) const {
   ContactSummary s;
   const auto& p = m_particles;
@@ -336,10 +344,13 @@ ContactSummary Simulation::contactSummary(ParticleIndex i) const {
 }
 
 Simulation::RawState Simulation::rawState() const {
-  if (m_frame)
-    throw CheckpointError("checkpoint: a simulation with a porous frame cannot be checkpointed yet "
-                          "(its frame contacts are not stored)");
   RawState s;
+  s.frame = m_frame;
+  s.frame_material = m_frame_material;
+  if (m_frame) {
+    s.frame_slots = m_frame_slots;
+    s.frame_slots.resize(m_particles.size());
+  }
   s.time_s = m_time_s;
   s.step = m_step;
   s.rebuilds = m_rebuilds;
@@ -377,6 +388,18 @@ void Simulation::restoreRawState(const RawState& s) {
   for (std::size_t w = 0; w < m_walls.size(); ++w) {
     m_walls[w].point_m = s.wall_points[w];
     m_walls[w].velocity_m_per_s = s.wall_velocities[w];
+  }
+  if (s.frame) {
+    if (s.frame_material >= m_config.materials.size())
+      throw CheckpointError("checkpoint: frame material index out of range");
+    if (s.frame_slots.size() != n) throw CheckpointError("checkpoint: frame contacts do not match the particles");
+    m_frame = s.frame;
+    m_frame_material = s.frame_material;
+    m_frame_grid.reset();
+    m_frame_slots = s.frame_slots;
+    double r_max = 0.0;
+    for (double r : m_particles.radius) r_max = std::max(r_max, r);
+    ensureFrameGrid(r_max);
   }
   if (!s.ref_x.empty() || n == 0) {
     if (s.ref_x.size() != n || s.ref_y.size() != n || s.ref_z.size() != n)

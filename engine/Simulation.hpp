@@ -114,6 +114,17 @@ class Simulation {
   /// step(); call it to read forces before stepping).
   void prepare();
 
+  /// A particle's contact with the frame, as the force loop keeps it between steps.
+  static constexpr std::uint32_t kNoFramePart = ~0u;
+  struct FrameContactSlot {
+    std::uint32_t part = kNoFramePart;  ///< strut index, struts + node index, or + plate index
+    Vec3 normal = Vec3::Zero();
+    Vec3 history = Vec3::Zero();        ///< delta_T [m]
+    double rolling_capacity = 0.0;      ///< mu_r |F_N| R [N m]
+  };
+  static constexpr std::size_t kMaxFrameContacts = 4;
+  using FrameSlots = std::array<FrameContactSlot, kMaxFrameContacts>;
+
   // --- checkpoint support (Checkpoint.cpp) -----------------------------------------------------
   struct RawState {
     double time_s;
@@ -127,6 +138,9 @@ class Simulation {
     std::vector<Vec3> wall_history;           ///< [particle * walls + wall]
     std::vector<Vec3> wall_points;            ///< current wall positions
     std::vector<Vec3> wall_velocities;
+    std::shared_ptr<const frame::Frame> frame;  ///< null without a frame
+    MaterialIndex frame_material = 0;
+    std::vector<FrameSlots> frame_slots;        ///< per particle, with a frame
   };
   RawState rawState() const;
   ParticleStore& mutableParticles() { return m_particles; }
@@ -135,6 +149,8 @@ class Simulation {
 
  private:
   void rebuild();
+  /// (Re)builds the frame's grid when there is a frame and particles outgrew its margin.
+  void ensureFrameGrid(double r_max);
   /// All contact forces and torques of the current state (ForceLoop.cpp). With close_step, each
   /// particle's closing half kick (and its NaN check) follows as soon as its force is complete,
   /// which saves a pass over the particles.
@@ -208,15 +224,6 @@ class Simulation {
   MaterialIndex m_frame_material = 0;
   std::unique_ptr<frame::FrameGrid> m_frame_grid;
   double m_frame_grid_margin_m = 0.0;             ///< the largest particle radius it was built for
-  static constexpr std::uint32_t kNoFramePart = ~0u;
-  struct FrameContactSlot {
-    std::uint32_t part = kNoFramePart;  ///< strut index, or struts + node index
-    Vec3 normal = Vec3::Zero();
-    Vec3 history = Vec3::Zero();        ///< delta_T [m]
-    double rolling_capacity = 0.0;      ///< mu_r |F_N| R [N m]
-  };
-  static constexpr std::size_t kMaxFrameContacts = 4;
-  using FrameSlots = std::array<FrameContactSlot, kMaxFrameContacts>;
   std::vector<FrameSlots> m_frame_slots;          ///< per particle
   std::vector<double> m_drift_d2;                 ///< squared displacement per particle (drift)
   std::vector<std::size_t> m_nonfinite;           ///< per thread: first non-finite particle

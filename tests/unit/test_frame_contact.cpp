@@ -8,9 +8,13 @@
 #include <cmath>
 #include <memory>
 
+#include "engine/Checkpoint.hpp"
+#include "engine/Error.hpp"
+#include "engine/Insertion.hpp"
 #include "engine/Simulation.hpp"
 #include "engine/ThreadPool.hpp"
 #include "engine/frame/FrameContact.hpp"
+#include "engine/frame/VoronoiFrame.hpp"
 
 using namespace poreflow::engine;
 using namespace poreflow::engine::frame;
@@ -168,4 +172,56 @@ TEST(FrameContact, OrificePlateFacesAndRim) {
   EXPECT_NEAR(edge->normal.x(), -1.0, 1e-12);
   // Through the middle of the hole a small sphere touches nothing.
   EXPECT_FALSE(touchPlate(plate, Vec3(1e-3, 1e-3, -0.05e-3), 0.2e-3).has_value());
+}
+
+// A run with a frame checkpointed halfway and restored (at one and at two threads) continues
+// bitwise as the unbroken run: the frame, its parts and every contact's history are stored.
+TEST(FrameContact, CheckpointWithAFrameContinuesBitwise) {
+  FrameSpec spec;
+  spec.box_m = Vec3(6e-3, 3e-3, 4e-3);
+  spec.periodic_y = true;  // the box is periodic in y
+  auto frame = std::make_shared<Frame>(buildVoronoiFrame(spec));
+  auto state = [](const Simulation& s) {
+    std::vector<double> v;
+    const auto& p = s.particles();
+    for (const auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz})
+      v.insert(v.end(), a->begin(), a->end());
+    return v;
+  };
+  ThreadPool one(1), two(2);
+  SimulationConfig c;
+  c.materials = {Material{}};
+  c.box.lo_m = Vec3(0, 0, -1e-3);
+  c.box.hi_m = Vec3(6e-3, 3e-3, 6e-3);
+  c.box.boundary = {Boundary::Walls, Boundary::Periodic, Boundary::Walls};
+  c.dt_s = kDt / 2;
+  Simulation sim(c, one);
+  sim.setFrame(frame, 0);
+  InsertionSpec ins;
+  ins.count = 150;
+  ins.radius_m = 0.1e-3;
+  ins.region_lo_m = Vec3(0, 0, 4.2e-3);  // above the frame: insertion does not see it
+  ins.region_hi_m = Vec3(6e-3, 3e-3, 6e-3);
+  insertRandom(sim, ins);
+  for (double& vz : sim.mutableParticles().vz) vz = -0.5;  // thrown down into the frame
+  sim.run(6000);
+  int touching = 0;
+  for (std::size_t i = 0; i < sim.particles().size(); ++i) touching += sim.frameContactCount(static_cast<ParticleIndex>(i));
+  EXPECT_GT(touching, 0);  // the checkpoint holds frame contacts with history
+  const std::string bytes = checkpointBytes(sim);
+  sim.run(3000);
+  for (ThreadPool* pool : {&one, &two}) {
+    auto restored = restoreFromBytes(bytes, *pool);
+    ASSERT_NE(restored->frame(), nullptr);
+    restored->run(3000);
+    EXPECT_EQ(state(sim), state(*restored)) << pool->threads() << " threads";
+  }
+  // A non-periodic frame in a box periodic in y is refused.
+  spec.periodic_y = false;
+  Simulation other(c, one);
+  EXPECT_THROW(other.setFrame(std::make_shared<Frame>(buildVoronoiFrame(spec)), 0), InputError);
+  // A damaged frame section is refused.
+  std::string bad = bytes;
+  bad[bad.size() - 20] ^= 0x40;
+  EXPECT_THROW(restoreFromBytes(bad, one), CheckpointError);
 }
