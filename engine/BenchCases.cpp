@@ -90,12 +90,47 @@ std::unique_ptr<Simulation> makeBedStart(ThreadPool& pool, const std::string& ca
   return sim;
 }
 
-BenchResult timeSteps(Simulation& sim, const std::string& case_name, std::uint64_t steps) {
+std::unique_ptr<Simulation> makeOrificeStart(ThreadPool& pool, const std::string& cache_dir,
+                                             const std::function<void(const std::string&)>& log) {
+  const auto bed = makeBedStart(pool, cache_dir, log);
+  SimulationConfig c = benchConfig();
+  c.walls.clear();
+  c.box.lo_m.z() = -3e-3;
+  auto sim = std::make_unique<Simulation>(c, pool);
+  auto plate = std::make_shared<frame::Frame>();
+  plate->lo_m = c.box.lo_m;
+  plate->hi_m = c.box.hi_m;
+  plate->periodic_y = true;  // a plate has no struts to wrap
+  plate->plates = {{Vec3(3e-3, 1.5e-3, 0.0), 8.0 * kBenchDiameter_m, 0.1e-3}};
+  sim->setFrame(plate, 0);
+  const ParticleStore& p = bed->particles();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    sim->addParticle(p.position(i), p.velocity(i), p.omega(i), p.radius[i], p.material[i]);
+  return sim;
+}
+
+BenchResult timeSteps(Simulation& sim, const std::string& case_name, std::uint64_t steps,
+                      std::optional<double> remove_below_m) {
   sim.prepare();
   const PhaseTimes before = sim.phaseTimes();
   const std::uint64_t rebuilds_before = sim.rebuildCount();
+  double particle_steps = 0.0;
   const auto t0 = std::chrono::steady_clock::now();
-  sim.run(steps);
+  if (!remove_below_m) {
+    sim.run(steps);
+    particle_steps = static_cast<double>(sim.particles().size()) * static_cast<double>(steps);
+  } else {
+    for (std::uint64_t done = 0; done < steps;) {
+      const std::uint64_t chunk = std::min<std::uint64_t>(100, steps - done);
+      sim.run(chunk);
+      particle_steps += static_cast<double>(sim.particles().size()) * static_cast<double>(chunk);
+      done += chunk;
+      std::vector<char> gone(sim.particles().size(), 0);
+      bool any = false;
+      for (std::size_t i = 0; i < gone.size(); ++i) any |= (gone[i] = sim.particles().z[i] < *remove_below_m) != 0;
+      if (any) sim.removeParticles(gone);
+    }
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   BenchResult r;
   r.case_name = case_name;
@@ -104,7 +139,7 @@ BenchResult timeSteps(Simulation& sim, const std::string& case_name, std::uint64
   r.threads = 0;
   r.dt_s = sim.dt();
   r.wall_s = wall;
-  r.particle_steps_per_second = static_cast<double>(r.particles) * static_cast<double>(steps) / wall;
+  r.particle_steps_per_second = particle_steps / wall;
   const PhaseTimes& after = sim.phaseTimes();
   r.phases = {after.neighbour_s - before.neighbour_s, after.force_s - before.force_s,
               after.integrate_s - before.integrate_s};

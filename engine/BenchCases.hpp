@@ -5,9 +5,12 @@
 ///            mu_s 0.3, mu_r 0.3), box 6 x 3 mm (walls in x, periodic in y, floor at z = 0),
 ///            poured and settled, then timed at dt = 2.32e-6 s;
 ///  - "pour": the same spheres inserted at random, loosely, up to z = 61 mm, falling onto the
-///            floor, timed from the insertion.
+///            floor, timed from the insertion;
+///  - "orifice": the settled bed on a plate with a hole of D_o = 8 dp at the middle of the
+///            floor, draining through it; spheres below z = -2 mm are removed.
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "engine/Simulation.hpp"
@@ -30,6 +33,11 @@ std::unique_ptr<Simulation> makePourStart(ThreadPool& pool);
 std::unique_ptr<Simulation> makeBedStart(ThreadPool& pool, const std::string& cache_dir,
                                          const std::function<void(const std::string&)>& log);
 
+/// The orifice case's start: the settled bed's spheres (positions, velocities, spins; contact
+/// history starts afresh) on a 0.1 mm plate at z = 0 with a hole of 8 dp, nothing below.
+std::unique_ptr<Simulation> makeOrificeStart(ThreadPool& pool, const std::string& cache_dir,
+                                             const std::function<void(const std::string&)>& log);
+
 struct BenchResult {
   std::string case_name;
   std::size_t particles;
@@ -43,8 +51,11 @@ struct BenchResult {
   std::size_t pairs;  ///< listed pairs at the end
 };
 
-/// Steps `sim` for `steps` and measures it (the state is advanced).
-BenchResult timeSteps(Simulation& sim, const std::string& case_name, std::uint64_t steps);
+/// Steps `sim` for `steps` and measures it (the state is advanced). With a removal plane, the
+/// spheres below it are removed every 100 steps (the removal is timed too) and the particle-steps
+/// are counted with the particles present at each step.
+BenchResult timeSteps(Simulation& sim, const std::string& case_name, std::uint64_t steps,
+                      std::optional<double> remove_below_m = std::nullopt);
 
 /// Writes the current particles as a LIGGGHTS data file (atom_style granular).
 void writeLiggghtsData(const Simulation& sim, const std::string& path, const std::string& case_name);

@@ -300,6 +300,8 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     const auto node_count = static_cast<std::uint32_t>(fr.nodes.size());
     for (std::uint32_t k = 0; k < fr.plates.size(); ++k)
       if (auto t = frame::touchPlate(fr.plates[k], c, ri); t && count < 16) found[count++] = {strut_count + node_count + k, *t};
+    // Most particles touch no part now and touched none before: nothing to do or to store.
+    if (count == 0 && m_frame_slots[i][0].part == kNoFramePart) return;
     std::sort(found, found + count, [](const Candidate& a, const Candidate& b) {
       return a.touch.overlap_m != b.touch.overlap_m ? a.touch.overlap_m > b.touch.overlap_m : a.part < b.part;
     });

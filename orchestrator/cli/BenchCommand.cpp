@@ -40,15 +40,15 @@ int benchCommand(const Args& args) {
     std::fprintf(stderr, "poreflow bench: %s\n", e.what());
     return 2;
   }
-  if (case_name != "bed" && case_name != "pour") {
-    std::fputs("poreflow bench: --case must be bed or pour\n", stderr);
+  if (case_name != "bed" && case_name != "pour" && case_name != "orifice") {
+    std::fputs("poreflow bench: --case must be bed, pour or orifice\n", stderr);
     return 2;
   }
   if (threads < 1 || threads > 256) {
     std::fputs("poreflow bench: --threads must lie in [1, 256]\n", stderr);
     return 2;
   }
-  if (steps == -1) steps = case_name == "bed" ? 2000 : 5000;
+  if (steps == -1) steps = case_name == "pour" ? 5000 : 2000;
   if (steps < 1) {
     std::fputs("poreflow bench: --steps must be >= 1\n", stderr);
     return 2;
@@ -56,10 +56,18 @@ int benchCommand(const Args& args) {
 
   ThreadPool pool(threads);
   auto log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
-  std::unique_ptr<Simulation> sim =
-      case_name == "bed" ? makeBedStart(pool, cache_dir, log) : makePourStart(pool);
-  if (!liggghts_data.empty()) writeLiggghtsData(*sim, liggghts_data, case_name);
-  BenchResult r = timeSteps(*sim, case_name, static_cast<std::uint64_t>(steps));
+  std::unique_ptr<Simulation> sim = case_name == "bed"     ? makeBedStart(pool, cache_dir, log)
+                                    : case_name == "orifice" ? makeOrificeStart(pool, cache_dir, log)
+                                                             : makePourStart(pool);
+  if (!liggghts_data.empty()) {
+    if (case_name == "orifice") {
+      std::fputs("poreflow bench: --write-liggghts-data: no LIGGGHTS deck for the orifice case yet\n", stderr);
+      return 2;
+    }
+    writeLiggghtsData(*sim, liggghts_data, case_name);
+  }
+  const std::optional<double> remove_below = case_name == "orifice" ? std::optional<double>(-2e-3) : std::nullopt;
+  BenchResult r = timeSteps(*sim, case_name, static_cast<std::uint64_t>(steps), remove_below);
   r.threads = threads;
   if (json) {
     nlohmann::json j = {{"case", r.case_name},

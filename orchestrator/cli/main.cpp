@@ -11,7 +11,7 @@ void usage() {
       "commands:\n"
       "  sim SCENE.json --out FILE   run a JSON scene, write the trajectory (CSV or JSON lines)\n"
       "  sim --schema                print the scene's JSON Schema\n"
-      "  bench --case bed|pour [--threads T] [--steps S] [--json] [--cache-dir DIR]\n"
+      "  bench --case bed|pour|orifice [--threads T] [--steps S] [--json] [--cache-dir DIR]\n"
       "                              [--write-liggghts-data FILE]\n"
       "                              time the engine in particle-steps per second\n"
       "  frame [--lx-mm 6 --ly-mm 3 --lz-mm 20 --spacing-mm 1 --seed N --section-mm2 0.0104\n"
