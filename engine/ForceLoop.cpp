@@ -281,8 +281,10 @@ void Simulation::computeForces(bool update_history, bool close_step) {
   //    that, of a previous touch within 30 degrees of it: sliding from a strut over a node onto
   //    the next strut keeps its tangential spring.
   const double kSameContactCos = std::cos(30.0 * 3.14159265358979323846 / 180.0);
+  const bool has_frame = m_frame != nullptr;
+  // Called only with a frame: the call itself (this lambda is not inlined, it is large) would
+  // cost ~25 instructions per particle and step without one.
   auto addFrame = [&](std::size_t i, Vec3& f, Vec3& tq, double& capacity, OverlapViolation& bad) {
-    if (!m_frame) return;
     const frame::Frame& fr = *m_frame;
     const Vec3 c(p.x[i], p.y[i], p.z[i]);
     const double ri = p.radius[i];
@@ -448,7 +450,7 @@ void Simulation::computeForces(bool update_history, bool close_step) {
           capacity += r.capacity;
         }
         addWalls(i, f, tq, capacity, bad);
-        addFrame(i, f, tq, capacity, bad);
+        if (has_frame) addFrame(i, f, tq, capacity, bad);
         p.fx[i] = f.x(); p.fy[i] = f.y(); p.fz[i] = f.z();
         p.tx[i] = tq.x(); p.ty[i] = tq.y(); p.tz[i] = tq.z();
         if (rolling) {

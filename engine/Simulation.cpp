@@ -209,9 +209,11 @@ void Simulation::rebuild() {
     for (std::size_t k = 0; k < n; ++k)
       for (std::size_t w = 0; w < nw; ++w) wh[k * nw + w] = m_wall_history[order[k] * nw + w];
     m_wall_history.swap(wh);
-    std::vector<FrameSlots> fs(n);
-    for (std::size_t k = 0; k < n; ++k) fs[k] = m_frame_slots[order[k]];
-    m_frame_slots.swap(fs);
+    if (m_frame) {
+      std::vector<FrameSlots> fs(n);
+      for (std::size_t k = 0; k < n; ++k) fs[k] = m_frame_slots[order[k]];
+      m_frame_slots.swap(fs);
+    }
   }
   ensureFrameGrid(r_max);
   m_list.build(p.x.data(), p.y.data(), p.z.data(), p.radius.data(), n, m_config.box,
