@@ -52,7 +52,6 @@ struct PairOutcome {
   Vec3 torque_i;
   Vec3 torque_j;
   double capacity;  ///< rolling capacity mu_r |F_N| R [N m]
-  bool contact;
 };
 
 }  // namespace
@@ -109,16 +108,12 @@ void Simulation::indexChunkCrossings() {
   const auto& row = m_list.rowStart();
   const auto& nbr = m_list.neighbours();
   m_cross_pair.clear();
-  m_cross_row.clear();
   m_cross_start.assign(static_cast<std::size_t>(chunks) + 1, 0);
   for (int t = 0; t < chunks; ++t) {
     const std::size_t b = ThreadPool::chunkBegin(n, chunks, t), e = ThreadPool::chunkBegin(n, chunks, t + 1);
     for (std::size_t i = b; i < e; ++i)
       for (PairIndex k = row[i]; k < row[i + 1]; ++k)
-        if (nbr[k] >= e) {
-          m_cross_pair.push_back(k);
-          m_cross_row.push_back(static_cast<ParticleIndex>(i));
-        }
+        if (nbr[k] >= e) m_cross_pair.push_back(k);
     m_cross_start[static_cast<std::size_t>(t) + 1] = m_cross_pair.size();
   }
   // Into each chunk, by (j, row): the order in which one thread would have added them.
@@ -224,6 +219,32 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     m_pair_contact[k] = Touched::Yes;
   };
 
+  // The law of particle i against a fixed surface (a wall, a part of the frame): infinite mass,
+  // no spin, moving at surface_velocity. Adds the force, torque and rolling capacity to i's sums
+  // and returns that capacity, mu_r |F_N| R.
+  auto surfaceLaw = [&](std::size_t i, const Vec3& normal, double overlap, double reduced_radius,
+                        const Vec3& surface_velocity, MaterialIndex surface_material, Vec3& history,
+                        Vec3& f, Vec3& tq, double& capacity) __attribute__((always_inline)) {
+    contact::ContactPoint c;
+    c.normal = normal;
+    c.overlap_m = overlap;
+    c.reduced_radius_m = reduced_radius;
+    c.effective_mass_kg = p.mass[i];
+    c.lever_i_m = p.radius[i] - overlap;
+    c.lever_j_m = 0.0;
+    c.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
+    c.velocity_j = surface_velocity;
+    c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
+    c.omega_j.setZero();
+    const PairProperties& pp = m_pair_table(p.material[i], surface_material);
+    const auto res = contact::evaluateContact(pp, model, c, dt, history);
+    f += res.force_i;
+    tq += res.torque_i;
+    const double cap = pp.rolling_friction * std::abs(res.normal_force_N) * reduced_radius;
+    capacity += cap;
+    return cap;
+  };
+
   // Particle i against every wall, added to its sums.
   auto addWalls = [&](std::size_t i, Vec3& f, Vec3& tq, double& capacity, OverlapViolation& bad)
                       __attribute__((always_inline)) {
@@ -231,9 +252,6 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     const Vec3 xi(p.x[i], p.y[i], p.z[i]);
     const std::uint32_t touched_before = m_wall_contacts[i];
     std::uint32_t wall_contacts = 0;
-    contact::ContactPoint c;
-    c.lever_j_m = 0.0;
-    c.omega_j.setZero();
     for (std::uint32_t mask = m_wall_candidates[i] | moved_walls | (touched_before & all_walls);
          mask != 0; mask &= mask - 1) {
       const std::size_t w = static_cast<std::size_t>(__builtin_ctz(mask));
@@ -251,23 +269,10 @@ void Simulation::computeForces(bool update_history, bool close_step) {
       Vec3& wh = m_wall_history[i * nw + w];
       wall_contacts |= 1u << w;
       if (overlap > frac * ri) bad.record(static_cast<ParticleIndex>(i), n + w, overlap, ri);
-      c.normal = wall.normal;
-      c.overlap_m = overlap;
-      c.reduced_radius_m = ri;
-      c.effective_mass_kg = p.mass[i];
-      c.lever_i_m = ri - overlap;
-      c.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
-      c.velocity_j = wall.velocity_m_per_s;
-      c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
       Vec3 h = wh;
-      const PairProperties& pp = m_pair_table(p.material[i], wall.material);
-      const auto res = contact::evaluateContact(pp, model, c, dt, h);
+      m_wall_rolling_capacity[i * nw + w] = surfaceLaw(i, wall.normal, overlap, ri, wall.velocity_m_per_s,
+                                                       wall.material, h, f, tq, capacity);
       if (update_history) wh = h;
-      f += res.force_i;
-      tq += res.torque_i;
-      const double cap_w = pp.rolling_friction * std::abs(res.normal_force_N) * ri;
-      m_wall_rolling_capacity[i * nw + w] = cap_w;
-      capacity += cap_w;
     }
     m_wall_contacts[i] = wall_contacts;
   };
@@ -311,10 +316,6 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     FrameSlots after{};
     bool inherited[kMaxFrameContacts] = {};
     std::size_t accepted = 0;
-    contact::ContactPoint cp;
-    cp.lever_j_m = 0.0;
-    cp.omega_j.setZero();
-    cp.velocity_j.setZero();
     for (std::size_t q = 0; q < count && accepted < kMaxFrameContacts; ++q) {
       const frame::FrameTouch& t = found[q].touch;
       bool same = false;
@@ -338,24 +339,13 @@ void Simulation::computeForces(bool update_history, bool close_step) {
         inherited[from] = true;
       }
       if (t.overlap_m > frac * ri) bad.record(static_cast<ParticleIndex>(i), n + nw + found[q].part, t.overlap_m, ri);
-      cp.normal = t.normal;
-      cp.overlap_m = t.overlap_m;
-      cp.reduced_radius_m = t.reduced_radius_m;
-      cp.effective_mass_kg = p.mass[i];
-      cp.lever_i_m = ri - t.overlap_m;
-      cp.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
-      cp.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
-      const PairProperties& pp = m_pair_table(p.material[i], m_frame_material);
       const Vec3 h_before = h;
-      const auto res = contact::evaluateContact(pp, model, cp, dt, h);
-      f += res.force_i;
-      tq += res.torque_i;
       FrameContactSlot& slot = after[accepted++];
+      slot.rolling_capacity = surfaceLaw(i, t.normal, t.overlap_m, t.reduced_radius_m, Vec3::Zero(),
+                                         m_frame_material, h, f, tq, capacity);
       slot.part = found[q].part;
       slot.normal = t.normal;
       slot.history = update_history ? h : h_before;
-      slot.rolling_capacity = pp.rolling_friction * std::abs(res.normal_force_N) * t.reduced_radius_m;
-      capacity += slot.rolling_capacity;
     }
     m_frame_slots[i] = after;
   };
@@ -367,8 +357,8 @@ void Simulation::computeForces(bool update_history, bool close_step) {
       PairOutcome out;
       double d[3];
       for (std::size_t c = m_cross_start[static_cast<std::size_t>(t)]; c < m_cross_start[static_cast<std::size_t>(t) + 1]; ++c) {
-        const std::size_t i = m_cross_row[c];
         const PairIndex k = m_cross_pair[c];
+        const std::size_t i = m_pair_row[k];
         const ParticleIndex j = nbr[k];
         const double d2 = separation(i, j, d);
         const double sum_r = p.radius[i] + p.radius[j];
@@ -522,7 +512,7 @@ void Simulation::applyRollingTorques(bool close_step) {
       for (std::size_t c = m_cross_start[static_cast<std::size_t>(t)]; c < m_cross_start[static_cast<std::size_t>(t) + 1]; ++c) {
         const PairIndex k = m_cross_pair[c];
         const double cap = m_pair_rolling_capacity[k];
-        if (cap > 0.0) m_cross_rolling[c] = pairTorque(cap, m_cross_row[c], nbr[k]);
+        if (cap > 0.0) m_cross_rolling[c] = pairTorque(cap, m_pair_row[k], nbr[k]);
       }
     });
 
@@ -553,6 +543,10 @@ void Simulation::applyRollingTorques(bool close_step) {
         for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k) ++cross;
         continue;
       }
+      // A fixed surface's rolling torque: its share of the stopping torque, from i's spin alone.
+      auto surfaceTorque = [&](double cap) {
+        return contact::rollingTorqueCdt(cap, si.predicted_omega, cap * inv_capacity / (si.inv_inertia * dt));
+      };
       Vec3 m = m_rolling_acc[i];
       m_rolling_acc[i].setZero();  // zero for the next sweep
       for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k, ++cross)
@@ -560,16 +554,11 @@ void Simulation::applyRollingTorques(bool close_step) {
       for (std::uint32_t mask = m_wall_contacts[i]; mask != 0; mask &= mask - 1) {
         const std::size_t w = static_cast<std::size_t>(__builtin_ctz(mask));
         const double cap = m_wall_rolling_capacity[i * nw + w];
-        if (cap == 0.0) continue;
-        const double stop_gain = cap * inv_capacity / (si.inv_inertia * dt);
-        m += contact::rollingTorqueCdt(cap, si.predicted_omega, stop_gain);
+        if (cap != 0.0) m += surfaceTorque(cap);
       }
       if (m_frame)
-        for (const FrameContactSlot& slot : m_frame_slots[i]) {
-          if (slot.part == kNoFramePart || slot.rolling_capacity == 0.0) continue;
-          const double stop_gain = slot.rolling_capacity * inv_capacity / (si.inv_inertia * dt);
-          m += contact::rollingTorqueCdt(slot.rolling_capacity, si.predicted_omega, stop_gain);
-        }
+        for (const FrameContactSlot& slot : m_frame_slots[i])
+          if (slot.part != kNoFramePart && slot.rolling_capacity != 0.0) m += surfaceTorque(slot.rolling_capacity);
       p.tx[i] += m.x(); p.ty[i] += m.y(); p.tz[i] += m.z();
       if (close_step) closeStep(i, t);
     }

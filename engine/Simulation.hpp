@@ -205,7 +205,6 @@ class Simulation {
     bool contact;
   };
   std::vector<PairIndex> m_cross_pair;            ///< pair index, ascending
-  std::vector<ParticleIndex> m_cross_row;         ///< its row particle i
   std::vector<std::size_t> m_cross_start;         ///< per chunk of i: its range of crossings
   std::vector<std::uint32_t> m_incoming;          ///< crossings by (j, row), grouped by chunk of j
   std::vector<std::size_t> m_incoming_start;      ///< per chunk of j: its range of m_incoming

@@ -16,7 +16,8 @@
 
 namespace poreflow::engine::frame {
 
-/// r_mid / r_end for the paper's S_min / S_max ~ 0.6 (areas scale as radius squared).
+/// The paper's S_min / S_max ~ 0.6: the middle's cross-section over the ends' (an area ratio;
+/// r_mid / r_end is its square root).
 inline constexpr double kPaperMidToEndAreaRatio = 0.6;
 
 struct Strut {
