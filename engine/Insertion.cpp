@@ -1,10 +1,13 @@
 #include "engine/Insertion.hpp"
 
 #include <cmath>
+#include <memory>
 #include <sstream>
 #include <unordered_map>
 
 #include "engine/Error.hpp"
+#include "engine/frame/FrameContact.hpp"
+#include "engine/frame/FrameGrid.hpp"
 
 namespace poreflow::engine {
 
@@ -53,8 +56,13 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec) {
       if ((q - w.point_m).dot(w.normal) < r) return true;
     return false;
   };
+  // The frame, if any: a sphere must not start inside a strut (it would be shot out).
+  const frame::Frame* frame_parts = sim.frame();
+  std::unique_ptr<frame::FrameGrid> frame_grid;
+  if (frame_parts) frame_grid = std::make_unique<frame::FrameGrid>(*frame_parts, std::max(4.0 * r, 0.5e-3), r);
   auto free = [&](const Vec3& q) {
     if (overlapsWall(q)) return false;
+    if (frame_grid && frame::sphereOverlapsFrame(*frame_parts, *frame_grid, q, r)) return false;
     const int c[3] = {cellIndex(q, 0), cellIndex(q, 1), cellIndex(q, 2)};
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)

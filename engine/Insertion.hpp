@@ -23,8 +23,9 @@ struct InsertionSpec {
 
 /// Random sequential addition with the simulation's Rng: each sphere is placed uniformly in the
 /// region where it overlaps neither the spheres already there (minimum image across periodic
-/// axes) nor the walls. Throws InputError when the region is too small for the spheres or when
-/// fewer than `count` could be placed.
+/// axes), nor the walls, nor the frame (struts, nodes, plates) when the simulation has one.
+/// Throws InputError when the region is too small for the spheres or when fewer than `count`
+/// could be placed.
 /// @return the id of the first inserted sphere (ids are consecutive)
 ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec);
 

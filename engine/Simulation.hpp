@@ -85,6 +85,7 @@ class Simulation {
   /// fixed, of infinite mass. Throws InputError for a bad material index.
   void setFrame(std::shared_ptr<const frame::Frame> frame, MaterialIndex material);
   const frame::Frame* frame() const { return m_frame.get(); }
+  const std::shared_ptr<const frame::Frame>& sharedFrame() const { return m_frame; }
   /// Contacts of particle i with the frame at the last force evaluation.
   int frameContactCount(ParticleIndex i) const;
 

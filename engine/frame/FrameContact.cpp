@@ -1,5 +1,7 @@
 #include "engine/frame/FrameContact.hpp"
 
+#include "engine/frame/FrameGrid.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -72,6 +74,16 @@ std::optional<FrameTouch> touchPlate(const OrificePlate& plate, const Vec3& c, d
   const double across = 1.0 / (1.0 / r + 1.0 / half_t);
   const double along = rim > 1.01 * r ? std::min(100.0 * r, 1.0 / (1.0 / r - 1.0 / rim)) : 100.0 * r;
   return FrameTouch{overlap, normal, std::sqrt(across * along)};
+}
+
+bool sphereOverlapsFrame(const Frame& frame, const FrameGrid& grid, const Vec3& c, double r) {
+  for (std::uint32_t k : grid.nodesNear(c))
+    if (touchNode(frame.nodes[k], c, r)) return true;
+  for (std::uint32_t k : grid.strutsNear(c))
+    if (touchStrut(frame.struts[k], c, r)) return true;
+  for (const OrificePlate& plate : frame.plates)
+    if (touchPlate(plate, c, r)) return true;
+  return false;
 }
 
 }  // namespace poreflow::engine::frame

@@ -34,4 +34,10 @@ std::optional<FrameTouch> touchNode(const FrameNode& n, const Vec3& c, double r)
 /// and the Hertz radius their geometric mean, as for struts.
 std::optional<FrameTouch> touchPlate(const OrificePlate& plate, const Vec3& c, double r);
 
+class FrameGrid;
+
+/// Whether a sphere (centre c, radius r) overlaps any part of `frame` (struts, nodes, plates).
+/// `grid` must be built over `frame` with a margin of at least r.
+bool sphereOverlapsFrame(const Frame& frame, const FrameGrid& grid, const Vec3& c, double r);
+
 }  // namespace poreflow::engine::frame

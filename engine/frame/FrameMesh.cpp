@@ -1,5 +1,6 @@
 #include "engine/frame/FrameMesh.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -36,12 +37,13 @@ void addFrustumBand(TriangleMesh& m, const Vec3& c0, double r0, const Vec3& c1, 
   }
 }
 
-/// Unit sphere: an octahedron with each face split into four, twice (128 triangles).
-TriangleMesh unitSphere() {
+/// Unit sphere: an octahedron with each face split into four `levels` times (8 * 4^levels
+/// triangles).
+TriangleMesh unitSphere(int levels) {
   TriangleMesh s;
   s.points = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
   s.triangles = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
-  for (int level = 0; level < 2; ++level) {
+  for (int level = 0; level < levels; ++level) {
     std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> mid;
     auto midpoint = [&](std::uint32_t a, std::uint32_t b) {
       const auto key = std::minmax(a, b);
@@ -63,9 +65,45 @@ TriangleMesh unitSphere() {
   return s;
 }
 
+/// The plate's top face over the frame's box in x and y: a fan of quads between the hole's rim
+/// (radius D_o / 2 + t / 2, where the rim's torus meets the face) and the box's edges, with a ray
+/// through each corner of the box so that every quad's outer side lies on one edge.
+void addPlateTop(TriangleMesh& m, const OrificePlate& plate, const Vec3& lo, const Vec3& hi, int segments) {
+  const double rim = 0.5 * plate.hole_diameter_m + 0.5 * plate.thickness_m;
+  const Vec3 c = plate.centre_m;
+  std::vector<double> angles;
+  for (int s = 0; s < segments; ++s) angles.push_back(2.0 * kPi * s / segments);
+  for (double cx : {lo.x(), hi.x()})
+    for (double cy : {lo.y(), hi.y()}) {
+      double a = std::atan2(cy - c.y(), cx - c.x());
+      if (a < 0) a += 2.0 * kPi;
+      angles.push_back(a);
+    }
+  std::sort(angles.begin(), angles.end());
+  const std::uint32_t base = static_cast<std::uint32_t>(m.points.size());
+  for (double a : angles) {
+    const Vec3 dir(std::cos(a), std::sin(a), 0.0);
+    // Distance along dir to the box's boundary in x-y.
+    double t = 1e300;
+    if (dir.x() > 1e-15) t = std::min(t, (hi.x() - c.x()) / dir.x());
+    if (dir.x() < -1e-15) t = std::min(t, (lo.x() - c.x()) / dir.x());
+    if (dir.y() > 1e-15) t = std::min(t, (hi.y() - c.y()) / dir.y());
+    if (dir.y() < -1e-15) t = std::min(t, (lo.y() - c.y()) / dir.y());
+    m.points.push_back(c + rim * dir);
+    m.points.push_back(c + t * dir);
+  }
+  const std::uint32_t n = static_cast<std::uint32_t>(angles.size());
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const std::uint32_t a = base + 2 * k, b = a + 1, cc = base + 2 * ((k + 1) % n), d = cc + 1;
+    if (angles[(k + 1) % n] == angles[k]) continue;  // a corner ray on a segment ray
+    m.triangles.push_back({a, b, d});
+    m.triangles.push_back({a, d, cc});
+  }
+}
+
 }  // namespace
 
-TriangleMesh frameSurface(const Frame& frame, int segments) {
+TriangleMesh frameSurface(const Frame& frame, int segments, int sphere_levels) {
   TriangleMesh m;
   for (std::size_t k = 0; k < frame.strutCount(); ++k) {
     const Strut& s = frame.struts[k];
@@ -78,13 +116,14 @@ TriangleMesh frameSurface(const Frame& frame, int segments) {
     addFrustumBand(m, s.a_m, s.end_radius_m, mid, s.mid_radius_m, e1, e2, segments);
     addFrustumBand(m, mid, s.mid_radius_m, s.b_m, s.end_radius_m, e1, e2, segments);
   }
-  const TriangleMesh unit = unitSphere();
+  const TriangleMesh unit = unitSphere(sphere_levels);
   for (std::size_t k = 0; k < frame.nodeCount(); ++k) {
     const FrameNode& n = frame.nodes[k];
     const std::uint32_t base = static_cast<std::uint32_t>(m.points.size());
     for (const Vec3& p : unit.points) m.points.push_back(n.centre_m + n.radius_m * p);
     for (const auto& t : unit.triangles) m.triangles.push_back({base + t[0], base + t[1], base + t[2]});
   }
+  for (const OrificePlate& plate : frame.plates) addPlateTop(m, plate, frame.lo_m, frame.hi_m, 8 * segments);
   return m;
 }
 

@@ -18,7 +18,7 @@ struct TriangleMesh {
   std::vector<std::array<std::uint32_t, 3>> triangles;
 };
 
-TriangleMesh frameSurface(const Frame& frame, int segments = 8);
+TriangleMesh frameSurface(const Frame& frame, int segments = 8, int sphere_levels = 2);
 
 /// Both throw std::runtime_error naming the file when it cannot be written.
 void writeStl(const TriangleMesh& mesh, const std::string& path, const std::string& solid_name = "frame");

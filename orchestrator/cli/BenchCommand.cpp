@@ -5,6 +5,8 @@
 
 #include "engine/BenchCases.hpp"
 #include "engine/Error.hpp"
+#include "engine/frame/FrameBench.hpp"
+#include "engine/frame/FrameMesh.hpp"
 #include "orchestrator/cli/Commands.hpp"
 #include "orchestrator/cli/Options.hpp"
 
@@ -14,7 +16,7 @@ using namespace poreflow::engine;
 
 
 int benchCommand(const Args& args) {
-  std::string case_name, cache_dir = defaultCacheDir(), liggghts_data;
+  std::string case_name, cache_dir = defaultCacheDir(), liggghts_data, liggghts_mesh;
   int threads = 1;
   long long steps = -1;
   bool json = false;
@@ -31,6 +33,7 @@ int benchCommand(const Args& args) {
     else if (a == "--json") json = true;
     else if (a == "--cache-dir") cache_dir = value(k);
     else if (a == "--write-liggghts-data") liggghts_data = value(k);
+    else if (a == "--write-liggghts-mesh") liggghts_mesh = value(k);
     else {
       std::fprintf(stderr, "poreflow bench: unknown option '%s'\n", a.c_str());
       return 2;
@@ -40,8 +43,8 @@ int benchCommand(const Args& args) {
     std::fprintf(stderr, "poreflow bench: %s\n", e.what());
     return 2;
   }
-  if (case_name != "bed" && case_name != "pour" && case_name != "orifice") {
-    std::fputs("poreflow bench: --case must be bed, pour or orifice\n", stderr);
+  if (case_name != "bed" && case_name != "pour" && case_name != "orifice" && case_name != "frame") {
+    std::fputs("poreflow bench: --case must be bed, pour, orifice or frame\n", stderr);
     return 2;
   }
   if (threads < 1 || threads > 256) {
@@ -56,17 +59,20 @@ int benchCommand(const Args& args) {
 
   ThreadPool pool(threads);
   auto log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
-  std::unique_ptr<Simulation> sim = case_name == "bed"     ? makeBedStart(pool, cache_dir, log)
-                                    : case_name == "orifice" ? makeOrificeStart(pool, cache_dir, log)
-                                                             : makePourStart(pool);
-  if (!liggghts_data.empty()) {
-    if (case_name == "orifice") {
-      std::fputs("poreflow bench: --write-liggghts-data: no LIGGGHTS deck for the orifice case yet\n", stderr);
-      return 2;
-    }
-    writeLiggghtsData(*sim, liggghts_data, case_name);
+  const bool has_mesh = case_name == "orifice" || case_name == "frame";
+  if (!liggghts_mesh.empty() && !has_mesh) {
+    std::fprintf(stderr, "poreflow bench: --write-liggghts-mesh: the %s case has no frame or plate\n", case_name.c_str());
+    return 2;
   }
-  const std::optional<double> remove_below = case_name == "orifice" ? std::optional<double>(-2e-3) : std::nullopt;
+  std::unique_ptr<Simulation> sim = case_name == "bed"       ? makeBedStart(pool, cache_dir, log)
+                                    : case_name == "orifice" ? makeOrificeStart(pool, cache_dir, log)
+                                    : case_name == "frame"   ? frame::makeFrameStart(pool, cache_dir, log)
+                                                             : makePourStart(pool);
+  if (!liggghts_data.empty()) writeLiggghtsData(*sim, liggghts_data, case_name);
+  // LIGGGHTS sees the frame as triangles: 6 per strut half and an octahedron per node keep its
+  // mesh (~70,000 triangles) from dominating its cost; poreflow's parts are exact.
+  if (!liggghts_mesh.empty()) frame::writeStl(frame::frameSurface(*sim->frame(), 6, 0), liggghts_mesh, case_name);
+  const std::optional<double> remove_below = has_mesh ? std::optional<double>(-2e-3) : std::nullopt;
   BenchResult r = timeSteps(*sim, case_name, static_cast<std::uint64_t>(steps), remove_below);
   r.threads = threads;
   if (json) {

@@ -11,12 +11,16 @@ void usage() {
       "commands:\n"
       "  sim SCENE.json --out FILE   run a JSON scene, write the trajectory (CSV or JSON lines)\n"
       "  sim --schema                print the scene's JSON Schema\n"
-      "  bench --case bed|pour|orifice [--threads T] [--steps S] [--json] [--cache-dir DIR]\n"
-      "                              [--write-liggghts-data FILE]\n"
+      "  bench --case bed|pour|orifice|frame [--threads T] [--steps S] [--json]\n"
+      "        [--cache-dir DIR] [--write-liggghts-data FILE] [--write-liggghts-mesh FILE.stl]\n"
       "                              time the engine in particle-steps per second\n"
       "  frame [--lx-mm 6 --ly-mm 3 --lz-mm 20 --spacing-mm 1 --seed N --section-mm2 0.0104\n"
       "         --taper 0.6 --periodic-y --samples N --vtk FILE --stl FILE --json]\n"
-      "                              build the Voronoi frame, print N_D, V_F, D, V_p\n",
+      "                              build the Voronoi frame, print N_D, V_F, D, V_p\n"
+      "  run JOB.json [--out DIR] [--resume] [--threads T] [--quiet]\n"
+      "                              run one job (schema/job.schema.json): fill, release, exits,\n"
+      "                              clog statistics; DIR gets result.json, series.json and\n"
+      "                              checkpoint.pfjob (SIGINT/SIGTERM checkpoint and stop)\n",
       stderr);
 }
 }  // namespace
@@ -32,6 +36,7 @@ int main(int argc, char** argv) {
     if (cmd == "sim") return poreflow::cli::simCommand(args);
     if (cmd == "bench") return poreflow::cli::benchCommand(args);
     if (cmd == "frame") return poreflow::cli::frameCommand(args);
+    if (cmd == "run") return poreflow::cli::runCommand(args);
     if (cmd == "-h" || cmd == "--help" || cmd == "help") {
       usage();
       return 0;

@@ -1,17 +1,18 @@
 #!/usr/bin/env bash
-# Compares poreflow's DEM throughput with LIGGGHTS 3.8 on the two benchmark cases.
+# Compares poreflow's DEM throughput with LIGGGHTS 3.8 on the benchmark cases.
 #
-# Usage: tests/bench/compare_liggghts.sh [--case bed|pour|all] [--steps S] [--threads T]
-#                                        [--workdir DIR]
+# Usage: tests/bench/compare_liggghts.sh [--case bed|pour|orifice|frame|all] [--steps S]
+#                                        [--threads T] [--workdir DIR]
 #
-#   --case     which case to run (default: all = bed then pour)
+#   --case     which case to run (default: all = bed, pour, orifice, frame)
 #   --steps    timed steps per case (default: the case's own default, bed 2000, pour 5000)
 #   --threads  poreflow threads (default 1); LIGGGHTS always runs as 1 process
 #   --workdir  where data files and logs go (default: a fresh temporary folder, kept)
 #
 # For each case, poreflow runs `poreflow bench --case C --threads T --steps S --json
-# --write-liggghts-data DIR/C.data`, then LIGGGHTS runs tests/bench/liggghts/C.in on that same
-# starting state for the same number of steps.  Throughput is particle-steps per second:
+# --write-liggghts-data DIR/C.data` (and, for orifice and frame, --write-liggghts-mesh
+# DIR/C.stl: the plate or the frame as triangles), then LIGGGHTS runs tests/bench/liggghts/C.in
+# on that same starting state for the same number of steps.  Throughput is particle-steps per second:
 # poreflow's own particle_steps_per_second, and M*N/X from LIGGGHTS's
 # "Loop time of X on 1 procs for N steps with M atoms".
 #
@@ -51,9 +52,9 @@ while [ $# -gt 0 ]; do
 done
 
 case "$case_sel" in
-  bed|pour) cases=("$case_sel") ;;
-  all)      cases=(bed pour) ;;
-  *) echo "compare_liggghts: --case must be bed, pour or all (got '$case_sel')" >&2; exit 2 ;;
+  bed|pour|orifice|frame) cases=("$case_sel") ;;
+  all)      cases=(bed pour orifice frame) ;;
+  *) echo "compare_liggghts: --case must be bed, pour, orifice, frame or all (got '$case_sel')" >&2; exit 2 ;;
 esac
 if [ -n "$steps" ] && ! [[ "$steps" =~ ^[1-9][0-9]*$ ]]; then
   echo "compare_liggghts: --steps must be a positive integer (got '$steps')" >&2; exit 2
@@ -107,7 +108,14 @@ for c in "${cases[@]}"; do
   deck="$decks/$c.in"
   [ -f "$deck" ] || die "missing LIGGGHTS deck $deck"
   data="$workdir/$c.data"
-  rm -f "$data"
+  mesh="$workdir/$c.stl"
+  rm -f "$data" "$mesh"
+  mesh_args=()
+  lg_mesh_args=()
+  if [ "$c" = orifice ] || [ "$c" = frame ]; then
+    mesh_args=(--write-liggghts-mesh "$mesh")
+    lg_mesh_args=(-var meshfile "$mesh")
+  fi
   steps_args=()
   [ -n "$steps" ] && steps_args=(--steps "$steps")
 
@@ -117,7 +125,7 @@ for c in "${cases[@]}"; do
   pf_err="$workdir/$c.poreflow.err"
   rc=0
   "$poreflow" bench --case "$c" --threads "$threads" "${steps_args[@]}" --json \
-      --write-liggghts-data "$data" > "$pf_out" 2> "$pf_err" || rc=$?
+      --write-liggghts-data "$data" "${mesh_args[@]}" > "$pf_out" 2> "$pf_err" || rc=$?
   if [ "$rc" -ne 0 ]; then
     tail -n 20 "$pf_err" >&2 || true
     die "[$c] poreflow bench failed with exit status $rc (stdout in $pf_out, stderr in $pf_err)"
@@ -161,7 +169,7 @@ PY
   rm -f "$lg_log"
   rc=0
   (cd "$workdir" && "${linebuf[@]}" "$liggghts" -nocite -echo none -log "$lg_log" \
-      -in "$deck" -var datafile "$data" -var steps "$pf_steps" > "$lg_screen" 2>&1) || rc=$?
+      -in "$deck" -var datafile "$data" "${lg_mesh_args[@]}" -var steps "$pf_steps" > "$lg_screen" 2>&1) || rc=$?
   if [ "$rc" -ne 0 ]; then
     grep -E "ERROR|WARNING" "$lg_screen" >&2 || tail -n 20 "$lg_screen" >&2 || true
     die "[$c] LIGGGHTS failed with exit status $rc (screen output in $lg_screen, log in $lg_log)"

@@ -200,7 +200,7 @@ TEST(FrameContact, CheckpointWithAFrameContinuesBitwise) {
   InsertionSpec ins;
   ins.count = 150;
   ins.radius_m = 0.1e-3;
-  ins.region_lo_m = Vec3(0, 0, 4.2e-3);  // above the frame: insertion does not see it
+  ins.region_lo_m = Vec3(0, 0, 4.2e-3);  // above the frame
   ins.region_hi_m = Vec3(6e-3, 3e-3, 6e-3);
   insertRandom(sim, ins);
   for (double& vz : sim.mutableParticles().vz) vz = -0.5;  // thrown down into the frame
@@ -224,4 +224,43 @@ TEST(FrameContact, CheckpointWithAFrameContinuesBitwise) {
   std::string bad = bytes;
   bad[bad.size() - 20] ^= 0x40;
   EXPECT_THROW(restoreFromBytes(bad, one), CheckpointError);
+}
+
+TEST(FrameContact, RandomInsertionKeepsClearOfTheFrame) {
+  FrameSpec spec;
+  spec.box_m = Vec3(6e-3, 3e-3, 4e-3);
+  spec.periodic_y = true;
+  auto frame = std::make_shared<Frame>(buildVoronoiFrame(spec));
+  frame->plates = {{Vec3(3e-3, 1.5e-3, 0.5e-3), 1.2e-3, 0.1e-3}};  // and a plate across it
+  ThreadPool pool(1);
+  SimulationConfig c;
+  c.materials = {Material{}};
+  c.box.hi_m = Vec3(6e-3, 3e-3, 4e-3);
+  c.box.boundary = {Boundary::Walls, Boundary::Periodic, Boundary::Walls};
+  c.dt_s = kDt;
+  Simulation sim(c, pool);
+  sim.setFrame(frame, 0);
+  InsertionSpec ins;
+  ins.count = 300;
+  ins.radius_m = kR;
+  ins.region_lo_m = Vec3::Zero();
+  ins.region_hi_m = c.box.hi_m;  // all of it inside the frame
+  insertRandom(sim, ins);
+  // Brute force over every part, images included: no sphere overlaps any of them. Inserted
+  // blind, a third of these spheres would start inside a strut (checked below).
+  auto overlapsAny = [&](const Vec3& q) {
+    for (const Strut& s : frame->struts)
+      if (touchStrut(s, q, kR)) return true;
+    for (const FrameNode& n : frame->nodes)
+      if (touchNode(n, q, kR)) return true;
+    return touchPlate(frame->plates[0], q, kR).has_value();
+  };
+  const auto& p = sim.particles();
+  ASSERT_EQ(p.size(), 300u);
+  for (std::size_t i = 0; i < p.size(); ++i) EXPECT_FALSE(overlapsAny(p.position(static_cast<ParticleIndex>(i)))) << i;
+  Rng rng(7);
+  int blind = 0;
+  for (int k = 0; k < 300; ++k)
+    blind += overlapsAny(Vec3(rng.uniform(kR, 6e-3 - kR), rng.uniform(0, 3e-3), rng.uniform(kR, 4e-3 - kR)));
+  EXPECT_GT(blind, 30);  // the check above could fail
 }

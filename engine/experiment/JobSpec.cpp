@@ -1,0 +1,88 @@
+#include "engine/experiment/JobSpec.hpp"
+
+#include <cstdio>
+
+#include "engine/Error.hpp"
+#include "engine/experiment/JsonSchema.hpp"
+
+namespace poreflow::engine::experiment {
+
+using json = nlohmann::json;
+
+std::string fnv1a64Hex(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+JobSpec parseJobSpec(const json& spec) {
+  static const json schema = json::parse(jobSchemaText());
+  if (!spec.is_object()) throw InputError("job spec: must be a JSON object");
+  std::vector<std::string> problems = schemaViolations(schema, spec);
+  json c = withDefaults(schema, spec);
+  if (problems.empty()) {
+    if (!c.contains("Ly_mm")) c["Ly_mm"] = 0.5 * c["Lx_mm"].get<double>();
+    if (c["geometry"] == "orifice" && c["Do_over_dp"].get<double>() / c["D_over_dp"].get<double>() * 1.2 >
+                                          std::min(c["Lx_mm"].get<double>(), c["Ly_mm"].get<double>()))
+      problems.push_back("Do_over_dp: the hole (D_o = Do_over_dp dp, dp = 1.2 mm / D_over_dp) must fit in the box");
+    if (c["geometry"] == "frame" && spec.contains("Do_over_dp"))
+      problems.push_back("Do_over_dp: only for geometry \"orifice\"");
+  }
+  if (!problems.empty()) {
+    std::string msg = "job spec:";
+    for (const auto& p : problems) msg += "\n  " + p;
+    throw InputError(msg);
+  }
+  if (c["geometry"] == "frame") c.erase("Do_over_dp");
+  // One spelling per value: 6 and 6.0 are the same width, so every "number" field is stored as
+  // a double (the "integer" ones, seeds, target_clogs and threads, stay integers).
+  auto asDouble = [](json& v) {
+    if (v.is_number()) v = v.get<double>();
+  };
+  for (auto& [key, v] : c.items())
+    if (key != "threads" && key != "seeds" && key != "window") asDouble(v);
+  for (auto& [key, v] : c["window"].items())
+    if (key != "target_clogs") asDouble(v);
+  JobSpec s;
+  s.D_over_dp = c["D_over_dp"];
+  s.mu_s = c["mu_s"];
+  s.e = c["e"];
+  s.mu_r = c["mu_r"];
+  s.Lx_m = 1e-3 * c["Lx_mm"].get<double>();
+  s.Ly_m = 1e-3 * c["Ly_mm"].get<double>();
+  s.Lz_m = 1e-3 * c["Lz_mm"].get<double>();
+  s.spacing_m = 1e-3 * c["spacing_mm"].get<double>();
+  s.strut_section_m2 = 1e-6 * c["strut_section_mm2"].get<double>();
+  s.strut_taper = c["strut_taper"];
+  s.E_Pa = c["E_Pa"];
+  s.nu = c["nu"];
+  s.rho_p_kg_m3 = c["rho_p_kg_m3"];
+  s.bed_height_m = 1e-3 * c["bed_height_mm"].get<double>();
+  if (c["U0_m_per_s"].is_number()) s.U0_m_per_s = c["U0_m_per_s"].get<double>();
+  s.geometry = c["geometry"] == "orifice" ? Geometry::Orifice : Geometry::Frame;
+  if (s.geometry == Geometry::Orifice) s.Do_over_dp = c["Do_over_dp"];
+  if (c["t_c_s"].is_number()) s.t_c_s = c["t_c_s"].get<double>();
+  const json& w = c["window"];
+  s.t_max_s = w["t_max_s"];
+  s.target_clogs = w["target_clogs"].get<std::uint64_t>();
+  s.arrest_s = w["arrest_s"];
+  s.arrest_ke_ratio = w["arrest_ke_ratio"];
+  s.frame_seed = c["seeds"]["frame"].get<std::uint64_t>();
+  s.packing_seed = c["seeds"]["packing"].get<std::uint64_t>();
+  s.dt_fraction = c["dt_fraction"];
+  s.threads = c["threads"].get<int>();
+  s.checkpoint_every_s = c["checkpoint_every_s"];
+  s.canonical = c;
+  json physics = c;
+  physics.erase("threads");
+  physics.erase("checkpoint_every_s");
+  s.hash = fnv1a64Hex(physics.dump());
+  return s;
+}
+
+}  // namespace poreflow::engine::experiment

@@ -1,0 +1,57 @@
+#pragma once
+/// @file JobSpec.hpp
+/// A job: one point of a study, as schema/job.schema.json defines it (the schema is compiled in
+/// and is the one place the fields, their limits and defaults live). parseJobSpec checks a spec
+/// against it, fills the defaults, and gives the canonical form and its hash, so that two specs
+/// for the same point are recognised as one.
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+namespace poreflow::engine::experiment {
+
+const std::string& jobSchemaText();
+const std::string& resultSchemaText();
+
+enum class Geometry { Frame, Orifice };
+
+/// The spec's fields, SI units (converted from the _mm fields).
+struct JobSpec {
+  double D_over_dp = 0.0;
+  double mu_s = 0.3, e = 0.6, mu_r = 0.3;
+  double Lx_m = 6e-3, Ly_m = 3e-3, Lz_m = 20e-3;
+  double spacing_m = 1e-3;
+  double strut_section_m2 = 0.0104e-6;
+  double strut_taper = 0.6;
+  double E_Pa = 1e7, nu = 0.3, rho_p_kg_m3 = 2000.0;
+  double bed_height_m = 20e-3;
+  std::optional<double> U0_m_per_s;  ///< nullopt: "open"
+  Geometry geometry = Geometry::Frame;
+  double Do_over_dp = 5.0;
+  std::optional<double> t_c_s;       ///< nullopt: automatic
+  double t_max_s = 2.0;
+  std::uint64_t target_clogs = 0;
+  double arrest_s = 0.5, arrest_ke_ratio = 1e-6;
+  std::uint64_t frame_seed = 1, packing_seed = 1;
+  double dt_fraction = 0.2;
+  int threads = 1;
+  double checkpoint_every_s = 300.0;
+
+  /// Every field, defaults filled, keys ordered (nlohmann's objects are sorted): dump() of it is
+  /// the canonical text.
+  nlohmann::json canonical;
+  /// FNV-1a 64 of the canonical text without "threads" and "checkpoint_every_s" (they do not
+  /// change the result: runs are bitwise the same for any thread count), as 16 hex digits.
+  std::string hash;
+};
+
+/// Checks `spec` against the job schema and the rules a schema cannot say (Ly defaults to
+/// Lx / 2; the orifice fits the box). Throws InputError listing what is wrong, each item named
+/// by its field path ("window.t_max_s: must be > 0 (got -1)").
+JobSpec parseJobSpec(const nlohmann::json& spec);
+
+/// FNV-1a 64 of `text`, as 16 lower-case hex digits.
+std::string fnv1a64Hex(const std::string& text);
+
+}  // namespace poreflow::engine::experiment

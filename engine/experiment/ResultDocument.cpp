@@ -1,0 +1,162 @@
+#include "engine/experiment/ResultDocument.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/experiment/ClogStatistics.hpp"
+
+namespace poreflow::engine::experiment {
+
+using json = nlohmann::json;
+
+namespace {
+
+constexpr double kG = 9.81;
+
+/// Mean KE per particle at time t [s since release], linear between samples; nullopt outside.
+std::optional<double> keAt(const Measurements& m, double t) {
+  const auto& ts = m.ke_times_s;
+  if (ts.empty() || t < ts.front() || t > ts.back()) return std::nullopt;
+  const auto it = std::lower_bound(ts.begin(), ts.end(), t);
+  const std::size_t k = static_cast<std::size_t>(it - ts.begin());
+  if (k == 0 || ts[k] == t) return m.ke_mean_J[k];
+  const double f = (t - ts[k - 1]) / (ts[k] - ts[k - 1]);
+  return m.ke_mean_J[k - 1] + f * (m.ke_mean_J[k] - m.ke_mean_J[k - 1]);
+}
+
+/// Exits per bin of width w over [0, window), as kg/s.
+std::vector<double> binnedFlow(const std::vector<double>& t, double window, double w, double mass) {
+  const std::size_t n = static_cast<std::size_t>(std::ceil(window / w - 1e-9));
+  std::vector<double> q(std::max<std::size_t>(n, 1), 0.0);
+  for (double x : t) q[std::min(q.size() - 1, static_cast<std::size_t>(x / w))] += mass / w;
+  return q;
+}
+
+}  // namespace
+
+double flowBinWidth(double window_s) { return window_s < 0.5 ? window_s / 50.0 : 0.01; }
+
+json buildResultDocument(const ResultInputs& in) {
+  const JobSpec& s = *in.spec;
+  const Measurements& m = *in.measurements;
+  const double T = in.window_s;
+
+  ClogStatsOptions opt;
+  opt.t_c_s = s.t_c_s;
+  opt.t_start_s = 0.0;
+  opt.t_end_s = std::max(T, m.exit_times_s.empty() ? 0.0 : m.exit_times_s.back());
+  opt.arrested = in.arrested;
+  const ClogStats cs = analyseExits(m.exit_times_s, opt);
+
+  // Flow rate over the window after a warm-up (the release's transient).
+  const double warmup = std::min(0.1, 0.2 * T);
+  const auto after = std::lower_bound(m.exit_times_s.begin(), m.exit_times_s.end(), warmup);
+  const double n_after = static_cast<double>(m.exit_times_s.end() - after);
+  const double Q_mean = T > warmup ? n_after * in.particle_mass_kg / (T - warmup) : 0.0;
+  const double S_P = s.Lx_m * s.Ly_m;
+  const double bed_phi = m.bed_phi_samples ? m.bed_phi_sum / static_cast<double>(m.bed_phi_samples) : 0.0;
+  json flow = {{"Q_mean_kg_per_s", Q_mean},
+               {"warmup_s", warmup},
+               {"S_P_mm2", 1e6 * S_P},
+               {"bed_phi", bed_phi}};
+  if (s.U0_m_per_s) {
+    // The paper's Eq. 1, Q = rho_p phi Lx Ly U0, with the bed's measured phi.
+    flow["U0_m_per_s"] = *s.U0_m_per_s;
+    flow["Q_eq1_kg_per_s"] = s.rho_p_kg_m3 * bed_phi * S_P * *s.U0_m_per_s;
+    flow["Q_m_kg_per_s"] = nullptr;
+    flow["Fr_m"] = nullptr;
+  } else {
+    // Gravity-limited: the mean rate is the maximum rate Q_m; Fr_m = Q_m / (S_P rho_p sqrt(g dp)).
+    flow["U0_m_per_s"] = "open";
+    flow["Q_eq1_kg_per_s"] = nullptr;
+    flow["Q_m_kg_per_s"] = Q_mean;
+    flow["Fr_m"] = Q_mean / (S_P * s.rho_p_kg_m3 * std::sqrt(kG * in.dp_m));
+  }
+
+  // Near the outlet: T_g = (m/3) sum_c (<v_c^2> - <v_c>^2), <> over time and the slab; phi the
+  // mean sphere volume in the slab over the slab's volume (frame included in the volume).
+  const NearOutletSums& no = m.near_outlet;
+  json near = {{"height_mm", 1e3 * in.near_outlet_height_m}, {"samples", no.samples}};
+  if (no.particle_count > 0) {
+    double var = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      const double mean = no.v_sum[c] / no.particle_count;
+      var += std::max(0.0, no.v2_sum[c] / no.particle_count - mean * mean);
+    }
+    near["T_g_J"] = in.particle_mass_kg / 3.0 * var;
+    near["mean_particles"] = no.particle_count / static_cast<double>(no.samples);
+  } else {
+    near["T_g_J"] = nullptr;
+    near["mean_particles"] = 0.0;
+  }
+  near["phi"] = no.samples ? no.volume_sum_m3 / static_cast<double>(no.samples) /
+                                 (S_P * in.near_outlet_height_m)
+                           : 0.0;
+
+  // Mean KE after each blockage relative to its value at the blockage (Fig. 3c): clogs start at
+  // the exit before each gap above t_c; a lag counts for the clogs still blocked then.
+  json decay = json::array();
+  if (cs.t_c_s) {
+    std::vector<std::pair<double, double>> clogs;  // start, duration
+    const auto& t = m.exit_times_s;
+    for (std::size_t k = 1; k < t.size(); ++k)
+      if (t[k] - t[k - 1] > *cs.t_c_s) clogs.push_back({t[k - 1], t[k] - t[k - 1]});
+    if (cs.censored_clog_s && !t.empty()) clogs.push_back({t.back(), *cs.censored_clog_s});
+    for (double lag : kKeLags_s) {
+      double sum = 0.0;
+      int n = 0;
+      for (const auto& [start, duration] : clogs) {
+        if (lag > duration) continue;
+        const auto e0 = keAt(m, start), e = keAt(m, start + lag);
+        if (!e0 || !e || *e0 <= 0.0) continue;
+        sum += *e / *e0;
+        ++n;
+      }
+      if (n > 0) decay.push_back({{"lag_s", lag}, {"mean_ke_ratio", sum / n}, {"clogs", n}});
+    }
+  }
+
+  const double bin = flowBinWidth(T);
+  json doc;
+  doc["schema"] = "poreflow/result.schema.json";
+  doc["spec_hash"] = s.hash;
+  doc["spec"] = s.canonical;
+  doc["frame"] = in.frame_info;
+  doc["D_mm"] = 1e3 * in.D_m;
+  doc["dp_mm"] = 1e3 * in.dp_m;
+  doc["particles"] = in.particles;
+  doc["dt_s"] = in.dt_s;
+  doc["settle_steps"] = in.settle_steps;
+  doc["window"] = {{"t_start_s", 0.0}, {"t_end_s", T}, {"ended_by", in.ended_by}};
+  doc["exits"] = {{"count", m.exit_times_s.size()},
+                  {"times_s", m.exit_times_s},
+                  {"reinserted", m.reinserted},
+                  {"Q_bin_s", bin},
+                  {"Q_kg_per_s", binnedFlow(m.exit_times_s, T, bin, in.particle_mass_kg)}};
+  doc["clogs"] = json::parse(toJson(cs).dump());
+  doc["state"] = toString(cs.state);
+  doc["flow_rate"] = flow;
+  doc["near_outlet"] = near;
+  doc["ke_after_clog"] = decay;
+  doc["provenance"] = {{"poreflow_version", in.version},
+                       {"threads", s.threads},
+                       {"wall_s", in.wall_s},
+                       {"particle_steps", in.particle_steps},
+                       {"particle_steps_per_s", in.wall_s > 0 ? in.particle_steps / in.wall_s : 0.0},
+                       {"seeds", {{"frame", s.frame_seed}, {"packing", s.packing_seed}}}};
+  return doc;
+}
+
+json buildSeries(const ResultInputs& in) {
+  const Measurements& m = *in.measurements;
+  const double bin = flowBinWidth(in.window_s);
+  return {{"spec_hash", in.spec->hash},
+          {"exit_times_s", m.exit_times_s},
+          {"exit_ids", m.exit_ids},
+          {"Q_bin_s", bin},
+          {"Q_kg_per_s", binnedFlow(m.exit_times_s, in.window_s, bin, in.particle_mass_kg)},
+          {"ke_times_s", m.ke_times_s},
+          {"ke_mean_J", m.ke_mean_J}};
+}
+
+}  // namespace poreflow::engine::experiment

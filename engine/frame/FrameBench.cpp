@@ -1,0 +1,96 @@
+#include "engine/frame/FrameBench.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "engine/Checkpoint.hpp"
+#include "engine/Error.hpp"
+#include "engine/Insertion.hpp"
+#include "engine/frame/VoronoiFrame.hpp"
+
+namespace poreflow::engine::frame {
+
+namespace {
+/// Bump when the recipe or the engine's physics changes, to invalidate cached beds.
+constexpr int kFrameBedCacheVersion = 1;
+
+bool isDefault(const FrameBedSpec& s) {
+  const FrameBedSpec d;
+  return s.particles == d.particles && s.fill_top_m == d.fill_top_m;
+}
+}  // namespace
+
+SimulationConfig frameBenchConfig() {
+  SimulationConfig c = benchConfig();
+  c.box.hi_m.z() = 90e-3;
+  return c;
+}
+
+std::unique_ptr<Simulation> makeFrameBedStart(ThreadPool& pool, const std::string& cache_dir,
+                                              const std::function<void(const std::string&)>& log,
+                                              const FrameBedSpec& spec) {
+  namespace fs = std::filesystem;
+  const bool cached = isDefault(spec);
+  const fs::path path = fs::path(cache_dir) / ("frame-bed-v" + std::to_string(kFrameBedCacheVersion) + ".ckpt");
+  if (cached && fs::exists(path)) {
+    try {
+      auto sim = loadCheckpoint(path.string(), pool);
+      if (log) log("frame: loaded filled frame from " + path.string());
+      return sim;
+    } catch (const CheckpointError& e) {
+      if (log) log(std::string("frame: cached bed unusable (") + e.what() + "), rebuilding it");
+    }
+  }
+  const SimulationConfig c = frameBenchConfig();
+  FrameSpec fs_spec;  // the paper's default frame
+  fs_spec.periodic_y = true;
+  fs_spec.seed = 1;
+  auto sim = std::make_unique<Simulation>(c, pool);
+  sim->setFrame(std::make_shared<Frame>(buildVoronoiFrame(fs_spec)), 0);
+  InsertionSpec ins;
+  ins.count = spec.particles;
+  ins.radius_m = 0.5 * kBenchDiameter_m;
+  ins.region_lo_m = Vec3(0.0, 0.0, 0.0);
+  ins.region_hi_m = Vec3(c.box.hi_m.x(), c.box.hi_m.y(), spec.fill_top_m);
+  insertRandom(*sim, ins);
+  if (log) log("frame: filling the frame with " + std::to_string(spec.particles) + " spheres" +
+               (cached ? " (once; cached in " + path.string() + ")" : ""));
+  SettleSpec settle_spec;
+  settle_spec.ke_ratio = 1e-5;  // as the bed (BenchCases.cpp): at rest for timing
+  settle_spec.min_steps = 40000;  // the top spheres need ~0.13 s (57,000 steps) to land
+  settle_spec.check_every = 2000;
+  settle_spec.max_steps = 600000;
+  const auto start = std::chrono::steady_clock::now();
+  const SettleResult r = settle(*sim, settle_spec, [&](const SettleResult& now) {
+    if (!log) return;
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "frame: settling, step %llu, t = %.4f s, KE/(m g dp) = %.3g, %.0f s",
+                  static_cast<unsigned long long>(now.steps), sim->time(), now.ke_ratio,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    log(buf);
+  });
+  if (!r.settled) throw BlowUpError("frame: the filled frame did not settle within the step limit");
+  if (cached) {
+    fs::create_directories(cache_dir);
+    saveCheckpoint(*sim, path.string());
+  }
+  return sim;
+}
+
+std::unique_ptr<Simulation> makeFrameStart(ThreadPool& pool, const std::string& cache_dir,
+                                           const std::function<void(const std::string&)>& log,
+                                           const FrameBedSpec& spec) {
+  const auto bed = makeFrameBedStart(pool, cache_dir, log, spec);
+  SimulationConfig c = frameBenchConfig();
+  c.walls.clear();  // the plate is removed
+  c.box.lo_m.z() = -3e-3;
+  auto sim = std::make_unique<Simulation>(c, pool);
+  sim->setFrame(bed->sharedFrame(), 0);
+  const ParticleStore& p = bed->particles();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    sim->addParticle(p.position(i), p.velocity(i), p.omega(i), p.radius[i], p.material[i]);
+  return sim;
+}
+
+}  // namespace poreflow::engine::frame

@@ -1,0 +1,167 @@
+// `poreflow run job.json [--out DIR] [--resume] [--threads T] [--quiet]`: one job of a study
+// (engine/experiment/Experiment.hpp) with a progress line, the result document, the series and
+// periodic checkpoints in DIR; SIGINT / SIGTERM write a checkpoint and exit cleanly.
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+
+#include "engine/Error.hpp"
+#include "engine/experiment/Experiment.hpp"
+#include "orchestrator/cli/Commands.hpp"
+#include "orchestrator/cli/Options.hpp"
+
+namespace poreflow::cli {
+
+using namespace poreflow::engine;
+using namespace poreflow::engine::experiment;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void onStopSignal(int) { g_stop.store(true); }
+
+/// Writes `bytes` to path through a temporary file, fsync'ed, then renamed: a crash leaves the
+/// old file or the new one.
+void writeAtomically(const fs::path& path, const std::string& bytes) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+    const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() && std::fflush(f) == 0 &&
+                    ::fsync(fileno(f)) == 0;
+    if (std::fclose(f) != 0 || !ok) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  fs::rename(tmp, path);
+}
+
+std::string readFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("cannot read " + path.string());
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string clock(double s) {
+  if (s < 0) return "?";
+  char buf[32];
+  const long t = static_cast<long>(s + 0.5);
+  if (t >= 3600) std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  else std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
+  return buf;
+}
+
+}  // namespace
+
+int runCommand(const Args& args) {
+  std::string job_path, out_dir = ".";
+  bool resume = false, quiet = false;
+  std::optional<int> threads;
+  try {
+    for (std::size_t k = 0; k < args.size(); ++k) {
+      const std::string& a = args[k];
+      auto value = [&]() -> const std::string& {
+        if (k + 1 >= args.size()) throw InputError("option " + a + " needs a value");
+        return args[++k];
+      };
+      if (a == "--out") out_dir = value();
+      else if (a == "--resume") resume = true;
+      else if (a == "--quiet") quiet = true;
+      else if (a == "--threads") {
+        const long long t = integerOption(a, value());
+        if (t < 1 || t > 256) throw InputError("--threads must lie in [1, 256]");
+        threads = static_cast<int>(t);
+      } else if (!a.empty() && a[0] == '-') throw InputError("unknown option '" + a + "'");
+      else if (job_path.empty()) job_path = a;
+      else throw InputError("one job file only (got '" + job_path + "' and '" + a + "')");
+    }
+    if (job_path.empty()) throw InputError("usage: poreflow run JOB.json [--out DIR] [--resume] [--threads T] [--quiet]");
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "poreflow run: %s\n", e.what());
+    return 2;
+  }
+
+  JobSpec spec;
+  try {
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(readFile(job_path));
+    } catch (const nlohmann::json::parse_error& e) {
+      throw InputError(job_path + ": not valid JSON (" + e.what() + ")");
+    }
+    if (threads && j.is_object()) j["threads"] = *threads;
+    spec = parseJobSpec(j);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "poreflow run: %s\n", e.what());
+    return 2;
+  }
+
+  const fs::path dir(out_dir);
+  fs::create_directories(dir);
+  const fs::path ckpt = dir / "checkpoint.pfjob";
+  std::optional<std::string> from;
+  if (resume) {
+    if (!fs::exists(ckpt)) {
+      std::fprintf(stderr, "poreflow run: --resume: no checkpoint %s\n", ckpt.c_str());
+      return 2;
+    }
+    from = readFile(ckpt);
+  }
+  writeAtomically(dir / "job.json", spec.canonical.dump(2) + "\n");
+
+  std::signal(SIGINT, onStopSignal);
+  std::signal(SIGTERM, onStopSignal);
+  const bool tty = ::isatty(fileno(stderr));
+  JobHooks hooks;
+  hooks.cancel = &g_stop;
+  hooks.progress_every_s = tty ? 1.0 : 10.0;
+  hooks.progress = [&](const JobProgress& p) {
+    if (quiet) return;
+    char line[320];
+    if (p.phase == "flowing" || p.phase == "done")
+      std::snprintf(line, sizeof line,
+                    "[%s] t = %.4f / %.4g s  exits %llu  clogs %llu  Q %.3g kg/s  %zu particles  %.3g p-steps/s  ETA %s",
+                    p.phase.c_str(), p.sim_time_s, p.target_s, static_cast<unsigned long long>(p.exits),
+                    static_cast<unsigned long long>(p.clogs), p.Q_kg_per_s, p.particles,
+                    p.particle_steps_per_s, clock(p.eta_s).c_str());
+    else
+      std::snprintf(line, sizeof line, "[%s] t = %.4f s  %zu particles  KE/(m g dp) %.3g  %.3g p-steps/s",
+                    p.phase.c_str(), p.sim_time_s, p.particles, p.ke_ratio, p.particle_steps_per_s);
+    std::fprintf(stderr, tty ? "\r%-150s" : "%s\n", line);
+    if (tty && p.phase == "done") std::fputc('\n', stderr);
+    std::fflush(stderr);
+  };
+  hooks.checkpoint = [&](const std::string& bytes) { writeAtomically(ckpt, bytes); };
+
+  try {
+    const JobRun run = runJob(spec, hooks, from);
+    if (!run.completed) {
+      if (tty && !quiet) std::fputc('\n', stderr);
+      std::fprintf(stderr, "poreflow run: stopped; checkpoint in %s (continue with --resume)\n", ckpt.c_str());
+      return 0;
+    }
+    writeAtomically(dir / "series.json", run.series.dump() + "\n");
+    writeAtomically(dir / "result.json", run.result.dump(2) + "\n");
+    std::fprintf(stderr, "poreflow run: %s, %llu exits, %llu clogs, state %s; result in %s\n",
+                 run.result["window"]["ended_by"].get<std::string>().c_str(),
+                 run.result["exits"]["count"].get<unsigned long long>(),
+                 run.result["clogs"]["n_clogs"].get<unsigned long long>(),
+                 run.result["state"].get<std::string>().c_str(), (dir / "result.json").c_str());
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "poreflow run: %s\n", e.what());
+    return 2;
+  } catch (const CheckpointError& e) {
+    std::fprintf(stderr, "poreflow run: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace poreflow::cli
