@@ -159,14 +159,7 @@ std::uint64_t getU64(const std::string& in, std::size_t at) {
   for (int k = 0; k < 8; ++k) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(in[at + k])) << (8 * k);
   return v;
 }
-std::uint64_t fnv1a(const std::string& s, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (std::size_t k = 0; k < n; ++k) {
-    h ^= static_cast<unsigned char>(s[k]);
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
+std::uint64_t fnv1a(const std::string& s, std::size_t n) { return fnv1a64(std::string_view(s.data(), n)); }
 
 std::string packCheckpoint(const json& state, const Simulation& sim) {
   const std::string text = state.dump();

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 
 namespace poreflow::engine::experiment {
 
@@ -51,7 +52,8 @@ struct JobSpec {
 /// by its field path ("window.t_max_s: must be > 0 (got -1)").
 JobSpec parseJobSpec(const nlohmann::json& spec);
 
-/// FNV-1a 64 of `text`, as 16 lower-case hex digits.
-std::string fnv1a64Hex(const std::string& text);
+/// FNV-1a 64 of `bytes`, and as 16 lower-case hex digits.
+std::uint64_t fnv1a64(std::string_view bytes);
+std::string fnv1a64Hex(std::string_view text);
 
 }  // namespace poreflow::engine::experiment

@@ -13,7 +13,7 @@ namespace poreflow::engine::frame {
 
 namespace {
 /// Bump when the recipe or the engine's physics changes, to invalidate cached beds.
-constexpr int kFrameBedCacheVersion = 1;
+constexpr int kFrameBedCacheVersion = 2;
 
 bool isDefault(const FrameBedSpec& s) {
   const FrameBedSpec d;
@@ -57,10 +57,13 @@ std::unique_ptr<Simulation> makeFrameBedStart(ThreadPool& pool, const std::strin
   if (log) log("frame: filling the frame with " + std::to_string(spec.particles) + " spheres" +
                (cached ? " (once; cached in " + path.string() + ")" : ""));
   SettleSpec settle_spec;
-  settle_spec.ke_ratio = 1e-5;  // as the bed (BenchCases.cpp): at rest for timing
-  settle_spec.min_steps = 40000;  // the top spheres need ~0.13 s (57,000 steps) to land
+  // Looser than the bed's 1e-5: spheres that land on the frame percolate into its pores (D/dp ~
+  // 4) by intermittent flow, which takes seconds to stop; for timing a filled frame, 1e-3 (rms
+  // speed ~4% of sqrt(g dp)) is full enough.
+  settle_spec.ke_ratio = 1e-3;
+  settle_spec.min_steps = 60000;  // the top spheres need ~0.13 s (57,000 steps) to land
   settle_spec.check_every = 2000;
-  settle_spec.max_steps = 600000;
+  settle_spec.max_steps = 300000;
   const auto start = std::chrono::steady_clock::now();
   const SettleResult r = settle(*sim, settle_spec, [&](const SettleResult& now) {
     if (!log) return;

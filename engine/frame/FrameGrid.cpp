@@ -37,8 +37,10 @@ void fill(std::size_t count, BoxOf boxOf, Keep keep, const Vec3& grid_lo, double
           if (keep(k, centre)) per[(static_cast<std::size_t>(z) * n[1] + y) * n[0] + x].push_back(static_cast<std::uint32_t>(k));
         }
   }
-  start.assign(cells + 1, 0);
+  // One more, empty, range: the cell of every point outside the grid.
+  start.assign(cells + 2, 0);
   for (std::size_t c = 0; c < cells; ++c) start[c + 1] = start[c] + static_cast<std::uint32_t>(per[c].size());
+  start[cells + 1] = start[cells];
   items.clear();
   items.reserve(start[cells]);
   for (const auto& v : per) items.insert(items.end(), v.begin(), v.end());
@@ -46,10 +48,27 @@ void fill(std::size_t count, BoxOf boxOf, Keep keep, const Vec3& grid_lo, double
 
 }  // namespace
 
-FrameGrid::FrameGrid(const Frame& frame, double cell_m, double margin_m) : m_frame(frame), m_lo(frame.lo_m) {
+FrameGrid::FrameGrid(const Frame& frame, double cell_m, double margin_m) : m_frame(frame) {
   m_inv_cell = 1.0 / cell_m;
-  for (int a = 0; a < 3; ++a)
-    m_n[a] = std::max(1, static_cast<int>(std::ceil((frame.hi_m[a] - frame.lo_m[a]) * m_inv_cell)));
+  // The grid spans the parts' boxes grown by the margin (images beyond the y faces included),
+  // so that a point outside it is beyond the reach of every part: its cell is the empty one.
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  for (const Strut& st : frame.struts) {
+    const Vec3 r = Vec3::Constant(std::max(st.end_radius_m, st.mid_radius_m) + margin_m);
+    lo = lo.cwiseMin(st.a_m.cwiseMin(st.b_m) - r);
+    hi = hi.cwiseMax(st.a_m.cwiseMax(st.b_m) + r);
+  }
+  for (const FrameNode& nd : frame.nodes) {
+    lo = lo.cwiseMin(nd.centre_m - Vec3::Constant(nd.radius_m + margin_m));
+    hi = hi.cwiseMax(nd.centre_m + Vec3::Constant(nd.radius_m + margin_m));
+  }
+  if (frame.struts.empty() && frame.nodes.empty()) {
+    lo = frame.lo_m;
+    hi = frame.hi_m;
+  }
+  m_lo = lo;
+  for (int a = 0; a < 3; ++a) m_n[a] = std::max(1, static_cast<int>(std::ceil((hi[a] - lo[a]) * m_inv_cell)));
+  m_empty_cell = static_cast<std::size_t>(m_n[0]) * m_n[1] * m_n[2];
   fill(frame.struts.size(),
        [&](std::size_t k, Vec3& lo, Vec3& hi) {
          const Strut& s = frame.struts[k];
@@ -77,8 +96,11 @@ FrameGrid::FrameGrid(const Frame& frame, double cell_m, double margin_m) : m_fra
 
 std::size_t FrameGrid::cellOf(const Vec3& p) const {
   std::size_t c[3];
-  for (int a = 0; a < 3; ++a)
-    c[a] = static_cast<std::size_t>(std::clamp(static_cast<int>(std::floor((p[a] - m_lo[a]) * m_inv_cell)), 0, m_n[a] - 1));
+  for (int a = 0; a < 3; ++a) {
+    const double f = std::floor((p[a] - m_lo[a]) * m_inv_cell);
+    if (!(f >= 0.0 && f < m_n[a])) return m_empty_cell;  // outside (or NaN): nothing near
+    c[a] = static_cast<std::size_t>(f);
+  }
   return (c[2] * static_cast<std::size_t>(m_n[1]) + c[1]) * static_cast<std::size_t>(m_n[0]) + c[0];
 }
 

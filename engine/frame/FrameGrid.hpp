@@ -1,8 +1,9 @@
 #pragma once
 /// @file FrameGrid.hpp
 /// A static grid over the frame, built once: each cell lists the struts and nodes whose
-/// bounding boxes (radius included) meet it, so that a point or a sphere finds the few frame
-/// parts near it without looking at the others.
+/// bounding boxes (radius and margin included) meet it, so that a point or a sphere finds the
+/// few frame parts near it without looking at the others. Points beyond every box (above the
+/// frame, say) fall in an empty cell and find nothing.
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -36,6 +37,7 @@ class FrameGrid {
   Vec3 m_lo;
   double m_inv_cell;
   int m_n[3];
+  std::size_t m_empty_cell = 0;  ///< the index of the empty range, for points outside the grid
   std::vector<std::uint32_t> m_strut_start, m_struts;  ///< CSR by cell
   std::vector<std::uint32_t> m_node_start, m_nodes;
 };

@@ -10,6 +10,9 @@
 #include <unistd.h>
 
 #include "engine/Error.hpp"
+#include "engine/Rng.hpp"
+#include "engine/frame/FrameContact.hpp"
+#include "engine/frame/FrameGrid.hpp"
 #include "engine/frame/FrameMesh.hpp"
 #include "engine/frame/FrameVolume.hpp"
 #include "engine/frame/VoronoiFrame.hpp"
@@ -227,4 +230,36 @@ TEST(FrameGeometry, PeriodicFrameIsPeriodicInY) {
   // D of the periodic frame lies near the paper's too (no y-face struts: V_F a little smaller).
   const FrameVolumes v = measureFrameVolumes(f, 400000);
   EXPECT_NEAR(v.pore_size_m * 1e3, 1.21, 0.015 * 1.21);
+}
+
+TEST(FrameGrid, FindsEveryPartASphereTouchesAndNothingFarAway) {
+  FrameSpec spec;
+  spec.box_m = Vec3(6e-3, 3e-3, 5e-3);
+  spec.periodic_y = true;
+  const Frame f = buildVoronoiFrame(spec);
+  const double r = 0.15e-3;
+  const FrameGrid grid(f, 0.25e-3, r);
+  Rng rng(3);
+  int touching = 0;
+  for (int k = 0; k < 20000; ++k) {
+    // Points in and well around the frame's box, above and below it too.
+    const Vec3 c(rng.uniform(-1e-3, 7e-3), rng.uniform(-1e-3, 4e-3), rng.uniform(-2e-3, 8e-3));
+    const auto struts = grid.strutsNear(c);
+    const auto nodes = grid.nodesNear(c);
+    for (std::size_t s = 0; s < f.struts.size(); ++s)
+      if (touchStrut(f.struts[s], c, r)) {
+        ++touching;
+        EXPECT_NE(std::find(struts.begin(), struts.end(), s), struts.end()) << "strut " << s << " missed";
+      }
+    for (std::size_t n = 0; n < f.nodes.size(); ++n)
+      if (touchNode(f.nodes[n], c, r)) {
+        EXPECT_NE(std::find(nodes.begin(), nodes.end(), n), nodes.end());
+      }
+    // Beyond every part's reach the grid lists nothing (it used to list the edge cells' parts).
+    if (c.z() > 5e-3 + 0.5e-3 || c.z() < -0.5e-3) {
+      EXPECT_TRUE(struts.empty()) << c.transpose();
+      EXPECT_TRUE(nodes.empty());
+    }
+  }
+  EXPECT_GT(touching, 500);  // the check saw many contacts
 }

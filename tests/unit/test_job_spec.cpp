@@ -1,0 +1,139 @@
+// The job spec (engine/experiment/JobSpec.hpp) against schema/job.schema.json, its canonical
+// form and hash; the schema subset validator (JsonSchema.hpp) on its own.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/Error.hpp"
+#include "engine/experiment/JobSpec.hpp"
+#include "engine/experiment/JsonSchema.hpp"
+
+using namespace poreflow::engine;
+using namespace poreflow::engine::experiment;
+using json = nlohmann::json;
+
+namespace {
+
+/// The InputError message of parsing `spec`, or "" when it parses.
+std::string errorOf(const json& spec) {
+  try {
+    parseJobSpec(spec);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(JobSpec, DefaultsAreThePapers) {
+  const JobSpec s = parseJobSpec({{"D_over_dp", 4.0}});
+  EXPECT_EQ(s.D_over_dp, 4.0);
+  EXPECT_EQ(s.mu_s, 0.3);
+  EXPECT_EQ(s.e, 0.6);
+  EXPECT_EQ(s.mu_r, 0.3);
+  EXPECT_DOUBLE_EQ(s.Lx_m, 6e-3);
+  EXPECT_DOUBLE_EQ(s.Ly_m, 3e-3);  // Lx / 2
+  EXPECT_DOUBLE_EQ(s.Lz_m, 20e-3);
+  EXPECT_DOUBLE_EQ(s.strut_section_m2, 0.0104e-6);
+  EXPECT_EQ(s.E_Pa, 1e7);
+  EXPECT_EQ(s.rho_p_kg_m3, 2000.0);
+  EXPECT_FALSE(s.U0_m_per_s.has_value());  // "open"
+  EXPECT_FALSE(s.t_c_s.has_value());       // "auto"
+  EXPECT_EQ(s.geometry, Geometry::Frame);
+  EXPECT_EQ(s.threads, 1);
+  EXPECT_EQ(s.canonical["Ly_mm"], 3.0);
+  EXPECT_EQ(s.canonical["window"]["t_max_s"], 2.0);
+  EXPECT_FALSE(s.canonical.contains("Do_over_dp"));  // only for the orifice
+  const JobSpec wide = parseJobSpec({{"D_over_dp", 4.0}, {"Lx_mm", 12}});
+  EXPECT_DOUBLE_EQ(wide.Ly_m, 6e-3);
+  const JobSpec plate = parseJobSpec({{"D_over_dp", 4.0}, {"U0_m_per_s", 0.05}, {"t_c_s", 0.01},
+                                      {"geometry", "orifice"}, {"Do_over_dp", 4.5}});
+  EXPECT_EQ(*plate.U0_m_per_s, 0.05);
+  EXPECT_EQ(*plate.t_c_s, 0.01);
+  EXPECT_EQ(plate.Do_over_dp, 4.5);
+}
+
+TEST(JobSpec, TheSamePointHasTheSameHash) {
+  const JobSpec a = parseJobSpec(json::parse(R"({"D_over_dp": 4, "mu_s": 0.3, "Lx_mm": 6})"));
+  const JobSpec b = parseJobSpec(json::parse(R"({"Lx_mm": 6.0, "D_over_dp": 4.0})"));  // defaults, order, 6 vs 6.0
+  const JobSpec c = parseJobSpec(json::parse(R"({"D_over_dp": 4, "threads": 2, "checkpoint_every_s": 60})"));
+  const JobSpec d = parseJobSpec(json::parse(R"({"D_over_dp": 4.25})"));
+  const JobSpec e = parseJobSpec(json::parse(R"({"D_over_dp": 4, "seeds": {"packing": 2}})"));
+  EXPECT_EQ(a.canonical.dump(), b.canonical.dump());
+  EXPECT_EQ(a.hash, b.hash);
+  EXPECT_EQ(a.hash, c.hash);  // threads and the checkpoint interval do not change the result
+  EXPECT_NE(a.canonical.dump(), c.canonical.dump());
+  EXPECT_NE(a.hash, d.hash);
+  EXPECT_NE(a.hash, e.hash);
+  EXPECT_EQ(a.hash.size(), 16u);
+  // The canonical form parses back to the same spec.
+  EXPECT_EQ(parseJobSpec(a.canonical).hash, a.hash);
+  // FNV-1a 64 reference values (from the algorithm's published test vectors).
+  EXPECT_EQ(fnv1a64Hex(""), "cbf29ce484222325");
+  EXPECT_EQ(fnv1a64Hex("a"), "af63dc4c8601ec8c");
+}
+
+TEST(JobSpec, BadSpecsNameTheField) {
+  EXPECT_NE(errorOf(json::array()).find("must be a JSON object"), std::string::npos);
+  EXPECT_NE(errorOf(json::object()).find("D_over_dp: is required"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", -1}}).find("D_over_dp: must be >= 1.5"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", "four"}}).find("D_over_dp: must be number"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"mu_k", 0.2}}).find("mu_k: unknown field"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"window", {{"t_max_s", -1}}}}).find("window.t_max_s: must be > 0"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"window", {{"tmax", 1}}}}).find("window.tmax: unknown field"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"U0_m_per_s", "fast"}}).find("U0_m_per_s: must be one of"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"U0_m_per_s", 0}}).find("U0_m_per_s"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"t_c_s", -0.1}}).find("t_c_s"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"e", 1.5}}).find("e: must be <= 1"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"threads", 1.5}}).find("threads: must be integer"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"seeds", {{"frame", -3}}}}).find("seeds.frame: must be >= 0"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"geometry", "sieve"}}).find("geometry: must be one of"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"Do_over_dp", 5}}).find("Do_over_dp: only for geometry"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 2}, {"geometry", "orifice"}, {"Do_over_dp", 20}}).find("must fit in the box"),
+            std::string::npos);
+  // Several problems are all listed.
+  const std::string many = errorOf({{"D_over_dp", 0}, {"mu_s", -1}});
+  EXPECT_NE(many.find("D_over_dp"), std::string::npos);
+  EXPECT_NE(many.find("mu_s"), std::string::npos);
+}
+
+TEST(JsonSchema, TheSubsetItChecks) {
+  const json schema = json::parse(R"({
+    "type": "object", "additionalProperties": false, "required": ["n"],
+    "properties": {
+      "n": {"type": "integer", "minimum": 1, "exclusiveMaximum": 10},
+      "x": {"type": ["number", "null"]},
+      "v": {"type": "array", "minItems": 2, "maxItems": 2, "items": {"type": "number", "exclusiveMinimum": 0}},
+      "k": {"enum": ["a", "b"]},
+      "u": {"oneOf": [{"type": "number"}, {"const": "open"}]},
+      "o": {"type": "object", "properties": {"d": {"type": "number", "default": 7}}}
+    }})");
+  EXPECT_TRUE(schemaViolations(schema, json::parse(R"({"n": 3, "x": null, "v": [1, 2], "k": "a", "u": "open"})")).empty());
+  EXPECT_TRUE(schemaViolations(schema, json::parse(R"({"n": 3.0, "u": 2.5})")).empty());  // 3.0 is an integer
+  auto first = [&](const char* text) {
+    const auto v = schemaViolations(schema, json::parse(text));
+    return v.empty() ? std::string() : v.front();
+  };
+  EXPECT_EQ(first(R"({})"), "n: is required");
+  EXPECT_EQ(first(R"({"n": 3.5})"), "n: must be integer (got 3.5)");
+  EXPECT_EQ(first(R"({"n": 0})"), "n: must be >= 1 (got 0)");
+  EXPECT_EQ(first(R"({"n": 10})"), "n: must be < 10 (got 10)");
+  EXPECT_EQ(first(R"({"n": 1, "x": "s"})"), "x: must be number or null (got \"s\")");
+  EXPECT_EQ(first(R"({"n": 1, "v": [1]})"), "v: needs at least 2 items (got 1)");
+  EXPECT_EQ(first(R"({"n": 1, "v": [1, 0]})"), "v[1]: must be > 0 (got 0)");
+  EXPECT_EQ(first(R"({"n": 1, "k": "c"})"), "k: must be one of [\"a\",\"b\"] (got \"c\")");
+  EXPECT_NE(first(R"({"n": 1, "u": "shut"})").find("u: must be one of"), std::string::npos);
+  EXPECT_NE(first(R"({"n": 1, "w": 1})").find("w: unknown field"), std::string::npos);
+  // Defaults fill missing fields, nested objects included.
+  const json filled = withDefaults(schema, json::parse(R"({"n": 2})"));
+  EXPECT_EQ(filled["o"]["d"], 7);
+  EXPECT_EQ(withDefaults(schema, json::parse(R"({"n": 2, "o": {"d": 1}})"))["o"]["d"], 1);
+}
+
+TEST(JsonSchema, TheCompiledSchemasAreTheCommittedOnes) {
+  EXPECT_NO_THROW(json::parse(jobSchemaText()));
+  EXPECT_NO_THROW(json::parse(resultSchemaText()));
+  EXPECT_EQ(json::parse(jobSchemaText())["$id"], "poreflow/job.schema.json");
+  EXPECT_EQ(json::parse(resultSchemaText())["$id"], "poreflow/result.schema.json");
+}
