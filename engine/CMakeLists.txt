@@ -9,6 +9,7 @@ add_library(poreflow_engine STATIC
   BenchCases.cpp
   Checkpoint.cpp
   Domain.cpp
+  experiment/ClogStatistics.cpp
   ForceLoop.cpp
   frame/Frame.cpp
   frame/FrameContact.cpp

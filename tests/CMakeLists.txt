@@ -24,6 +24,7 @@ poreflow_test(test_checkpoint unit unit/test_checkpoint.cpp)
 poreflow_test(test_scene unit unit/test_scene.cpp)
 poreflow_test(test_cli unit unit/test_cli.cpp)
 poreflow_test(test_bench_cases unit unit/test_bench_cases.cpp)
+poreflow_test(test_clog_statistics unit unit/test_clog_statistics.cpp)
 add_dependencies(test_cli poreflow)
 
 # Validation tests (tests/validation/): added below by their authors, label "validation" or "long".

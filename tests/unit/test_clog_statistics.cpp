@@ -1,0 +1,417 @@
+// Clog statistics (engine/experiment/ClogStatistics.hpp): synthetic exit sequences with a known
+// truth (Pareto clog lifetimes, exponential flowing gaps), hand-made sequences with exact answers,
+// and bad input.
+#include "engine/experiment/ClogStatistics.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numeric>
+
+#include "engine/Error.hpp"
+#include "engine/Rng.hpp"
+
+using namespace poreflow::engine;
+using namespace poreflow::engine::experiment;
+
+namespace {
+
+double pareto(Rng& rng, double x_min, double alpha) {
+  return x_min * std::pow(1.0 - rng.uniform(), -1.0 / alpha);
+}
+double exponential(Rng& rng, double mean) { return -mean * std::log(1.0 - rng.uniform()); }
+
+// Exit times: avalanches (geometric sizes, mean s_mean, >= 1) with exponential flowing gaps of
+// mean flow_gap_s, separated by the given clog durations; the first exit at t = 0.
+std::vector<double> exitsWithClogs(const std::vector<double>& clogs, Rng& rng,
+                                   double flow_gap_s = 1e-3, double s_mean = 20) {
+  std::vector<double> t;
+  double now = 0;
+  for (std::size_t k = 0; k <= clogs.size(); ++k) {
+    const auto s = 1 + static_cast<std::size_t>(exponential(rng, s_mean - 1));
+    for (std::size_t e = 0; e < s; ++e) {
+      if (!t.empty()) now += (e == 0) ? clogs[k - 1] : exponential(rng, flow_gap_s);
+      t.push_back(now);
+    }
+  }
+  return t;
+}
+
+std::vector<double> paretoSample(Rng& rng, std::size_t n, double x_min, double alpha) {
+  std::vector<double> v(n);
+  for (double& x : v) x = pareto(rng, x_min, alpha);
+  return v;
+}
+
+template <class F>
+std::string errorOf(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no InputError)";
+}
+
+}  // namespace
+
+// Known truth: 300 Pareto clogs (x_min = 0.1 s) among flowing gaps of ~1 ms, t_c = 0.05 s given.
+// Tolerance: the MLE's standard error is alpha / sqrt(n_tail); we accept 4 of them (a fixed seed
+// makes the test deterministic; 4 sigma keeps a correct estimator far from failing on reseeding)
+// and require the bootstrap CI to contain the truth (the coverage test checks its rate).
+TEST(ClogStatistics, RecoversParetoExponentWithinCi) {
+  for (const double alpha : {0.7, 1.5, 2.5}) {
+    Rng rng(1000 + static_cast<std::uint64_t>(alpha * 10));
+    const auto t = exitsWithClogs(paretoSample(rng, 300, 0.1, alpha), rng);
+    ClogStatsOptions o;
+    o.t_c_s = 0.05;
+    const ClogStats r = analyseExits(t, o);
+    ASSERT_EQ(r.nClogs(), 300u);
+    ASSERT_TRUE(r.fit && r.alpha_ci);
+    const double se = alpha / std::sqrt(r.fit->n_tail);
+    std::printf("alpha true %.2f: fit %.3f (x_min %.4f s, n_tail %d), CI [%.3f, %.3f], KS %.4f, "
+                "gof p %.2f, P(alpha>1) %.3f, state %s%s\n",
+                alpha, r.fit->alpha, r.fit->x_min_s, r.fit->n_tail, (*r.alpha_ci)[0],
+                (*r.alpha_ci)[1], r.fit->ks_distance, r.gof_p_value.value_or(-1),
+                r.p_alpha_gt_1.value_or(-1), toString(r.state).c_str(),
+                r.state_certain ? " (certain)" : "");
+    EXPECT_NEAR(r.fit->alpha, alpha, 4 * se);
+    EXPECT_LE((*r.alpha_ci)[0], alpha);
+    EXPECT_GE((*r.alpha_ci)[1], alpha);
+    EXPECT_GE(r.fit->x_min_s, 0.1);  // x_min is a clog duration, and all are >= 0.1
+    // The fit of a true power law is not rejected (p is uniform under the truth: > 0.01 fails
+    // 1% of seeds; this one is fixed).
+    ASSERT_TRUE(r.gof_p_value);
+    EXPECT_GT(*r.gof_p_value, 0.01);
+    EXPECT_EQ(r.state, alpha <= 1 ? FlowState::Clogged : FlowState::Intermittent);
+    EXPECT_TRUE(r.state_certain);  // 300 clogs put the CI clear of 1 for these three exponents
+  }
+}
+
+// Coverage of the 95% percentile bootstrap CI: 200 datasets of 100 clogs (alpha = 1.5), 200
+// resamples each. Under correct coverage the number covered is Binomial(200, 0.95): mean 190,
+// sd 3.1. We accept 176..199 (88%..99.5%, i.e. -4.5 sd .. +2.9 sd); below, the CI is too
+// narrow, at 200/200 it is suspiciously wide.
+TEST(ClogStatistics, BootstrapCiCoversTheTruthAt95Percent) {
+  const double alpha = 1.5;
+  int covered = 0, fitted = 0;
+  double mean_alpha = 0;
+  for (std::uint64_t seed = 1; seed <= 200; ++seed) {
+    Rng rng(seed * 7919);
+    const auto clogs = paretoSample(rng, 100, 0.1, alpha);
+    ClogStatsOptions o;
+    o.t_c_s = 0.05;
+    o.bootstrap = 200;
+    o.gof_sets = 0;
+    o.seed = seed;
+    const ClogStats r = analyseExits(exitsWithClogs(clogs, rng, 1e-3, 5), o);
+    if (!r.fit || !r.alpha_ci) continue;
+    ++fitted;
+    mean_alpha += r.fit->alpha;
+    if ((*r.alpha_ci)[0] <= alpha && alpha <= (*r.alpha_ci)[1]) ++covered;
+  }
+  std::printf("coverage %d / %d, mean alpha %.3f (truth %.2f)\n", covered, fitted,
+              mean_alpha / fitted, alpha);
+  EXPECT_EQ(fitted, 200);
+  EXPECT_GE(covered, 176);
+  EXPECT_LE(covered, 199);
+  // Mean over 200 fits: sd of one fit ~ alpha/sqrt(n_tail) ~ 0.2, of the mean ~ 0.015; 0.1
+  // allows the small remaining bias of the x_min choice.
+  EXPECT_NEAR(mean_alpha / fitted, alpha, 0.1);
+}
+
+// Body + tail: 60% of clogs exponential (mean 0.3 s) below x0 = 1 s, 40% Pareto (alpha 1.5)
+// above. KS should put x_min near x0: we accept [0.8, 1.6] x0 (above x0 the fit stays right but
+// wastes data; well below, body values would bend the fit, which KS penalises), alpha within 20%.
+TEST(ClogStatistics, FindsXminAtTheBodyTailTransition) {
+  Rng rng(77);
+  std::vector<double> d;
+  for (int i = 0; i < 2000; ++i) {
+    if (rng.uniform() < 0.4) {
+      d.push_back(pareto(rng, 1.0, 1.5));
+    } else {
+      double x;
+      do x = 0.05 + exponential(rng, 0.3);
+      while (x >= 1.0);
+      d.push_back(x);
+    }
+  }
+  const auto f = fitPowerLawTail(d, std::nullopt, 10);
+  ASSERT_TRUE(f);
+  std::printf("mixture: x_min %.3f (x0 1.0), alpha %.3f (1.5), n_tail %d, KS %.4f\n", f->x_min_s,
+              f->alpha, f->n_tail, f->ks_distance);
+  EXPECT_GE(f->x_min_s, 0.8);
+  EXPECT_LE(f->x_min_s, 1.6);
+  EXPECT_NEAR(f->alpha, 1.5, 0.3);
+}
+
+// Censoring, closed form by hand: durations 1, 2, 4, 8, 16 and a censored 32; min_tail = 5 leaves
+// x_min = 1 the only candidate. S = (0+1+2+3+4+5) ln 2 = 15 ln 2, alpha = (k-1)/S = 4/(15 ln 2).
+// Without the censored clog S = 10 ln 2: alpha larger (a clog known to last >= 32 s makes the
+// tail heavier). KS against Kaplan-Meier: survival 5/6, 4/6, ... 1/6 after each event, flat to 32.
+TEST(ClogStatistics, CensoredMleEqualsClosedForm) {
+  const std::vector<double> d = {16, 1, 4, 2, 8};
+  const auto f = fitPowerLawTail(d, 32.0, 5);
+  ASSERT_TRUE(f);
+  const double alpha = 4.0 / (15.0 * std::log(2.0));
+  EXPECT_NEAR(f->alpha, alpha, 1e-14);
+  EXPECT_EQ(f->x_min_s, 1.0);
+  EXPECT_EQ(f->n_tail, 5);
+  EXPECT_TRUE(f->censored_in_tail);
+  double ks = 0, surv = 1;
+  for (double tau : {1.0, 2.0, 4.0, 8.0, 16.0}) {
+    const double model = std::pow(tau, -alpha);
+    ks = std::max(ks, std::abs(surv - model));
+    surv -= 1.0 / 6.0;
+    ks = std::max(ks, std::abs(surv - model));
+  }
+  ks = std::max(ks, std::abs(1.0 / 6.0 - std::pow(32.0, -alpha)));
+  EXPECT_NEAR(f->ks_distance, ks, 1e-12);
+
+  const auto g = fitPowerLawTail(d, std::nullopt, 5);
+  ASSERT_TRUE(g);
+  EXPECT_NEAR(g->alpha, 4.0 / (10.0 * std::log(2.0)), 1e-14);
+  EXPECT_GT(g->alpha, f->alpha);
+  EXPECT_FALSE(g->censored_in_tail);
+  // A censored value below x_min carries no tail information and changes nothing.
+  const auto h = fitPowerLawTail(d, 0.5, 5);
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->alpha, g->alpha);
+  EXPECT_FALSE(h->censored_in_tail);
+}
+
+// A heavy-tailed run (alpha 0.8) ending inside a long clog: the censored clog enters the fit, the
+// alpha equals the closed form at the chosen x_min, and dropping the censored clog (window closed
+// at the last exit) raises alpha.
+TEST(ClogStatistics, CensoredFinalClogInARun) {
+  Rng rng(5);
+  const auto t = exitsWithClogs(paretoSample(rng, 150, 0.1, 0.8), rng);
+  ClogStatsOptions o;
+  o.t_c_s = 0.05;
+  o.t_end_s = t.back() + 400.0;  // far beyond the longest clog seen
+  o.bootstrap = 100;
+  o.gof_sets = 0;
+  const ClogStats r = analyseExits(t, o);
+  ASSERT_TRUE(r.censored_clog_s && r.fit);
+  EXPECT_DOUBLE_EQ(*r.censored_clog_s, 400.0);
+  EXPECT_TRUE(r.fit->censored_in_tail);
+  EXPECT_EQ(r.last_avalanche_size, 0u);
+  const double x = r.fit->x_min_s;
+  int k = 0;
+  double s = std::log(400.0 / x);
+  for (double d : r.clog_durations_s)
+    if (d >= x) ++k, s += std::log(d / x);
+  EXPECT_EQ(k, r.fit->n_tail);
+  EXPECT_NEAR(r.fit->alpha, (k - 1) / s, 1e-12);
+
+  ClogStatsOptions o2 = o;
+  o2.t_end_s.reset();
+  const ClogStats r2 = analyseExits(t, o2);
+  ASSERT_TRUE(r2.fit);
+  EXPECT_FALSE(r2.censored_clog_s);
+  std::printf("alpha with censored clog %.3f, without %.3f\n", r.fit->alpha, r2.fit->alpha);
+  EXPECT_GT(r2.fit->alpha, r.fit->alpha);
+}
+
+// Steady Poisson flow (exponential gaps, 1000 exits/s), automatic t_c: no clog, continuous, on
+// several seeds and lengths (by construction P(any false clog) <= 1% per run, header).
+TEST(ClogStatistics, PoissonFlowIsContinuous) {
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    Rng rng(seed);
+    const std::size_t n = seed <= 3 ? 20000 : 500;
+    std::vector<double> t(n);
+    double now = 0, max_gap = 0;
+    for (double& x : t) {
+      const double g = exponential(rng, 1e-3);
+      max_gap = std::max(max_gap, g);
+      x = (now += g);
+    }
+    const ClogStats r = analyseExits(t, {});
+    ASSERT_TRUE(r.t_c_s);
+    EXPECT_TRUE(r.t_c_automatic);
+    EXPECT_EQ(r.nClogs(), 0u) << "seed " << seed;
+    EXPECT_GT(*r.t_c_s, max_gap);
+    EXPECT_EQ(r.state, FlowState::Continuous);
+    EXPECT_TRUE(r.state_certain);
+    EXPECT_EQ(r.first_avalanche_size, n);
+    EXPECT_EQ(r.last_avalanche_size, 0u);
+    EXPECT_FALSE(r.fit);
+    if (seed == 1)
+      std::printf("Poisson n=%zu: automatic t_c %.4f s = %.1f x mean gap, largest gap %.4f s\n", n,
+                  *r.t_c_s, *r.t_c_s / 1e-3, max_gap);
+  }
+}
+
+TEST(ClogStatistics, TooFewClogsIsUndecidedAndArrestIsClogged) {
+  Rng rng(9);
+  const auto t = exitsWithClogs({0.3, 1.0, 0.2, 2.0, 0.5}, rng);
+  ClogStatsOptions o;
+  o.t_c_s = 0.05;
+  const ClogStats r = analyseExits(t, o);
+  EXPECT_EQ(r.nClogs(), 5u);
+  EXPECT_EQ(r.state, FlowState::Undecided);
+  EXPECT_FALSE(r.state_certain);
+  EXPECT_FALSE(r.fit);
+  EXPECT_TRUE(toJson(r)["alpha"].is_null());
+
+  o.arrested = true;
+  o.t_end_s = t.back() + 30.0;
+  const ClogStats a = analyseExits(t, o);
+  EXPECT_EQ(a.state, FlowState::Clogged);
+  EXPECT_TRUE(a.state_certain);
+  ASSERT_TRUE(a.censored_clog_s);
+  EXPECT_DOUBLE_EQ(*a.censored_clog_s, 30.0);
+  EXPECT_EQ(a.last_avalanche_size, 0u);
+  // Arrested even without any earlier clog, and with t_end at the last exit (length 0).
+  ClogStatsOptions o2;
+  o2.arrested = true;
+  const ClogStats b = analyseExits({0.0, 0.001, 0.002}, o2);
+  EXPECT_EQ(b.state, FlowState::Clogged);
+  EXPECT_EQ(b.first_avalanche_size, 3u);
+}
+
+// Automatic t_c on a flowing sequence (gaps ~1 ms) with 200 blockages of 0.5..5 s: t_c lies
+// between the longest flowing gap and the shortest blockage, every blockage is found and nothing
+// else; halving or doubling t_c stays in the empty band, so alpha does not move.
+TEST(ClogStatistics, AutomaticThresholdSeparatesFlowFromBlockages) {
+  Rng rng(21);
+  std::vector<double> blocks(200);
+  for (double& b : blocks) b = 0.5 * std::pow(10.0, rng.uniform());
+  const auto t = exitsWithClogs(blocks, rng);
+  double max_flow = 0;
+  for (std::size_t i = 0; i + 1 < t.size(); ++i)
+    if (t[i + 1] - t[i] < 0.4) max_flow = std::max(max_flow, t[i + 1] - t[i]);
+  ClogStatsOptions o;
+  o.bootstrap = 0;
+  o.gof_sets = 0;
+  const ClogStats r = analyseExits(t, o);
+  ASSERT_TRUE(r.t_c_s);
+  std::printf("automatic t_c %.4f s between flowing max %.4f s and blockage min %.4f s\n", *r.t_c_s,
+              max_flow, *std::min_element(blocks.begin(), blocks.end()));
+  EXPECT_TRUE(r.t_c_automatic);
+  EXPECT_GT(*r.t_c_s, max_flow);
+  EXPECT_LT(*r.t_c_s, *std::min_element(blocks.begin(), blocks.end()));
+  // The same durations in the same order; they come back as differences of exit times, so equal
+  // to rounding (1e-9 s: the exit times reach ~1e3 s, where an ulp is ~1e-13 s).
+  ASSERT_EQ(r.clog_durations_s.size(), blocks.size());
+  for (std::size_t k = 0; k < blocks.size(); ++k)
+    EXPECT_NEAR(r.clog_durations_s[k], blocks[k], 1e-9) << k;
+  ASSERT_TRUE(r.fit && r.alpha_at_half_t_c && r.alpha_at_double_t_c);
+  EXPECT_EQ(*r.alpha_at_half_t_c, r.fit->alpha);
+  EXPECT_EQ(*r.alpha_at_double_t_c, r.fit->alpha);
+}
+
+// Hand-made sequence, all times exact in binary. t_c = 0.5 s; window [0, 12.25].
+// exits   1.0 1.125 1.25 | 3.25 3.375 | 4.875 5.0 5.125 5.25 | 8.25 | (open to 12.25)
+// clogs              2.0          1.5                     3.0      censored 4.0
+// first avalanche 3 (cut by the window start), complete 2, 4, 1 (the last one closed by the
+// censored clog), last (cut at the end) 0; lead-in 1.0 s.
+TEST(ClogStatistics, AvalancheSegmentationIsExact) {
+  const std::vector<double> t = {1.0, 1.125, 1.25, 3.25, 3.375, 4.875, 5.0, 5.125, 5.25, 8.25};
+  ClogStatsOptions o;
+  o.t_c_s = 0.5;
+  o.t_start_s = 0.0;
+  o.t_end_s = 12.25;
+  const ClogStats r = analyseExits(t, o);
+  EXPECT_EQ(r.clog_durations_s, (std::vector<double>{2.0, 1.5, 3.0}));
+  ASSERT_TRUE(r.censored_clog_s);
+  EXPECT_EQ(*r.censored_clog_s, 4.0);
+  EXPECT_EQ(r.first_avalanche_size, 3u);
+  EXPECT_EQ(r.avalanche_sizes, (std::vector<std::size_t>{2, 4, 1}));
+  EXPECT_EQ(r.last_avalanche_size, 0u);
+  EXPECT_EQ(r.lead_in_s, 1.0);
+  EXPECT_DOUBLE_EQ(*r.mean_clog_s, 6.5 / 3);
+  EXPECT_DOUBLE_EQ(*r.mean_avalanche_size, 7.0 / 3);
+  EXPECT_EQ(r.state, FlowState::Undecided);
+
+  // Window closed at the last exit: no censored clog, the exit at 8.25 is a cut last avalanche.
+  o.t_end_s.reset();
+  const ClogStats c = analyseExits(t, o);
+  EXPECT_FALSE(c.censored_clog_s);
+  EXPECT_EQ(c.avalanche_sizes, (std::vector<std::size_t>{2, 4}));
+  EXPECT_EQ(c.first_avalanche_size, 3u);
+  EXPECT_EQ(c.last_avalanche_size, 1u);
+  // A long lead-in is not a clog.
+  o.t_start_s = -100.0;
+  EXPECT_EQ(analyseExits(t, o).nClogs(), 3u);
+  // No clog at all: every exit in the one (first) avalanche.
+  o.t_c_s = 10.0;
+  const ClogStats n = analyseExits(t, o);
+  EXPECT_EQ(n.first_avalanche_size, 10u);
+  EXPECT_EQ(n.last_avalanche_size, 0u);
+  EXPECT_TRUE(n.avalanche_sizes.empty());
+  EXPECT_EQ(n.state, FlowState::Continuous);
+  // Simultaneous exits (one step) are allowed and are a flowing gap of 0.
+  const ClogStats z = analyseExits({0.0, 0.0, 1.0, 1.0, 1.0}, o);
+  EXPECT_EQ(z.n_exits, 5u);
+}
+
+// n_exits == sum(avalanche_sizes) + first + last, on random sequences with and without a censored
+// clog, arrest, and automatic or given t_c.
+TEST(ClogStatistics, AvalancheInvariantHolds) {
+  Rng rng(3);
+  for (int rep = 0; rep < 40; ++rep) {
+    std::vector<double> clogs(static_cast<std::size_t>(rep % 7) * 3);
+    for (double& c : clogs) c = pareto(rng, 0.1, 1.2);
+    const auto t = exitsWithClogs(clogs, rng, 1e-3, 1 + rep % 5);
+    ClogStatsOptions o;
+    o.bootstrap = 10;
+    o.gof_sets = 0;
+    if (rep % 2) o.t_c_s = 0.05;
+    if (rep % 3 == 0) o.t_end_s = t.back() + 1.0;
+    o.arrested = rep % 5 == 0;
+    const ClogStats r = analyseExits(t, o);
+    const std::size_t sum =
+        std::accumulate(r.avalanche_sizes.begin(), r.avalanche_sizes.end(), std::size_t{0});
+    EXPECT_EQ(r.n_exits, sum + r.first_avalanche_size + r.last_avalanche_size) << "rep " << rep;
+    const std::size_t bounds = r.nClogs() + (r.censored_clog_s ? 1 : 0);
+    EXPECT_EQ(r.avalanche_sizes.size(), bounds > 0 ? bounds - 1 : 0) << "rep " << rep;
+  }
+}
+
+TEST(ClogStatistics, SameSeedSameOutput) {
+  Rng rng(13);
+  const auto t = exitsWithClogs(paretoSample(rng, 60, 0.1, 1.3), rng);
+  ClogStatsOptions o;
+  o.bootstrap = 200;
+  o.gof_sets = 50;
+  EXPECT_EQ(toJson(analyseExits(t, o)).dump(), toJson(analyseExits(t, o)).dump());
+  o.seed = 99;
+  EXPECT_NE(toJson(analyseExits(t, o))["alpha_ci"], toJson(analyseExits(t, ClogStatsOptions{}))["alpha_ci"]);
+}
+
+TEST(ClogStatistics, BadInputIsNamed) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const ClogStatsOptions none;
+  EXPECT_NE(errorOf([&] { analyseExits({}, none); }).find("exit_times is empty"), std::string::npos);
+  EXPECT_NE(errorOf([&] { analyseExits({0.0, 2.0, 1.0}, none); })
+                .find("exit_times[2] = 1 is before exit_times[1] = 2"),
+            std::string::npos);
+  EXPECT_NE(errorOf([&] { analyseExits({-1.0, 2.0}, none); }).find("exit_times[0] = -1 is negative"),
+            std::string::npos);
+  EXPECT_NE(errorOf([&] { analyseExits({0.0, nan}, none); }).find("exit_times[1] = nan is not a finite"),
+            std::string::npos);
+  ClogStatsOptions o;
+  o.t_c_s = 0.0;
+  EXPECT_NE(errorOf([&] { analyseExits({0.0, 1.0}, o); }).find("t_c_s must be finite and > 0 (got 0)"),
+            std::string::npos);
+  o.t_c_s = -2.0;
+  EXPECT_NE(errorOf([&] { analyseExits({0.0, 1.0}, o); }).find("t_c_s"), std::string::npos);
+  o = {};
+  o.t_end_s = 0.5;
+  EXPECT_NE(errorOf([&] { analyseExits({0.0, 1.0}, o); }).find("t_end_s = 0.5 must be finite and >= the last exit (1)"),
+            std::string::npos);
+  o = {};
+  o.t_start_s = 0.5;
+  EXPECT_NE(errorOf([&] { analyseExits({0.0, 1.0}, o); }).find("t_start_s = 0.5"), std::string::npos);
+  o = {};
+  o.min_tail = 1;
+  EXPECT_NE(errorOf([&] { analyseExits({0.0, 1.0}, o); }).find("min_tail must be >= 2"), std::string::npos);
+  o = {};
+  o.bootstrap = -1;
+  EXPECT_NE(errorOf([&] { analyseExits({0.0, 1.0}, o); }).find("bootstrap must be >= 0"), std::string::npos);
+  EXPECT_NE(errorOf([&] { fitPowerLawTail({1.0, -2.0}, std::nullopt, 2); }).find("durations[1] = -2"),
+            std::string::npos);
+}
