@@ -4,6 +4,7 @@ add_executable(poreflow
   cli/SimCommand.cpp
   cli/BenchCommand.cpp
   cli/FrameCommand.cpp
+  cli/ClogstatsCommand.cpp
   cli/Options.cpp
 )
 target_link_libraries(poreflow PRIVATE poreflow_engine poreflow_frame)

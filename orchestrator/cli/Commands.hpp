@@ -12,5 +12,6 @@ using Args = std::vector<std::string>;
 int simCommand(const Args& args);
 int benchCommand(const Args& args);
 int frameCommand(const Args& args);
+int clogstatsCommand(const Args& args);
 
 }  // namespace poreflow::cli

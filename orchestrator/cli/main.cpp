@@ -16,7 +16,10 @@ void usage() {
       "                              time the engine in particle-steps per second\n"
       "  frame [--lx-mm 6 --ly-mm 3 --lz-mm 20 --spacing-mm 1 --seed N --section-mm2 0.0104\n"
       "         --taper 0.6 --periodic-y --samples N --vtk FILE --stl FILE --json]\n"
-      "                              build the Voronoi frame, print N_D, V_F, D, V_p\n",
+      "                              build the Voronoi frame, print N_D, V_F, D, V_p\n"
+      "  clogstats FILE|- [--t-c-s X] [--bootstrap N] [--gof-sets N] [--min-tail K] [--seed S]\n"
+      "            [--json]          clogs, avalanches, alpha with CI and the flow state of the\n"
+      "                              exit times in FILE {\"exit_times\": [s...], ...}\n",
       stderr);
 }
 }  // namespace
@@ -32,6 +35,7 @@ int main(int argc, char** argv) {
     if (cmd == "sim") return poreflow::cli::simCommand(args);
     if (cmd == "bench") return poreflow::cli::benchCommand(args);
     if (cmd == "frame") return poreflow::cli::frameCommand(args);
+    if (cmd == "clogstats") return poreflow::cli::clogstatsCommand(args);
     if (cmd == "-h" || cmd == "--help" || cmd == "help") {
       usage();
       return 0;

@@ -139,3 +139,69 @@ TEST(Cli, FrameRejectsBadOptions) {
   EXPECT_EQ(d.status, 2);
   EXPECT_NE(d.out.find("--samples must lie in"), std::string::npos) << d.out;
 }
+
+// `poreflow clogstats` (README "Clog statistics"): the hand-made sequence of
+// test_clog_statistics AvalancheSegmentationIsExact, through a file and through stdin.
+TEST(Cli, ClogstatsCountsAHandMadeSequence) {
+  const fs::path dir = fs::temp_directory_path() / ("poreflow_cli_clog_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "exits.json") << R"({"exit_times": [1.0, 1.125, 1.25, 3.25, 3.375, 4.875, 5.0, 5.125, 5.25, 8.25],
+    "t_c": 0.5, "t_start_s": 0, "t_end_s": 12.25})";
+  const Result r = run("clogstats " + (dir / "exits.json").string() + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"n_exits", "n_clogs", "clog_durations_s", "avalanche_sizes", "censored_clog_s",
+                          "alpha", "alpha_ci", "x_min_s", "n_tail", "mean_avalanche_size", "state",
+                          "t_c_s", "t_c_automatic", "first_avalanche_size", "last_avalanche_size",
+                          "mean_clog_s", "ks_distance", "gof_p_value", "p_alpha_gt_1", "state_certain",
+                          "alpha_at_half_t_c", "alpha_at_double_t_c", "lead_in_s"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["n_exits"], 10);
+  EXPECT_EQ(j["n_clogs"], 3);
+  EXPECT_EQ(j["clog_durations_s"], nlohmann::json({2.0, 1.5, 3.0}));
+  EXPECT_EQ(j["avalanche_sizes"], nlohmann::json({2, 4, 1}));
+  EXPECT_EQ(j["first_avalanche_size"], 3);
+  EXPECT_EQ(j["last_avalanche_size"], 0);
+  EXPECT_EQ(j["censored_clog_s"], 4.0);
+  EXPECT_EQ(j["lead_in_s"], 1.0);
+  EXPECT_EQ(j["t_c_s"], 0.5);
+  EXPECT_EQ(j["t_c_automatic"], false);
+  EXPECT_TRUE(j["alpha"].is_null());  // 3 clogs: too few for a tail fit
+  EXPECT_EQ(j["state"], "undecided");
+  // --t-c-s overrides the file's t_c; stdin as "-"; the human summary without --json.
+  const Result s = run("clogstats - --t-c-s 2.5 --json < " + (dir / "exits.json").string());
+  ASSERT_EQ(s.status, 0) << s.out;
+  const auto k = nlohmann::json::parse(s.out);
+  EXPECT_EQ(k["n_clogs"], 1);
+  EXPECT_EQ(k["avalanche_sizes"], nlohmann::json({1}));
+  EXPECT_EQ(k["first_avalanche_size"], 9);
+  const Result h = run("clogstats " + (dir / "exits.json").string());
+  ASSERT_EQ(h.status, 0) << h.out;
+  EXPECT_NE(h.out.find("state               undecided"), std::string::npos) << h.out;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, ClogstatsRejectsBadInputWithStatus2) {
+  const fs::path dir = fs::temp_directory_path() / ("poreflow_cli_clogbad_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "broken.json") << "{\"exit_times\": [1, 2,";
+  const Result a = run("clogstats " + (dir / "broken.json").string() + " --json");
+  EXPECT_EQ(a.status, 2);
+  EXPECT_NE(a.out.find("poreflow clogstats: " + (dir / "broken.json").string() + ": malformed JSON at byte"),
+            std::string::npos) << a.out;
+  std::ofstream(dir / "typo.json") << R"({"exit_times": [1, 2], "t_end": 5})";
+  const Result b = run("clogstats " + (dir / "typo.json").string() + " --json");
+  EXPECT_EQ(b.status, 2);
+  EXPECT_NE(b.out.find("unknown key 't_end'"), std::string::npos) << b.out;
+  std::ofstream(dir / "unsorted.json") << R"({"exit_times": [1, 3, 2]})";
+  const Result c = run("clogstats " + (dir / "unsorted.json").string());
+  EXPECT_EQ(c.status, 2);
+  EXPECT_NE(c.out.find("exit_times[2] = 2 is before exit_times[1] = 3"), std::string::npos) << c.out;
+  const Result d = run("clogstats " + (dir / "unsorted.json").string() + " --bootstrap many");
+  EXPECT_EQ(d.status, 2);
+  EXPECT_NE(d.out.find("--bootstrap expects an integer, got 'many'"), std::string::npos) << d.out;
+  const Result e = run("clogstats " + (dir / "missing.json").string());
+  EXPECT_EQ(e.status, 2);
+  EXPECT_NE(e.out.find("cannot read"), std::string::npos) << e.out;
+  fs::remove_all(dir);
+}
