@@ -94,8 +94,9 @@ std::optional<PowerLawFit> fitSorted(const std::vector<double>& u, const std::ve
         d_ks = std::max(d_ks, std::abs(surv - model));
       }
       at_risk -= static_cast<double>(d + e);
+      if (best && d_ks >= best->ks_distance) break;  // cannot win: the sup only grows (exact)
     }
-    if (!best || d_ks < best->ks_distance)  // ties: the smaller x_min, more data
+    if (!best || d_ks < best->ks_distance)  // ties: the smaller x_min (more data) wins
       best = PowerLawFit{alpha, x, d_ks, static_cast<int>(k), c0 < c.size()};
   }
   return best;

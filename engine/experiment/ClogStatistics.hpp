@@ -108,6 +108,8 @@ struct ClogStats {
 
 /// Analyses exit times [s] (finite, >= 0, non-decreasing: equal times allowed, two particles may
 /// leave in one step). Throws InputError naming the bad index/value or option.
+/// Cost: a fit is O(N^2) in the N clogs (KS over every x_min candidate, as CSN), done
+/// 1 + bootstrap + gof_sets times: ~9 s for 2000 clogs with the defaults on the 2-core VM.
 ClogStats analyseExits(const std::vector<double>& exit_times_s, const ClogStatsOptions& options);
 
 /// The automatic clog threshold [s] from the positive gaps (zero gaps are flowing by definition

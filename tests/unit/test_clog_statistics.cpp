@@ -228,7 +228,10 @@ TEST(ClogStatistics, PoissonFlowIsContinuous) {
       max_gap = std::max(max_gap, g);
       x = (now += g);
     }
-    const ClogStats r = analyseExits(t, {});
+    ClogStatsOptions o;  // automatic t_c; few resamples, so that a regression fails fast
+    o.bootstrap = 20;
+    o.gof_sets = 0;
+    const ClogStats r = analyseExits(t, o);
     ASSERT_TRUE(r.t_c_s);
     EXPECT_TRUE(r.t_c_automatic);
     EXPECT_EQ(r.nClogs(), 0u) << "seed " << seed;
@@ -301,6 +304,29 @@ TEST(ClogStatistics, AutomaticThresholdSeparatesFlowFromBlockages) {
   ASSERT_TRUE(r.fit && r.alpha_at_half_t_c && r.alpha_at_double_t_c);
   EXPECT_EQ(*r.alpha_at_half_t_c, r.fit->alpha);
   EXPECT_EQ(*r.alpha_at_double_t_c, r.fit->alpha);
+}
+
+// The hard case for plain Otsu: few, short blockages (30..100 ms, 30-100 mean gaps) among
+// avalanches of ~100 exits. Blockages are 1% of the gaps, and the widest split of ln(gap) cuts
+// the flowing mode itself (this test fails without the restriction to splits above F x median).
+TEST(ClogStatistics, AutomaticThresholdFindsRareShortBlockages) {
+  Rng rng(34);
+  std::vector<double> blocks(150);
+  for (double& b : blocks) b = 0.03 * std::pow(10.0 / 3.0, rng.uniform());
+  const auto t = exitsWithClogs(blocks, rng, 1e-3, 100);
+  double max_flow = 0;
+  for (std::size_t i = 0; i + 1 < t.size(); ++i)
+    if (t[i + 1] - t[i] < 0.029) max_flow = std::max(max_flow, t[i + 1] - t[i]);
+  ClogStatsOptions o;
+  o.bootstrap = 0;
+  o.gof_sets = 0;
+  const ClogStats r = analyseExits(t, o);
+  ASSERT_TRUE(r.t_c_s);
+  std::printf("%zu exits: automatic t_c %.4f s between flowing max %.4f s and blockage min %.4f s\n",
+              t.size(), *r.t_c_s, max_flow, *std::min_element(blocks.begin(), blocks.end()));
+  EXPECT_GT(*r.t_c_s, max_flow);
+  EXPECT_LT(*r.t_c_s, *std::min_element(blocks.begin(), blocks.end()));
+  EXPECT_EQ(r.nClogs(), blocks.size());
 }
 
 // Hand-made sequence, all times exact in binary. t_c = 0.5 s; window [0, 12.25].
