@@ -287,7 +287,9 @@ ClogStats analyseExits(const std::vector<double>& t, const ClogStatsOptions& o) 
     for (double d : u)
       if (d < f.x_min_s) body.push_back(d);
     const std::size_t n = u.size() + c.size();
-    const double tail_share = body.empty() ? 1.0 : 1.0 - static_cast<double>(body.size()) / static_cast<double>(n);
+    const auto in_tail = static_cast<std::size_t>(f.n_tail) +
+                         static_cast<std::size_t>(c.end() - std::lower_bound(c.begin(), c.end(), f.x_min_s));
+    const double tail_share = body.empty() ? 1.0 : static_cast<double>(in_tail) / static_cast<double>(n);
     Rng rng(o.seed ^ 0x5851f42d4c957f2dULL);  // its own stream: changing `bootstrap` leaves p alone
     std::vector<double> syn(n);
     const std::vector<double> none;

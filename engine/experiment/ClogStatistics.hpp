@@ -100,7 +100,8 @@ struct ClogStats {
   std::optional<double> alpha_at_half_t_c, alpha_at_double_t_c;
   FlowState state = FlowState::Undecided;
   /// The state is not in doubt: continuous or arrested (observed, not fitted), or the whole CI of
-  /// alpha on the state's side of 1 (clogged: upper end <= 1; intermittent: lower end > 1).
+  /// alpha on the state's side of 1 (clogged: upper end <= 1; intermittent: lower end > 1);
+  /// false for a fitted state without a CI (bootstrap 0, or under half the resamples fitted).
   bool state_certain = false;
 
   std::size_t nClogs() const { return clog_durations_s.size(); }
