@@ -203,7 +203,7 @@ ClogStats analyseExits(const std::vector<double>& t, const ClogStatsOptions& o) 
                        num(t[i - 1]) + " (exit times must be non-decreasing)");
   }
   if (o.t_c_s && (!std::isfinite(*o.t_c_s) || !(*o.t_c_s > 0)))
-    throw InputError("t_c_s must be finite and > 0 (got " + num(*o.t_c_s) + ")");
+    throw InputError("t_c_s (the clog threshold t_c) must be finite and > 0 (got " + num(*o.t_c_s) + ")");
   if (o.t_start_s && (!std::isfinite(*o.t_start_s) || *o.t_start_s > t.front()))
     throw InputError("t_start_s = " + num(*o.t_start_s) + " must be finite and <= the first exit (" +
                      num(t.front()) + ")");

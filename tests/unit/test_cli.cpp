@@ -200,6 +200,10 @@ TEST(Cli, ClogstatsRejectsBadInputWithStatus2) {
   const Result d = run("clogstats " + (dir / "unsorted.json").string() + " --bootstrap many");
   EXPECT_EQ(d.status, 2);
   EXPECT_NE(d.out.find("--bootstrap expects an integer, got 'many'"), std::string::npos) << d.out;
+  std::ofstream(dir / "tc.json") << R"({"exit_times": [1, 2], "t_c": -1})";
+  const Result f = run("clogstats " + (dir / "tc.json").string());
+  EXPECT_EQ(f.status, 2);
+  EXPECT_NE(f.out.find("clog threshold t_c) must be finite and > 0 (got -1)"), std::string::npos) << f.out;
   const Result e = run("clogstats " + (dir / "missing.json").string());
   EXPECT_EQ(e.status, 2);
   EXPECT_NE(e.out.find("cannot read"), std::string::npos) << e.out;

@@ -421,7 +421,7 @@ TEST(ClogStatistics, BadInputIsNamed) {
             std::string::npos);
   ClogStatsOptions o;
   o.t_c_s = 0.0;
-  EXPECT_NE(errorOf([&] { analyseExits({0.0, 1.0}, o); }).find("t_c_s must be finite and > 0 (got 0)"),
+  EXPECT_NE(errorOf([&] { analyseExits({0.0, 1.0}, o); }).find("t_c_s (the clog threshold t_c) must be finite and > 0 (got 0)"),
             std::string::npos);
   o.t_c_s = -2.0;
   EXPECT_NE(errorOf([&] { analyseExits({0.0, 1.0}, o); }).find("t_c_s"), std::string::npos);
