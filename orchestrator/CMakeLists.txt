@@ -5,6 +5,7 @@ add_executable(poreflow
   cli/BenchCommand.cpp
   cli/FrameCommand.cpp
   cli/RunCommand.cpp
+  cli/ClogstatsCommand.cpp
   cli/Options.cpp
 )
 target_link_libraries(poreflow PRIVATE poreflow_engine poreflow_frame poreflow_experiment)

@@ -180,7 +180,7 @@ std::optional<double> automaticClogThreshold(const std::vector<double>& t) {
   double best = -1;
   std::optional<double> t_c;
   for (std::size_t j = 0; j + 1 < m; ++j) {  // lower class g[0..j], upper g[j+1..]
-    if (!(g[j] < g[j + 1])) continue;
+    if (!(g[j] < g[j + 1]) || g[j + 1] < floor) continue;
     const double n0 = static_cast<double>(j + 1), n1 = static_cast<double>(m - j - 1);
     const double mu0 = prefix[j + 1] / n0, mu1 = (total - prefix[j + 1]) / n1;
     const double between = n0 * n1 * (mu0 - mu1) * (mu0 - mu1);  // x m^2, same argmax
@@ -203,7 +203,7 @@ ClogStats analyseExits(const std::vector<double>& t, const ClogStatsOptions& o) 
                        num(t[i - 1]) + " (exit times must be non-decreasing)");
   }
   if (o.t_c_s && (!std::isfinite(*o.t_c_s) || !(*o.t_c_s > 0)))
-    throw InputError("t_c_s must be finite and > 0 (got " + num(*o.t_c_s) + ")");
+    throw InputError("t_c_s (the clog threshold t_c) must be finite and > 0 (got " + num(*o.t_c_s) + ")");
   if (o.t_start_s && (!std::isfinite(*o.t_start_s) || *o.t_start_s > t.front()))
     throw InputError("t_start_s = " + num(*o.t_start_s) + " must be finite and <= the first exit (" +
                      num(t.front()) + ")");
@@ -287,7 +287,9 @@ ClogStats analyseExits(const std::vector<double>& t, const ClogStatsOptions& o) 
     for (double d : u)
       if (d < f.x_min_s) body.push_back(d);
     const std::size_t n = u.size() + c.size();
-    const double tail_share = body.empty() ? 1.0 : 1.0 - static_cast<double>(body.size()) / static_cast<double>(n);
+    const auto in_tail = static_cast<std::size_t>(f.n_tail) +
+                         static_cast<std::size_t>(c.end() - std::lower_bound(c.begin(), c.end(), f.x_min_s));
+    const double tail_share = body.empty() ? 1.0 : static_cast<double>(in_tail) / static_cast<double>(n);
     Rng rng(o.seed ^ 0x5851f42d4c957f2dULL);  // its own stream: changing `bootstrap` leaves p alone
     std::vector<double> syn(n);
     const std::vector<double> none;

@@ -100,7 +100,8 @@ struct ClogStats {
   std::optional<double> alpha_at_half_t_c, alpha_at_double_t_c;
   FlowState state = FlowState::Undecided;
   /// The state is not in doubt: continuous or arrested (observed, not fitted), or the whole CI of
-  /// alpha on the state's side of 1 (clogged: upper end <= 1; intermittent: lower end > 1).
+  /// alpha on the state's side of 1 (clogged: upper end <= 1; intermittent: lower end > 1);
+  /// false for a fitted state without a CI (bootstrap 0, or under half the resamples fitted).
   bool state_certain = false;
 
   std::size_t nClogs() const { return clog_durations_s.size(); }
@@ -108,6 +109,8 @@ struct ClogStats {
 
 /// Analyses exit times [s] (finite, >= 0, non-decreasing: equal times allowed, two particles may
 /// leave in one step). Throws InputError naming the bad index/value or option.
+/// Cost: a fit is O(N^2) in the N clogs (KS over every x_min candidate, as CSN), done
+/// 1 + bootstrap + gof_sets times: ~9 s for 2000 clogs with the defaults on the 2-core VM.
 ClogStats analyseExits(const std::vector<double>& exit_times_s, const ClogStatsOptions& options);
 
 /// The automatic clog threshold [s] from the positive gaps (zero gaps are flowing by definition

@@ -13,5 +13,6 @@ int simCommand(const Args& args);
 int benchCommand(const Args& args);
 int frameCommand(const Args& args);
 int runCommand(const Args& args);
+int clogstatsCommand(const Args& args);
 
 }  // namespace poreflow::cli

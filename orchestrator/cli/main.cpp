@@ -20,7 +20,10 @@ void usage() {
       "  run JOB.json [--out DIR] [--resume] [--threads T] [--quiet]\n"
       "                              run one job (schema/job.schema.json): fill, release, exits,\n"
       "                              clog statistics; DIR gets result.json, series.json and\n"
-      "                              checkpoint.pfjob (SIGINT/SIGTERM checkpoint and stop)\n",
+      "                              checkpoint.pfjob (SIGINT/SIGTERM checkpoint and stop)\n"
+      "  clogstats FILE|- [--t-c-s X] [--bootstrap N] [--gof-sets N] [--min-tail K] [--seed S]\n"
+      "            [--json]          clogs, avalanches, alpha with CI and the flow state of the\n"
+      "                              exit times in FILE {\"exit_times\": [s...], ...}\n",
       stderr);
 }
 }  // namespace
@@ -37,6 +40,7 @@ int main(int argc, char** argv) {
     if (cmd == "bench") return poreflow::cli::benchCommand(args);
     if (cmd == "frame") return poreflow::cli::frameCommand(args);
     if (cmd == "run") return poreflow::cli::runCommand(args);
+    if (cmd == "clogstats") return poreflow::cli::clogstatsCommand(args);
     if (cmd == "-h" || cmd == "--help" || cmd == "help") {
       usage();
       return 0;
