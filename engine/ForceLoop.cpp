@@ -299,11 +299,13 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     };
     Candidate found[16];
     std::size_t count = 0;
-    for (std::uint32_t k : m_frame_grid->strutsNear(c))
-      if (auto t = frame::touchStrut(fr.struts[k], c, ri); t && count < 16) found[count++] = {k, *t};
+    // The parts listed near i at the build (struts, then nodes), as the grid gives them.
     const auto strut_count = static_cast<std::uint32_t>(fr.struts.size());
-    for (std::uint32_t k : m_frame_grid->nodesNear(c))
-      if (auto t = frame::touchNode(fr.nodes[k], c, ri); t && count < 16) found[count++] = {strut_count + k, *t};
+    for (std::uint32_t q = m_frame_near_start[i], e = m_frame_near_start[i + 1]; q < e; ++q) {
+      const std::uint32_t k = m_frame_near[q];
+      auto t = k < strut_count ? frame::touchStrut(fr.struts[k], c, ri) : frame::touchNode(fr.nodes[k - strut_count], c, ri);
+      if (t && count < 16) found[count++] = {k, *t};
+    }
     const auto node_count = static_cast<std::uint32_t>(fr.nodes.size());
     for (std::uint32_t k = 0; k < fr.plates.size(); ++k)
       if (auto t = frame::touchPlate(fr.plates[k], c, ri); t && count < 16) found[count++] = {strut_count + node_count + k, *t};

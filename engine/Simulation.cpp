@@ -216,6 +216,7 @@ void Simulation::rebuild() {
     }
   }
   ensureFrameGrid(r_max);
+  buildFrameNear(p.x.data(), p.y.data(), p.z.data());
   m_list.build(p.x.data(), p.y.data(), p.z.data(), p.radius.data(), n, m_config.box,
                m_config.skin_m, m_pool);
   m_list.restoreHistory(m_pending_history, p.id);
@@ -303,12 +304,26 @@ void Simulation::step() {
 }
 
 void Simulation::ensureFrameGrid(double r_max) {
-  if (!m_frame || (m_frame_grid && r_max <= m_frame_grid_margin_m)) return;
-  // Cells a few strut radii wide, parts listed within the largest particle radius of them.
+  const double margin = r_max + m_config.skin_m;
+  if (!m_frame || (m_frame_grid && margin <= m_frame_grid_margin_m)) return;
+  // Cells a few strut radii wide, parts listed within the largest particle radius and a skin.
   double strut_r = 0.0;
   for (const auto& st : m_frame->struts) strut_r = std::max(strut_r, st.end_radius_m);
-  m_frame_grid_margin_m = r_max;
-  m_frame_grid = std::make_unique<frame::FrameGrid>(*m_frame, std::max(4.0 * strut_r, 2.0 * r_max), r_max);
+  m_frame_grid_margin_m = margin;
+  m_frame_grid = std::make_unique<frame::FrameGrid>(*m_frame, std::max(4.0 * strut_r, 2.0 * r_max), margin);
+}
+
+void Simulation::buildFrameNear(const double* x, const double* y, const double* z) {
+  if (!m_frame) return;
+  const std::size_t n = m_particles.size();
+  m_frame_near_start.assign(n + 1, 0);
+  m_frame_near.clear();
+  // Between builds a particle moves less than half a skin (the rebuild rule), the frame not at all.
+  const double half_skin = 0.5 * m_config.skin_m;
+  for (std::size_t i = 0; i < n; ++i) {
+    m_frame_grid->partsWithin(Vec3(x[i], y[i], z[i]), m_particles.radius[i] + half_skin, m_frame_near);
+    m_frame_near_start[i + 1] = static_cast<std::uint32_t>(m_frame_near.size());
+  }
 }
 
 ContactSummary Simulation::contactSummary(ParticleIndex i) const {
@@ -407,6 +422,7 @@ void Simulation::restoreRawState(const RawState& s) {
     if (s.ref_x.size() != n || s.ref_y.size() != n || s.ref_z.size() != n)
       throw CheckpointError("checkpoint: neighbour reference positions do not match the particles");
     // The list rebuilt from the saved reference positions is the list the run had.
+    buildFrameNear(s.ref_x.data(), s.ref_y.data(), s.ref_z.data());
     m_list.build(s.ref_x.data(), s.ref_y.data(), s.ref_z.data(), m_particles.radius.data(), n,
                  m_config.box, m_config.skin_m, m_pool);
     m_list.restoreHistory(s.pair_history, m_particles.id);

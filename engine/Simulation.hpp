@@ -152,6 +152,9 @@ class Simulation {
   void rebuild();
   /// (Re)builds the frame's grid when there is a frame and particles outgrew its margin.
   void ensureFrameGrid(double r_max);
+  /// Each particle's frame parts within its radius plus half a skin, from the positions of the
+  /// neighbour list's build (the frame is fixed, so these hold until the next build).
+  void buildFrameNear(const double* x, const double* y, const double* z);
   /// All contact forces and torques of the current state (ForceLoop.cpp). With close_step, each
   /// particle's closing half kick (and its NaN check) follows as soon as its force is complete,
   /// which saves a pass over the particles.
@@ -225,6 +228,7 @@ class Simulation {
   std::unique_ptr<frame::FrameGrid> m_frame_grid;
   double m_frame_grid_margin_m = 0.0;             ///< the largest particle radius it was built for
   std::vector<FrameSlots> m_frame_slots;          ///< per particle
+  std::vector<std::uint32_t> m_frame_near_start, m_frame_near;  ///< per particle (CSR): parts near it
   std::vector<double> m_drift_d2;                 ///< squared displacement per particle (drift)
   std::vector<std::size_t> m_nonfinite;           ///< per thread: first non-finite particle
   std::vector<HistoryEntry> m_pending_history;  ///< saved when the list was invalidated

@@ -104,6 +104,18 @@ std::size_t FrameGrid::cellOf(const Vec3& p) const {
   return (c[2] * static_cast<std::size_t>(m_n[1]) + c[1]) * static_cast<std::size_t>(m_n[0]) + c[0];
 }
 
+void FrameGrid::partsWithin(const Vec3& c, double reach, std::vector<std::uint32_t>& out) const {
+  for (std::uint32_t k : strutsNear(c)) {
+    const Strut& st = m_frame.struts[k];
+    if (segmentDistance(c, st.a_m, st.b_m) - std::max(st.end_radius_m, st.mid_radius_m) < reach) out.push_back(k);
+  }
+  const auto strut_count = static_cast<std::uint32_t>(m_frame.struts.size());
+  for (std::uint32_t k : nodesNear(c)) {
+    const FrameNode& nd = m_frame.nodes[k];
+    if ((c - nd.centre_m).norm() - nd.radius_m < reach) out.push_back(strut_count + k);
+  }
+}
+
 bool FrameGrid::inside(const Vec3& p) const {
   for (std::uint32_t k : nodesNear(p))
     if (insideNode(m_frame.nodes[k], p)) return true;

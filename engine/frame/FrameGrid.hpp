@@ -25,6 +25,11 @@ class FrameGrid {
 
   /// Whether p lies inside the frame (any strut or node).
   bool inside(const Vec3& p) const;
+  /// Appends to `out` the parts whose surface may lie within `reach` of c (reach <= margin):
+  /// struts as their index k, nodes as struts.size() + k, struts first, each in the grid's order;
+  /// c's cell's candidates, kept if the distance to the strut's axis less its largest radius (to
+  /// the node's centre less its radius) is below reach.
+  void partsWithin(const Vec3& c, double reach, std::vector<std::uint32_t>& out) const;
 
  private:
   std::size_t cellOf(const Vec3& p) const;

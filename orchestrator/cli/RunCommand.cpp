@@ -1,6 +1,7 @@
-// `poreflow run job.json [--out DIR] [--resume] [--threads T] [--quiet]`: one job of a study
-// (engine/experiment/Experiment.hpp) with a progress line, the result document, the series and
-// periodic checkpoints in DIR; SIGINT / SIGTERM write a checkpoint and exit cleanly.
+// `poreflow run job.json [--out DIR] [--resume] [--threads T] [--quiet] [--progress-every S]`:
+// one job of a study (engine/experiment/Experiment.hpp) with a progress line, the result
+// document, the series and periodic checkpoints in DIR; SIGINT / SIGTERM write a checkpoint and
+// exit cleanly.
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -64,6 +65,7 @@ int runCommand(const Args& args) {
   std::string job_path, out_dir = ".";
   bool resume = false, quiet = false;
   std::optional<int> threads;
+  std::optional<double> progress_every;
   try {
     for (std::size_t k = 0; k < args.size(); ++k) {
       const std::string& a = args[k];
@@ -74,6 +76,10 @@ int runCommand(const Args& args) {
       if (a == "--out") out_dir = value();
       else if (a == "--resume") resume = true;
       else if (a == "--quiet") quiet = true;
+      else if (a == "--progress-every") {
+        progress_every = numberOption(a, value());
+        if (!(*progress_every >= 0.0)) throw InputError("--progress-every must be >= 0 seconds");
+      }
       else if (a == "--threads") {
         const long long t = integerOption(a, value());
         if (t < 1 || t > 256) throw InputError("--threads must lie in [1, 256]");
@@ -82,7 +88,8 @@ int runCommand(const Args& args) {
       else if (job_path.empty()) job_path = a;
       else throw InputError("one job file only (got '" + job_path + "' and '" + a + "')");
     }
-    if (job_path.empty()) throw InputError("usage: poreflow run JOB.json [--out DIR] [--resume] [--threads T] [--quiet]");
+    if (job_path.empty())
+      throw InputError("usage: poreflow run JOB.json [--out DIR] [--resume] [--threads T] [--quiet] [--progress-every S]");
   } catch (const InputError& e) {
     std::fprintf(stderr, "poreflow run: %s\n", e.what());
     return 2;
@@ -121,7 +128,7 @@ int runCommand(const Args& args) {
   const bool tty = ::isatty(fileno(stderr));
   JobHooks hooks;
   hooks.cancel = &g_stop;
-  hooks.progress_every_s = tty ? 1.0 : 10.0;
+  hooks.progress_every_s = progress_every.value_or(tty ? 1.0 : 10.0);
   hooks.progress = [&](const JobProgress& p) {
     if (quiet) return;
     char line[320];

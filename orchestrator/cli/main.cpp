@@ -17,7 +17,7 @@ void usage() {
       "  frame [--lx-mm 6 --ly-mm 3 --lz-mm 20 --spacing-mm 1 --seed N --section-mm2 0.0104\n"
       "         --taper 0.6 --periodic-y --samples N --vtk FILE --stl FILE --json]\n"
       "                              build the Voronoi frame, print N_D, V_F, D, V_p\n"
-      "  run JOB.json [--out DIR] [--resume] [--threads T] [--quiet]\n"
+      "  run JOB.json [--out DIR] [--resume] [--threads T] [--quiet] [--progress-every S]\n"
       "                              run one job (schema/job.schema.json): fill, release, exits,\n"
       "                              clog statistics; DIR gets result.json, series.json and\n"
       "                              checkpoint.pfjob (SIGINT/SIGTERM checkpoint and stop)\n"

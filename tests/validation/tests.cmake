@@ -1,3 +1,8 @@
 # Physics validation tests. Each: poreflow_test(NAME validation|long validation/FILE.cpp)
 include(${CMAKE_CURRENT_LIST_DIR}/impact.cmake OPTIONAL)
 include(${CMAKE_CURRENT_LIST_DIR}/bulk.cmake OPTIONAL)
+
+# The experiment end to end: a small real job, stopped and resumed (about a minute).
+poreflow_test(test_experiment validation validation/test_experiment.cpp)
+target_link_libraries(test_experiment PRIVATE poreflow_experiment)
+add_dependencies(test_experiment poreflow)

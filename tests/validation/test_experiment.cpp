@@ -1,0 +1,219 @@
+// A small real job end to end (engine/experiment/Experiment.hpp): the paper's protocol on a
+// 6 x 3 x 3 mm frame (54 cells) under a 2 mm bed, D/dp = 3.5 (~2300 spheres), 0.04 s of flow.
+// The result validates against schema/result.schema.json, its numbers agree with each other,
+// and a run stopped and resumed (through the library, and through `poreflow run` killed with
+// SIGTERM) ends with the same document as an unbroken one.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+#include "engine/Error.hpp"
+#include "engine/experiment/Experiment.hpp"
+#include "engine/experiment/JsonSchema.hpp"
+
+using namespace poreflow::engine;
+using namespace poreflow::engine::experiment;
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+const json kJob = json::parse(R"({"D_over_dp": 3.5, "Lz_mm": 3, "bed_height_mm": 2,
+                                  "window": {"t_max_s": 0.04}})");
+
+struct Unbroken {
+  JobRun run;
+  std::vector<std::string> checkpoints;  ///< the first is the release's
+};
+
+/// The unbroken run, once for all tests.
+const Unbroken& unbroken() {
+  static const Unbroken u = [] {
+    Unbroken r;
+    JobHooks hooks;
+    hooks.checkpoint = [&](const std::string& b) { r.checkpoints.push_back(b); };
+    r.run = runJob(parseJobSpec(kJob), hooks);
+    return r;
+  }();
+  return u;
+}
+
+/// The document without what differs from run to run (wall time, threads).
+json withoutProvenance(json doc) {
+  doc.erase("provenance");
+  doc["spec"].erase("threads");
+  return doc;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+TEST(Experiment, ResultValidatesAndItsNumbersAgree) {
+  const Unbroken& u = unbroken();
+  ASSERT_TRUE(u.run.completed);
+  const json& r = u.run.result;
+  const auto problems = schemaViolations(json::parse(resultSchemaText()), r);
+  EXPECT_TRUE(problems.empty()) << (problems.empty() ? "" : problems.front());
+
+  // The spheres: dp from the frame's D; ~2300 of them; as many at the end as after the fill.
+  EXPECT_NEAR(r["dp_mm"].get<double>(), r["D_mm"].get<double>() / 3.5, 1e-12);
+  EXPECT_NEAR(r["D_mm"].get<double>(), 1.22, 0.03);  // this frame's D, as the default's (1.2227)
+  const std::size_t n = r["particles"];
+  EXPECT_GT(n, 2000u);
+  EXPECT_LT(n, 2600u);
+  EXPECT_GT(r["settle_steps"].get<std::uint64_t>(), 0u);
+
+  // Exits: they flow at D/dp 3.5 through 3 mm of frame; times sorted, within the window; every
+  // exit is in an avalanche (complete or cut by the window).
+  const json& ex = r["exits"];
+  const std::size_t count = ex["count"];
+  EXPECT_GT(count, 50u);
+  const auto times = ex["times_s"].get<std::vector<double>>();
+  ASSERT_EQ(times.size(), count);
+  EXPECT_TRUE(std::is_sorted(times.begin(), times.end()));
+  EXPECT_GE(times.front(), 0.0);
+  EXPECT_LE(times.back(), r["window"]["t_end_s"].get<double>());
+  EXPECT_GE(r["window"]["t_end_s"].get<double>(), 0.04 - 1e-5);
+  const json& c = r["clogs"];
+  EXPECT_EQ(c["n_exits"], count);
+  const auto aval = c["avalanche_sizes"].get<std::vector<std::size_t>>();
+  EXPECT_EQ(std::accumulate(aval.begin(), aval.end(), std::size_t{0}) + c["first_avalanche_size"].get<std::size_t>() +
+                c["last_avalanche_size"].get<std::size_t>(),
+            count);
+  EXPECT_EQ(c["n_clogs"].get<std::size_t>(), c["clog_durations_s"].size());
+  EXPECT_EQ(r["state"], c["state"]);
+  // Re-insertion kept the count: what left below the removal plane had exited first.
+  EXPECT_LE(ex["reinserted"].get<std::size_t>(), count);
+  EXPECT_GT(ex["reinserted"].get<std::size_t>(), count / 2);
+
+  // Q(t) holds every exit; Fr_m is Q_m / (S_P rho_p sqrt(g dp)); Q_m counts the exits after the
+  // warm-up.
+  const double mass = 2000.0 * M_PI / 6.0 * std::pow(1e-3 * r["dp_mm"].get<double>(), 3);
+  double binned = 0.0;
+  for (double q : ex["Q_kg_per_s"]) binned += q * ex["Q_bin_s"].get<double>() / mass;
+  EXPECT_NEAR(binned, static_cast<double>(count), 1e-6 * static_cast<double>(count));
+  const json& f = r["flow_rate"];
+  const double warmup = f["warmup_s"];
+  const double T = r["window"]["t_end_s"];
+  const auto after = static_cast<double>(times.end() - std::lower_bound(times.begin(), times.end(), warmup));
+  EXPECT_NEAR(f["Q_m_kg_per_s"].get<double>(), after * mass / (T - warmup), 1e-12);
+  EXPECT_NEAR(f["Fr_m"].get<double>(),
+              f["Q_m_kg_per_s"].get<double>() / (18e-6 * 2000.0 * std::sqrt(9.81 * 1e-3 * r["dp_mm"].get<double>())),
+              1e-12);
+  EXPECT_EQ(f["U0_m_per_s"], "open");
+  EXPECT_TRUE(f["Q_eq1_kg_per_s"].is_null());
+  // A random packing of frictional spheres: 0.5-0.64 (random loose to random close).
+  EXPECT_GT(f["bed_phi"].get<double>(), 0.5);
+  EXPECT_LT(f["bed_phi"].get<double>(), 0.64);
+  // Near the outlet: looser than the bed, and agitated.
+  const json& no = r["near_outlet"];
+  EXPECT_NEAR(no["height_mm"].get<double>(), 2.0 * r["D_mm"].get<double>(), 1e-12);
+  EXPECT_GT(no["phi"].get<double>(), 0.05);
+  EXPECT_LT(no["phi"].get<double>(), f["bed_phi"].get<double>());
+  EXPECT_GT(no["T_g_J"].get<double>(), 0.0);
+  // The KE at the blockage over itself is 1.
+  if (!r["ke_after_clog"].empty()) {
+    EXPECT_DOUBLE_EQ(r["ke_after_clog"][0]["mean_ke_ratio"].get<double>(), 1.0);
+  }
+  // The series hold the same exits.
+  EXPECT_EQ(u.run.series["exit_times_s"], ex["times_s"]);
+  EXPECT_EQ(u.run.series["exit_ids"].size(), count);
+}
+
+TEST(Experiment, AStoppedAndResumedRunEndsWithTheSameResult) {
+  const Unbroken& u = unbroken();
+  ASSERT_FALSE(u.checkpoints.empty());
+  const JobSpec spec = parseJobSpec(kJob);
+  // From the release, stopped a third of the way through the window...
+  std::atomic<bool> stop{false};
+  std::vector<std::string> saved;
+  JobHooks hooks;
+  hooks.progress_every_s = 0.0;
+  hooks.progress = [&](const JobProgress& p) {
+    if (p.phase == "flowing" && p.sim_time_s > 0.013) stop = true;
+  };
+  hooks.cancel = &stop;
+  hooks.checkpoint = [&](const std::string& b) { saved.push_back(b); };
+  const JobRun first = runJob(spec, hooks, u.checkpoints.front());
+  EXPECT_FALSE(first.completed);
+  ASSERT_FALSE(saved.empty());
+  // ... then resumed to the end, on two threads: the same document (the engine's results do not
+  // depend on the thread count).
+  json two = kJob;
+  two["threads"] = 2;
+  const JobRun second = runJob(parseJobSpec(two), JobHooks{}, saved.back());
+  ASSERT_TRUE(second.completed);
+  EXPECT_EQ(withoutProvenance(second.result), withoutProvenance(u.run.result));
+  EXPECT_EQ(second.series, u.run.series);
+  // A checkpoint of another job, or a damaged one, is refused by name.
+  json other = kJob;
+  other["mu_s"] = 0.4;
+  EXPECT_THROW(runJob(parseJobSpec(other), JobHooks{}, saved.back()), InputError);
+  std::string bad = saved.back();
+  bad[bad.size() / 2] ^= 0x10;
+  try {
+    runJob(spec, JobHooks{}, bad);
+    ADD_FAILURE() << "a damaged checkpoint was accepted";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Experiment, PoreflowRunStopsOnSigtermAndResumes) {
+  const Unbroken& u = unbroken();
+  const fs::path dir = fs::temp_directory_path() / ("poreflow-run-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "job.json") << kJob.dump();
+  // Start from the release (as if a first run had got there), to keep the test short.
+  std::ofstream(dir / "checkpoint.pfjob", std::ios::binary) << u.checkpoints.front();
+  const std::string err = (dir / "stderr.txt").string();
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::freopen(err.c_str(), "w", stderr);
+    ::execl(POREFLOW_BINARY, POREFLOW_BINARY, "run", (dir / "job.json").c_str(), "--out", dir.c_str(),
+            "--resume", "--progress-every", "0.2", static_cast<char*>(nullptr));
+    std::_Exit(127);
+  }
+  // Wait until it flows past 0.01 s, then SIGTERM.
+  bool flowing = false;
+  for (int k = 0; k < 1200 && !flowing; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const std::string text = slurp(err);
+    for (std::size_t at = text.find("[flowing] t = "); at != std::string::npos; at = text.find("[flowing] t = ", at + 1))
+      flowing = flowing || std::stod(text.substr(at + 14)) > 0.01;
+  }
+  ASSERT_TRUE(flowing) << slurp(err);
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << slurp(err);
+  EXPECT_EQ(WEXITSTATUS(status), 0) << slurp(err);
+  EXPECT_NE(slurp(err).find("stopped; checkpoint in"), std::string::npos) << slurp(err);
+  EXPECT_FALSE(fs::exists(dir / "result.json"));
+  EXPECT_NE(slurp(dir / "checkpoint.pfjob"), u.checkpoints.front());  // a later one
+  // Resumed to the end: the unbroken run's document.
+  const std::string cmd = std::string(POREFLOW_BINARY) + " run " + (dir / "job.json").string() + " --out " +
+                          dir.string() + " --resume --quiet 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  const json doc = json::parse(slurp(dir / "result.json"));
+  EXPECT_EQ(withoutProvenance(doc), withoutProvenance(u.run.result));
+  EXPECT_TRUE(fs::exists(dir / "series.json"));
+  fs::remove_all(dir);
+}
