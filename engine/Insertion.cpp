@@ -96,6 +96,7 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec) {
       ok = true;
       break;
     }
+    if (!ok && spec.allow_fewer) break;
     if (!ok) {
       std::ostringstream os;
       os << "insert: placed only " << placed << " of " << spec.count
@@ -104,6 +105,59 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec) {
     }
   }
   return first;
+}
+
+std::size_t fillByRounds(Simulation& sim, const InsertionSpec& spec, std::uint64_t settle_steps,
+                         double min_gain, int max_rounds) {
+  std::size_t placed = 0;
+  for (int round = 0; round < max_rounds && placed < spec.count; ++round) {
+    InsertionSpec r = spec;
+    r.count = spec.count - placed;
+    r.allow_fewer = true;
+    r.attempts_per_sphere = std::min<std::size_t>(spec.attempts_per_sphere, 200);
+    const ParticleId first = insertRandom(sim, r);
+    const std::size_t now = sim.nextId() - first;
+    placed += now;
+    if (static_cast<double>(now) < min_gain * static_cast<double>(spec.count)) break;
+    sim.run(settle_steps);
+  }
+  return placed;
+}
+
+namespace {
+double sphereVolume(double r) { return 4.0 / 3.0 * 3.14159265358979323846 * r * r * r; }
+}  // namespace
+
+std::size_t frameFillCount(const FrameFillSpec& spec) {
+  return std::min(spec.count, static_cast<std::size_t>(spec.frame_phi * spec.frame_pore_volume_m3 /
+                                                       sphereVolume(spec.radius_m)));
+}
+
+double frameFillTop(const FrameFillSpec& spec, std::size_t in_frame, double area_m2) {
+  const double rest = static_cast<double>(spec.count - in_frame);
+  return spec.frame_top_m + rest * sphereVolume(spec.radius_m) / (spec.loose_phi * area_m2) + 2.0 * spec.radius_m;
+}
+
+FrameFillResult fillFrameThenAbove(Simulation& sim, const FrameFillSpec& spec) {
+  const Box& box = sim.config().box;
+  FrameFillResult r;
+  InsertionSpec ins;
+  ins.radius_m = spec.radius_m;
+  ins.material = spec.material;
+  ins.region_lo_m = Vec3(box.lo_m.x(), box.lo_m.y(), std::max(box.lo_m.z(), 0.0));
+  ins.region_hi_m = Vec3(box.hi_m.x(), box.hi_m.y(), spec.frame_top_m);
+  ins.count = frameFillCount(spec);
+  if (spec.frame_top_m > ins.region_lo_m.z() && ins.count > 0)
+    r.in_frame = fillByRounds(sim, ins, spec.round_settle_steps);
+  const std::size_t rest = spec.count - r.in_frame;
+  r.top_m = frameFillTop(spec, r.in_frame, box.length(0) * box.length(1));
+  if (rest > 0) {
+    ins.count = rest;
+    ins.region_lo_m.z() = spec.frame_top_m;
+    ins.region_hi_m.z() = r.top_m;
+    insertRandom(sim, ins);
+  }
+  return r;
 }
 
 SettleResult settle(Simulation& sim, const SettleSpec& spec,

@@ -19,6 +19,8 @@ struct InsertionSpec {
   double gap_fraction = 0.0;
   /// Attempts per sphere before giving up.
   std::size_t attempts_per_sphere = 1000;
+  /// Place as many as fit (up to count) instead of failing when a sphere finds no room.
+  bool allow_fewer = false;
 };
 
 /// Random sequential addition with the simulation's Rng: each sphere is placed uniformly in the
@@ -28,6 +30,40 @@ struct InsertionSpec {
 /// could be placed.
 /// @return the id of the first inserted sphere (ids are consecutive)
 ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec);
+
+/// Fills a region that falling spheres cannot reach from above in reasonable time (the pores of
+/// a frame): rounds of random insertion (allow_fewer), each followed by `settle_steps` steps in
+/// which the new spheres drop to the bottom of their pore and make room above them, until
+/// `spec.count` are in or a round adds fewer than `min_gain` of them, or after `max_rounds`.
+/// @return the spheres inserted
+std::size_t fillByRounds(Simulation& sim, const InsertionSpec& spec, std::uint64_t settle_steps,
+                         double min_gain = 0.01, int max_rounds = 40);
+
+/// The paper's fill of a box with a frame: spheres into the frame's pores by rounds
+/// (fillByRounds), up to the count a settled packing of `frame_phi` would hold there, then the
+/// rest at random above the frame at packing fraction `loose_phi` (random insertion stays easy
+/// below ~0.3). Spheres poured from above alone would reach the frame's lower pores only by
+/// intermittent flow through pores of a few diameters, which takes seconds of simulated time.
+struct FrameFillSpec {
+  std::size_t count = 0;
+  double radius_m = 0.0;
+  MaterialIndex material = 0;
+  double frame_top_m = 0.0;        ///< the frame fills z in [box bottom, frame_top]
+  double frame_pore_volume_m3 = 0.0;  ///< its volume less the struts'
+  double frame_phi = 0.58;
+  double loose_phi = 0.25;
+  std::uint64_t round_settle_steps = 0;  ///< steps for a sphere to drop through a pore
+};
+struct FrameFillResult {
+  std::size_t in_frame = 0;  ///< spheres inserted into the frame
+  double top_m = 0.0;        ///< top of the region the rest was inserted in
+};
+FrameFillResult fillFrameThenAbove(Simulation& sim, const FrameFillSpec& spec);
+/// The spheres fillFrameThenAbove puts into the frame at most, and the top of the region above
+/// it for the rest if they all go in (for sizing the box before the fill), over a box of
+/// cross-section `area_m2`.
+std::size_t frameFillCount(const FrameFillSpec& spec);
+double frameFillTop(const FrameFillSpec& spec, std::size_t in_frame, double area_m2);
 
 /// Settling criterion and its limits.
 struct SettleSpec {

@@ -51,6 +51,7 @@ struct Setup {
   double D_m = 0.0, dp_m = 0.0;
   double frame_volume_m3 = 0.0;
   std::size_t particles = 0;
+  FrameFillSpec fill;
   double z_fill_m = 0.0, z_remove_m = 0.0;
   SimulationConfig config;
 };
@@ -116,7 +117,16 @@ Setup buildSetup(const JobSpec& s) {
   if (u.particles > 5000000)
     throw InputError("job spec: " + std::to_string(u.particles) +
                      " spheres (D_over_dp, box and bed_height_mm together) is beyond what one job can run");
-  u.z_fill_m = s.Lz_m + static_cast<double>(u.particles) * V_p / (kFillPhi * area);
+  u.fill.count = u.particles;
+  u.fill.radius_m = r;
+  u.fill.frame_top_m = s.geometry == Geometry::Frame ? s.Lz_m : 0.0;
+  u.fill.frame_pore_volume_m3 = area * s.Lz_m - u.frame_volume_m3;
+  u.fill.frame_phi = kBedPhi;
+  u.fill.loose_phi = kFillPhi;
+  // A sphere drops through a pore (one lattice spacing) in sqrt(2 a / g).
+  u.fill.round_settle_steps = 0;  // set once dt is known, below
+  // The box is sized as if the frame took none (it takes what its pores hold by rounds).
+  u.z_fill_m = frameFillTop(u.fill, 0, area);
   u.z_remove_m = -3.0 * u.dp_m;
 
   SimulationConfig& c = u.config;
@@ -130,6 +140,7 @@ Setup buildSetup(const JobSpec& s) {
   plate.normal = Vec3::UnitZ();
   c.walls = {plate};
   c.dt_s = s.dt_fraction * rayleighTime(r, c.materials[0]);
+  u.fill.round_settle_steps = static_cast<std::uint64_t>(std::sqrt(2.0 * s.spacing_m / kG) / c.dt_s);
   c.skin_m = 0.1 * u.dp_m;
   c.seed = s.packing_seed;
   c.validate();
@@ -231,6 +242,7 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
   double wall_before_s = 0.0;      ///< wall time of earlier sessions
   double particle_steps = 0.0;
   std::uint64_t settle_steps = 0;
+  double fill_top_m = u.z_fill_m;  ///< top of the spheres inserted above the frame
   Measurements m;
   std::unique_ptr<Simulation> sim;
 
@@ -246,24 +258,20 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
     wall_before_s = st.at("wall_s");
     particle_steps = st.at("particle_steps");
     settle_steps = st.at("settle_steps");
+    fill_top_m = st.at("fill_top_m");
     m = Measurements::fromJson(st.at("measurements"));
   } else {
     sim = std::make_unique<Simulation>(u.config, pool);
     sim->setFrame(u.frame, 0);
     progress({.phase = "filling"});
-    InsertionSpec ins;
-    ins.count = u.particles;
-    ins.radius_m = 0.5 * u.dp_m;
-    ins.region_lo_m = Vec3(0.0, 0.0, 0.0);
-    ins.region_hi_m = Vec3(spec.Lx_m, spec.Ly_m, u.z_fill_m);
-    insertRandom(*sim, ins);
+    fill_top_m = fillFrameThenAbove(*sim, u.fill).top_m;
   }
 
   auto state = [&]() {
     const double wall = wall_before_s + std::chrono::duration<double>(Clock::now() - wall_start).count();
     return json{{"version", poreflowVersion()}, {"spec_hash", spec.hash}, {"spec", spec.canonical},
                 {"phase", phase}, {"phase_steps", phase_steps}, {"wall_s", wall},
-                {"particle_steps", particle_steps}, {"settle_steps", settle_steps},
+                {"particle_steps", particle_steps}, {"settle_steps", settle_steps}, {"fill_top_m", fill_top_m},
                 {"measurements", m.toJson()}};
   };
   auto checkpoint = [&] {
@@ -284,7 +292,7 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
 
   // --- settle --------------------------------------------------------------------------------
   if (phase == "settling") {
-    const double t_fall = std::sqrt(2.0 * u.z_fill_m / kG);
+    const double t_fall = std::sqrt(2.0 * fill_top_m / kG);
     const auto min_steps = static_cast<std::uint64_t>(1.2 * t_fall / dt);
     const auto max_steps = min_steps + static_cast<std::uint64_t>(3.0 / dt);
     const std::uint64_t check_every = 1000;

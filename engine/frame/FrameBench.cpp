@@ -1,6 +1,7 @@
 #include "engine/frame/FrameBench.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -13,11 +14,11 @@ namespace poreflow::engine::frame {
 
 namespace {
 /// Bump when the recipe or the engine's physics changes, to invalidate cached beds.
-constexpr int kFrameBedCacheVersion = 2;
+constexpr int kFrameBedCacheVersion = 3;
 
 bool isDefault(const FrameBedSpec& s) {
   const FrameBedSpec d;
-  return s.particles == d.particles && s.fill_top_m == d.fill_top_m;
+  return s.particles == d.particles;
 }
 }  // namespace
 
@@ -48,22 +49,23 @@ std::unique_ptr<Simulation> makeFrameBedStart(ThreadPool& pool, const std::strin
   fs_spec.seed = 1;
   auto sim = std::make_unique<Simulation>(c, pool);
   sim->setFrame(std::make_shared<Frame>(buildVoronoiFrame(fs_spec)), 0);
-  InsertionSpec ins;
-  ins.count = spec.particles;
-  ins.radius_m = 0.5 * kBenchDiameter_m;
-  ins.region_lo_m = Vec3(0.0, 0.0, 0.0);
-  ins.region_hi_m = Vec3(c.box.hi_m.x(), c.box.hi_m.y(), spec.fill_top_m);
-  insertRandom(*sim, ins);
   if (log) log("frame: filling the frame with " + std::to_string(spec.particles) + " spheres" +
                (cached ? " (once; cached in " + path.string() + ")" : ""));
+  // As the experiment fills its box (Insertion.hpp): the pores by rounds, the rest above.
+  FrameFillSpec fill;
+  fill.count = spec.particles;
+  fill.radius_m = 0.5 * kBenchDiameter_m;
+  fill.frame_top_m = fs_spec.box_m.z();
+  fill.frame_pore_volume_m3 = fs_spec.box_m.prod() - sim->frame()->strutVolume_m3();
+  fill.round_settle_steps = static_cast<std::uint64_t>(std::sqrt(2.0 * fs_spec.spacing_z_m / 9.81) / c.dt_s);
+  const FrameFillResult filled = fillFrameThenAbove(*sim, fill);
+  if (log) log("frame: " + std::to_string(filled.in_frame) + " spheres in the frame, the rest above it up to z = " +
+               std::to_string(1e3 * filled.top_m) + " mm");
   SettleSpec settle_spec;
-  // Looser than the bed's 1e-5: spheres that land on the frame percolate into its pores (D/dp ~
-  // 4) by intermittent flow, which takes seconds to stop; for timing a filled frame, 1e-3 (rms
-  // speed ~4% of sqrt(g dp)) is full enough.
-  settle_spec.ke_ratio = 1e-3;
-  settle_spec.min_steps = 60000;  // the top spheres need ~0.13 s (57,000 steps) to land
+  settle_spec.ke_ratio = 1e-5;  // as the bed (BenchCases.cpp): at rest for timing
+  settle_spec.min_steps = 20000;
   settle_spec.check_every = 2000;
-  settle_spec.max_steps = 300000;
+  settle_spec.max_steps = 400000;
   const auto start = std::chrono::steady_clock::now();
   const SettleResult r = settle(*sim, settle_spec, [&](const SettleResult& now) {
     if (!log) return;

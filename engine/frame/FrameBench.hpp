@@ -2,7 +2,8 @@
 /// @file FrameBench.hpp
 /// The "frame" case of `poreflow bench`: the paper's default frame (6 x 3 x 20 mm, 1 mm
 /// spacing, seed 1, periodic in y like the box) filled with the bench's spheres (dp = 0.3 mm,
-/// so D/dp ~ 4), settled on the plate at z = 0, then released by removing the plate. It lives
+/// so D/dp ~ 4) as the experiment fills (fillFrameThenAbove: the pores by rounds, the rest
+/// above), settled on the plate at z = 0, then released by removing the plate. It lives
 /// beside the frame's builder because it needs CGAL; the other cases are in BenchCases.hpp.
 #include <functional>
 #include <memory>
@@ -14,9 +15,6 @@ namespace poreflow::engine::frame {
 
 struct FrameBedSpec {
   std::size_t particles = kBenchParticles;
-  /// Spheres are inserted at random (clear of the frame) up to this height, and fall into it:
-  /// above the frame the region must stay loose enough for random insertion (phi ~ 0.25).
-  double fill_top_m = 88e-3;
 };
 
 /// The box of the frame case: the bench's (walls in x, periodic y, dt, material) but 90 mm tall.

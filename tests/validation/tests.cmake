@@ -6,3 +6,7 @@ include(${CMAKE_CURRENT_LIST_DIR}/bulk.cmake OPTIONAL)
 poreflow_test(test_experiment validation validation/test_experiment.cpp)
 target_link_libraries(test_experiment PRIVATE poreflow_experiment)
 add_dependencies(test_experiment poreflow)
+
+# Opt-in (ctest -L long): the experiment against Eq. 1, Beverloo and the phase diagram's ends.
+poreflow_test(test_experiment_long long validation/test_experiment_long.cpp)
+target_link_libraries(test_experiment_long PRIVATE poreflow_experiment)

@@ -1,0 +1,111 @@
+// Opt-in long validation of the experiment (ctest -L long; several minutes each), at reduced
+// scale: the plate-controlled flow rate against the paper's Eq. 1, the single orifice against
+// Beverloo's law, and the two ends of the phase diagram. Each prints its figures (README
+// "Validation of the experiment").
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "engine/experiment/Experiment.hpp"
+
+using namespace poreflow::engine::experiment;
+using json = nlohmann::json;
+
+namespace {
+
+/// `base` with `extra`'s fields set.
+json with(json base, const json& extra) {
+  base.update(extra);
+  return base;
+}
+
+json run(const json& job) {
+  JobHooks hooks;
+  hooks.progress_every_s = 30.0;
+  hooks.progress = [](const JobProgress& p) {
+    std::fprintf(stderr, "  [%s] t = %.4f s, exits %llu, %zu particles, %.3g p-steps/s\n", p.phase.c_str(),
+                 p.sim_time_s, static_cast<unsigned long long>(p.exits), p.particles, p.particle_steps_per_s);
+  };
+  const JobRun r = runJob(parseJobSpec(job), hooks);
+  EXPECT_TRUE(r.completed);
+  return r.result;
+}
+
+}  // namespace
+
+// Below U0_max the plate carries the whole column down as a plug, so the mass crossing z = 0 per
+// second is what the bed above loses: Q = rho_p phi Lx Ly U0 (Eq. 1) with the bed's phi.
+// Tolerance 5%: the exits come one sphere at a time (about 900 of them here, so the count is
+// good to ~1/900 per layer crossed), phi is measured over the bed above the frame, and the plug is
+// not perfect where the frame shears it.
+TEST(ExperimentLong, PlateControlledFlowFollowsEq1) {
+  for (double U0 : {0.005, 0.01}) {
+    const json r = run(with(json::parse(R"({"D_over_dp": 3.5, "Lz_mm": 3, "bed_height_mm": 3,
+                                            "window": {"t_max_s": 0.3}})"), {{"U0_m_per_s", U0}}));
+    const json& f = r["flow_rate"];
+    const double Q = f["Q_mean_kg_per_s"], Q1 = f["Q_eq1_kg_per_s"];
+    std::fprintf(stderr, "Eq. 1: U0 %.3f m/s: %zu exits, Q %.4g kg/s, rho phi Lx Ly U0 %.4g kg/s (phi %.4f): ratio %.4f\n",
+                 U0, r["exits"]["count"].get<std::size_t>(), Q, Q1, f["bed_phi"].get<double>(), Q / Q1);
+    EXPECT_NEAR(Q / Q1, 1.0, 0.05) << "U0 " << U0;
+  }
+}
+
+// Beverloo: W = C rho_b sqrt(g) (D_o - k dp)^(5/2), so W^(2/5) is linear in D_o; the usual
+// ranges are C 0.55-0.65 and k 1-3 (Nedderman). rho_b = rho_p phi with the bed's phi. The box is
+// 12 x 6 mm so that the largest hole (6 dp = 2.5 mm) stays 1.7 mm from the walls; bed 9 mm.
+TEST(ExperimentLong, OrificeDischargeFollowsBeverloo) {
+  std::vector<double> Do, w25;
+  double dp = 0.0, rho_b = 0.0;
+  for (double ratio : {3.5, 4.25, 5.0, 6.0}) {
+    const json r = run(with(json::parse(R"({"D_over_dp": 3, "Lx_mm": 12, "Lz_mm": 3, "bed_height_mm": 6,
+                                            "geometry": "orifice", "window": {"t_max_s": 0.15}})"),
+                            {{"Do_over_dp", ratio}}));
+    dp = 1e-3 * r["dp_mm"].get<double>();
+    const double W = r["flow_rate"]["Q_mean_kg_per_s"];
+    rho_b = 2000.0 * r["flow_rate"]["bed_phi"].get<double>();
+    Do.push_back(ratio * dp);
+    w25.push_back(std::pow(W, 0.4));
+    std::fprintf(stderr, "Beverloo: D_o = %.2f dp = %.3f mm: %zu exits, W %.4g kg/s, state %s\n", ratio,
+                 1e3 * ratio * dp, r["exits"]["count"].get<std::size_t>(), W, r["state"].get<std::string>().c_str());
+  }
+  // Least squares of W^(2/5) = a (D_o - k dp): slope a = (C rho_b sqrt(g))^(2/5).
+  const double n = static_cast<double>(Do.size());
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+  for (std::size_t i = 0; i < Do.size(); ++i) {
+    sx += Do[i];
+    sy += w25[i];
+    sxx += Do[i] * Do[i];
+    sxy += Do[i] * w25[i];
+    syy += w25[i] * w25[i];
+  }
+  const double a = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  const double b = (sy - a * sx) / n;
+  const double r2 = std::pow(n * sxy - sx * sy, 2) / ((n * sxx - sx * sx) * (n * syy - sy * sy));
+  const double C = std::pow(a, 2.5) / (rho_b * std::sqrt(9.81));
+  const double k = -b / a / dp;
+  std::fprintf(stderr, "Beverloo fit: r^2 %.4f, C %.3f, k %.2f (rho_b %.0f kg/m^3)\n", r2, C, k, rho_b);
+  EXPECT_GT(r2, 0.98);
+  EXPECT_GT(C, 0.45);
+  EXPECT_LT(C, 0.75);
+  EXPECT_GT(k, 0.5);
+  EXPECT_LT(k, 3.5);
+}
+
+// The two ends of the phase diagram at reduced scale: pores of 2 dp arrest the bed; pores of 7 dp
+// let it flow without a clog.
+TEST(ExperimentLong, SmallPoresArrestLargePoresFlow) {
+  const json small = run(json::parse(R"({"D_over_dp": 2.0, "Lz_mm": 3, "bed_height_mm": 3,
+                                         "window": {"t_max_s": 2.0, "arrest_s": 0.2, "arrest_ke_ratio": 1e-4}})"));
+  std::fprintf(stderr, "D/dp 2: %zu exits, ended by %s, state %s\n", small["exits"]["count"].get<std::size_t>(),
+               small["window"]["ended_by"].get<std::string>().c_str(), small["state"].get<std::string>().c_str());
+  EXPECT_EQ(small["window"]["ended_by"], "arrest");
+  EXPECT_EQ(small["state"], "clogged");
+  const json large = run(json::parse(R"({"D_over_dp": 7.0, "Lz_mm": 3, "bed_height_mm": 2,
+                                         "window": {"t_max_s": 0.08}})"));
+  std::fprintf(stderr, "D/dp 7: %zu exits, %zu clogs, state %s, Fr_m %.3f\n", large["exits"]["count"].get<std::size_t>(),
+               large["clogs"]["n_clogs"].get<std::size_t>(), large["state"].get<std::string>().c_str(),
+               large["flow_rate"]["Fr_m"].get<double>());
+  EXPECT_EQ(large["state"], "continuous");
+}
