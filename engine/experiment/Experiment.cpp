@@ -225,6 +225,19 @@ std::uint64_t clogsSoFar(const std::vector<double>& t, const std::optional<doubl
 
 }  // namespace
 
+JobPlan planJob(const JobSpec& spec) {
+  const Setup u = buildSetup(spec);
+  JobPlan p;
+  p.frame = u.frame_info;
+  p.D_m = u.D_m;
+  p.dp_m = u.dp_m;
+  p.dt_s = u.config.dt_s;
+  p.particles = u.particles;
+  p.box_height_m = u.config.box.hi_m.z() - u.config.box.lo_m.z();
+  p.steps_per_simulated_s = 1.0 / u.config.dt_s;
+  return p;
+}
+
 JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<std::string>& resume) {
   const auto wall_start = Clock::now();
   auto progress = [&](JobProgress p) {

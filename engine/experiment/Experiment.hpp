@@ -53,6 +53,17 @@ struct JobRun {
 /// spec, CheckpointError for a damaged one, BlowUpError if the simulation fails.
 JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<std::string>& resume = std::nullopt);
 
+/// What a job will be, before it runs (`poreflow run --plan`): for sizing a sweep.
+struct JobPlan {
+  nlohmann::json frame;         ///< as in the result document
+  double D_m = 0.0, dp_m = 0.0, dt_s = 0.0;
+  std::size_t particles = 0;
+  double box_height_m = 0.0;
+  double steps_per_simulated_s = 0.0;
+};
+/// Builds the frame and sizes the job; runs nothing.
+JobPlan planJob(const JobSpec& spec);
+
 /// The version written into results and checkpoints.
 const char* poreflowVersion();
 

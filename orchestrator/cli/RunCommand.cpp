@@ -63,7 +63,7 @@ std::string clock(double s) {
 
 int runCommand(const Args& args) {
   std::string job_path, out_dir = ".";
-  bool resume = false, quiet = false;
+  bool resume = false, quiet = false, plan = false;
   std::optional<int> threads;
   std::optional<double> progress_every;
   try {
@@ -76,6 +76,7 @@ int runCommand(const Args& args) {
       if (a == "--out") out_dir = value();
       else if (a == "--resume") resume = true;
       else if (a == "--quiet") quiet = true;
+      else if (a == "--plan") plan = true;
       else if (a == "--progress-every") {
         progress_every = numberOption(a, value());
         if (!(*progress_every >= 0.0)) throw InputError("--progress-every must be >= 0 seconds");
@@ -89,7 +90,7 @@ int runCommand(const Args& args) {
       else throw InputError("one job file only (got '" + job_path + "' and '" + a + "')");
     }
     if (job_path.empty())
-      throw InputError("usage: poreflow run JOB.json [--out DIR] [--resume] [--threads T] [--quiet] [--progress-every S]");
+      throw InputError("usage: poreflow run JOB.json [--out DIR] [--resume] [--threads T] [--quiet] [--progress-every S] [--plan]");
   } catch (const InputError& e) {
     std::fprintf(stderr, "poreflow run: %s\n", e.what());
     return 2;
@@ -108,6 +109,22 @@ int runCommand(const Args& args) {
   } catch (const InputError& e) {
     std::fprintf(stderr, "poreflow run: %s\n", e.what());
     return 2;
+  }
+
+  if (plan) {
+    // The job's size without running it: one JSON object on stdout.
+    const JobPlan p = planJob(spec);
+    const nlohmann::json j = {{"spec_hash", spec.hash},
+                              {"frame", p.frame},
+                              {"D_mm", 1e3 * p.D_m},
+                              {"dp_mm", 1e3 * p.dp_m},
+                              {"particles", p.particles},
+                              {"dt_s", p.dt_s},
+                              {"box_height_mm", 1e3 * p.box_height_m},
+                              {"steps_per_simulated_s", p.steps_per_simulated_s},
+                              {"particle_steps_per_simulated_s", p.steps_per_simulated_s * static_cast<double>(p.particles)}};
+    std::printf("%s\n", j.dump().c_str());
+    return 0;
   }
 
   const fs::path dir(out_dir);

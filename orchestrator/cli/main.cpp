@@ -17,10 +17,11 @@ void usage() {
       "  frame [--lx-mm 6 --ly-mm 3 --lz-mm 20 --spacing-mm 1 --seed N --section-mm2 0.0104\n"
       "         --taper 0.6 --periodic-y --samples N --vtk FILE --stl FILE --json]\n"
       "                              build the Voronoi frame, print N_D, V_F, D, V_p\n"
-      "  run JOB.json [--out DIR] [--resume] [--threads T] [--quiet] [--progress-every S]\n"
+      "  run JOB.json [--out DIR] [--resume] [--threads T] [--quiet] [--progress-every S] [--plan]\n"
       "                              run one job (schema/job.schema.json): fill, release, exits,\n"
       "                              clog statistics; DIR gets result.json, series.json and\n"
-      "                              checkpoint.pfjob (SIGINT/SIGTERM checkpoint and stop)\n"
+      "                              checkpoint.pfjob (SIGINT/SIGTERM checkpoint and stop);\n"
+      "                              --plan prints the job's size (particles, dp, dt) only\n"
       "  clogstats FILE|- [--t-c-s X] [--bootstrap N] [--gof-sets N] [--min-tail K] [--seed S]\n"
       "            [--json]          clogs, avalanches, alpha with CI and the flow state of the\n"
       "                              exit times in FILE {\"exit_times\": [s...], ...}\n",

@@ -209,3 +209,40 @@ TEST(Cli, ClogstatsRejectsBadInputWithStatus2) {
   EXPECT_NE(e.out.find("cannot read"), std::string::npos) << e.out;
   fs::remove_all(dir);
 }
+
+TEST(Cli, RunPlanSizesTheJobAndRunRefusesBadJobs) {
+  const fs::path dir = fs::temp_directory_path() / ("poreflow_cli_run_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto write = [&](const char* name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  // --plan: the paper's default job at D/dp 4.5 (the frame built, nothing run).
+  const Result plan = run("run " + write("job.json", R"({"D_over_dp": 4.5})") + " --plan");
+  ASSERT_EQ(plan.status, 0) << plan.out;
+  const auto j = nlohmann::json::parse(plan.out.substr(plan.out.find('{')));
+  EXPECT_EQ(j["frame"]["cells"], 360);
+  EXPECT_NEAR(j["dp_mm"].get<double>(), j["D_mm"].get<double>() / 4.5, 1e-12);
+  // N = 0.58 (6 x 3 x 40 mm^3 - V_F) / (pi dp^3 / 6): ~39,000 spheres.
+  const double dp = j["dp_mm"].get<double>();
+  const double expected = 0.58 * (720.0 - j["frame"]["V_F_mm3"].get<double>()) / (3.14159265358979 * dp * dp * dp / 6.0);
+  EXPECT_NEAR(j["particles"].get<double>(), expected, 1.0);
+  EXPECT_NEAR(j["steps_per_simulated_s"].get<double>() * j["dt_s"].get<double>(), 1.0, 1e-12);
+  EXPECT_EQ(j["spec_hash"].get<std::string>().size(), 16u);
+  // Bad jobs exit 2 with the problem named; nothing is written.
+  const Result broken = run("run " + write("broken.json", R"({"D_over_dp": 4.5,)") + " --out " + (dir / "o1").string());
+  EXPECT_EQ(broken.status, 2);
+  EXPECT_NE(broken.out.find("not valid JSON"), std::string::npos) << broken.out;
+  const Result unknown = run("run " + write("unknown.json", R"({"D_over_dp": 4.5, "mu": 0.2})") + " --out " + (dir / "o2").string());
+  EXPECT_EQ(unknown.status, 2);
+  EXPECT_NE(unknown.out.find("mu: unknown field"), std::string::npos) << unknown.out;
+  const Result negative = run("run " + write("negative.json", R"({"D_over_dp": -4})"));
+  EXPECT_EQ(negative.status, 2);
+  EXPECT_NE(negative.out.find("D_over_dp: must be >= 1.5"), std::string::npos) << negative.out;
+  EXPECT_FALSE(fs::exists(dir / "o1"));
+  EXPECT_FALSE(fs::exists(dir / "o2"));
+  const Result no_ckpt = run("run " + (dir / "job.json").string() + " --resume --out " + (dir / "o3").string());
+  EXPECT_EQ(no_ckpt.status, 2);
+  EXPECT_NE(no_ckpt.out.find("no checkpoint"), std::string::npos) << no_ckpt.out;
+  fs::remove_all(dir);
+}
