@@ -14,7 +14,7 @@ namespace poreflow::engine::frame {
 
 namespace {
 /// Bump when the recipe or the engine's physics changes, to invalidate cached beds.
-constexpr int kFrameBedCacheVersion = 3;
+constexpr int kFrameBedCacheVersion = 4;
 
 bool isDefault(const FrameBedSpec& s) {
   const FrameBedSpec d;

@@ -42,6 +42,14 @@ std::optional<FrameTouch> touchStrut(const Strut& s, const Vec3& c, double r) {
     best = FrameTouch{r - gap, (n_t * u + n_rho * e_rho).normalized(), std::sqrt(across * r)};
     best_gap = gap;
   }
+  // Inside a tapered strut near its middle, the waist is a convex corner of the profile: a
+  // point there projects beyond the end of both segments, and its nearest surface point is the
+  // waist circle itself, in the radial direction.
+  if (!best && s.mid_radius_m < s.end_radius_m && rho < s.radiusAt(t, length)) {
+    const double gap = -std::hypot(t - half, rho - s.mid_radius_m);
+    const double across = 1.0 / (1.0 / r + 1.0 / s.mid_radius_m);
+    best = FrameTouch{r - gap, e_rho, std::sqrt(across * r)};
+  }
   return best;
 }
 

@@ -66,6 +66,20 @@ TEST(FrameContact, TouchGeometryMatchesClosedForms) {
   // the distance to the surface is (rho - r_mid) cos(alpha).
   const double cos_alpha = 0.5e-3 / std::hypot(0.5e-3, 0.015e-3);
   EXPECT_NEAR(m->overlap_m, kR - (kR - gap) * cos_alpha, 1e-15);
+  // A centre inside the strut is always touched (a blow-up found it: near the waist both cones'
+  // projections miss their segments and the waist circle is the nearest surface). Scanned along
+  // the axis at 0.4 r_mid from it, the overlap is r + (the depth below the surface), which
+  // never exceeds r + r_mid and, at the waist, is r + 0.6 r_mid exactly.
+  for (double x = 0.07e-3; x < 0.93e-3; x += 0.0005e-3) {
+    const auto in = touchStrut(taper, Vec3(x, 0.4 * 0.05e-3, 0), kR);
+    ASSERT_TRUE(in.has_value()) << "x = " << x;
+    EXPECT_GT(in->overlap_m, kR);
+    EXPECT_LT(in->overlap_m, kR + 0.065e-3);
+    EXPECT_GT(in->normal.y(), 0.99);  // outwards, nearly radial
+  }
+  const auto waist = touchStrut(taper, Vec3(0.5e-3 + 1e-9, 0.4 * 0.05e-3, 0), kR);
+  ASSERT_TRUE(waist.has_value());
+  EXPECT_NEAR(waist->overlap_m, kR + 0.6 * 0.05e-3, 1e-12);
   const auto node = touchNode({Vec3::Zero(), kRho}, Vec3(0, 0, kRho + kR - gap), kR);
   ASSERT_TRUE(node.has_value());
   EXPECT_NEAR(node->overlap_m, gap, 1e-15);
