@@ -2,7 +2,9 @@
 // paper's Appendix A, the Monte Carlo against exact volumes, bad parameters, mesh output.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <numeric>
@@ -262,4 +264,51 @@ TEST(FrameGrid, FindsEveryPartASphereTouchesAndNothingFarAway) {
     }
   }
   EXPECT_GT(touching, 500);  // the check saw many contacts
+}
+
+// The Monte Carlo frame volume against the analytic volume of the struts less their overlaps, on
+// a frame where the overlaps have closed forms: a cubic lattice (5 x 5 x 5 nodes, 1 mm apart) of
+// straight struts of radius r with a node sphere of radius r at every vertex. A strut's end
+// inside its node is a half ball; two perpendicular struts leaving a node overlap, outside its
+// ball, in a quarter of Steinmetz's bicylinder less the ball's quarter, (16/3 - 4 pi/3) r^3 / 4;
+// three mutually perpendicular ones, in an octant of the tricylinder less the ball's octant,
+// (8 (2 - sqrt 2) - 4 pi/3) r^3 / 8 (inclusion-exclusion: pairs out, triples back in).
+// The Voronoi frame's joints have no such closed form; there the test above holds the Monte
+// Carlo V_F against the nominal S x L.
+TEST(FrameVolume, MonteCarloVolumeOfALatticeFrameMatchesTheAnalyticVolume) {
+  const double a = 1e-3, r = 0.0575e-3;  // r: the paper's mean section 0.0104 mm^2
+  const int n = 5;
+  Frame f;
+  f.lo_m = Vec3::Zero();
+  f.hi_m = Vec3::Constant(n * a);
+  auto node = [&](int i, int j, int k) { return Vec3((i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a); };
+  std::vector<std::array<int, 3>> directions;  // per node: which axes carry a strut, + and -
+  double pairs = 0, triples = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        f.nodes.push_back({node(i, j, k), r});
+        f.seeds_m.push_back(node(i, j, k));
+        f.cell_volumes_m3.push_back(a * a * a);
+        if (i + 1 < n) f.struts.push_back({node(i, j, k), node(i + 1, j, k), r, r});
+        if (j + 1 < n) f.struts.push_back({node(i, j, k), node(i, j + 1, k), r, r});
+        if (k + 1 < n) f.struts.push_back({node(i, j, k), node(i, j, k + 1), r, r});
+        // Half-struts at this node along each axis: c[axis] in {1, 2} (one or both senses).
+        const int c[3] = {(i > 0) + (i + 1 < n), (j > 0) + (j + 1 < n), (k > 0) + (k + 1 < n)};
+        pairs += c[0] * c[1] + c[1] * c[2] + c[0] * c[2];  // perpendicular pairs
+        triples += c[0] * c[1] * c[2];                       // mutually perpendicular triples
+      }
+  const double pi = 3.14159265358979323846, r3 = r * r * r;
+  const double pair_overlap = (16.0 / 3.0 - 4.0 * pi / 3.0) / 4.0 * r3;
+  const double triple_overlap = (8.0 * (2.0 - std::sqrt(2.0)) - 4.0 * pi / 3.0) / 8.0 * r3;
+  const double analytic = static_cast<double>(f.nodes.size()) * 4.0 / 3.0 * pi * r3 +
+                          static_cast<double>(f.struts.size()) * (pi * r * r * a - 2.0 * (2.0 / 3.0) * pi * r3) -
+                          pairs * pair_overlap + triples * triple_overlap;
+  const FrameVolumes v = measureFrameVolumes(f, 16000000, 11);
+  const double without_overlaps = analytic + pairs * pair_overlap - triples * triple_overlap;
+  std::printf("lattice frame: V_F Monte Carlo %.5f +- %.5f mm^3, analytic %.5f mm^3 (%.5f without the joints' overlaps)\n",
+              1e9 * v.frame_m3, 1e9 * v.frame_stderr_m3, 1e9 * analytic, 1e9 * without_overlaps);
+  // Within 3 standard errors (0.16% here); leaving out the overlaps would be ~10 errors off.
+  EXPECT_NEAR(v.frame_m3, analytic, 3.0 * v.frame_stderr_m3);
+  EXPECT_GT(std::abs(without_overlaps - analytic), 5.0 * v.frame_stderr_m3);  // the test can tell
 }
