@@ -349,6 +349,9 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
   std::uint64_t clogs_now = clogsSoFar(m.exit_times_s, spec.t_c_s);
   // The clog count (for progress and the target) is taken every 1% of the window, on a grid of
   // steps, so that a resumed job stops where an unbroken one does.
+  // The ETA from this session's flowing rate alone (the fill and the settling were slower).
+  const auto flow_wall_start = Clock::now();
+  const double flow_t_start = sim->time() - m.release_time_s;
   const std::uint64_t count_every = std::max<std::uint64_t>(
       1, static_cast<std::uint64_t>(0.01 * spec.t_max_s / (static_cast<double>(kSampleEvery) * dt)));
   for (;;) {
@@ -419,7 +422,8 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
       const auto from = std::lower_bound(m.exit_times_s.begin(), m.exit_times_s.end(), t_now - span);
       const double mass = sim->particles().size() ? sim->particles().mass[0] : 0.0;
       const double q = static_cast<double>(m.exit_times_s.end() - from) * mass / std::min(span, std::max(t_now, dt));
-      const double sim_rate = t_now > 0 ? t_now / (wall_before_s + std::chrono::duration<double>(Clock::now() - wall_start).count()) : 0.0;
+      const double flow_wall = std::chrono::duration<double>(Clock::now() - flow_wall_start).count();
+      const double sim_rate = flow_wall > 0 && t_now > flow_t_start ? (t_now - flow_t_start) / flow_wall : 0.0;
       progress({.phase = "flowing", .sim_time_s = t_now, .target_s = spec.t_max_s,
                 .exits = m.exit_times_s.size(), .clogs = clogs_now, .Q_kg_per_s = q,
                 .particles = sim->particles().size(), .particle_steps_per_s = rate(),

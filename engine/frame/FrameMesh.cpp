@@ -127,6 +127,19 @@ TriangleMesh frameSurface(const Frame& frame, int segments, int sphere_levels) {
   return m;
 }
 
+void wrapPeriodicY(TriangleMesh& mesh, double lo_y, double hi_y) {
+  const double ly = hi_y - lo_y;
+  for (auto& t : mesh.triangles) {
+    const double cy = (mesh.points[t[0]].y() + mesh.points[t[1]].y() + mesh.points[t[2]].y()) / 3.0;
+    const double shift = cy >= hi_y ? -ly : cy < lo_y ? ly : 0.0;
+    if (shift == 0.0) continue;
+    for (auto& v : t) {  // its own copies: the points may be shared with unmoved triangles
+      mesh.points.push_back(mesh.points[v] + Vec3(0.0, shift, 0.0));
+      v = static_cast<std::uint32_t>(mesh.points.size() - 1);
+    }
+  }
+}
+
 void writeStl(const TriangleMesh& mesh, const std::string& path, const std::string& solid_name) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) throw std::runtime_error("cannot write STL file '" + path + "'");

@@ -20,6 +20,10 @@ struct TriangleMesh {
 
 TriangleMesh frameSurface(const Frame& frame, int segments = 8, int sphere_levels = 2);
 
+/// Moves each triangle whose centroid lies beyond [lo_y, hi_y) by -+(hi_y - lo_y), so that it
+/// lies in the periodic box as codes that assign elements by their centroid (LIGGGHTS) need.
+void wrapPeriodicY(TriangleMesh& mesh, double lo_y, double hi_y);
+
 /// Both throw std::runtime_error naming the file when it cannot be written.
 void writeStl(const TriangleMesh& mesh, const std::string& path, const std::string& solid_name = "frame");
 void writeVtk(const TriangleMesh& mesh, const std::string& path);
