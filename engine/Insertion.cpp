@@ -108,7 +108,7 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec) {
 }
 
 std::size_t fillByRounds(Simulation& sim, const InsertionSpec& spec, std::uint64_t settle_steps,
-                         double min_gain, int max_rounds) {
+                         double min_gain, int max_rounds, double* particle_steps) {
   std::size_t placed = 0;
   for (int round = 0; round < max_rounds && placed < spec.count; ++round) {
     InsertionSpec r = spec;
@@ -120,6 +120,7 @@ std::size_t fillByRounds(Simulation& sim, const InsertionSpec& spec, std::uint64
     placed += now;
     if (static_cast<double>(now) < min_gain * static_cast<double>(spec.count)) break;
     sim.run(settle_steps);
+    if (particle_steps) *particle_steps += static_cast<double>(sim.particles().size() * settle_steps);
   }
   return placed;
 }
@@ -148,7 +149,7 @@ FrameFillResult fillFrameThenAbove(Simulation& sim, const FrameFillSpec& spec) {
   ins.region_hi_m = Vec3(box.hi_m.x(), box.hi_m.y(), spec.frame_top_m);
   ins.count = frameFillCount(spec);
   if (spec.frame_top_m > ins.region_lo_m.z() && ins.count > 0)
-    r.in_frame = fillByRounds(sim, ins, spec.round_settle_steps);
+    r.in_frame = fillByRounds(sim, ins, spec.round_settle_steps, 0.01, 40, &r.particle_steps);
   const std::size_t rest = spec.count - r.in_frame;
   r.top_m = frameFillTop(spec, r.in_frame, box.length(0) * box.length(1));
   if (rest > 0) {

@@ -35,9 +35,10 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec);
 /// a frame): rounds of random insertion (allow_fewer), each followed by `settle_steps` steps in
 /// which the new spheres drop to the bottom of their pore and make room above them, until
 /// `spec.count` are in or a round adds fewer than `min_gain` of them, or after `max_rounds`.
-/// @return the spheres inserted
+/// @return the spheres inserted; `particle_steps`, if given, is increased by the rounds' steps
+/// times the spheres present
 std::size_t fillByRounds(Simulation& sim, const InsertionSpec& spec, std::uint64_t settle_steps,
-                         double min_gain = 0.01, int max_rounds = 40);
+                         double min_gain = 0.01, int max_rounds = 40, double* particle_steps = nullptr);
 
 /// The paper's fill of a box with a frame: spheres into the frame's pores by rounds
 /// (fillByRounds), up to the count a settled packing of `frame_phi` would hold there, then the
@@ -57,6 +58,7 @@ struct FrameFillSpec {
 struct FrameFillResult {
   std::size_t in_frame = 0;  ///< spheres inserted into the frame
   double top_m = 0.0;        ///< top of the region the rest was inserted in
+  double particle_steps = 0.0;  ///< of the rounds' settling
 };
 FrameFillResult fillFrameThenAbove(Simulation& sim, const FrameFillSpec& spec);
 /// The spheres fillFrameThenAbove puts into the frame at most, and the top of the region above

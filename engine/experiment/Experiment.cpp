@@ -277,7 +277,9 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
     sim = std::make_unique<Simulation>(u.config, pool);
     sim->setFrame(u.frame, 0);
     progress({.phase = "filling"});
-    fill_top_m = fillFrameThenAbove(*sim, u.fill).top_m;
+    const FrameFillResult filled = fillFrameThenAbove(*sim, u.fill);
+    fill_top_m = filled.top_m;
+    particle_steps += filled.particle_steps;
   }
 
   auto state = [&]() {
