@@ -377,21 +377,25 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
         gone[i] = p.z[i] < u.z_remove_m;
         n_gone += gone[i];
       }
-      if (n_gone > 0) {
-        sim->removeParticles(gone);
+      if (n_gone > 0) sim->removeParticles(gone);
+      const std::uint64_t want = n_gone + m.pending_reinsert;
+      if (want > 0) {
         const double r = 0.5 * u.dp_m;
         // At least 2 dp deep: the spheres of the last batches are still falling through it.
-        const double layer = std::max(4.0 * r, static_cast<double>(n_gone) * 4.0 / 3.0 * kPi * r * r * r /
+        const double layer = std::max(4.0 * r, static_cast<double>(want) * 4.0 / 3.0 * kPi * r * r * r /
                                                    (kFillPhi * spec.Lx_m * spec.Ly_m));
         InsertionSpec ins;
-        ins.count = n_gone;
+        ins.count = want;
         ins.radius_m = r;
+        ins.allow_fewer = true;  // what finds no room waits for the next batch
         // Above the bed's surface at the release (the bed sinks as it drains, so they land on
         // it), in a layer loose enough for random insertion; the box was made tall enough.
         ins.region_lo_m = Vec3(0.0, 0.0, m.bed_top_m + r);
         ins.region_hi_m = Vec3(spec.Lx_m, spec.Ly_m, m.bed_top_m + 3.0 * r + layer);
-        insertRandom(*sim, ins);
-        m.reinserted += n_gone;
+        const ParticleId first = insertRandom(*sim, ins);
+        const std::uint64_t placed = sim->nextId() - first;
+        m.reinserted += placed;
+        m.pending_reinsert = want - placed;
         z_before.assign(sim->particles().z.begin(), sim->particles().z.end());
       }
       sampleNearOutlet(*sim, slab_m, m.near_outlet);

@@ -22,6 +22,7 @@ json Measurements::toJson() const {
           {"exit_ids", exit_ids},
           {"exited", ids},
           {"reinserted", reinserted},
+          {"pending_reinsert", pending_reinsert},
           {"near_outlet",
            {{"samples", n.samples},
             {"particle_count", n.particle_count},
@@ -42,6 +43,7 @@ Measurements Measurements::fromJson(const json& j) {
   m.exit_ids = j.at("exit_ids").get<std::vector<ParticleId>>();
   for (ParticleId id : j.at("exited").get<std::vector<ParticleId>>()) m.exited.insert(id);
   m.reinserted = j.at("reinserted");
+  m.pending_reinsert = j.at("pending_reinsert");
   const json& n = j.at("near_outlet");
   m.near_outlet.samples = n.at("samples");
   m.near_outlet.particle_count = n.at("particle_count");

@@ -131,6 +131,7 @@ json buildResultDocument(const ResultInputs& in) {
   doc["exits"] = {{"count", m.exit_times_s.size()},
                   {"times_s", m.exit_times_s},
                   {"reinserted", m.reinserted},
+                  {"reinsert_pending", m.pending_reinsert},
                   {"Q_bin_s", bin},
                   {"Q_kg_per_s", binnedFlow(m.exit_times_s, T, bin, in.particle_mass_kg)}};
   doc["clogs"] = json::parse(toJson(cs).dump());

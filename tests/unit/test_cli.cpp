@@ -80,7 +80,7 @@ TEST(Cli, BadSceneGetsANamedErrorAndStatus2) {
 TEST(Cli, BenchRejectsBadOptions) {
   const Result r = run("bench --case nope");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.out.find("bed, pour or orifice"), std::string::npos);
+  EXPECT_NE(r.out.find("bed, pour, orifice or frame"), std::string::npos) << r.out;
   const Result t = run("bench --case pour --threads two");
   EXPECT_EQ(t.status, 2);
   EXPECT_NE(t.out.find("--threads expects an integer, got 'two'"), std::string::npos) << t.out;

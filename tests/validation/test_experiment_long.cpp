@@ -55,15 +55,14 @@ TEST(ExperimentLong, PlateControlledFlowFollowsEq1) {
 }
 
 // Beverloo: W = C rho_b sqrt(g) (D_o - k dp)^(5/2), so W^(2/5) is linear in D_o; the usual
-// ranges are C 0.55-0.65 and k 1-3 (Nedderman). rho_b = rho_p phi with the bed's phi. The box is
-// 12 x 6 mm so that the largest hole (6 dp = 2.5 mm) stays 1.7 mm from the walls; bed 9 mm.
-// DISABLED: not yet run to completion (four jobs of ~10,000 spheres, ~40 min on this machine);
-// its tolerances are untested. Run it with --gtest_also_run_disabled_tests.
-TEST(ExperimentLong, DISABLED_OrificeDischargeFollowsBeverloo) {
+// ranges are C 0.55-0.65 and k 1-3 (Nedderman). rho_b = rho_p phi with the bed's phi. Holes of
+// 5-8 dp (a single orifice clogs below ~5 dp); dp = 0.49 mm (D/dp 2.5), so that the 12 x 6 mm
+// box keeps the largest hole (3.9 mm) 1 mm from the walls; bed 7 mm, ~4,700 spheres.
+TEST(ExperimentLong, OrificeDischargeFollowsBeverloo) {
   std::vector<double> Do, w25;
   double dp = 0.0, rho_b = 0.0;
-  for (double ratio : {3.5, 4.25, 5.0, 6.0}) {
-    const json r = run(with(json::parse(R"({"D_over_dp": 3, "Lx_mm": 12, "Lz_mm": 3, "bed_height_mm": 6,
+  for (double ratio : {5.0, 6.0, 7.0, 8.0}) {
+    const json r = run(with(json::parse(R"({"D_over_dp": 2.5, "Lx_mm": 12, "Lz_mm": 3, "bed_height_mm": 4,
                                             "geometry": "orifice", "window": {"t_max_s": 0.15}})"),
                             {{"Do_over_dp", ratio}}));
     dp = 1e-3 * r["dp_mm"].get<double>();
