@@ -388,10 +388,11 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
         ins.count = want;
         ins.radius_m = r;
         ins.allow_fewer = true;  // what finds no room waits for the next batch
-        // Above the bed's surface at the release (the bed sinks as it drains, so they land on
-        // it), in a layer loose enough for random insertion; the box was made tall enough.
-        ins.region_lo_m = Vec3(0.0, 0.0, m.bed_top_m + r);
-        ins.region_hi_m = Vec3(spec.Lx_m, spec.Ly_m, m.bed_top_m + 3.0 * r + layer);
+        // From 2 dp above the highest sphere at the release (the spheres of earlier batches lie
+        // on the bed's surface below), in a layer loose enough for random insertion; the box was
+        // made tall enough.
+        ins.region_lo_m = Vec3(0.0, 0.0, m.bed_top_m + 3.0 * r);
+        ins.region_hi_m = Vec3(spec.Lx_m, spec.Ly_m, m.bed_top_m + 5.0 * r + layer);
         const ParticleId first = insertRandom(*sim, ins);
         const std::uint64_t placed = sim->nextId() - first;
         m.reinserted += placed;
