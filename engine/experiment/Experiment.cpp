@@ -381,8 +381,9 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
       const std::uint64_t want = n_gone + m.pending_reinsert;
       if (want > 0) {
         const double r = 0.5 * u.dp_m;
-        // At least 2 dp deep: the spheres of the last batches are still falling through it.
-        const double layer = std::max(4.0 * r, static_cast<double>(want) * 4.0 / 3.0 * kPi * r * r * r /
+        // At least 4 dp deep: the spheres of the last batches, inserted at rest, are still
+        // falling through it (2 dp left 5% of the spheres pending at D/dp 5, U0 0.01 m/s).
+        const double layer = std::max(8.0 * r, static_cast<double>(want) * 4.0 / 3.0 * kPi * r * r * r /
                                                    (kFillPhi * spec.Lx_m * spec.Ly_m));
         InsertionSpec ins;
         ins.count = want;

@@ -50,8 +50,10 @@ TEST(ExperimentLong, PlateControlledFlowFollowsEq1) {
                                             "window": {"t_max_s": 0.3}})"), {{"U0_m_per_s", U0}}));
     const json& f = r["flow_rate"];
     const double Q = f["Q_mean_kg_per_s"], Q1 = f["Q_eq1_kg_per_s"];
-    std::fprintf(stderr, "Eq. 1: U0 %.3f m/s: %zu exits, Q %.4g kg/s, rho phi Lx Ly U0 %.4g kg/s (phi %.4f): ratio %.4f\n",
-                 U0, r["exits"]["count"].get<std::size_t>(), Q, Q1, f["bed_phi"].get<double>(), Q / Q1);
+    std::fprintf(stderr, "Eq. 1: U0 %.3f m/s: %zu exits, Q %.4g kg/s, rho phi Lx Ly U0 %.4g kg/s (phi %.4f): ratio %.4f;"
+                 " near the outlet phi %.4f; %zu re-insertions pending\n",
+                 U0, r["exits"]["count"].get<std::size_t>(), Q, Q1, f["bed_phi"].get<double>(), Q / Q1,
+                 r["near_outlet"]["phi"].get<double>(), r["exits"]["reinsert_pending"].get<std::size_t>());
     EXPECT_NEAR(Q / Q1, 1.0, 0.05) << "U0 " << U0;
   }
 }
