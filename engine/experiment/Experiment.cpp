@@ -127,7 +127,10 @@ Setup buildSetup(const JobSpec& s) {
   u.fill.round_settle_steps = 0;  // set once dt is known, below
   // The box is sized as if the frame took none (it takes what its pores hold by rounds).
   u.z_fill_m = frameFillTop(u.fill, 0, area);
-  u.z_remove_m = -3.0 * u.dp_m;
+  // Open: spheres are removed 3 dp below the outlet and re-inserted on top. With a plate speed the
+  // exited spheres ride the plate down and hold the column above them, so they stay: the removal
+  // plane lies below the plate's last position, and the exits themselves are re-inserted on top.
+  u.z_remove_m = -3.0 * u.dp_m - (s.U0_m_per_s ? *s.U0_m_per_s * s.t_max_s : 0.0);
 
   SimulationConfig& c = u.config;
   c.materials = {particleMaterial(s)};
@@ -378,7 +381,11 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
         n_gone += gone[i];
       }
       if (n_gone > 0) sim->removeParticles(gone);
-      const std::uint64_t want = n_gone + m.pending_reinsert;
+      std::uint64_t want = n_gone + m.pending_reinsert;
+      if (spec.U0_m_per_s) {  // plate-controlled: as many as exited, to keep the bed's height
+        want += m.exit_times_s.size() - m.exits_reinserted;
+        m.exits_reinserted = m.exit_times_s.size();
+      }
       if (want > 0) {
         const double r = 0.5 * u.dp_m;
         // At least 4 dp deep: the spheres of the last batches, inserted at rest, are still

@@ -23,6 +23,7 @@ json Measurements::toJson() const {
           {"exited", ids},
           {"reinserted", reinserted},
           {"pending_reinsert", pending_reinsert},
+          {"exits_reinserted", exits_reinserted},
           {"near_outlet",
            {{"samples", n.samples},
             {"particle_count", n.particle_count},
@@ -44,6 +45,7 @@ Measurements Measurements::fromJson(const json& j) {
   for (ParticleId id : j.at("exited").get<std::vector<ParticleId>>()) m.exited.insert(id);
   m.reinserted = j.at("reinserted");
   m.pending_reinsert = j.at("pending_reinsert");
+  m.exits_reinserted = j.at("exits_reinserted");
   const json& n = j.at("near_outlet");
   m.near_outlet.samples = n.at("samples");
   m.near_outlet.particle_count = n.at("particle_count");

@@ -33,6 +33,8 @@ struct Measurements {
   /// Removed spheres not yet re-inserted: the layer above the bed had no room for them (the
   /// spheres of the last batches still lie there); they go in with the next batch.
   std::uint64_t pending_reinsert = 0;
+  /// With a plate speed: the exits already matched by a re-insertion on top.
+  std::uint64_t exits_reinserted = 0;
   NearOutletSums near_outlet;
   std::vector<double> ke_times_s, ke_mean_J;  ///< mean kinetic energy per particle, sampled
   double bed_phi_sum = 0.0;                   ///< packing fraction of the bed above the frame

@@ -48,7 +48,7 @@ TEST(JobSpec, DefaultsAreThePapers) {
   const JobSpec wide = parseJobSpec({{"D_over_dp", 4.0}, {"Lx_mm", 12}});
   EXPECT_DOUBLE_EQ(wide.Ly_m, 6e-3);
   const JobSpec plate = parseJobSpec({{"D_over_dp", 4.0}, {"U0_m_per_s", 0.05}, {"t_c_s", 0.01},
-                                      {"geometry", "orifice"}, {"Do_over_dp", 4.5}});
+                                      {"geometry", "orifice"}, {"Do_over_dp", 4.5}, {"window", {{"t_max_s", 0.5}}}});
   EXPECT_EQ(*plate.U0_m_per_s, 0.05);
   EXPECT_EQ(*plate.t_c_s, 0.01);
   EXPECT_EQ(plate.Do_over_dp, 4.5);
@@ -92,6 +92,7 @@ TEST(JobSpec, BadSpecsNameTheField) {
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"Do_over_dp", 5}}).find("Do_over_dp: only for geometry"), std::string::npos);
   EXPECT_NE(errorOf({{"D_over_dp", 2}, {"geometry", "orifice"}, {"Do_over_dp", 20}}).find("must fit in the box"),
             std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"U0_m_per_s", 0.05}}).find("more than 50 mm"), std::string::npos);
   // Several problems are all listed.
   const std::string many = errorOf({{"D_over_dp", 0}, {"mu_s", -1}});
   EXPECT_NE(many.find("D_over_dp"), std::string::npos);
