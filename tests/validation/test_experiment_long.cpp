@@ -40,12 +40,10 @@ json run(const json& job) {
 // D/dp = 5 flows continuously (the paper's Fig. 4a is for such pores); at D/dp = 3.5 the flow
 // through this frame is intermittent and its gravity-limited rate, ~3.7e-5 kg/s, is below Eq. 1's
 // already at U0 = 0.005 m/s (measured: ratios 0.36 and 0.11 at 0.005 and 0.01 m/s).
-// U0 must stay below U0_max: in this 3 mm frame under a 2 mm bed the gravity-limited rate at
-// D/dp 5 is ~1.5e-4 kg/s (measured: 1.54e-4 at U0 = 0.01 and 1.40e-4 at 0.015 m/s, ratios 0.78
-// and 0.47), so U0_max ~ 0.0076 m/s. And the spheres cross z = 0 layer by layer, so the window
-// must hold many layers: the window moves the plate 12 dp (1.47 s at 0.002, 0.73 s at 0.004 m/s;
-// about an hour in all on this machine). Tolerance 5%: half a layer of 12, phi measured over the
-// bed above the frame, and a plug that the frame shears.
+// U0 must stay below U0_max, and the spheres cross z = 0 layer by layer, so the window must hold
+// many layers: it moves the plate 12 dp (1.47 s at 0.002, 0.73 s at 0.004 m/s; about an hour in
+// all on this machine). Tolerance 5%: half a layer of 12, phi measured over the bed above the
+// frame, and a plug that the frame shears.
 TEST(ExperimentLong, PlateControlledFlowFollowsEq1) {
   for (double U0 : {0.002, 0.004}) {
     const double window_s = 12.0 * 0.244e-3 / U0;  // dp = D / 5, D ~ 1.22 mm
