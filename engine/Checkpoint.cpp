@@ -7,8 +7,10 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 
 #include "engine/Error.hpp"
+#include "engine/Fnv1a.hpp"
 
 namespace poreflow::engine {
 
@@ -16,14 +18,7 @@ namespace {
 
 constexpr char kMagic[8] = {'P', 'F', 'C', 'K', 'P', 'T', '\0', '\n'};
 
-std::uint64_t fnv1a(const char* data, std::size_t n) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(data[i]);
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
+std::uint64_t fnv1a(const char* data, std::size_t n) { return fnv1a64(std::string_view(data, n)); }
 
 class Writer {
  public:
@@ -262,8 +257,9 @@ std::string checkpointBytes(const Simulation& sim) {
   return out;
 }
 
-void saveCheckpoint(const Simulation& sim, const std::string& path) {
-  const std::string bytes = checkpointBytes(sim);
+void saveCheckpoint(const Simulation& sim, const std::string& path) { writeFileAtomically(path, checkpointBytes(sim)); }
+
+void writeFileAtomically(const std::string& path, const std::string& bytes) {
   const std::string tmp = path + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd < 0) throw CheckpointError("cannot create " + tmp + ": " + std::strerror(errno));

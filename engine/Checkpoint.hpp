@@ -28,6 +28,10 @@ std::string checkpointBytes(const Simulation& sim);
 /// Writes checkpointBytes(sim) to path atomically. Throws CheckpointError on I/O failure.
 void saveCheckpoint(const Simulation& sim, const std::string& path);
 
+/// Writes bytes to "<path>.tmp", fsync's it and renames it over path, so a crash leaves the old
+/// file or the new one. Throws CheckpointError naming the file on I/O failure.
+void writeFileAtomically(const std::string& path, const std::string& bytes);
+
 /// Reads a checkpoint; throws CheckpointError naming the problem (missing file, bad magic,
 /// unknown version, truncation, checksum mismatch, inconsistent contents).
 std::unique_ptr<Simulation> loadCheckpoint(const std::string& path, ThreadPool& pool);

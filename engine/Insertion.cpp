@@ -57,9 +57,15 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec) {
     return false;
   };
   // The frame, if any: a sphere must not start inside a strut (it would be shot out).
+  // The simulation's grid serves when it reaches this far (re-insertion during a run); else one
+  // is built for this call.
   const frame::Frame* frame_parts = sim.frame();
-  std::unique_ptr<frame::FrameGrid> frame_grid;
-  if (frame_parts) frame_grid = std::make_unique<frame::FrameGrid>(*frame_parts, std::max(4.0 * r, 0.5e-3), r);
+  std::unique_ptr<frame::FrameGrid> own_grid;
+  const frame::FrameGrid* frame_grid = frame_parts ? sim.frameGridCovering(r) : nullptr;
+  if (frame_parts && !frame_grid) {
+    own_grid = std::make_unique<frame::FrameGrid>(*frame_parts, std::max(4.0 * r, 0.5e-3), r);
+    frame_grid = own_grid.get();
+  }
   auto free = [&](const Vec3& q) {
     if (overlapsWall(q)) return false;
     if (frame_grid && frame::sphereOverlapsFrame(*frame_parts, *frame_grid, q, r)) return false;

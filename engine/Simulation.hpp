@@ -86,6 +86,11 @@ class Simulation {
   void setFrame(std::shared_ptr<const frame::Frame> frame, MaterialIndex material);
   const frame::Frame* frame() const { return m_frame.get(); }
   const std::shared_ptr<const frame::Frame>& sharedFrame() const { return m_frame; }
+  /// The frame's grid if one is built that lists every part within `reach` of each cell (the
+  /// neighbour build makes one for the largest radius plus a skin), else null.
+  const frame::FrameGrid* frameGridCovering(double reach) const {
+    return m_frame_grid && reach <= m_frame_grid_margin_m ? m_frame_grid.get() : nullptr;
+  }
   /// Contacts of particle i with the frame at the last force evaluation.
   int frameContactCount(ParticleIndex i) const;
 

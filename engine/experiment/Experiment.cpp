@@ -8,6 +8,7 @@
 
 #include "engine/Checkpoint.hpp"
 #include "engine/Error.hpp"
+#include "engine/Fnv1a.hpp"
 #include "engine/Insertion.hpp"
 #include "engine/ThreadPool.hpp"
 #include "engine/TimeStep.hpp"

@@ -3,20 +3,12 @@
 #include <cstdio>
 
 #include "engine/Error.hpp"
+#include "engine/Fnv1a.hpp"
 #include "engine/experiment/JsonSchema.hpp"
 
 namespace poreflow::engine::experiment {
 
 using json = nlohmann::json;
-
-std::uint64_t fnv1a64(std::string_view bytes) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
 
 std::string fnv1a64Hex(std::string_view text) {
   char buf[17];

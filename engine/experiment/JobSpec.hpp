@@ -52,8 +52,7 @@ struct JobSpec {
 /// by its field path ("window.t_max_s: must be > 0 (got -1)").
 JobSpec parseJobSpec(const nlohmann::json& spec);
 
-/// FNV-1a 64 of `bytes`, and as 16 lower-case hex digits.
-std::uint64_t fnv1a64(std::string_view bytes);
+/// FNV-1a 64 (engine/Fnv1a.hpp) of `text` as 16 lower-case hex digits.
 std::string fnv1a64Hex(std::string_view text);
 
 }  // namespace poreflow::engine::experiment

@@ -20,10 +20,7 @@ int benchCommand(const Args& args) {
   int threads = 1;
   long long steps = -1;
   bool json = false;
-  auto value = [&](std::size_t& k) -> const std::string& {
-    if (k + 1 >= args.size()) throw InputError("option " + args[k] + " needs a value");
-    return args[++k];
-  };
+  auto value = [&](std::size_t& k) -> const std::string& { return optionValue(args, k); };
   try {
   for (std::size_t k = 0; k < args.size(); ++k) {
     const std::string& a = args[k];

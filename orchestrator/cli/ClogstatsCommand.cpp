@@ -125,10 +125,7 @@ int clogstatsCommand(const Args& args) {
   try {
     for (std::size_t k = 0; k < args.size(); ++k) {
       const std::string& a = args[k];
-      auto value = [&]() -> const std::string& {
-        if (k + 1 >= args.size()) throw InputError("option " + a + " needs a value");
-        return args[++k];
-      };
+      auto value = [&]() -> const std::string& { return optionValue(args, k); };
       if (a == "--t-c-s") t_c_option = numberOption(a, value());
       else if (a == "--bootstrap") o.bootstrap = intIn(a, value(), 0, 1000000);
       else if (a == "--gof-sets") o.gof_sets = intIn(a, value(), 0, 1000000);

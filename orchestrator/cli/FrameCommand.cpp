@@ -26,10 +26,7 @@ int frameCommand(const Args& args) {
   try {
     for (std::size_t k = 0; k < args.size(); ++k) {
       const std::string& a = args[k];
-      auto value = [&]() -> const std::string& {
-        if (k + 1 >= args.size()) throw InputError("option " + a + " needs a value");
-        return args[++k];
-      };
+      auto value = [&]() -> const std::string& { return optionValue(args, k); };
       if (a == "--lx-mm") spec.box_m.x() = 1e-3 * numberOption(a, value());
       else if (a == "--ly-mm") spec.box_m.y() = 1e-3 * numberOption(a, value());
       else if (a == "--lz-mm") spec.box_m.z() = 1e-3 * numberOption(a, value());

@@ -7,6 +7,11 @@
 
 namespace poreflow::cli {
 
+const std::string& optionValue(const std::vector<std::string>& args, std::size_t& k) {
+  if (k + 1 >= args.size()) throw engine::InputError("option " + args[k] + " needs a value");
+  return args[++k];
+}
+
 long long integerOption(const std::string& option, const std::string& text) {
   std::size_t used = 0;
   long long v = 0;

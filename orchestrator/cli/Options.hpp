@@ -2,9 +2,12 @@
 /// @file Options.hpp
 /// Parsing of CLI option values, with errors that name the option (engine::InputError).
 #include <string>
+#include <vector>
 
 namespace poreflow::cli {
 
+/// The value after the option args[k] (k then points at it); InputError if there is none.
+const std::string& optionValue(const std::vector<std::string>& args, std::size_t& k);
 /// A whole decimal integer, e.g. "--steps 100".
 long long integerOption(const std::string& option, const std::string& text);
 /// A finite decimal number, e.g. "--lx-mm 6.5".

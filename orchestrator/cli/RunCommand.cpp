@@ -10,8 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-#include <unistd.h>
+#include <unistd.h>  // isatty
 
+#include "engine/Checkpoint.hpp"
 #include "engine/Error.hpp"
 #include "engine/experiment/Experiment.hpp"
 #include "orchestrator/cli/Commands.hpp"
@@ -27,20 +28,6 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 extern "C" void onStopSignal(int) { g_stop.store(true); }
-
-/// Writes `bytes` to path through a temporary file, fsync'ed, then renamed: a crash leaves the
-/// old file or the new one.
-void writeAtomically(const fs::path& path, const std::string& bytes) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) throw std::runtime_error("cannot write " + tmp.string());
-    const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() && std::fflush(f) == 0 &&
-                    ::fsync(fileno(f)) == 0;
-    if (std::fclose(f) != 0 || !ok) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
-}
 
 std::string readFile(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -69,10 +56,7 @@ int runCommand(const Args& args) {
   try {
     for (std::size_t k = 0; k < args.size(); ++k) {
       const std::string& a = args[k];
-      auto value = [&]() -> const std::string& {
-        if (k + 1 >= args.size()) throw InputError("option " + a + " needs a value");
-        return args[++k];
-      };
+      auto value = [&]() -> const std::string& { return optionValue(args, k); };
       if (a == "--out") out_dir = value();
       else if (a == "--resume") resume = true;
       else if (a == "--quiet") quiet = true;
@@ -138,7 +122,7 @@ int runCommand(const Args& args) {
     }
     from = readFile(ckpt);
   }
-  writeAtomically(dir / "job.json", spec.canonical.dump(2) + "\n");
+  writeFileAtomically((dir / "job.json").string(), spec.canonical.dump(2) + "\n");
 
   std::signal(SIGINT, onStopSignal);
   std::signal(SIGTERM, onStopSignal);
@@ -162,7 +146,7 @@ int runCommand(const Args& args) {
     if (tty && p.phase == "done") std::fputc('\n', stderr);
     std::fflush(stderr);
   };
-  hooks.checkpoint = [&](const std::string& bytes) { writeAtomically(ckpt, bytes); };
+  hooks.checkpoint = [&](const std::string& bytes) { writeFileAtomically(ckpt.string(), bytes); };
 
   try {
     const JobRun run = runJob(spec, hooks, from);
@@ -171,8 +155,8 @@ int runCommand(const Args& args) {
       std::fprintf(stderr, "poreflow run: stopped; checkpoint in %s (continue with --resume)\n", ckpt.c_str());
       return 0;
     }
-    writeAtomically(dir / "series.json", run.series.dump() + "\n");
-    writeAtomically(dir / "result.json", run.result.dump(2) + "\n");
+    writeFileAtomically((dir / "series.json").string(), run.series.dump() + "\n");
+    writeFileAtomically((dir / "result.json").string(), run.result.dump(2) + "\n");
     std::fprintf(stderr, "poreflow run: %s, %llu exits, %llu clogs, state %s; result in %s\n",
                  run.result["window"]["ended_by"].get<std::string>().c_str(),
                  run.result["exits"]["count"].get<unsigned long long>(),
