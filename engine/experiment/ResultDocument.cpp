@@ -48,8 +48,11 @@ json buildResultDocument(const ResultInputs& in) {
   opt.arrested = in.arrested;
   const ClogStats cs = analyseExits(m.exit_times_s, opt);
 
-  // Flow rate over the window after a warm-up (the release's transient).
-  const double warmup = std::min(0.1, 0.2 * T);
+  // Flow rate over the window after a warm-up (the release's transient). With a plate speed the
+  // warm-up lasts until the plate has carried the layer ordered against it (denser than the bed:
+  // phi 0.64 there against 0.56 a diameter up) past the outlet, 1.5 dp of travel.
+  double warmup = std::min(0.1, 0.2 * T);
+  if (s.U0_m_per_s) warmup = std::min(std::max(warmup, 1.5 * in.dp_m / *s.U0_m_per_s), 0.5 * T);
   const auto after = std::lower_bound(m.exit_times_s.begin(), m.exit_times_s.end(), warmup);
   const double n_after = static_cast<double>(m.exit_times_s.end() - after);
   const double Q_mean = T > warmup ? n_after * in.particle_mass_kg / (T - warmup) : 0.0;

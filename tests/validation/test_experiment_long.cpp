@@ -35,29 +35,33 @@ json run(const json& job) {
 
 }  // namespace
 
-// Below U0_max the plate carries the whole column down as a plug, so the mass crossing z = 0 per
-// second is what the bed above loses: Q = rho_p phi Lx Ly U0 (Eq. 1) with the bed's phi.
-// D/dp = 5 flows continuously (the paper's Fig. 4a is for such pores); at D/dp = 3.5 the flow
-// through this frame is intermittent and its gravity-limited rate, ~3.7e-5 kg/s, is below Eq. 1's
-// already at U0 = 0.005 m/s (measured: ratios 0.36 and 0.11 at 0.005 and 0.01 m/s).
-// U0 must stay below U0_max, and the spheres cross z = 0 layer by layer, so the window must hold
-// many layers: it moves the plate 12 dp (1.47 s at 0.002, 0.73 s at 0.004 m/s; about an hour in
-// all on this machine). Tolerance 5%: half a layer of 12, phi measured over the bed above the
-// frame, and a plug that the frame shears.
-TEST(ExperimentLong, PlateControlledFlowFollowsEq1) {
-  for (double U0 : {0.002, 0.004}) {
-    const double window_s = 12.0 * 0.244e-3 / U0;  // dp = D / 5, D ~ 1.22 mm
-    const json r = run(with(json::parse(R"({"D_over_dp": 5.0, "Lz_mm": 3, "bed_height_mm": 2})"),
-                            {{"U0_m_per_s", U0}, {"window", {{"t_max_s", window_s}}}}));
-    const json& f = r["flow_rate"];
-    const double Q = f["Q_mean_kg_per_s"], Q1 = f["Q_eq1_kg_per_s"];
-    std::fprintf(stderr, "Eq. 1: U0 %.3f m/s: %zu exits, Q %.4g kg/s, rho phi Lx Ly U0 %.4g kg/s (phi %.4f): ratio %.4f;"
-                 " near the outlet phi %.4f; %zu re-insertions pending\n",
-                 U0, r["exits"]["count"].get<std::size_t>(), Q, Q1, f["bed_phi"].get<double>(), Q / Q1,
-                 r["near_outlet"]["phi"].get<double>(), r["exits"]["reinsert_pending"].get<std::size_t>());
-    EXPECT_NEAR(Q / Q1, 1.0, 0.05) << "U0 " << U0;
-  }
+// Below U0_max the plate carries the column down as a plug, so the mass crossing z = 0 per second
+// is what the bed above loses: Q = rho_p phi Lx Ly U0 (Eq. 1) with the bed's phi.
+// D/dp = 5 flows continuously (the paper's Fig. 4a is for such pores). Its U0_max: the paper's
+// Eq. 2 gives Fr_m = 0.059 at D/dp 5, mu_s 0.3, so Q_m = 1.04e-4 kg/s and U0_max = Q_m / 0.0207 =
+// 5 mm/s; this 3 mm frame gave Q = 8.5e-5 kg/s at U0 = 5 mm/s with its pores above the outlet
+// emptying (Q_m reached: U0_max ~ 4.2 mm/s). Hence U0 = 1 and 2 mm/s, a quarter and a half of it.
+// At 3.5 the flow is intermittent and its Q_m, ~3.7e-5 kg/s, is below Eq. 1's already at 2 mm/s.
+// The spheres cross z = 0 layer by layer, so the window holds 6 layers of plate travel (1.47 s at
+// 1 mm/s, 0.73 s at 2 mm/s; about 30 and 15 minutes here); the first 1.5 layers are the warm-up.
+// Tolerance 5%: ~1,500 exits counted, whose count fluctuates by ~sqrt(300) (one layer's spheres)
+// at each end of the window, 2%; phi is measured over the bed above the frame.
+static void expectEq1(double U0_m_per_s) {
+  const double window_s = 6.0 * 0.244e-3 / U0_m_per_s;  // dp = D / 5, D ~ 1.22 mm
+  const json r = run(with(json::parse(R"({"D_over_dp": 5.0, "Lz_mm": 3, "bed_height_mm": 2})"),
+                          {{"U0_m_per_s", U0_m_per_s}, {"window", {{"t_max_s", window_s}}}}));
+  const json& f = r["flow_rate"];
+  const double Q = f["Q_mean_kg_per_s"], Q1 = f["Q_eq1_kg_per_s"];
+  std::fprintf(stderr, "Eq. 1: U0 %.4f m/s: %zu exits, Q %.4g kg/s (after %.3f s), rho phi Lx Ly U0 %.4g kg/s"
+               " (phi %.4f): ratio %.4f; near the outlet phi %.4f; %zu re-insertions pending\n",
+               U0_m_per_s, r["exits"]["count"].get<std::size_t>(), Q, f["warmup_s"].get<double>(), Q1,
+               f["bed_phi"].get<double>(), Q / Q1, r["near_outlet"]["phi"].get<double>(),
+               r["exits"]["reinsert_pending"].get<std::size_t>());
+  EXPECT_NEAR(Q / Q1, 1.0, 0.05) << "U0 " << U0_m_per_s;
 }
+
+TEST(ExperimentLong, PlateControlledFlowFollowsEq1AtOneMmPerS) { expectEq1(0.001); }
+TEST(ExperimentLong, PlateControlledFlowFollowsEq1AtTwoMmPerS) { expectEq1(0.002); }
 
 // Beverloo: W = C rho_b sqrt(g) (D_o - k dp)^(5/2), so W^(2/5) is linear in D_o; the usual
 // ranges are C 0.55-0.65 and k 1-3 (Nedderman). rho_b = rho_p phi with the bed's phi. Holes of

@@ -1,0 +1,96 @@
+// The result document (engine/experiment/ResultDocument.hpp) from synthetic measurements, where
+// the answers are known by construction: the flow-rate block with a plate speed (Eq. 1, the
+// warm-up that skips the layer ordered against the plate) and open (Q_m, Fr_m), and the schema.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "engine/experiment/JobSpec.hpp"
+#include "engine/experiment/JsonSchema.hpp"
+#include "engine/experiment/ResultDocument.hpp"
+
+using namespace poreflow::engine::experiment;
+using json = nlohmann::json;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// Exits every 1/rate s from t0 on, over a window of T s, a bed of phi 0.57 over 10 samples.
+Measurements steadyExits(double rate_per_s, double t0_s, double T_s) {
+  Measurements m;
+  for (double t = t0_s; t < T_s; t += 1.0 / rate_per_s) {
+    m.exit_times_s.push_back(t);
+    m.exit_ids.push_back(m.exit_ids.size());
+  }
+  m.bed_phi_sum = 5.7;
+  m.bed_phi_samples = 10;
+  return m;
+}
+
+ResultInputs inputsFor(const JobSpec& spec, const Measurements& m, double T_s) {
+  ResultInputs in;
+  in.spec = &spec;
+  in.measurements = &m;
+  in.frame_info = {{"cells", 54}, {"struts", 624}, {"V_F_mm3", 2.36}, {"D_mm", 1.22}};
+  in.D_m = 1.22e-3;
+  in.dp_m = in.D_m / spec.D_over_dp;
+  in.particle_mass_kg = spec.rho_p_kg_m3 * kPi * std::pow(in.dp_m, 3) / 6.0;
+  in.particles = 6645;
+  in.dt_s = 1.9e-6;
+  in.window_s = T_s;
+  in.ended_by = "t_max";
+  in.near_outlet_height_m = 2.0 * in.D_m;
+  in.wall_s = 1.0;
+  in.particle_steps = 1e6;
+  in.version = "test";
+  return in;
+}
+
+}  // namespace
+
+// With a plate speed the warm-up is the plate's 1.5 dp of travel (the layer ordered against the
+// plate), Q counts the exits after it, and Eq. 1 is rho_p phi Lx Ly U0 with the bed's mean phi.
+TEST(ResultDocument, PlateSpeedWarmUpSkipsTheOrderedLayerAndEq1UsesTheBedsPhi) {
+  const JobSpec spec = parseJobSpec({{"D_over_dp", 5.0}, {"Lz_mm", 3}, {"U0_m_per_s", 0.001},
+                                     {"window", {{"t_max_s", 1.5}}}});
+  const double T = 1.5, rate = 2000.0;
+  const Measurements m = steadyExits(rate, 0.0, T);
+  const ResultInputs in = inputsFor(spec, m, T);
+  const json r = buildResultDocument(in);
+  EXPECT_TRUE(schemaViolations(json::parse(resultSchemaText()), r).empty());
+  const json& f = r["flow_rate"];
+  const double warmup = 1.5 * in.dp_m / 0.001;  // 0.366 s, more than min(0.1, T/5)
+  EXPECT_NEAR(f["warmup_s"].get<double>(), warmup, 1e-12);
+  // One exit of slack: the count after the warm-up is a whole number.
+  EXPECT_NEAR(f["Q_mean_kg_per_s"].get<double>(), rate * in.particle_mass_kg,
+              in.particle_mass_kg / (T - warmup));
+  EXPECT_NEAR(f["bed_phi"].get<double>(), 0.57, 1e-12);
+  EXPECT_NEAR(f["Q_eq1_kg_per_s"].get<double>(), 2000.0 * 0.57 * 6e-3 * 3e-3 * 0.001, 1e-15);
+  EXPECT_TRUE(f["Q_m_kg_per_s"].is_null());
+  EXPECT_TRUE(f["Fr_m"].is_null());
+
+  // A window shorter than two warm-ups keeps half of itself.
+  const JobSpec slow = parseJobSpec({{"D_over_dp", 5.0}, {"Lz_mm", 3}, {"U0_m_per_s", 0.0002},
+                                     {"window", {{"t_max_s", 1.5}}}});
+  const json rs = buildResultDocument(inputsFor(slow, m, T));
+  EXPECT_NEAR(rs["flow_rate"]["warmup_s"].get<double>(), 0.75, 1e-12);
+}
+
+// Open: warm-up min(0.1 s, T/5); Q_m is the mean rate after it, Fr_m = Q_m / (S_P rho_p sqrt(g dp)).
+TEST(ResultDocument, OpenPlateGivesQmAndFroude) {
+  const JobSpec spec = parseJobSpec({{"D_over_dp", 5.0}, {"Lz_mm", 3}, {"window", {{"t_max_s", 0.2}}}});
+  const double T = 0.2, rate = 5000.0;
+  const Measurements m = steadyExits(rate, 0.01, T);
+  const ResultInputs in = inputsFor(spec, m, T);
+  const json r = buildResultDocument(in);
+  EXPECT_TRUE(schemaViolations(json::parse(resultSchemaText()), r).empty());
+  const json& f = r["flow_rate"];
+  EXPECT_NEAR(f["warmup_s"].get<double>(), 0.04, 1e-12);
+  const double Q_m = f["Q_m_kg_per_s"];
+  EXPECT_NEAR(Q_m, rate * in.particle_mass_kg, in.particle_mass_kg / (T - 0.04));
+  EXPECT_NEAR(f["Fr_m"].get<double>(), Q_m / (18e-6 * 2000.0 * std::sqrt(9.81 * in.dp_m)), 1e-12);
+  EXPECT_EQ(f["U0_m_per_s"], "open");
+  EXPECT_TRUE(f["Q_eq1_kg_per_s"].is_null());
+}
