@@ -114,9 +114,11 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec) {
 }
 
 std::size_t fillByRounds(Simulation& sim, const InsertionSpec& spec, std::uint64_t settle_steps,
-                         double min_gain, int max_rounds, double* particle_steps) {
+                         double min_gain, int max_rounds, double* particle_steps,
+                         const std::function<bool()>& stop) {
   std::size_t placed = 0;
   for (int round = 0; round < max_rounds && placed < spec.count; ++round) {
+    if (stop && stop()) break;
     InsertionSpec r = spec;
     r.count = spec.count - placed;
     r.allow_fewer = true;
@@ -125,8 +127,13 @@ std::size_t fillByRounds(Simulation& sim, const InsertionSpec& spec, std::uint64
     const std::size_t now = sim.nextId() - first;
     placed += now;
     if (static_cast<double>(now) < min_gain * static_cast<double>(spec.count)) break;
-    sim.run(settle_steps);
-    if (particle_steps) *particle_steps += static_cast<double>(sim.particles().size() * settle_steps);
+    constexpr std::uint64_t kStopCheckEvery = 1000;
+    for (std::uint64_t done = 0; done < settle_steps; done += kStopCheckEvery) {
+      if (stop && stop()) return placed;
+      const std::uint64_t n = std::min(kStopCheckEvery, settle_steps - done);
+      sim.run(n);
+      if (particle_steps) *particle_steps += static_cast<double>(sim.particles().size() * n);
+    }
   }
   return placed;
 }
@@ -155,7 +162,11 @@ FrameFillResult fillFrameThenAbove(Simulation& sim, const FrameFillSpec& spec) {
   ins.region_hi_m = Vec3(box.hi_m.x(), box.hi_m.y(), spec.frame_top_m);
   ins.count = frameFillCount(spec);
   if (spec.frame_top_m > ins.region_lo_m.z() && ins.count > 0)
-    r.in_frame = fillByRounds(sim, ins, spec.round_settle_steps, 0.01, 40, &r.particle_steps);
+    r.in_frame = fillByRounds(sim, ins, spec.round_settle_steps, 0.01, 40, &r.particle_steps, spec.stop);
+  if (spec.stop && spec.stop()) {
+    r.stopped = true;
+    return r;
+  }
   const std::size_t rest = spec.count - r.in_frame;
   r.top_m = frameFillTop(spec, r.in_frame, box.length(0) * box.length(1));
   if (rest > 0) {

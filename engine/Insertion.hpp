@@ -37,8 +37,11 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec);
 /// `spec.count` are in or a round adds fewer than `min_gain` of them, or after `max_rounds`.
 /// @return the spheres inserted; `particle_steps`, if given, is increased by the rounds' steps
 /// times the spheres present
+/// `stop`, if given, is asked every 1000 steps; when it says true the fill ends there (the
+/// spheres placed so far stay).
 std::size_t fillByRounds(Simulation& sim, const InsertionSpec& spec, std::uint64_t settle_steps,
-                         double min_gain = 0.01, int max_rounds = 40, double* particle_steps = nullptr);
+                         double min_gain = 0.01, int max_rounds = 40, double* particle_steps = nullptr,
+                         const std::function<bool()>& stop = {});
 
 /// The paper's fill of a box with a frame: spheres into the frame's pores by rounds
 /// (fillByRounds), up to the count a settled packing of `frame_phi` would hold there, then the
@@ -54,11 +57,15 @@ struct FrameFillSpec {
   double frame_phi = 0.58;
   double loose_phi = 0.25;
   std::uint64_t round_settle_steps = 0;  ///< steps for a sphere to drop through a pore
+  /// Asked every 1000 steps of the rounds (a 20 mm frame takes minutes to fill): true ends the
+  /// fill unfinished, with FrameFillResult::stopped set.
+  std::function<bool()> stop;
 };
 struct FrameFillResult {
   std::size_t in_frame = 0;  ///< spheres inserted into the frame
   double top_m = 0.0;        ///< top of the region the rest was inserted in
   double particle_steps = 0.0;  ///< of the rounds' settling
+  bool stopped = false;         ///< FrameFillSpec::stop ended it: the box is not filled
 };
 FrameFillResult fillFrameThenAbove(Simulation& sim, const FrameFillSpec& spec);
 /// The spheres fillFrameThenAbove puts into the frame at most, and the top of the region above

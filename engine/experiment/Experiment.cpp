@@ -281,7 +281,9 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
     sim = std::make_unique<Simulation>(u.config, pool);
     sim->setFrame(u.frame, 0);
     progress({.phase = "filling"});
+    u.fill.stop = cancelled;
     const FrameFillResult filled = fillFrameThenAbove(*sim, u.fill);
+    if (filled.stopped) return {};
     fill_top_m = filled.top_m;
     particle_steps += filled.particle_steps;
   }
@@ -318,7 +320,7 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
     for (;;) {
       if (cancelled()) {
         checkpoint();
-        return {};
+        return {.checkpointed = true};
       }
       sim->run(check_every);
       phase_steps += check_every;
@@ -365,7 +367,7 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
     if (t >= spec.t_max_s - 0.5 * dt) break;
     if (cancelled()) {
       checkpoint();
-      return {};
+      return {.checkpointed = true};
     }
     const double t_before = sim->time();
     sim->run(kObserveEvery);

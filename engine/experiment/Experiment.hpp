@@ -44,7 +44,10 @@ struct JobHooks {
 };
 
 struct JobRun {
-  bool completed = false;      ///< false: cancelled (a checkpoint was handed to the sink)
+  bool completed = false;      ///< false: cancelled
+  /// When cancelled: whether a checkpoint was handed to the sink. A cancel during the fill has
+  /// nothing to keep (a half-filled box is no state to resume): the job starts over.
+  bool checkpointed = false;
   nlohmann::json result;       ///< the result document, when completed
   nlohmann::json series;       ///< Q(t), mean KE(t) and the exits (times, ids), when completed
 };

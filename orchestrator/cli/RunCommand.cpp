@@ -152,7 +152,10 @@ int runCommand(const Args& args) {
     const JobRun run = runJob(spec, hooks, from);
     if (!run.completed) {
       if (tty && !quiet) std::fputc('\n', stderr);
-      std::fprintf(stderr, "poreflow run: stopped; checkpoint in %s (continue with --resume)\n", ckpt.c_str());
+      if (run.checkpointed)
+        std::fprintf(stderr, "poreflow run: stopped; checkpoint in %s (continue with --resume)\n", ckpt.c_str());
+      else
+        std::fprintf(stderr, "poreflow run: stopped during the fill; nothing to resume, run the job again\n");
       return 0;
     }
     writeFileAtomically((dir / "series.json").string(), run.series.dump() + "\n");

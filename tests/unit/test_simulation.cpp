@@ -231,6 +231,23 @@ TEST(Simulation, RemovingParticlesKeepsOthersHistory) {
   EXPECT_FALSE(sim.indexOf(gone).has_value());
 }
 
+// The fill by rounds asks its stop callback every 1000 steps and ends at the first true: here
+// after the first round's insertion and 2000 of its 5000 settling steps, keeping what it placed.
+TEST(Simulation, FillByRoundsStopsWhenAsked) {
+  ThreadPool pool(1);
+  Simulation sim(paperBox(), pool);
+  InsertionSpec spec;
+  spec.count = 200;
+  spec.radius_m = kRadius;
+  spec.region_hi_m = Vec3(3e-3, 3e-3, 6e-3);
+  int asked = 0;
+  const std::size_t placed = fillByRounds(sim, spec, 5000, 0.01, 40, nullptr, [&] { return ++asked > 3; });
+  EXPECT_EQ(asked, 4);  // before round 1, then before each 1000 steps
+  EXPECT_EQ(placed, sim.particles().size());
+  EXPECT_GT(placed, 0u);
+  EXPECT_NEAR(sim.time() / sim.dt(), 2000.0, 1e-6);
+}
+
 namespace {
 // Thread-count independence: the same body run at any thread count gives bitwise equal states.
 // Three and five threads put chunk borders inside the bed, where pairs cross between threads

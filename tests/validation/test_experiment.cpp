@@ -152,6 +152,7 @@ TEST(Experiment, AStoppedAndResumedRunEndsWithTheSameResult) {
   hooks.checkpoint = [&](const std::string& b) { saved.push_back(b); };
   const JobRun first = runJob(spec, hooks, u.checkpoints.front());
   EXPECT_FALSE(first.completed);
+  EXPECT_TRUE(first.checkpointed);
   ASSERT_FALSE(saved.empty());
   // ... then resumed to the end, on two threads: the same document (the engine's results do not
   // depend on the thread count).
@@ -173,6 +174,27 @@ TEST(Experiment, AStoppedAndResumedRunEndsWithTheSameResult) {
   } catch (const CheckpointError& e) {
     EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
   }
+}
+
+// A cancel during the fill ends the job there: nothing to checkpoint (a half-filled box), and
+// the run says so.
+TEST(Experiment, ACancelDuringTheFillEndsItWithoutACheckpoint) {
+  std::atomic<bool> stop{false};
+  int checkpoints = 0;
+  std::string last_phase;
+  JobHooks hooks;
+  hooks.progress_every_s = 0.0;
+  hooks.progress = [&](const JobProgress& p) {
+    last_phase = p.phase;
+    if (p.phase == "filling") stop = true;
+  };
+  hooks.cancel = &stop;
+  hooks.checkpoint = [&](const std::string&) { ++checkpoints; };
+  const JobRun r = runJob(parseJobSpec(kJob), hooks);
+  EXPECT_FALSE(r.completed);
+  EXPECT_FALSE(r.checkpointed);
+  EXPECT_EQ(checkpoints, 0);
+  EXPECT_EQ(last_phase, "filling");
 }
 
 TEST(Experiment, PoreflowRunStopsOnSigtermAndResumes) {
