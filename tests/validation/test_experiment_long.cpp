@@ -44,8 +44,10 @@ json run(const json& job) {
 // At 3.5 the flow is intermittent and its Q_m, ~3.7e-5 kg/s, is below Eq. 1's already at 2 mm/s.
 // The spheres cross z = 0 layer by layer, so the window holds 6 layers of plate travel (1.47 s at
 // 1 mm/s, 0.73 s at 2 mm/s; about 30 and 15 minutes here); the first 1.5 layers are the warm-up.
-// Tolerance 5%: ~1,500 exits counted, whose count fluctuates by ~sqrt(300) (one layer's spheres)
-// at each end of the window, 2%; phi is measured over the bed above the frame.
+// Tolerance 5%, the issue's "a few percent". Measured 2026-12-16: 0.972 at 2 mm/s (passes),
+// 0.920 at 1 mm/s (fails): the flow through the pores comes in bursts (Q over 0.085 s bins 0.72
+// to 1.15 x Eq. 1), more than the ~2% of a count of ~1,500 whose ends fluctuate by one layer's
+// ~sqrt(300); a window of 6 layers is short of it at 1 mm/s (README "Validation of the experiment").
 static void expectEq1(double U0_m_per_s) {
   const double window_s = 6.0 * 0.244e-3 / U0_m_per_s;  // dp = D / 5, D ~ 1.22 mm
   const json r = run(with(json::parse(R"({"D_over_dp": 5.0, "Lz_mm": 3, "bed_height_mm": 2})"),
