@@ -298,6 +298,11 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
   auto checkpoint = [&] {
     if (hooks.checkpoint) hooks.checkpoint(packCheckpoint(state(), *sim));
   };
+  auto stoppedWithCheckpoint = [] {
+    JobRun stopped;
+    stopped.checkpointed = true;
+    return stopped;
+  };
   auto last_checkpoint = Clock::now();
   auto last_progress = Clock::now() - std::chrono::hours(1);
   auto rate = [&] {
@@ -320,7 +325,7 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
     for (;;) {
       if (cancelled()) {
         checkpoint();
-        return {.checkpointed = true};
+        return stoppedWithCheckpoint();
       }
       sim->run(check_every);
       phase_steps += check_every;
@@ -367,7 +372,7 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
     if (t >= spec.t_max_s - 0.5 * dt) break;
     if (cancelled()) {
       checkpoint();
-      return {.checkpointed = true};
+      return stoppedWithCheckpoint();
     }
     const double t_before = sim->time();
     sim->run(kObserveEvery);
@@ -417,6 +422,14 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
       if (bed_hi > bed_lo) {
         m.bed_phi_sum += slabPackingFraction(*sim, bed_lo, bed_hi);
         ++m.bed_phi_samples;
+      }
+      if (spec.U0_m_per_s) {
+        const double column_lo = sim->walls()[plateWall(*sim)].point_m.z() + 1.5 * u.dp_m;
+        const double column_hi = -u.dp_m;
+        if (column_hi - column_lo >= u.dp_m) {
+          m.plate_column_phi_sum += slabPackingFraction(*sim, column_lo, column_hi);
+          ++m.plate_column_phi_samples;
+        }
       }
       // Arrest: no exit for arrest_s and the bed at rest.
       const double t_now = sim->time() - m.release_time_s;

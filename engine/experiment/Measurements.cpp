@@ -33,7 +33,9 @@ json Measurements::toJson() const {
           {"ke_times_s", ke_times_s},
           {"ke_mean_J", ke_mean_J},
           {"bed_phi_sum", bed_phi_sum},
-          {"bed_phi_samples", bed_phi_samples}};
+          {"bed_phi_samples", bed_phi_samples},
+          {"plate_column_phi_sum", plate_column_phi_sum},
+          {"plate_column_phi_samples", plate_column_phi_samples}};
 }
 
 Measurements Measurements::fromJson(const json& j) {
@@ -58,6 +60,9 @@ Measurements Measurements::fromJson(const json& j) {
   m.ke_mean_J = j.at("ke_mean_J").get<std::vector<double>>();
   m.bed_phi_sum = j.at("bed_phi_sum");
   m.bed_phi_samples = j.at("bed_phi_samples");
+  // Absent from checkpoints of 0.4.0.
+  m.plate_column_phi_sum = j.value("plate_column_phi_sum", 0.0);
+  m.plate_column_phi_samples = j.value("plate_column_phi_samples", std::uint64_t{0});
   return m;
 }
 

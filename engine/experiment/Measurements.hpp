@@ -39,6 +39,11 @@ struct Measurements {
   std::vector<double> ke_times_s, ke_mean_J;  ///< mean kinetic energy per particle, sampled
   double bed_phi_sum = 0.0;                   ///< packing fraction of the bed above the frame
   std::uint64_t bed_phi_samples = 0;
+  /// With a plate speed: packing fraction of the column the plate carries, from 1.5 dp above the
+  /// plate (the layer ordered against it left out) to dp below the outlet. Eq. 1 holds exactly
+  /// with this phi; the paper writes it with the bed's.
+  double plate_column_phi_sum = 0.0;
+  std::uint64_t plate_column_phi_samples = 0;
 
   nlohmann::json toJson() const;
   static Measurements fromJson(const nlohmann::json& j);

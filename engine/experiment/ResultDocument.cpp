@@ -61,7 +61,10 @@ json buildResultDocument(const ResultInputs& in) {
   json flow = {{"Q_mean_kg_per_s", Q_mean},
                {"warmup_s", warmup},
                {"S_P_mm2", 1e6 * S_P},
-               {"bed_phi", bed_phi}};
+               {"bed_phi", bed_phi},
+               {"plate_column_phi", nullptr}};
+  if (m.plate_column_phi_samples > 0)
+    flow["plate_column_phi"] = m.plate_column_phi_sum / static_cast<double>(m.plate_column_phi_samples);
   if (s.U0_m_per_s) {
     // The paper's Eq. 1, Q = rho_p phi Lx Ly U0, with the bed's measured phi.
     flow["U0_m_per_s"] = *s.U0_m_per_s;

@@ -1,6 +1,7 @@
 // The result document (engine/experiment/ResultDocument.hpp) from synthetic measurements, where
 // the answers are known by construction: the flow-rate block with a plate speed (Eq. 1, the
-// warm-up that skips the layer ordered against the plate) and open (Q_m, Fr_m), and the schema.
+// warm-up that skips the layer ordered against the plate, the plate column's phi) and open
+// (Q_m, Fr_m), and the schema.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -56,7 +57,9 @@ TEST(ResultDocument, PlateSpeedWarmUpSkipsTheOrderedLayerAndEq1UsesTheBedsPhi) {
   const JobSpec spec = parseJobSpec({{"D_over_dp", 5.0}, {"Lz_mm", 3}, {"U0_m_per_s", 0.001},
                                      {"window", {{"t_max_s", 1.5}}}});
   const double T = 1.5, rate = 2000.0;
-  const Measurements m = steadyExits(rate, 0.0, T);
+  Measurements m = steadyExits(rate, 0.0, T);
+  m.plate_column_phi_sum = 2.6;  // 5 samples of the column on the plate
+  m.plate_column_phi_samples = 5;
   const ResultInputs in = inputsFor(spec, m, T);
   const json r = buildResultDocument(in);
   EXPECT_TRUE(schemaViolations(json::parse(resultSchemaText()), r).empty());
@@ -67,6 +70,7 @@ TEST(ResultDocument, PlateSpeedWarmUpSkipsTheOrderedLayerAndEq1UsesTheBedsPhi) {
   EXPECT_NEAR(f["Q_mean_kg_per_s"].get<double>(), rate * in.particle_mass_kg,
               in.particle_mass_kg / (T - warmup));
   EXPECT_NEAR(f["bed_phi"].get<double>(), 0.57, 1e-12);
+  EXPECT_NEAR(f["plate_column_phi"].get<double>(), 0.52, 1e-12);
   EXPECT_NEAR(f["Q_eq1_kg_per_s"].get<double>(), 2000.0 * 0.57 * 6e-3 * 3e-3 * 0.001, 1e-15);
   EXPECT_TRUE(f["Q_m_kg_per_s"].is_null());
   EXPECT_TRUE(f["Fr_m"].is_null());
@@ -76,6 +80,9 @@ TEST(ResultDocument, PlateSpeedWarmUpSkipsTheOrderedLayerAndEq1UsesTheBedsPhi) {
                                      {"window", {{"t_max_s", 1.5}}}});
   const json rs = buildResultDocument(inputsFor(slow, m, T));
   EXPECT_NEAR(rs["flow_rate"]["warmup_s"].get<double>(), 0.75, 1e-12);
+  // No sample of the column (the plate never went a slab of dp below the outlet): null.
+  m.plate_column_phi_samples = 0;
+  EXPECT_TRUE(buildResultDocument(inputsFor(slow, m, T))["flow_rate"]["plate_column_phi"].is_null());
 }
 
 // Open: warm-up min(0.1 s, T/5); Q_m is the mean rate after it, Fr_m = Q_m / (S_P rho_p sqrt(g dp)).
@@ -93,4 +100,5 @@ TEST(ResultDocument, OpenPlateGivesQmAndFroude) {
   EXPECT_NEAR(f["Fr_m"].get<double>(), Q_m / (18e-6 * 2000.0 * std::sqrt(9.81 * in.dp_m)), 1e-12);
   EXPECT_EQ(f["U0_m_per_s"], "open");
   EXPECT_TRUE(f["Q_eq1_kg_per_s"].is_null());
+  EXPECT_TRUE(f["plate_column_phi"].is_null());
 }

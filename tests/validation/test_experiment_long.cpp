@@ -55,9 +55,9 @@ static void expectEq1(double U0_m_per_s) {
   const json& f = r["flow_rate"];
   const double Q = f["Q_mean_kg_per_s"], Q1 = f["Q_eq1_kg_per_s"];
   std::fprintf(stderr, "Eq. 1: U0 %.4f m/s: %zu exits, Q %.4g kg/s (after %.3f s), rho phi Lx Ly U0 %.4g kg/s"
-               " (phi %.4f): ratio %.4f; near the outlet phi %.4f; %zu re-insertions pending\n",
+               " (phi %.4f): ratio %.4f; on the plate phi %.4f; near the outlet phi %.4f; %zu re-insertions pending\n",
                U0_m_per_s, r["exits"]["count"].get<std::size_t>(), Q, f["warmup_s"].get<double>(), Q1,
-               f["bed_phi"].get<double>(), Q / Q1, r["near_outlet"]["phi"].get<double>(),
+               f["bed_phi"].get<double>(), Q / Q1, f["plate_column_phi"].is_number() ? f["plate_column_phi"].get<double>() : -1.0, r["near_outlet"]["phi"].get<double>(),
                r["exits"]["reinsert_pending"].get<std::size_t>());
   EXPECT_NEAR(Q / Q1, 1.0, 0.05) << "U0 " << U0_m_per_s;
 }
