@@ -36,8 +36,8 @@ target_link_libraries(test_frame_geometry PRIVATE poreflow_frame)
 poreflow_test(test_frame_contact unit unit/test_frame_contact.cpp)
 target_link_libraries(test_frame_contact PRIVATE poreflow_frame)
 
-# The experiment (engine/experiment/): the job spec and its schema, the result document; the end-to-end job is a
-# validation test (tests/validation/tests.cmake).
+# The experiment (engine/experiment/): the job spec and its schema, the result document; the
+# end-to-end job is a validation test (tests/validation/tests.cmake).
 poreflow_test(test_job_spec unit unit/test_job_spec.cpp)
 target_link_libraries(test_job_spec PRIVATE poreflow_experiment)
 poreflow_test(test_result_document unit unit/test_result_document.cpp)

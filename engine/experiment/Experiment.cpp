@@ -353,6 +353,7 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
   }
 
   // --- flow ----------------------------------------------------------------------------------
+  const std::size_t plate = plateWall(*sim);
   const double slab_m = 2.0 * u.D_m;  // the paper's near-outlet region: within 2D above the outlet
   const double bed_lo = spec.Lz_m + 2.0 * u.dp_m;
   const double bed_hi = spec.Lz_m + spec.bed_height_m - 2.0 * u.dp_m;
@@ -424,7 +425,7 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
         ++m.bed_phi_samples;
       }
       if (spec.U0_m_per_s) {
-        const double column_lo = sim->walls()[plateWall(*sim)].point_m.z() + 1.5 * u.dp_m;
+        const double column_lo = sim->walls()[plate].point_m.z() + 1.5 * u.dp_m;
         const double column_hi = -u.dp_m;
         if (column_hi - column_lo >= u.dp_m) {
           m.plate_column_phi_sum += slabPackingFraction(*sim, column_lo, column_hi);

@@ -37,7 +37,7 @@ struct JobProgress {
 struct JobHooks {
   std::function<void(const JobProgress&)> progress;  ///< called about every progress_every_s
   double progress_every_s = 1.0;                     ///< wall clock
-  const std::atomic<bool>* cancel = nullptr;         ///< when it becomes true: checkpoint, return
+  const std::atomic<bool>* cancel = nullptr;         ///< when it becomes true: checkpoint (not in the fill), return
   /// Receives a complete checkpoint (opaque bytes, checksummed) every spec.checkpoint_every_s of
   /// wall clock, at the release, and on cancel. Store it atomically.
   std::function<void(const std::string&)> checkpoint;

@@ -43,7 +43,8 @@ json run(const json& job) {
 // emptying (Q_m reached: U0_max ~ 4.2 mm/s). Hence U0 = 1 and 2 mm/s, a quarter and a half of it.
 // At 3.5 the flow is intermittent and its Q_m, ~3.7e-5 kg/s, is below Eq. 1's already at 2 mm/s.
 // The spheres cross z = 0 layer by layer, so the window holds 6 layers of plate travel (1.47 s at
-// 1 mm/s, 0.73 s at 2 mm/s; about 30 and 15 minutes here); the first 1.5 layers are the warm-up.
+// 1 mm/s, 0.73 s at 2 mm/s; 95 and 52 minutes side by side on 2026-12-16, a slow day here); the
+// first 1.5 layers are the warm-up.
 // Tolerance 5%, the "a few percent". Measured 2026-12-16: 0.972 at 2 mm/s (passes),
 // 0.920 at 1 mm/s (fails): the flow through the pores comes in bursts (Q over 0.085 s bins 0.72
 // to 1.15 x Eq. 1), more than the ~2% of a count of ~1,500 whose ends fluctuate by one layer's
@@ -54,10 +55,12 @@ static void expectEq1(double U0_m_per_s) {
                           {{"U0_m_per_s", U0_m_per_s}, {"window", {{"t_max_s", window_s}}}}));
   const json& f = r["flow_rate"];
   const double Q = f["Q_mean_kg_per_s"], Q1 = f["Q_eq1_kg_per_s"];
+  const double plate_phi = f["plate_column_phi"].is_number() ? f["plate_column_phi"].get<double>() : -1.0;
   std::fprintf(stderr, "Eq. 1: U0 %.4f m/s: %zu exits, Q %.4g kg/s (after %.3f s), rho phi Lx Ly U0 %.4g kg/s"
-               " (phi %.4f): ratio %.4f; on the plate phi %.4f; near the outlet phi %.4f; %zu re-insertions pending\n",
+               " (phi %.4f): ratio %.4f; on the plate phi %.4f; near the outlet phi %.4f;"
+               " %zu re-insertions pending\n",
                U0_m_per_s, r["exits"]["count"].get<std::size_t>(), Q, f["warmup_s"].get<double>(), Q1,
-               f["bed_phi"].get<double>(), Q / Q1, f["plate_column_phi"].is_number() ? f["plate_column_phi"].get<double>() : -1.0, r["near_outlet"]["phi"].get<double>(),
+               f["bed_phi"].get<double>(), Q / Q1, plate_phi, r["near_outlet"]["phi"].get<double>(),
                r["exits"]["reinsert_pending"].get<std::size_t>());
   EXPECT_NEAR(Q / Q1, 1.0, 0.05) << "U0 " << U0_m_per_s;
 }
