@@ -133,6 +133,26 @@ std::optional<double> alphaAt(const std::vector<double>& t, double t_end, double
   return f->alpha;
 }
 
+/// A window [t_start, t_end] without a single exit: clogged if the run ended arrested (nothing
+/// ever passed and the bed came to rest), otherwise undecided (the flow may just not have started).
+ClogStats noExits(const ClogStatsOptions& o) {
+  if (!std::isfinite(*o.t_start_s) || !std::isfinite(*o.t_end_s) || *o.t_end_s < *o.t_start_s)
+    throw InputError("the window [t_start_s, t_end_s] = [" + num(*o.t_start_s) + ", " + num(*o.t_end_s) +
+                     "] must be finite with t_end_s >= t_start_s");
+  if (o.t_c_s && (!std::isfinite(*o.t_c_s) || !(*o.t_c_s > 0)))
+    throw InputError("t_c_s (the clog threshold t_c) must be finite and > 0 (got " + num(*o.t_c_s) + ")");
+  ClogStats r;
+  r.t_start_s = *o.t_start_s;
+  r.t_end_s = *o.t_end_s;
+  r.lead_in_s = r.t_end_s - r.t_start_s;  // the first exit never came
+  r.arrested = o.arrested;
+  r.t_c_automatic = !o.t_c_s;
+  r.t_c_s = o.t_c_s;
+  r.state = o.arrested ? FlowState::Clogged : FlowState::Undecided;
+  r.state_certain = o.arrested;
+  return r;
+}
+
 }  // namespace
 
 std::string toString(FlowState s) {
@@ -193,7 +213,8 @@ std::optional<double> automaticClogThreshold(const std::vector<double>& t) {
 }
 
 ClogStats analyseExits(const std::vector<double>& t, const ClogStatsOptions& o) {
-  if (t.empty()) throw InputError("exit_times is empty: no exit to analyse");
+  if (t.empty() && !(o.t_start_s && o.t_end_s))
+    throw InputError("exit_times is empty: no exit to analyse (a window without exits needs t_start_s and t_end_s)");
   for (std::size_t i = 0; i < t.size(); ++i) {
     const std::string at = "exit_times[" + std::to_string(i) + "] = " + num(t[i]);
     if (!std::isfinite(t[i])) throw InputError(at + " is not a finite number");
@@ -204,6 +225,7 @@ ClogStats analyseExits(const std::vector<double>& t, const ClogStatsOptions& o) 
   }
   if (o.t_c_s && (!std::isfinite(*o.t_c_s) || !(*o.t_c_s > 0)))
     throw InputError("t_c_s (the clog threshold t_c) must be finite and > 0 (got " + num(*o.t_c_s) + ")");
+  if (t.empty()) return noExits(o);
   if (o.t_start_s && (!std::isfinite(*o.t_start_s) || *o.t_start_s > t.front()))
     throw InputError("t_start_s = " + num(*o.t_start_s) + " must be finite and <= the first exit (" +
                      num(t.front()) + ")");
@@ -316,6 +338,10 @@ ClogStats analyseExits(const std::vector<double>& t, const ClogStatsOptions& o) 
   if (o.arrested) {
     r.state = FlowState::Clogged;
     r.state_certain = true;
+  } else if (!r.t_c_s) {
+    // No threshold (automatic, and no positive gap): no clog can be told from a flowing gap.
+    r.state = FlowState::Undecided;
+    r.state_certain = false;
   } else if (s.clogs.empty() && !s.censored) {
     r.state = FlowState::Continuous;
     r.state_certain = true;

@@ -70,7 +70,9 @@ enum class FlowState {
   Continuous,    ///< no clog in the window and not arrested
   Intermittent,  ///< alpha > 1: <tau> is finite, the flow always resumes
   Clogged,       ///< alpha <= 1 (<tau> diverges), or the run ended arrested
-  Undecided,     ///< clogs seen but too few for a fit (n_tail < min_tail or no x_min)
+  /// clogs seen but too few for a fit (n_tail < min_tail or no x_min); or nothing to tell clogs
+  /// by: no exit in the window, or no threshold (automatic t_c with no positive gap)
+  Undecided,
 };
 std::string toString(FlowState s);
 
@@ -108,7 +110,9 @@ struct ClogStats {
 };
 
 /// Analyses exit times [s] (finite, >= 0, non-decreasing: equal times allowed, two particles may
-/// leave in one step). Throws InputError naming the bad index/value or option.
+/// leave in one step). An empty list is an observation only within a given window (t_start_s and
+/// t_end_s both set): no exit in it, state clogged if arrested, else undecided; without a window it
+/// is an error. Throws InputError naming the bad index/value or option.
 /// Cost: a fit is O(N^2) in the N clogs (KS over every x_min candidate, as CSN), done
 /// 1 + bootstrap + gof_sets times: ~9 s for 2000 clogs with the defaults on the 2-core VM.
 ClogStats analyseExits(const std::vector<double>& exit_times_s, const ClogStatsOptions& options);

@@ -374,6 +374,33 @@ TEST(ClogStatistics, AvalancheSegmentationIsExact) {
   EXPECT_EQ(z.n_exits, 5u);
 }
 
+// Nothing to tell clogs by. No exit in a given window: undecided (the flow may not have started),
+// clogged when the run ended arrested; without a window an empty list stays an error (below). One
+// exit with an automatic t_c: no gap, no threshold, so not "continuous" either.
+TEST(ClogStatistics, NoExitOrNoGapIsUndecidedUnlessArrested) {
+  ClogStatsOptions o;
+  o.t_start_s = 0.0;
+  o.t_end_s = 2.0;
+  const ClogStats none = analyseExits({}, o);
+  EXPECT_EQ(none.n_exits, 0u);
+  EXPECT_EQ(none.nClogs(), 0u);
+  EXPECT_FALSE(none.censored_clog_s);
+  EXPECT_EQ(none.lead_in_s, 2.0);
+  EXPECT_EQ(none.first_avalanche_size + none.last_avalanche_size, 0u);
+  EXPECT_EQ(none.state, FlowState::Undecided);
+  EXPECT_FALSE(none.state_certain);
+  EXPECT_EQ(toJson(none)["state"], "undecided");
+  o.arrested = true;
+  const ClogStats arrested = analyseExits({}, o);
+  EXPECT_EQ(arrested.state, FlowState::Clogged);
+  EXPECT_TRUE(arrested.state_certain);
+
+  const ClogStats one = analyseExits({0.5}, ClogStatsOptions{});
+  EXPECT_FALSE(one.t_c_s);
+  EXPECT_EQ(one.first_avalanche_size, 1u);
+  EXPECT_EQ(one.state, FlowState::Undecided);
+}
+
 // n_exits == sum(avalanche_sizes) + first + last, on random sequences with and without a censored
 // clog, arrest, and automatic or given t_c.
 TEST(ClogStatistics, AvalancheInvariantHolds) {
@@ -412,6 +439,10 @@ TEST(ClogStatistics, BadInputIsNamed) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const ClogStatsOptions none;
   EXPECT_NE(errorOf([&] { analyseExits({}, none); }).find("exit_times is empty"), std::string::npos);
+  ClogStatsOptions backwards;
+  backwards.t_start_s = 1.0;
+  backwards.t_end_s = 0.5;
+  EXPECT_NE(errorOf([&] { analyseExits({}, backwards); }).find("t_end_s >= t_start_s"), std::string::npos);
   EXPECT_NE(errorOf([&] { analyseExits({0.0, 2.0, 1.0}, none); })
                 .find("exit_times[2] = 1 is before exit_times[1] = 2"),
             std::string::npos);

@@ -102,3 +102,24 @@ TEST(ResultDocument, OpenPlateGivesQmAndFroude) {
   EXPECT_TRUE(f["Q_eq1_kg_per_s"].is_null());
   EXPECT_TRUE(f["plate_column_phi"].is_null());
 }
+
+// A window without a single exit (a short window, or pores that never let a sphere through) is
+// a result, not an error: exits 0, Q 0, state undecided, or clogged when the run ended arrested.
+TEST(ResultDocument, AWindowWithoutExitsIsAResult) {
+  const JobSpec spec = parseJobSpec({{"D_over_dp", 2.0}, {"Lz_mm", 3}, {"window", {{"t_max_s", 0.005}}}});
+  Measurements m;
+  m.bed_phi_sum = 5.7;
+  m.bed_phi_samples = 10;
+  ResultInputs in = inputsFor(spec, m, 0.005);
+  const json r = buildResultDocument(in);
+  EXPECT_TRUE(schemaViolations(json::parse(resultSchemaText()), r).empty()) << r.dump(1);
+  EXPECT_EQ(r["exits"]["count"], 0);
+  EXPECT_EQ(r["flow_rate"]["Q_mean_kg_per_s"], 0.0);
+  EXPECT_EQ(r["clogs"]["state"], "undecided");
+  EXPECT_EQ(r["clogs"]["n_clogs"], 0);
+  in.arrested = true;
+  in.ended_by = "arrest";
+  const json a = buildResultDocument(in);
+  EXPECT_TRUE(schemaViolations(json::parse(resultSchemaText()), a).empty()) << a.dump(1);
+  EXPECT_EQ(a["clogs"]["state"], "clogged");
+}
