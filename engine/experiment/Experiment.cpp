@@ -489,6 +489,7 @@ JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<st
   run.series = buildSeries(in);
   progress({.phase = "done", .sim_time_s = in.window_s, .target_s = spec.t_max_s,
             .exits = m.exit_times_s.size(), .clogs = run.result["clogs"]["n_clogs"].get<std::uint64_t>(),
+            .Q_kg_per_s = run.result["flow_rate"]["Q_mean_kg_per_s"].get<double>(),  // the window's mean
             .particles = in.particles, .particle_steps_per_s = rate(), .eta_s = 0.0});
   return run;
 }

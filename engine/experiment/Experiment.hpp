@@ -27,7 +27,9 @@ struct JobProgress {
   double target_s = 0.0;      ///< the window's t_max_s (flowing)
   std::uint64_t exits = 0;
   std::uint64_t clogs = 0;    ///< gaps above t_c so far (auto t_c: the current estimate)
-  double Q_kg_per_s = 0.0;    ///< over the last 5% of the window or 0.05 s, whichever is longer
+  /// flowing: over the last 5% of the window or 0.05 s, whichever is longer; done: the result's
+  /// Q_mean (the window after its warm-up)
+  double Q_kg_per_s = 0.0;
   std::size_t particles = 0;
   double particle_steps_per_s = 0.0;
   double eta_s = -1.0;        ///< wall seconds to the window's end; < 0 when unknown

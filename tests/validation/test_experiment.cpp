@@ -34,6 +34,7 @@ const json kJob = json::parse(R"({"D_over_dp": 3.5, "Lz_mm": 3, "bed_height_mm":
 struct Unbroken {
   JobRun run;
   std::vector<std::string> checkpoints;  ///< the first is the release's
+  JobProgress last;                      ///< the last progress report
 };
 
 /// The unbroken run, once for all tests.
@@ -42,6 +43,7 @@ const Unbroken& unbroken() {
     Unbroken r;
     JobHooks hooks;
     hooks.checkpoint = [&](const std::string& b) { r.checkpoints.push_back(b); };
+    hooks.progress = [&](const JobProgress& p) { r.last = p; };
     r.run = runJob(parseJobSpec(kJob), hooks);
     return r;
   }();
@@ -118,6 +120,11 @@ TEST(Experiment, ResultValidatesAndItsNumbersAgree) {
               1e-12);
   EXPECT_EQ(f["U0_m_per_s"], "open");
   EXPECT_TRUE(f["Q_eq1_kg_per_s"].is_null());
+  // The last progress report is the result's: exits, clogs and the window's mean Q.
+  EXPECT_EQ(u.last.phase, "done");
+  EXPECT_EQ(u.last.exits, count);
+  EXPECT_EQ(u.last.clogs, c["n_clogs"].get<std::uint64_t>());
+  EXPECT_EQ(u.last.Q_kg_per_s, f["Q_mean_kg_per_s"].get<double>());
   // A random packing of frictional spheres: 0.5-0.64 (random loose to random close).
   EXPECT_GT(f["bed_phi"].get<double>(), 0.5);
   EXPECT_LT(f["bed_phi"].get<double>(), 0.64);
