@@ -49,17 +49,8 @@ void ThreadPool::parallelFor(std::size_t n,
   }
   m_start.notify_all();
   body(chunkBegin(n, m_threads, 0), chunkBegin(n, m_threads, 1), 0);
-  // The other chunks are running or about to: spin a while, then sleep on the counter. With more
-  // threads than free cores (two jobs on two cores) a worker may be off its core; spinning for
-  // it would hold the core it needs, which made such runs ~3x slower.
-  const auto spin_until = std::chrono::steady_clock::now() + kSpin;
-  std::uint32_t spins = 0;
-  for (int left; (left = m_pending.load(std::memory_order_acquire)) != 0;) {
-    if ((++spins & 63u) == 0 && std::chrono::steady_clock::now() > spin_until)
-      m_pending.wait(left, std::memory_order_acquire);
-    else
-      cpuRelax();
-  }
+  // The other chunks are running or about to: wait without sleeping.
+  while (m_pending.load(std::memory_order_acquire) != 0) cpuRelax();
 }
 
 void ThreadPool::workerLoop(int k) {
@@ -87,7 +78,7 @@ void ThreadPool::workerLoop(int k) {
       n = m_n;
     }
     (*body)(chunkBegin(n, m_threads, k), chunkBegin(n, m_threads, k + 1), k);
-    if (m_pending.fetch_sub(1, std::memory_order_release) == 1) m_pending.notify_one();
+    m_pending.fetch_sub(1, std::memory_order_release);
   }
 }
 

@@ -1,6 +1,5 @@
 // The thread pool (engine/ThreadPool.hpp): every index run exactly once, by the chunk it belongs
-// to, over many rounds, including rounds far apart (workers asleep) and more threads than cores
-// (the caller then sleeps on the counter instead of spinning).
+// to, over many rounds, including rounds far apart (workers asleep) and more threads than cores.
 #include <gtest/gtest.h>
 
 #include <chrono>
