@@ -207,6 +207,18 @@ TEST(Cli, ClogstatsRejectsBadInputWithStatus2) {
   const Result e = run("clogstats " + (dir / "missing.json").string());
   EXPECT_EQ(e.status, 2);
   EXPECT_NE(e.out.find("cannot read"), std::string::npos) << e.out;
+  // No exit and no window: nothing to analyse. No exit in a given window: an observation.
+  std::ofstream(dir / "none.json") << R"({"exit_times": []})";
+  const Result g = run("clogstats " + (dir / "none.json").string());
+  EXPECT_EQ(g.status, 2);
+  EXPECT_NE(g.out.find("exit_times is empty"), std::string::npos) << g.out;
+  std::ofstream(dir / "window.json") << R"({"exit_times": [], "t_start_s": 0, "t_end_s": 2, "arrested": true})";
+  const Result w = run("clogstats " + (dir / "window.json").string() + " --json");
+  ASSERT_EQ(w.status, 0) << w.out;
+  const auto k = nlohmann::json::parse(w.out);
+  EXPECT_EQ(k["n_exits"], 0);
+  EXPECT_EQ(k["state"], "clogged");
+  EXPECT_EQ(run("clogstats " + (dir / "window.json").string()).status, 0);
   fs::remove_all(dir);
 }
 

@@ -42,17 +42,16 @@ json run(const json& job) {
 // 5 mm/s; this 3 mm frame gave Q = 8.5e-5 kg/s at U0 = 5 mm/s with its pores above the outlet
 // emptying (Q_m reached: U0_max ~ 4.2 mm/s). Hence U0 = 1 and 2 mm/s, a quarter and a half of it.
 // At 3.5 the flow is intermittent and its Q_m, ~3.7e-5 kg/s, is below Eq. 1's already at 2 mm/s.
-// The spheres cross z = 0 layer by layer, so the window holds 6 layers of plate travel (1.47 s at
-// 1 mm/s, 0.73 s at 2 mm/s; 95 and 52 minutes side by side on 2026-12-16, a slow day here); the
-// first 1.5 layers are the warm-up.
-// Tolerance 5%, the issue's "a few percent". Measured 2026-12-16: 0.972 at 2 mm/s (passes),
-// 0.920 at 1 mm/s (fails): the flow through the pores comes in bursts (Q over 0.085 s bins 0.72
-// to 1.15 x Eq. 1), more than the ~2% of a count of ~1,500 whose ends fluctuate by one layer's
-// ~sqrt(300); a window of 6 layers is short of it at 1 mm/s (README "Validation of the experiment").
-static void expectEq1(double U0_m_per_s) {
-  const double window_s = 6.0 * 0.244e-3 / U0_m_per_s;  // dp = D / 5, D ~ 1.22 mm
+// The spheres cross z = 0 layer by layer and the flow through the pores comes in bursts: Q over
+// 0.25 s bins ranges 0.89-1.10 x Eq. 1 at 1 mm/s, so the window must hold many layers of plate
+// travel. 6 layers (1.47 s) gave 0.920, and ~0.98 in another realisation (the
+// first 6 layers of a longer run, whose box is taller); 12 layers (2.93 s) gave 1.013, so 1 mm/s runs 12 layers, on two threads (results do not depend on the count): 1 h 57 min
+// on 2026-12-16, a slow day here. 2 mm/s: 6 layers (0.73 s), 0.972, 52 min on one thread. The
+// first 1.5 layers are the warm-up. Tolerance 5%, the issue's "a few percent".
+static void expectEq1(double U0_m_per_s, double layers, int threads) {
+  const double window_s = layers * 0.244e-3 / U0_m_per_s;  // dp = D / 5, D ~ 1.22 mm
   const json r = run(with(json::parse(R"({"D_over_dp": 5.0, "Lz_mm": 3, "bed_height_mm": 2})"),
-                          {{"U0_m_per_s", U0_m_per_s}, {"window", {{"t_max_s", window_s}}}}));
+                          {{"U0_m_per_s", U0_m_per_s}, {"window", {{"t_max_s", window_s}}}, {"threads", threads}}));
   const json& f = r["flow_rate"];
   const double Q = f["Q_mean_kg_per_s"], Q1 = f["Q_eq1_kg_per_s"];
   const double plate_phi = f["plate_column_phi"].is_number() ? f["plate_column_phi"].get<double>() : -1.0;
@@ -65,8 +64,8 @@ static void expectEq1(double U0_m_per_s) {
   EXPECT_NEAR(Q / Q1, 1.0, 0.05) << "U0 " << U0_m_per_s;
 }
 
-TEST(ExperimentLong, PlateControlledFlowFollowsEq1AtOneMmPerS) { expectEq1(0.001); }
-TEST(ExperimentLong, PlateControlledFlowFollowsEq1AtTwoMmPerS) { expectEq1(0.002); }
+TEST(ExperimentLong, PlateControlledFlowFollowsEq1AtOneMmPerS) { expectEq1(0.001, 12.0, 2); }
+TEST(ExperimentLong, PlateControlledFlowFollowsEq1AtTwoMmPerS) { expectEq1(0.002, 6.0, 1); }
 
 // Beverloo: W = C rho_b sqrt(g) (D_o - k dp)^(5/2), so W^(2/5) is linear in D_o; the usual
 // ranges are C 0.55-0.65 and k 1-3 (Nedderman). rho_b = rho_p phi with the bed's phi. Holes of
