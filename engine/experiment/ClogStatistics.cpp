@@ -135,12 +135,11 @@ std::optional<double> alphaAt(const std::vector<double>& t, double t_end, double
 
 /// A window [t_start, t_end] without a single exit: clogged if the run ended arrested (nothing
 /// ever passed and the bed came to rest), otherwise undecided (the flow may just not have started).
+/// t_c was checked by the caller.
 ClogStats noExits(const ClogStatsOptions& o) {
   if (!std::isfinite(*o.t_start_s) || !std::isfinite(*o.t_end_s) || *o.t_end_s < *o.t_start_s)
     throw InputError("the window [t_start_s, t_end_s] = [" + num(*o.t_start_s) + ", " + num(*o.t_end_s) +
                      "] must be finite with t_end_s >= t_start_s");
-  if (o.t_c_s && (!std::isfinite(*o.t_c_s) || !(*o.t_c_s > 0)))
-    throw InputError("t_c_s (the clog threshold t_c) must be finite and > 0 (got " + num(*o.t_c_s) + ")");
   ClogStats r;
   r.t_start_s = *o.t_start_s;
   r.t_end_s = *o.t_end_s;

@@ -443,6 +443,12 @@ TEST(ClogStatistics, BadInputIsNamed) {
   backwards.t_start_s = 1.0;
   backwards.t_end_s = 0.5;
   EXPECT_NE(errorOf([&] { analyseExits({}, backwards); }).find("t_end_s >= t_start_s"), std::string::npos);
+  ClogStatsOptions no_t_c;
+  no_t_c.t_start_s = 0.0;
+  no_t_c.t_end_s = 1.0;
+  no_t_c.t_c_s = 0.0;
+  EXPECT_NE(errorOf([&] { analyseExits({}, no_t_c); }).find("t_c_s (the clog threshold t_c) must be"),
+            std::string::npos);
   EXPECT_NE(errorOf([&] { analyseExits({0.0, 2.0, 1.0}, none); })
                 .find("exit_times[2] = 1 is before exit_times[1] = 2"),
             std::string::npos);
