@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(poreflow VERSION 0.1.0 LANGUAGES CXX)
+project(poreflow VERSION 0.5.0 LANGUAGES CXX)
 
 # Release by default: physics runs and benchmarks are meaningless in Debug.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

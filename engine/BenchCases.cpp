@@ -77,14 +77,15 @@ std::unique_ptr<Simulation> makeBedStart(ThreadPool& pool, const std::string& ca
   spec.max_steps = 400000;
   const auto start = std::chrono::steady_clock::now();
   const SettleResult r = settle(*sim, spec, [&](const SettleResult& now) {
-    if (!log) return;
+    if (!log) return true;
     char buf[200];
     std::snprintf(buf, sizeof buf, "bed: settling, step %llu, t = %.4f s, KE/(m g dp) = %.3g, %.0f s",
                   static_cast<unsigned long long>(now.steps), sim->time(), now.ke_ratio,
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     log(buf);
+    return true;
   });
-  if (!r.settled) throw BlowUpError("bed: did not settle within the step limit");
+  if (!r.settled) throw SettleError("bed: did not settle within the step limit");
   fs::create_directories(cache_dir);
   saveCheckpoint(*sim, path.string());
   return sim;

@@ -20,6 +20,7 @@ add_library(poreflow_engine STATIC
   frame/FrameContact.cpp
   frame/FrameGrid.cpp
   Insertion.cpp
+  JsonInput.cpp
   Material.cpp
   NeighbourList.cpp
   ParticleStore.cpp
@@ -52,12 +53,17 @@ target_link_libraries(poreflow_frame PUBLIC poreflow_engine PRIVATE CGAL::CGAL)
 # poreflow_frame. (The clog statistics need nothing of it: they are in poreflow_engine.)
 add_library(poreflow_experiment STATIC
   experiment/Experiment.cpp
+  experiment/JobRunner.cpp
+  experiment/JobSetup.cpp
   experiment/JobSpec.cpp
+  experiment/JobState.cpp
   experiment/JsonSchema.cpp
   experiment/Measurements.cpp
   experiment/ResultDocument.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/ExperimentSchemas.cpp
 )
 target_link_libraries(poreflow_experiment PUBLIC poreflow_frame)
+# The version lives in one place, the top CMakeLists' project(VERSION).
+target_compile_definitions(poreflow_experiment PRIVATE POREFLOW_VERSION="${PROJECT_VERSION}")
 target_compile_options(poreflow_experiment PRIVATE -fno-math-errno)
 target_compile_options(poreflow_frame PRIVATE -fno-math-errno)

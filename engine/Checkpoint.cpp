@@ -177,6 +177,39 @@ SimulationConfig readConfig(Reader& r) {
 
 }  // namespace
 
+std::string packContainer(const ContainerMagic& magic, std::uint32_t version, std::string_view payload) {
+  std::string out(magic, sizeof(ContainerMagic));
+  const std::uint64_t len = payload.size();
+  out.append(reinterpret_cast<const char*>(&version), sizeof version);
+  out.append(reinterpret_cast<const char*>(&len), sizeof len);
+  out += payload;
+  const std::uint64_t sum = fnv1a(payload.data(), payload.size());
+  out.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+  return out;
+}
+
+Container unpackContainer(std::string_view bytes, const ContainerMagic& magic, const std::string& source) {
+  constexpr std::size_t kHeader = sizeof(ContainerMagic) + sizeof(std::uint32_t) + sizeof(std::uint64_t);
+  if (bytes.size() < kHeader + sizeof(std::uint64_t))
+    throw CheckpointError(source + ": truncated (only " + std::to_string(bytes.size()) + " bytes)");
+  if (std::memcmp(bytes.data(), magic, sizeof(ContainerMagic)) != 0)
+    throw CheckpointError(source + ": not a poreflow checkpoint of this kind (bad magic)");
+  Container c;
+  std::uint64_t len;
+  std::memcpy(&c.version, bytes.data() + sizeof(ContainerMagic), sizeof c.version);
+  std::memcpy(&len, bytes.data() + sizeof(ContainerMagic) + sizeof c.version, sizeof len);
+  const std::size_t held = bytes.size() - kHeader - sizeof(std::uint64_t);
+  if (len != held)
+    throw CheckpointError(source + ": truncated or padded (payload length " + std::to_string(len) +
+                          ", file holds " + std::to_string(held) + ")");
+  c.payload = bytes.substr(kHeader, held);
+  std::uint64_t stored;
+  std::memcpy(&stored, bytes.data() + kHeader + held, sizeof stored);
+  if (fnv1a(c.payload.data(), held) != stored)
+    throw CheckpointError(source + ": checksum mismatch, the file is corrupted");
+  return c;
+}
+
 std::string checkpointBytes(const Simulation& sim) {
   Writer w;
   SimulationConfig config = sim.config();
@@ -245,16 +278,7 @@ std::string checkpointBytes(const Simulation& sim) {
       }
   }
 
-  std::string& payload = w.bytes();
-  std::string out(kMagic, sizeof kMagic);
-  const std::uint32_t version = kCheckpointVersion;
-  const std::uint64_t len = payload.size();
-  out.append(reinterpret_cast<const char*>(&version), sizeof version);
-  out.append(reinterpret_cast<const char*>(&len), sizeof len);
-  out += payload;
-  const std::uint64_t sum = fnv1a(payload.data(), payload.size());
-  out.append(reinterpret_cast<const char*>(&sum), sizeof sum);
-  return out;
+  return packContainer(kMagic, kCheckpointVersion, w.bytes());
 }
 
 void saveCheckpoint(const Simulation& sim, const std::string& path) { writeFileAtomically(path, checkpointBytes(sim)); }
@@ -262,47 +286,32 @@ void saveCheckpoint(const Simulation& sim, const std::string& path) { writeFileA
 void writeFileAtomically(const std::string& path, const std::string& bytes) {
   const std::string tmp = path + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw CheckpointError("cannot create " + tmp + ": " + std::strerror(errno));
+  if (fd < 0) throw IoError("cannot create " + tmp + ": " + std::strerror(errno));
   std::size_t done = 0;
   while (done < bytes.size()) {
     const ssize_t k = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (k < 0) {
       const std::string err = std::strerror(errno);
       ::close(fd);
-      throw CheckpointError("cannot write " + tmp + ": " + err);
+      throw IoError("cannot write " + tmp + ": " + err);
     }
     done += static_cast<std::size_t>(k);
   }
   if (::fsync(fd) != 0 || ::close(fd) != 0)
-    throw CheckpointError("cannot flush " + tmp + ": " + std::strerror(errno));
+    throw IoError("cannot flush " + tmp + ": " + std::strerror(errno));
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw CheckpointError("cannot rename " + tmp + " to " + path + ": " + std::strerror(errno));
+    throw IoError("cannot rename " + tmp + " to " + path + ": " + std::strerror(errno));
 }
 
 std::unique_ptr<Simulation> restoreFromBytes(const std::string& bytes, ThreadPool& pool,
                                              const std::string& source) {
-  const std::size_t header = sizeof kMagic + sizeof(std::uint32_t) + sizeof(std::uint64_t);
-  if (bytes.size() < header + sizeof(std::uint64_t))
-    throw CheckpointError(source + ": truncated (only " + std::to_string(bytes.size()) + " bytes)");
-  if (std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
-    throw CheckpointError(source + ": not a poreflow checkpoint (bad magic)");
-  std::uint32_t version;
-  std::uint64_t len;
-  std::memcpy(&version, bytes.data() + sizeof kMagic, sizeof version);
-  std::memcpy(&len, bytes.data() + sizeof kMagic + sizeof version, sizeof len);
+  const Container c = unpackContainer(bytes, kMagic, source);
+  const std::uint32_t version = c.version;
   if (version != kCheckpointVersion && version != 1)
     throw CheckpointError(source + ": unsupported checkpoint version " + std::to_string(version) +
                           " (this build reads versions 1 and " + std::to_string(kCheckpointVersion) + ")");
-  if (len != bytes.size() - header - sizeof(std::uint64_t))
-    throw CheckpointError(source + ": truncated or padded (payload length " + std::to_string(len) +
-                          ", file holds " +
-                          std::to_string(bytes.size() - header - sizeof(std::uint64_t)) + ")");
-  const char* payload = bytes.data() + header;
-  std::uint64_t stored;
-  std::memcpy(&stored, payload + len, sizeof stored);
-  if (fnv1a(payload, len) != stored)
-    throw CheckpointError(source + ": checksum mismatch, the file is corrupted");
-
+  const char* payload = c.payload.data();
+  const std::size_t len = c.payload.size();
   Reader r(payload, len, source);
   SimulationConfig config = readConfig(r);
   std::unique_ptr<Simulation> sim;

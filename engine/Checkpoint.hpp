@@ -15,6 +15,7 @@
 /// the trajectory the run would have had without stopping (same thread count or not).
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "engine/Simulation.hpp"
 
@@ -22,14 +23,28 @@ namespace poreflow::engine {
 
 inline constexpr std::uint32_t kCheckpointVersion = 2;  ///< 2 adds the frame; 1 is still read
 
+/// The checkpoint container of the layout above, for any payload: `magic` (8 bytes), the
+/// format version, the payload's length, the payload, its FNV-1a 64. The engine's checkpoints
+/// and the experiment's job checkpoints both use it.
+using ContainerMagic = char[8];
+std::string packContainer(const ContainerMagic& magic, std::uint32_t version, std::string_view payload);
+
+struct Container {
+  std::uint32_t version = 0;
+  std::string_view payload;  ///< a view into the bytes given to unpackContainer
+};
+/// Checks the magic, the length and the checksum (not the version: the caller knows which it
+/// reads). Throws CheckpointError prefixed by `source` ("<source>: checksum mismatch, ...").
+Container unpackContainer(std::string_view bytes, const ContainerMagic& magic, const std::string& source);
+
 /// Serialises the state to bytes (the payload framed as above).
 std::string checkpointBytes(const Simulation& sim);
 
-/// Writes checkpointBytes(sim) to path atomically. Throws CheckpointError on I/O failure.
+/// Writes checkpointBytes(sim) to path atomically. Throws IoError on I/O failure.
 void saveCheckpoint(const Simulation& sim, const std::string& path);
 
 /// Writes bytes to "<path>.tmp", fsync's it and renames it over path, so a crash leaves the old
-/// file or the new one. Throws CheckpointError naming the file on I/O failure.
+/// file or the new one. Throws IoError naming the file on I/O failure.
 void writeFileAtomically(const std::string& path, const std::string& bytes);
 
 /// Reads a checkpoint; throws CheckpointError naming the problem (missing file, bad magic,

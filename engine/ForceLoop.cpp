@@ -26,6 +26,7 @@
 #include "engine/Integrator.hpp"
 #include "engine/Simulation.hpp"
 #include "engine/frame/FrameContact.hpp"
+#include "engine/Constants.hpp"
 
 namespace poreflow::engine {
 
@@ -285,7 +286,7 @@ void Simulation::computeForces(bool update_history, bool close_step) {
   //  - A touch keeps the history of the particle's previous touch of the same part or, failing
   //    that, of a previous touch within 30 degrees of it: sliding from a strut over a node onto
   //    the next strut keeps its tangential spring.
-  const double kSameContactCos = std::cos(30.0 * 3.14159265358979323846 / 180.0);
+  const double kSameContactCos = std::cos(30.0 * kPi / 180.0);
   const bool has_frame = m_frame != nullptr;
   // Called only with a frame: the call itself (this lambda is not inlined, it is large) would
   // cost ~25 instructions per particle and step without one.
@@ -471,8 +472,10 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     if (v.found && (!worst || v.i < worst->i || (v.i == worst->i && v.other < worst->other))) worst = &v;
   if (worst) {
     std::ostringstream os;
-    os << "blow-up at step " << m_step << " (t = " << m_time_s << " s): particle id "
-       << p.id[worst->i] << " overlaps ";
+    // Before the first step nothing has moved: the state was placed so, the time step is innocent.
+    const bool initial = m_step == 0;
+    if (initial) os << "bad initial state: particle id " << p.id[worst->i] << " overlaps ";
+    else os << "blow-up at step " << m_step << " (t = " << m_time_s << " s): particle id " << p.id[worst->i] << " overlaps ";
     if (worst->other < n) os << "particle id " << p.id[worst->other];
     else if (worst->other < n + nw) os << "wall '" << m_walls[worst->other - n].name << "'";
     else if (worst->other - n - nw < m_frame->struts.size()) os << "frame strut " << worst->other - n - nw;
@@ -480,9 +483,12 @@ void Simulation::computeForces(bool update_history, bool close_step) {
       os << "frame node " << worst->other - n - nw - m_frame->struts.size();
     else os << "the orifice plate";
     os << " by " << worst->overlap_m << " m, " << 100.0 * worst->overlap_m / worst->radius_m
-       << "% of its radius (limit " << 100.0 * frac
-       << "%); likely cause: the time step dt = " << dt
-       << " s is too large for the impact speeds, or particles were placed overlapping";
+       << "% of its radius (limit " << 100.0 * frac << "%)";
+    if (initial) {
+      os << "; particles were placed overlapping, at one point, or through a wall";
+      throw InitialStateError(os.str());
+    }
+    os << "; likely cause: the time step dt = " << dt << " s is too large for the impact speeds";
     throw BlowUpError(os.str());
   }
   for (std::size_t b : m_nonfinite)

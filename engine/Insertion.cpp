@@ -8,6 +8,7 @@
 #include "engine/Error.hpp"
 #include "engine/frame/FrameContact.hpp"
 #include "engine/frame/FrameGrid.hpp"
+#include "engine/Constants.hpp"
 
 namespace poreflow::engine {
 
@@ -115,7 +116,8 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec) {
 
 std::size_t fillByRounds(Simulation& sim, const InsertionSpec& spec, std::uint64_t settle_steps,
                          double min_gain, int max_rounds, double* particle_steps,
-                         const std::function<bool()>& stop) {
+                         const std::function<bool()>& stop,
+                         const std::function<void(int, std::size_t)>& round_done) {
   std::size_t placed = 0;
   for (int round = 0; round < max_rounds && placed < spec.count; ++round) {
     if (stop && stop()) break;
@@ -126,6 +128,7 @@ std::size_t fillByRounds(Simulation& sim, const InsertionSpec& spec, std::uint64
     const ParticleId first = insertRandom(sim, r);
     const std::size_t now = sim.nextId() - first;
     placed += now;
+    if (round_done) round_done(round + 1, placed);
     if (static_cast<double>(now) < min_gain * static_cast<double>(spec.count)) break;
     constexpr std::uint64_t kStopCheckEvery = 1000;
     for (std::uint64_t done = 0; done < settle_steps; done += kStopCheckEvery) {
@@ -137,10 +140,6 @@ std::size_t fillByRounds(Simulation& sim, const InsertionSpec& spec, std::uint64
   }
   return placed;
 }
-
-namespace {
-double sphereVolume(double r) { return 4.0 / 3.0 * 3.14159265358979323846 * r * r * r; }
-}  // namespace
 
 std::size_t frameFillCount(const FrameFillSpec& spec) {
   return std::min(spec.count, static_cast<std::size_t>(spec.frame_phi * spec.frame_pore_volume_m3 /
@@ -162,7 +161,8 @@ FrameFillResult fillFrameThenAbove(Simulation& sim, const FrameFillSpec& spec) {
   ins.region_hi_m = Vec3(box.hi_m.x(), box.hi_m.y(), spec.frame_top_m);
   ins.count = frameFillCount(spec);
   if (spec.frame_top_m > ins.region_lo_m.z() && ins.count > 0)
-    r.in_frame = fillByRounds(sim, ins, spec.round_settle_steps, 0.01, 40, &r.particle_steps, spec.stop);
+    r.in_frame = fillByRounds(sim, ins, spec.round_settle_steps, 0.01, 40, &r.particle_steps, spec.stop,
+                              spec.round_done);
   if (spec.stop && spec.stop()) {
     r.stopped = true;
     return r;
@@ -179,10 +179,10 @@ FrameFillResult fillFrameThenAbove(Simulation& sim, const FrameFillSpec& spec) {
 }
 
 SettleResult settle(Simulation& sim, const SettleSpec& spec,
-                    const std::function<void(const SettleResult&)>& progress) {
+                    const std::function<bool(const SettleResult&)>& check) {
   const auto& p = sim.particles();
   const double g = sim.config().gravity_m_per_s2.norm();
-  SettleResult r{false, 0, 0.0, 0.0};
+  SettleResult r{false, spec.steps_done, 0.0, 0.0};
   while (r.steps < spec.max_steps) {
     sim.run(spec.check_every);
     r.steps += spec.check_every;
@@ -193,8 +193,14 @@ SettleResult settle(Simulation& sim, const SettleSpec& spec,
     r.ke_per_particle_J = sim.kineticEnergy() / static_cast<double>(n);
     r.ke_ratio = r.ke_per_particle_J * static_cast<double>(n) / mgd;
     r.settled = r.steps >= spec.min_steps && r.ke_ratio < spec.ke_ratio;
-    if (progress) progress(r);
-    if (r.settled) return r;
+    if (r.settled) {
+      if (check) check(r);
+      return r;
+    }
+    if (check && !check(r)) {
+      r.stopped = true;
+      return r;
+    }
   }
   return r;
 }

@@ -38,10 +38,12 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec);
 /// @return the spheres inserted; `particle_steps`, if given, is increased by the rounds' steps
 /// times the spheres present
 /// `stop`, if given, is asked every 1000 steps; when it says true the fill ends there (the
-/// spheres placed so far stay).
+/// spheres placed so far stay). `round_done`, if given, hears after each round's insertion the
+/// round (from 1) and the spheres placed so far.
 std::size_t fillByRounds(Simulation& sim, const InsertionSpec& spec, std::uint64_t settle_steps,
                          double min_gain = 0.01, int max_rounds = 40, double* particle_steps = nullptr,
-                         const std::function<bool()>& stop = {});
+                         const std::function<bool()>& stop = {},
+                         const std::function<void(int, std::size_t)>& round_done = {});
 
 /// The paper's fill of a box with a frame: spheres into the frame's pores by rounds
 /// (fillByRounds), up to the count a settled packing of `frame_phi` would hold there, then the
@@ -60,6 +62,8 @@ struct FrameFillSpec {
   /// Asked every 1000 steps of the rounds (a 20 mm frame takes minutes to fill): true ends the
   /// fill unfinished, with FrameFillResult::stopped set.
   std::function<bool()> stop;
+  /// Hears after each round in the frame the round (from 1) and the spheres placed in it so far.
+  std::function<void(int, std::size_t)> round_done;
 };
 struct FrameFillResult {
   std::size_t in_frame = 0;  ///< spheres inserted into the frame
@@ -82,18 +86,21 @@ struct SettleSpec {
   std::uint64_t min_steps = 1000;   ///< never settled before this (the bed must form first)
   std::uint64_t max_steps = 2000000;
   std::uint64_t check_every = 100;
+  std::uint64_t steps_done = 0;     ///< steps already taken (a settling resumed from a checkpoint)
 };
 
 struct SettleResult {
   bool settled;
-  std::uint64_t steps;
+  std::uint64_t steps;  ///< steps_done included
   double ke_per_particle_J;
   double ke_ratio;  ///< ke_per_particle_J over the mean m g d, the quantity compared with spec
+  bool stopped = false;  ///< the check said stop
 };
 
-/// Steps until the criterion holds or max_steps pass; `progress`, if given, sees the state at
-/// every check.
+/// Steps until the criterion holds or max_steps pass (counting steps_done); `check`, if given,
+/// sees the state at every check and returns false to stop there (a cancel, a checkpoint due is
+/// its business). The one settling loop of the engine: benches and the experiment use it.
 SettleResult settle(Simulation& sim, const SettleSpec& spec,
-                    const std::function<void(const SettleResult&)>& progress = {});
+                    const std::function<bool(const SettleResult&)>& check = {});
 
 }  // namespace poreflow::engine

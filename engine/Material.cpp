@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "engine/Error.hpp"
+#include "engine/Constants.hpp"
 
 namespace poreflow::engine {
 
@@ -28,7 +29,7 @@ void Material::validate() const {
 
 double dampingRatioFromRestitution(double e) {
   const double lne = std::log(e);
-  return -lne / std::sqrt(lne * lne + std::numbers::pi * std::numbers::pi);
+  return -lne / std::sqrt(lne * lne + kPi * kPi);
 }
 
 PairProperties mixMaterials(const Material& a, const Material& b) {

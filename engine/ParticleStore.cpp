@@ -1,4 +1,5 @@
 #include "engine/ParticleStore.hpp"
+#include "engine/Constants.hpp"
 
 #include <numbers>
 
@@ -16,7 +17,7 @@ void ParticleStore::forEachArray(F&& f) {
 ParticleIndex ParticleStore::add(ParticleId pid, const Vec3& p, const Vec3& v, const Vec3& w,
                                  double r, double rho, MaterialIndex mat) {
   const auto index = static_cast<ParticleIndex>(size());
-  const double m = rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  const double m = rho * sphereVolume(r);
   x.push_back(p.x()); y.push_back(p.y()); z.push_back(p.z());
   vx.push_back(v.x()); vy.push_back(v.y()); vz.push_back(v.z());
   wx.push_back(w.x()); wy.push_back(w.y()); wz.push_back(w.z());

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/Error.hpp"
+#include "engine/JsonInput.hpp"
 #include "engine/TimeStep.hpp"
 
 namespace poreflow::engine {
@@ -290,13 +291,7 @@ Scene parseScene(const json& j) {
 }
 
 Scene parseSceneText(const std::string& text) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(std::string("scene: malformed JSON: ") + e.what());
-  }
-  return parseScene(j);
+  return parseScene(parseJsonStrict(text, "scene"));
 }
 
 }  // namespace poreflow::engine

@@ -1,5 +1,6 @@
 #include "engine/SceneRunner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -50,7 +51,8 @@ void writeRows(const Simulation& sim, const Scene& scene, std::ostream& out,
 
 std::uint64_t runScene(const Scene& scene, std::ostream& out,
                        const std::function<void(const SceneProgress&)>& progress) {
-  ThreadPool pool(scene.threads);
+  // More threads than usable CPUs would only wait on each other; the trajectory is the same.
+  ThreadPool pool(std::min(scene.threads, usableCpus()));
   Simulation sim(scene.config, pool);
   for (const auto& sp : scene.particles)
     sim.addParticle(sp.position_m, sp.velocity_m_per_s, sp.omega_rad_per_s, sp.radius_m, sp.material);

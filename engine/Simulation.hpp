@@ -18,6 +18,7 @@
 #include "engine/contact/ContactLaw.hpp"
 #include "engine/frame/Frame.hpp"
 #include "engine/frame/FrameGrid.hpp"
+#include "engine/Constants.hpp"
 
 namespace poreflow::engine {
 
@@ -29,7 +30,7 @@ struct SimulationConfig {
   std::vector<Material> materials;  ///< at least one
   Box box;
   std::vector<Wall> walls;          ///< plane walls beyond those of Boundary::Walls axes
-  Vec3 gravity_m_per_s2{0.0, 0.0, -9.81};
+  Vec3 gravity_m_per_s2{0.0, 0.0, -kG_m_per_s2};
   double dt_s = 0.0;                ///< time step [s], > 0 and <= the Rayleigh time
   contact::ModelSwitches model;
   /// Verlet skin [m]; 0 means 0.1 of the largest diameter present at the first step.
@@ -80,6 +81,8 @@ class Simulation {
   const ParticleStore& particles() const { return m_particles; }
   /// All walls: those of the box's walled axes first, then config().walls.
   const std::vector<Wall>& walls() const { return m_walls; }
+  /// The index in walls() of config().walls[k].
+  std::size_t configWall(std::size_t k) const { return m_walls.size() - m_config.walls.size() + k; }
   /// Puts a porous frame (struts and nodes, engine/frame/Frame.hpp) into the box, of the given
   /// material. Spheres touch it with the same law as everything else (ForceLoop.cpp); it is
   /// fixed, of infinite mass. Throws InputError for a bad material index.

@@ -1,5 +1,8 @@
 #include "engine/ThreadPool.hpp"
 
+#include <sched.h>
+
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 
@@ -19,7 +22,17 @@ inline void cpuRelax() {
 
 }  // namespace
 
-ThreadPool::ThreadPool(int threads) : m_threads(threads) {
+int usableCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return 1;
+  return std::max(1, CPU_COUNT(&set));
+}
+
+ThreadPool::ThreadPool(int threads)
+    : m_threads(threads),
+      // More threads than CPUs: a spinning thread holds the core the one it waits for needs.
+      m_spin(threads <= usableCpus() ? kSpin : std::chrono::microseconds(0)) {
   if (threads < 1) throw std::invalid_argument("ThreadPool: threads must be >= 1");
   for (int k = 1; k < threads; ++k) m_workers.emplace_back([this, k] { workerLoop(k); });
 }
@@ -49,19 +62,28 @@ void ThreadPool::parallelFor(std::size_t n,
   }
   m_start.notify_all();
   body(chunkBegin(n, m_threads, 0), chunkBegin(n, m_threads, 1), 0);
-  // The other chunks are running or about to: wait without sleeping.
-  while (m_pending.load(std::memory_order_acquire) != 0) cpuRelax();
+  // The other chunks are running or about to: spin while they are short, then sleep, so that a
+  // worker sharing this core is not starved by the wait for it.
+  const auto spin_until = std::chrono::steady_clock::now() + m_spin;
+  std::uint32_t spins = 0;
+  for (int left; (left = m_pending.load(std::memory_order_acquire)) != 0;) {
+    if (m_spin.count() > 0 && ((++spins & 63u) != 0 || std::chrono::steady_clock::now() < spin_until)) {
+      cpuRelax();
+      continue;
+    }
+    m_pending.wait(left, std::memory_order_acquire);
+  }
 }
 
 void ThreadPool::workerLoop(int k) {
   std::uint64_t seen = 0;
   for (;;) {
     // Spin a while for the next body, then sleep until one comes.
-    const auto spin_until = std::chrono::steady_clock::now() + kSpin;
+    const auto spin_until = std::chrono::steady_clock::now() + m_spin;
     std::uint32_t spins = 0;
     while (m_generation.load(std::memory_order_acquire) == seen) {
       cpuRelax();
-      if ((++spins & 63u) == 0 && std::chrono::steady_clock::now() > spin_until) {
+      if (m_spin.count() == 0 || ((++spins & 63u) == 0 && std::chrono::steady_clock::now() > spin_until)) {
         std::unique_lock lock(m_mutex);
         m_start.wait(lock, [&] { return m_generation.load() != seen; });
         break;
@@ -78,7 +100,7 @@ void ThreadPool::workerLoop(int k) {
       n = m_n;
     }
     (*body)(chunkBegin(n, m_threads, k), chunkBegin(n, m_threads, k + 1), k);
-    m_pending.fetch_sub(1, std::memory_order_release);
+    if (m_pending.fetch_sub(1, std::memory_order_acq_rel) == 1) m_pending.notify_one();
   }
 }
 

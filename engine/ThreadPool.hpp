@@ -4,6 +4,7 @@
 /// depend only on the range and the thread count, and each task writes disjoint memory, so the
 /// engine's results do not depend on scheduling.
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
@@ -13,6 +14,10 @@
 #include <vector>
 
 namespace poreflow::engine {
+
+/// The CPUs this process may run on (sched_getaffinity; a batch system's cgroup or taskset
+/// narrows it), at least 1. A pool larger than this waits on its own descheduled threads.
+int usableCpus();
 
 class ThreadPool {
  public:
@@ -38,6 +43,7 @@ class ThreadPool {
   void workerLoop(int k);
 
   int m_threads;
+  std::chrono::microseconds m_spin;  ///< how long a wait spins before it sleeps; 0 when oversubscribed
   std::vector<std::thread> m_workers;
   // A step calls parallelFor several times, a few hundred microseconds apart: workers spin for
   // a while before they sleep, since waking a sleeping thread costs tens of microseconds.
@@ -46,7 +52,9 @@ class ThreadPool {
   const std::function<void(std::size_t, std::size_t, int)>* m_body = nullptr;
   std::size_t m_n = 0;
   std::atomic<std::uint64_t> m_generation{0};  ///< bumped (under m_mutex) for each parallelFor
-  std::atomic<int> m_pending{0};               ///< workers still running the current body
+  /// Workers still running the current body; the caller spins on it briefly, then sleeps on it
+  /// (atomic wait), so that on a shared core the workers it waits for can run.
+  std::atomic<int> m_pending{0};
   std::atomic<bool> m_stop{false};
 };
 

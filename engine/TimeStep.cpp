@@ -1,4 +1,5 @@
 #include "engine/TimeStep.hpp"
+#include "engine/Constants.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +9,7 @@ namespace poreflow::engine {
 
 double rayleighTime(double r, const Material& m) {
   const double g = m.youngs_modulus_Pa / (2.0 * (1.0 + m.poisson_ratio));
-  return std::numbers::pi * r * std::sqrt(m.density_kg_m3 / g) /
+  return kPi * r * std::sqrt(m.density_kg_m3 / g) /
          (0.1631 * m.poisson_ratio + 0.8766);
 }
 
@@ -22,7 +23,7 @@ double hertzContactDuration(double e_eff, double r_eff, double m_eff, double v) 
 
 double defaultTimeStep(double r, const Material& m, double v) {
   const PairProperties pp = mixMaterials(m, m);
-  const double mass = m.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  const double mass = m.density_kg_m3 * sphereVolume(r);
   const double tc = hertzContactDuration(pp.effective_modulus_Pa, 0.5 * r, 0.5 * mass, v);
   return std::min(kRayleighFraction * rayleighTime(r, m), tc / kStepsPerContact);
 }

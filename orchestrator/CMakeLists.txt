@@ -1,3 +1,8 @@
+# The job directory: one definition shared by the CLI, the daemon and a batch executor.
+add_library(poreflow_jobdir STATIC jobdir/JobDirectory.cpp)
+target_include_directories(poreflow_jobdir PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(poreflow_jobdir PUBLIC poreflow_experiment)
+
 # The CLI `poreflow` (later also the daemon poreflowd: SQLite store, queue, HTTP API).
 add_executable(poreflow
   cli/main.cpp
@@ -8,4 +13,4 @@ add_executable(poreflow
   cli/ClogstatsCommand.cpp
   cli/Options.cpp
 )
-target_link_libraries(poreflow PRIVATE poreflow_engine poreflow_frame poreflow_experiment)
+target_link_libraries(poreflow PRIVATE poreflow_engine poreflow_frame poreflow_experiment poreflow_jobdir)

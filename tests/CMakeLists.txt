@@ -13,7 +13,11 @@ function(poreflow_test name label)
   target_compile_definitions(${name} PRIVATE
     POREFLOW_BINARY="$<TARGET_FILE:poreflow>"
     POREFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  # A hang fails CI instead of stalling it: each test's limit by tier, several times its time.
+  set(timeout_unit 120)
+  set(timeout_validation 900)
+  set(timeout_long 14400)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT ${timeout_${label}} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 poreflow_test(test_material unit unit/test_material.cpp)
@@ -26,6 +30,8 @@ poreflow_test(test_scene unit unit/test_scene.cpp)
 poreflow_test(test_cli unit unit/test_cli.cpp)
 poreflow_test(test_bench_cases unit unit/test_bench_cases.cpp)
 poreflow_test(test_clog_statistics unit unit/test_clog_statistics.cpp)
+poreflow_test(test_json_input unit unit/test_json_input.cpp)
+target_link_libraries(test_cli PRIVATE poreflow_jobdir)
 add_dependencies(test_cli poreflow)
 
 # Validation tests (tests/validation/): added below by their authors, label "validation" or "long".

@@ -7,9 +7,10 @@
 /// the target number of clogs, or at permanent arrest; then the clog statistics and the rest of
 /// the result document (schema/result.schema.json).
 ///
-/// This is the call the daemon's workers make: runJob takes the spec, a progress sink, a cancel
-/// flag and a checkpoint sink, and can resume from the bytes a checkpoint sink received. A
-/// resumed job ends with the same result as an unbroken one (all but its wall-clock figures).
+/// This is the call the daemon's workers make: runJob takes the spec, the run options, a
+/// progress sink, a cancel flag and a checkpoint sink, and can resume from the bytes a
+/// checkpoint sink received. A resumed job ends with the same result as an unbroken one (all
+/// but its wall-clock figures). The work itself is engine/experiment/JobRunner.hpp's.
 #include <atomic>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -20,29 +21,54 @@
 
 namespace poreflow::engine::experiment {
 
-/// Where a job stands, for a progress line or the API.
+/// How a job runs, apart from what it computes (none of it changes the result).
+struct RunOptions {
+  /// Engine threads; results are bitwise the same for any count. runJob clamps it to the CPUs
+  /// this process may use (sched_getaffinity): more would only wait on each other.
+  int threads = 1;
+  double checkpoint_every_s = 300.0;  ///< wall clock between periodic checkpoints [s]
+  double progress_every_s = 1.0;      ///< wall clock between progress reports [s]
+  /// Simulated time between particle snapshots (VTK, ParaView) [s]; 0: none. The frame's
+  /// surface goes to `vtk_dir`/frame.vtk once, particles to particles_NNNNNN.vtk.
+  double vtk_every_s = 0.0;
+  std::string vtk_dir;
+};
+
+enum class JobPhase { Frame, Filling, Settling, Flowing, Done };
+const char* phaseName(JobPhase phase);
+
+/// Where a job stands, for a progress line, the daemon and the API. Counts never decrease.
 struct JobProgress {
-  std::string phase;          ///< "frame", "filling", "settling", "flowing", "done"
-  double sim_time_s = 0.0;    ///< time since the release (flowing), else since the fill
-  double target_s = 0.0;      ///< the window's t_max_s (flowing)
+  JobPhase phase = JobPhase::Frame;
+  /// Simulated time [s]: since the release when flowing or done, since the fill before.
+  double sim_time_s = 0.0;
+  double target_s = 0.0;          ///< the window's t_max_s (flowing, done)
+  int fill_round = 0;             ///< filling: rounds of insertion into the frame so far
+  std::size_t fill_placed = 0;    ///< filling: spheres placed in the frame so far
+  std::size_t fill_target = 0;    ///< filling: spheres the frame takes at most
+  double ke_ratio = 0.0;          ///< mean KE over m g dp
+  double ke_target = 0.0;         ///< settling: the ratio at which the bed counts as at rest
   std::uint64_t exits = 0;
-  std::uint64_t clogs = 0;    ///< gaps above t_c so far (auto t_c: the current estimate)
-  /// flowing: over the last 5% of the window or 0.05 s, whichever is longer; done: the result's
-  /// Q_mean (the window after its warm-up)
-  double Q_kg_per_s = 0.0;
+  /// Flowing: gaps above t_c so far (automatic t_c: the current estimate), never fewer than
+  /// reported before; done: the result's n_clogs, from the t_c of the whole window.
+  std::uint64_t clogs = 0;
+  double Q_kg_per_s = 0.0;        ///< flowing: over the last Q_interval_s; done: the window's Q_mean
+  double Q_interval_s = 0.0;
   std::size_t particles = 0;
   double particle_steps_per_s = 0.0;
-  double eta_s = -1.0;        ///< wall seconds to the window's end; < 0 when unknown
-  double ke_ratio = 0.0;      ///< mean KE over m g dp
+  double eta_s = -1.0;            ///< wall seconds to the end of this phase's work; < 0 unknown
+
+  nlohmann::json toJson() const;
 };
 
 struct JobHooks {
-  std::function<void(const JobProgress&)> progress;  ///< called about every progress_every_s
-  double progress_every_s = 1.0;                     ///< wall clock
-  const std::atomic<bool>* cancel = nullptr;         ///< when it becomes true: checkpoint (not in the fill), return
-  /// Receives a complete checkpoint (opaque bytes, checksummed) every spec.checkpoint_every_s of
-  /// wall clock, at the release, and on cancel. Store it atomically.
+  std::function<void(const JobProgress&)> progress;  ///< about every RunOptions::progress_every_s
+  const std::atomic<bool>* cancel = nullptr;         ///< when it becomes true: checkpoint, return
+  /// Receives a complete checkpoint (opaque bytes, checksummed) periodically, at the release, on
+  /// cancel and at the end. Store it atomically; a throw is reported through `warning` and the
+  /// run goes on (the last good checkpoint stays the one to resume from).
   std::function<void(const std::string&)> checkpoint;
+  std::function<void(const std::string&)> warning;   ///< a problem the run survived
 };
 
 struct JobRun {
@@ -54,22 +80,31 @@ struct JobRun {
   nlohmann::json series;       ///< Q(t), mean KE(t) and the exits (times, ids), when completed
 };
 
-/// Runs (or, with `resume`, continues) the job. Throws InputError for a checkpoint of another
-/// spec, CheckpointError for a damaged one, BlowUpError if the simulation fails.
-JobRun runJob(const JobSpec& spec, const JobHooks& hooks, const std::optional<std::string>& resume = std::nullopt);
+/// Runs (or, with `resume`, continues) the job. A checkpoint of the same setup with a shorter
+/// window extends that run. Throws InputError for a checkpoint of another job (naming the
+/// fields that differ), CheckpointError for a damaged one, InitialStateError for a placement
+/// the engine refuses, SettleError if the bed does not come to rest, BlowUpError if the
+/// simulation fails.
+JobRun runJob(const JobSpec& spec, const RunOptions& options, const JobHooks& hooks,
+              const std::optional<std::string>& resume = std::nullopt);
 
-/// What a job will be, before it runs (`poreflow run --plan`): for sizing a sweep.
+/// What a job will be, before it runs (`poreflow run --plan`, a sweep's dry run): from the
+/// seed lattice alone, without building the frame, so it answers at once for any spec.
 struct JobPlan {
-  nlohmann::json frame;         ///< as in the result document
-  double D_m = 0.0, dp_m = 0.0, dt_s = 0.0;
+  std::size_t cells = 0;        ///< N_D, the frame's pores (exact)
+  double D_m = 0.0;             ///< estimated (see JobSetup.hpp); the built frame's D is within 1%
+  double dp_m = 0.0, dt_s = 0.0;
   std::size_t particles = 0;
-  double box_height_m = 0.0;
   double steps_per_simulated_s = 0.0;
+  /// Steps of the flow window and the particle-steps of fill, settling and window together.
+  double window_steps = 0.0, particle_steps = 0.0;
+
+  nlohmann::json toJson() const;
 };
-/// Builds the frame and sizes the job; runs nothing.
+/// Throws InputError when the job is beyond what one job can run.
 JobPlan planJob(const JobSpec& spec);
 
-/// The version written into results and checkpoints.
+/// The version written into results and checkpoints (the project's, from CMake).
 const char* poreflowVersion();
 
 }  // namespace poreflow::engine::experiment

@@ -48,7 +48,7 @@ JobSpec parseJobSpec(const json& spec) {
     if (v.is_number()) v = v.get<double>();
   };
   for (auto& [key, v] : c.items())
-    if (key != "threads" && key != "seeds" && key != "window") asDouble(v);
+    if (key != "seeds" && key != "window") asDouble(v);
   for (auto& [key, v] : c["window"].items())
     if (key != "target_clogs") asDouble(v);
   JobSpec s;
@@ -78,14 +78,29 @@ JobSpec parseJobSpec(const json& spec) {
   s.frame_seed = c["seeds"]["frame"].get<std::uint64_t>();
   s.packing_seed = c["seeds"]["packing"].get<std::uint64_t>();
   s.dt_fraction = c["dt_fraction"];
-  s.threads = c["threads"].get<int>();
-  s.checkpoint_every_s = c["checkpoint_every_s"];
   s.canonical = c;
-  json physics = c;
-  physics.erase("threads");
-  physics.erase("checkpoint_every_s");
-  s.hash = fnv1a64Hex(physics.dump());
+  s.hash = fnv1a64Hex(c.dump());
+  json setup = c;
+  setup.erase("window");
+  s.setup_hash = fnv1a64Hex(setup.dump());
   return s;
+}
+
+std::vector<std::string> specDifferences(const json& a, const json& b) {
+  std::vector<std::string> out;
+  auto walk = [&](auto&& self, const json& x, const json& y, const std::string& at) -> void {
+    if (x.is_object() && y.is_object()) {
+      json keys = json::object();
+      for (const auto& [k, v] : x.items()) keys[k] = true;
+      for (const auto& [k, v] : y.items()) keys[k] = true;
+      for (const auto& [k, v] : keys.items())
+        self(self, x.value(k, json()), y.value(k, json()), at.empty() ? k : at + "." + k);
+    } else if (x != y) {
+      out.push_back(at);
+    }
+  };
+  walk(walk, a, b, "");
+  return out;
 }
 
 }  // namespace poreflow::engine::experiment

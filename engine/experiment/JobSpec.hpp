@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace poreflow::engine::experiment {
 
@@ -36,21 +37,24 @@ struct JobSpec {
   double arrest_s = 0.5, arrest_ke_ratio = 1e-6;
   std::uint64_t frame_seed = 1, packing_seed = 1;
   double dt_fraction = 0.2;
-  int threads = 1;
-  double checkpoint_every_s = 300.0;
 
   /// Every field, defaults filled, keys ordered (nlohmann's objects are sorted): dump() of it is
   /// the canonical text.
   nlohmann::json canonical;
-  /// FNV-1a 64 of the canonical text without "threads" and "checkpoint_every_s" (they do not
-  /// change the result: runs are bitwise the same for any thread count), as 16 hex digits.
+  /// FNV-1a 64 of the canonical text, as 16 hex digits: the point's identity.
   std::string hash;
+  /// The same without the window: two specs with one setup hash build the same frame and bed
+  /// and flow the same way, so a run of one can be extended into the other.
+  std::string setup_hash;
 };
 
 /// Checks `spec` against the job schema and the rules a schema cannot say (Ly defaults to
 /// Lx / 2; the orifice fits the box). Throws InputError listing what is wrong, each item named
 /// by its field path ("window.t_max_s: must be > 0 (got -1)").
 JobSpec parseJobSpec(const nlohmann::json& spec);
+
+/// The fields in which two canonical specs differ, as paths ("mu_s", "window.t_max_s").
+std::vector<std::string> specDifferences(const nlohmann::json& a, const nlohmann::json& b);
 
 /// FNV-1a 64 (engine/Fnv1a.hpp) of `text` as 16 lower-case hex digits.
 std::string fnv1a64Hex(std::string_view text);

@@ -1,4 +1,5 @@
 #include "engine/experiment/Measurements.hpp"
+#include "engine/Constants.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,10 +8,6 @@
 namespace poreflow::engine::experiment {
 
 using json = nlohmann::json;
-
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}
 
 json Measurements::toJson() const {
   std::vector<ParticleId> ids(exited.begin(), exited.end());
@@ -104,7 +101,7 @@ void sampleNearOutlet(const Simulation& sim, double height_m, NearOutletSums& s)
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (!(p.z[i] >= 0.0 && p.z[i] < height_m)) continue;
     s.particle_count += 1.0;
-    s.volume_sum_m3 += 4.0 / 3.0 * kPi * p.radius[i] * p.radius[i] * p.radius[i];
+    s.volume_sum_m3 += sphereVolume(p.radius[i]);
     const double v[3] = {p.vx[i], p.vy[i], p.vz[i]};
     for (int c = 0; c < 3; ++c) {
       s.v_sum[c] += v[c];
@@ -118,7 +115,7 @@ double slabPackingFraction(const Simulation& sim, double z_lo_m, double z_hi_m) 
   const Box& b = sim.config().box;
   double v = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i)
-    if (p.z[i] >= z_lo_m && p.z[i] < z_hi_m) v += 4.0 / 3.0 * kPi * p.radius[i] * p.radius[i] * p.radius[i];
+    if (p.z[i] >= z_lo_m && p.z[i] < z_hi_m) v += sphereVolume(p.radius[i]);
   const double slab = (b.hi_m.x() - b.lo_m.x()) * (b.hi_m.y() - b.lo_m.y()) * (z_hi_m - z_lo_m);
   return slab > 0.0 ? v / slab : 0.0;
 }

@@ -4,14 +4,13 @@
 #include <cmath>
 
 #include "engine/experiment/ClogStatistics.hpp"
+#include "engine/Constants.hpp"
 
 namespace poreflow::engine::experiment {
 
 using json = nlohmann::json;
 
 namespace {
-
-constexpr double kG = 9.81;
 
 /// Mean KE per particle at time t [s since release], linear between samples; nullopt outside.
 std::optional<double> keAt(const Measurements& m, double t) {
@@ -76,7 +75,7 @@ json buildResultDocument(const ResultInputs& in) {
     flow["U0_m_per_s"] = "open";
     flow["Q_eq1_kg_per_s"] = nullptr;
     flow["Q_m_kg_per_s"] = Q_mean;
-    flow["Fr_m"] = Q_mean / (S_P * s.rho_p_kg_m3 * std::sqrt(kG * in.dp_m));
+    flow["Fr_m"] = Q_mean / (S_P * s.rho_p_kg_m3 * std::sqrt(kG_m_per_s2 * in.dp_m));
   }
 
   // Near the outlet: T_g = (m/3) sum_c (<v_c^2> - <v_c>^2), <> over time and the slab; phi the
@@ -135,7 +134,6 @@ json buildResultDocument(const ResultInputs& in) {
   doc["settle_steps"] = in.settle_steps;
   doc["window"] = {{"t_start_s", 0.0}, {"t_end_s", T}, {"ended_by", in.ended_by}};
   doc["exits"] = {{"count", m.exit_times_s.size()},
-                  {"times_s", m.exit_times_s},
                   {"reinserted", m.reinserted},
                   {"reinsert_pending", m.pending_reinsert},
                   {"Q_bin_s", bin},
@@ -146,24 +144,30 @@ json buildResultDocument(const ResultInputs& in) {
   doc["near_outlet"] = near;
   doc["ke_after_clog"] = decay;
   doc["provenance"] = {{"poreflow_version", in.version},
-                       {"threads", s.threads},
+                       {"threads", in.threads},
                        {"wall_s", in.wall_s},
                        {"particle_steps", in.particle_steps},
                        {"particle_steps_per_s", in.wall_s > 0 ? in.particle_steps / in.wall_s : 0.0},
                        {"seeds", {{"frame", s.frame_seed}, {"packing", s.packing_seed}}}};
+  if (!in.extended_from.is_null()) doc["provenance"]["extended_from"] = in.extended_from;
   return doc;
 }
 
 json buildSeries(const ResultInputs& in) {
   const Measurements& m = *in.measurements;
   const double bin = flowBinWidth(in.window_s);
-  return {{"spec_hash", in.spec->hash},
+  json series = {{"spec_hash", in.spec->hash},
+          {"t_start_s", 0.0},
+          {"t_end_s", in.window_s},
+          {"arrested", in.arrested},
           {"exit_times_s", m.exit_times_s},
           {"exit_ids", m.exit_ids},
           {"Q_bin_s", bin},
           {"Q_kg_per_s", binnedFlow(m.exit_times_s, in.window_s, bin, in.particle_mass_kg)},
           {"ke_times_s", m.ke_times_s},
           {"ke_mean_J", m.ke_mean_J}};
+  if (in.spec->t_c_s) series["t_c"] = *in.spec->t_c_s;
+  return series;
 }
 
 }  // namespace poreflow::engine::experiment

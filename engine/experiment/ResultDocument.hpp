@@ -23,7 +23,10 @@ struct ResultInputs {
   bool arrested = false;
   double near_outlet_height_m = 0.0;
   double wall_s = 0.0, particle_steps = 0.0;
+  int threads = 1;
   std::string version;
+  /// {"spec_hash", "t_end_s"} of the run this one extended, or null.
+  nlohmann::json extended_from;
 };
 
 /// Lags after a blockage at which the mean KE is compared with its value at the blockage [s].

@@ -1,13 +1,10 @@
 #include "engine/frame/Frame.hpp"
+#include "engine/Constants.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 namespace poreflow::engine::frame {
-
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}
 
 double Strut::volume_m3() const {
   const double re = end_radius_m, rm = mid_radius_m;

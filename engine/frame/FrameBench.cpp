@@ -9,6 +9,7 @@
 #include "engine/Error.hpp"
 #include "engine/Insertion.hpp"
 #include "engine/frame/VoronoiFrame.hpp"
+#include "engine/Constants.hpp"
 
 namespace poreflow::engine::frame {
 
@@ -57,7 +58,7 @@ std::unique_ptr<Simulation> makeFrameBedStart(ThreadPool& pool, const std::strin
   fill.radius_m = 0.5 * kBenchDiameter_m;
   fill.frame_top_m = fs_spec.box_m.z();
   fill.frame_pore_volume_m3 = fs_spec.box_m.prod() - sim->frame()->strutVolume_m3();
-  fill.round_settle_steps = static_cast<std::uint64_t>(std::sqrt(2.0 * fs_spec.spacing_z_m / 9.81) / c.dt_s);
+  fill.round_settle_steps = static_cast<std::uint64_t>(std::sqrt(2.0 * fs_spec.spacing_z_m / kG_m_per_s2) / c.dt_s);
   const FrameFillResult filled = fillFrameThenAbove(*sim, fill);
   if (log) log("frame: " + std::to_string(filled.in_frame) + " spheres in the frame, the rest above it up to z = " +
                std::to_string(1e3 * filled.top_m) + " mm");
@@ -71,14 +72,15 @@ std::unique_ptr<Simulation> makeFrameBedStart(ThreadPool& pool, const std::strin
   settle_spec.max_steps = 400000;
   const auto start = std::chrono::steady_clock::now();
   const SettleResult r = settle(*sim, settle_spec, [&](const SettleResult& now) {
-    if (!log) return;
+    if (!log) return true;
     char buf[200];
     std::snprintf(buf, sizeof buf, "frame: settling, step %llu, t = %.4f s, KE/(m g dp) = %.3g, %.0f s",
                   static_cast<unsigned long long>(now.steps), sim->time(), now.ke_ratio,
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     log(buf);
+    return true;
   });
-  if (!r.settled) throw BlowUpError("frame: the filled frame did not settle within the step limit");
+  if (!r.settled) throw SettleError("frame: the filled frame did not settle within the step limit");
   if (cached) {
     fs::create_directories(cache_dir);
     saveCheckpoint(*sim, path.string());

@@ -1,4 +1,5 @@
 #include "engine/frame/FrameMesh.hpp"
+#include "engine/Constants.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,8 +11,6 @@
 namespace poreflow::engine::frame {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 /// Two unit vectors perpendicular to u and to each other.
 void basis(const Vec3& u, Vec3& e1, Vec3& e2) {

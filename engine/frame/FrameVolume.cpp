@@ -8,12 +8,11 @@
 #include "engine/Error.hpp"
 #include "engine/Rng.hpp"
 #include "engine/frame/FrameGrid.hpp"
+#include "engine/Constants.hpp"
 
 namespace poreflow::engine::frame {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 /// Nearest seed by growing rings of a uniform grid: after rings 0..R every seed not yet seen is
 /// at least R cells away, so the search stops once the best distance is below that.

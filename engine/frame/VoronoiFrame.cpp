@@ -133,6 +133,15 @@ void FrameSpec::validate() const {
       throw InputError(os.str());
     }
   }
+  double cells = 1.0;
+  for (int a = 0; a < 3; ++a) cells *= std::round(box_m[a] / spacing[a]);
+  if (cells > static_cast<double>(kMaxFrameCells)) {
+    std::ostringstream os;
+    os << "frame: " << static_cast<long long>(cells) << " cells (" << box_m[0] * 1e3 << " x " << box_m[1] * 1e3
+       << " x " << box_m[2] * 1e3 << " mm), more than the " << kMaxFrameCells
+       << " this tool builds (memory grows ~7 kB and the build ~0.15 ms per cell)";
+    throw InputError(os.str());
+  }
   if (!(std::isfinite(mid_to_end_area_ratio) && mid_to_end_area_ratio > 0.0 && mid_to_end_area_ratio <= 1.0))
     throw InputError("frame: S_min/S_max must lie in (0, 1]");
   if (!(std::isfinite(mean_section_m2) && mean_section_m2 > 0.0))

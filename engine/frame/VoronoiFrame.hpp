@@ -9,6 +9,10 @@
 namespace poreflow::engine::frame {
 
 /// What defines a frame. Lengths in metres.
+/// The most cells (seeds) a frame may have: 100 x 50 x 10 mm at 1 mm spacing, ten times the
+/// paper's largest (18 x 9 x 20 mm).
+inline constexpr std::size_t kMaxFrameCells = 50000;
+
 struct FrameSpec {
   Vec3 box_m{6e-3, 3e-3, 20e-3};   ///< Lx, Ly, Lz; the box is [0, L] on each axis
   /// Lattice spacings: b along x, c along y, a along z (the paper's names), each in
@@ -25,7 +29,8 @@ struct FrameSpec {
   bool periodic_y = false;
 
   /// Throws InputError naming what is wrong: a box under three cells on an axis, a spacing
-  /// outside [1, 1.5] mm, a strut as thick as a cell, a ratio outside (0, 1].
+  /// outside [1, 1.5] mm, more than kMaxFrameCells cells, a strut as thick as a cell, a ratio
+  /// outside (0, 1].
   void validate() const;
 };
 

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "engine/Error.hpp"
+#include "engine/JsonInput.hpp"
 #include "engine/experiment/ClogStatistics.hpp"
 #include "orchestrator/cli/Commands.hpp"
 #include "orchestrator/cli/Options.hpp"
@@ -36,21 +37,20 @@ double numberKey(const nlohmann::json& j, const std::string& file, const char* k
 std::vector<double> readInput(const std::string& path, ClogStatsOptions& o) {
   const std::string text = readAll(path);
   const std::string file = path == "-" ? "stdin" : path;
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(file + ": malformed JSON at byte " + std::to_string(e.byte) + ": " + e.what());
-  }
+  const nlohmann::json j = parseJsonStrict(text, file);
   if (!j.is_object()) throw InputError(file + ": expected a JSON object {\"exit_times\": [...]}");
   std::vector<double> t;
   bool have_times = false;
+  // A run's series.json (poreflow run): its exit times and window; its other series ignored.
+  const bool series = j.contains("exit_times_s") && j.contains("spec_hash");
   for (const auto& [key, value] : j.items()) {
-    if (key == "exit_times") {
-      if (!value.is_array()) throw InputError(file + ": \"exit_times\" must be an array of seconds");
+    if (series && key != "exit_times_s" && key != "t_start_s" && key != "t_end_s" && key != "arrested" &&
+        key != "t_c") continue;
+    if (key == "exit_times" || (series && key == "exit_times_s")) {
+      if (!value.is_array()) throw InputError(file + ": \"" + key + "\" must be an array of seconds");
       for (std::size_t i = 0; i < value.size(); ++i) {
         if (!value[i].is_number())
-          throw InputError(file + ": exit_times[" + std::to_string(i) + "] is not a number");
+          throw InputError(file + ": " + key + "[" + std::to_string(i) + "] is not a number");
         t.push_back(value[i].get<double>());
       }
       have_times = true;
@@ -68,7 +68,7 @@ std::vector<double> readInput(const std::string& path, ClogStatsOptions& o) {
                        "' (known: exit_times, t_c, t_start_s, t_end_s, arrested)");
     }
   }
-  if (!have_times) throw InputError(file + ": missing \"exit_times\"");
+  if (!have_times) throw InputError(file + ": missing \"exit_times\" (or a run's series.json)");
   return t;
 }
 

@@ -12,6 +12,7 @@
 #include "engine/frame/VoronoiFrame.hpp"
 #include "orchestrator/cli/Commands.hpp"
 #include "orchestrator/cli/Options.hpp"
+#include "engine/Constants.hpp"
 
 namespace poreflow::cli {
 
@@ -85,7 +86,7 @@ int frameCommand(const Args& args) {
   // D with V_F = S x total strut length, the nominal volume (overlaps and the parts outside the
   // box counted): the paper's figures (D 1.21 mm, <V_p> 0.937 mm^3) match this one.
   const double nominal_pore_m3 = (v.box_m3 - f.strutVolume_m3()) / static_cast<double>(v.cells);
-  out["D_nominal_mm"] = std::cbrt(6.0 * nominal_pore_m3 / 3.14159265358979323846) * 1e3;
+  out["D_nominal_mm"] = std::cbrt(6.0 * nominal_pore_m3 / engine::kPi) * 1e3;
   out["mean_Vp_nominal_mm3"] = nominal_pore_m3 * mm3;
   out["mean_Vp_mm3"] = v.mean_pore_m3 * mm3;
   out["std_Vp_mm3"] = v.std_pore_m3 * mm3;

@@ -1,41 +1,52 @@
-// `poreflow run job.json [--out DIR] [--resume] [--threads T] [--quiet] [--progress-every S]`:
-// one job of a study (engine/experiment/Experiment.hpp) with a progress line, the result
-// document, the series and periodic checkpoints in DIR; SIGINT / SIGTERM write a checkpoint and
-// exit cleanly.
+// `poreflow run JOB.json [options]`: one job of a study (engine/experiment/Experiment.hpp) in a
+// job directory (orchestrator/jobdir/JobDirectory.hpp), with progress lines, the result
+// document, the series and checkpoints; SIGINT / SIGTERM write a checkpoint and exit 75.
 #include <atomic>
 #include <csignal>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 #include <unistd.h>  // isatty
 
-#include "engine/Checkpoint.hpp"
 #include "engine/Error.hpp"
+#include "engine/JsonInput.hpp"
 #include "engine/experiment/Experiment.hpp"
+#include "engine/experiment/JobState.hpp"
 #include "orchestrator/cli/Commands.hpp"
 #include "orchestrator/cli/Options.hpp"
+#include "orchestrator/jobdir/JobDirectory.hpp"
 
 namespace poreflow::cli {
 
 using namespace poreflow::engine;
 using namespace poreflow::engine::experiment;
-namespace fs = std::filesystem;
 
 namespace {
 
 std::atomic<bool> g_stop{false};
 extern "C" void onStopSignal(int) { g_stop.store(true); }
 
-std::string readFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read " + path.string());
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+constexpr const char* kUsage =
+    "usage: poreflow run JOB.json [--out DIR] [--resume] [--threads T] [--checkpoint-every S]\n"
+    "                    [--progress-every S] [--vtk-every S] [--quiet] [--plan]\n"
+    "Runs one job (schema/job.schema.json; lengths in mm) in the job directory DIR (default .):\n"
+    "job.json, checkpoint.pfjob, series.json, result.json, progress.log, vtk/. SIGINT and SIGTERM\n"
+    "write a checkpoint and stop.\n"
+    "  --resume              continue from DIR's checkpoint; with a longer window, extend the\n"
+    "                        finished run from its last state\n"
+    "  --threads T           engine threads (at most the CPUs this process may use; results do\n"
+    "                        not depend on it)\n"
+    "  --checkpoint-every S  wall-clock seconds between checkpoints (default 300)\n"
+    "  --progress-every S    wall-clock seconds between progress lines (default 1 on a terminal, 10)\n"
+    "  --vtk-every S         particle snapshots every S simulated seconds into DIR/vtk (metres)\n"
+    "  --quiet               no progress lines\n"
+    "  --plan                print the job's size (cells, D, dp, particles, dt, particle-steps)\n"
+    "                        estimated from the lattice, at once, and run nothing\n"
+    "exit status: 0 completed; 75 stopped, resumable with --resume (a batch system requeues);\n"
+    "2 refused before any work (bad input or checkpoint, another job's directory, a directory in\n"
+    "use); 1 the run failed (blow-up, the bed did not settle, I/O)\n";
+
+constexpr int kExitStopped = 75;  // EX_TEMPFAIL: "try again later", what batch systems requeue on
 
 std::string clock(double s) {
   if (s < 0) return "?";
@@ -46,133 +57,169 @@ std::string clock(double s) {
   return buf;
 }
 
-}  // namespace
+std::string progressLine(const JobProgress& p) {
+  char line[320];
+  const char* phase = phaseName(p.phase);
+  switch (p.phase) {
+    case JobPhase::Frame:
+      std::snprintf(line, sizeof line, "[frame] building the frame");
+      break;
+    case JobPhase::Filling:
+      std::snprintf(line, sizeof line, "[filling] round %d: %zu of at most %zu spheres in the frame  %.3g p-steps/s",
+                    p.fill_round, p.fill_placed, p.fill_target, p.particle_steps_per_s);
+      break;
+    case JobPhase::Settling:
+      std::snprintf(line, sizeof line, "[settling] t = %.4f s  %zu particles  KE/(m g dp) %.3g -> %.3g  %.3g p-steps/s  ETA %s",
+                    p.sim_time_s, p.particles, p.ke_ratio, p.ke_target, p.particle_steps_per_s,
+                    clock(p.eta_s).c_str());
+      break;
+    case JobPhase::Flowing:
+    case JobPhase::Done:
+      std::snprintf(line, sizeof line,
+                    "[%s] t = %.4f / %.4g s  exits %llu  clogs %llu  Q %.3g kg/s over %.3g s  %zu particles  %.3g p-steps/s  ETA %s",
+                    phase, p.sim_time_s, p.target_s, static_cast<unsigned long long>(p.exits),
+                    static_cast<unsigned long long>(p.clogs), p.Q_kg_per_s, p.Q_interval_s, p.particles,
+                    p.particle_steps_per_s, clock(p.eta_s).c_str());
+      break;
+  }
+  return line;
+}
 
-int runCommand(const Args& args) {
+struct RunArgs {
   std::string job_path, out_dir = ".";
   bool resume = false, quiet = false, plan = false;
-  std::optional<int> threads;
+  RunOptions options;
   std::optional<double> progress_every;
-  try {
-    for (std::size_t k = 0; k < args.size(); ++k) {
-      const std::string& a = args[k];
-      auto value = [&]() -> const std::string& { return optionValue(args, k); };
-      if (a == "--out") out_dir = value();
-      else if (a == "--resume") resume = true;
-      else if (a == "--quiet") quiet = true;
-      else if (a == "--plan") plan = true;
-      else if (a == "--progress-every") {
-        progress_every = numberOption(a, value());
-        if (!(*progress_every >= 0.0)) throw InputError("--progress-every must be >= 0 seconds");
-      }
-      else if (a == "--threads") {
-        const long long t = integerOption(a, value());
-        if (t < 1 || t > 256) throw InputError("--threads must lie in [1, 256]");
-        threads = static_cast<int>(t);
-      } else if (!a.empty() && a[0] == '-') throw InputError("unknown option '" + a + "'");
-      else if (job_path.empty()) job_path = a;
-      else throw InputError("one job file only (got '" + job_path + "' and '" + a + "')");
-    }
-    if (job_path.empty())
-      throw InputError("usage: poreflow run JOB.json [--out DIR] [--resume] [--threads T] [--quiet] [--progress-every S] [--plan]");
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "poreflow run: %s\n", e.what());
-    return 2;
-  }
+};
 
-  JobSpec spec;
-  try {
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(readFile(job_path));
-    } catch (const nlohmann::json::parse_error& e) {
-      throw InputError(job_path + ": not valid JSON (" + e.what() + ")");
-    }
-    if (threads && j.is_object()) j["threads"] = *threads;
-    spec = parseJobSpec(j);
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "poreflow run: %s\n", e.what());
-    return 2;
-  }
+double secondsOption(const std::string& a, const std::string& v, double lo) {
+  const double s = numberOption(a, v);
+  if (!(s >= lo)) throw InputError(a + " must be >= " + std::to_string(lo) + " seconds (got " + v + ")");
+  return s;
+}
 
-  if (plan) {
-    // The job's size without running it: one JSON object on stdout.
-    const JobPlan p = planJob(spec);
-    const nlohmann::json j = {{"spec_hash", spec.hash},
-                              {"frame", p.frame},
-                              {"D_mm", 1e3 * p.D_m},
-                              {"dp_mm", 1e3 * p.dp_m},
-                              {"particles", p.particles},
-                              {"dt_s", p.dt_s},
-                              {"box_height_mm", 1e3 * p.box_height_m},
-                              {"steps_per_simulated_s", p.steps_per_simulated_s},
-                              {"particle_steps_per_simulated_s", p.steps_per_simulated_s * static_cast<double>(p.particles)}};
-    std::printf("%s\n", j.dump().c_str());
-    return 0;
+RunArgs parseArgs(const Args& args) {
+  RunArgs r;
+  for (std::size_t k = 0; k < args.size(); ++k) {
+    const std::string& a = args[k];
+    auto value = [&]() -> const std::string& { return optionValue(args, k); };
+    if (a == "--out") r.out_dir = value();
+    else if (a == "--resume") r.resume = true;
+    else if (a == "--quiet") r.quiet = true;
+    else if (a == "--plan") r.plan = true;
+    else if (a == "--progress-every") r.progress_every = secondsOption(a, value(), 0.0);
+    else if (a == "--checkpoint-every") r.options.checkpoint_every_s = secondsOption(a, value(), 1.0);
+    else if (a == "--vtk-every") r.options.vtk_every_s = secondsOption(a, value(), 1e-9);
+    else if (a == "--threads") {
+      const long long t = integerOption(a, value());
+      if (t < 1 || t > 256) throw InputError("--threads must lie in [1, 256]");
+      r.options.threads = static_cast<int>(t);
+    } else if (!a.empty() && a[0] == '-') throw InputError("unknown option '" + a + "'");
+    else if (r.job_path.empty()) r.job_path = a;
+    else throw InputError("one job file only (got '" + r.job_path + "' and '" + a + "')");
   }
+  if (r.job_path.empty()) throw InputError("no job file\n" + std::string(kUsage));
+  return r;
+}
 
-  const fs::path dir(out_dir);
-  fs::create_directories(dir);
-  const fs::path ckpt = dir / "checkpoint.pfjob";
-  std::optional<std::string> from;
-  if (resume) {
-    if (!fs::exists(ckpt)) {
-      std::fprintf(stderr, "poreflow run: --resume: no checkpoint %s\n", ckpt.c_str());
-      return 2;
-    }
-    from = readFile(ckpt);
+/// Before anything is written: the directory is this job's, and a checkpoint to resume from is
+/// whole and of this job (or of a shorter window of it).
+std::optional<std::string> checkedResume(const jobdir::JobDirectory& dir, const JobSpec& spec, bool resume) {
+  dir.checkHolds(spec, resume);
+  if (!resume) return std::nullopt;
+  std::optional<std::string> bytes = dir.readCheckpoint();
+  if (!bytes) {
+    std::fprintf(stderr, "poreflow run: --resume: no checkpoint in %s (the run stopped during the fill); "
+                         "starting the job over\n", dir.path().c_str());
+    return std::nullopt;
   }
-  writeFileAtomically((dir / "job.json").string(), spec.canonical.dump(2) + "\n");
+  continuesFrom(spec, unpackJobCheckpoint(*bytes, dir.checkpointFile().string()));
+  return bytes;
+}
+
+int runInDirectory(const RunArgs& a, const JobSpec& spec) {
+  jobdir::JobDirectory dir(a.out_dir, !a.resume);  // a resume finds its directory, or changes nothing
+  const std::optional<std::string> from = checkedResume(dir, spec, a.resume);
+  dir.writeJob(spec);
+  RunOptions options = a.options;
+  if (options.vtk_every_s > 0) {
+    std::filesystem::create_directories(dir.vtkDir());
+    options.vtk_dir = dir.vtkDir().string();
+  }
+  const bool tty = ::isatty(fileno(stderr));
+  options.progress_every_s = a.progress_every.value_or(tty ? 1.0 : 10.0);
 
   std::signal(SIGINT, onStopSignal);
   std::signal(SIGTERM, onStopSignal);
-  const bool tty = ::isatty(fileno(stderr));
   JobHooks hooks;
   hooks.cancel = &g_stop;
-  hooks.progress_every_s = progress_every.value_or(tty ? 1.0 : 10.0);
+  bool log_failed = false;
   hooks.progress = [&](const JobProgress& p) {
-    if (quiet) return;
-    char line[320];
-    if (p.phase == "flowing" || p.phase == "done")
-      std::snprintf(line, sizeof line,
-                    "[%s] t = %.4f / %.4g s  exits %llu  clogs %llu  Q %.3g kg/s  %zu particles  %.3g p-steps/s  ETA %s",
-                    p.phase.c_str(), p.sim_time_s, p.target_s, static_cast<unsigned long long>(p.exits),
-                    static_cast<unsigned long long>(p.clogs), p.Q_kg_per_s, p.particles,
-                    p.particle_steps_per_s, clock(p.eta_s).c_str());
-    else
-      std::snprintf(line, sizeof line, "[%s] t = %.4f s  %zu particles  KE/(m g dp) %.3g  %.3g p-steps/s",
-                    p.phase.c_str(), p.sim_time_s, p.particles, p.ke_ratio, p.particle_steps_per_s);
-    std::fprintf(stderr, tty ? "\r%-150s" : "%s\n", line);
-    if (tty && p.phase == "done") std::fputc('\n', stderr);
+    try {
+      dir.appendLog(p.toJson().dump());
+    } catch (const IoError& e) {
+      if (!log_failed) std::fprintf(stderr, "poreflow run: warning: %s\n", e.what());
+      log_failed = true;
+    }
+    if (a.quiet) return;
+    std::fprintf(stderr, tty ? "\r%-150s" : "%s\n", progressLine(p).c_str());
+    if (tty && p.phase == JobPhase::Done) std::fputc('\n', stderr);
     std::fflush(stderr);
   };
-  hooks.checkpoint = [&](const std::string& bytes) { writeFileAtomically(ckpt.string(), bytes); };
+  hooks.checkpoint = [&](const std::string& bytes) { dir.writeCheckpoint(bytes); };
+  hooks.warning = [&](const std::string& w) { std::fprintf(stderr, "\nporeflow run: warning: %s\n", w.c_str()); };
 
-  try {
-    const JobRun run = runJob(spec, hooks, from);
-    if (!run.completed) {
-      if (tty && !quiet) std::fputc('\n', stderr);
-      if (run.checkpointed)
-        std::fprintf(stderr, "poreflow run: stopped; checkpoint in %s (continue with --resume)\n", ckpt.c_str());
-      else
-        std::fprintf(stderr, "poreflow run: stopped during the fill; nothing to resume, run the job again\n");
+  const JobRun run = runJob(spec, options, hooks, from);
+  if (!run.completed) {
+    if (tty && !a.quiet) std::fputc('\n', stderr);
+    if (run.checkpointed)
+      std::fprintf(stderr, "poreflow run: stopped; checkpoint in %s (continue with --resume)\n",
+                   dir.checkpointFile().c_str());
+    else
+      std::fprintf(stderr, "poreflow run: stopped during the fill; nothing to keep, --resume starts it over\n");
+    return kExitStopped;
+  }
+  dir.writeResult(run.result, run.series);
+  std::fprintf(stderr, "poreflow run: %s, %llu exits, %llu clogs, state %s; result in %s\n",
+               run.result["window"]["ended_by"].get<std::string>().c_str(),
+               run.result["exits"]["count"].get<unsigned long long>(),
+               run.result["clogs"]["n_clogs"].get<unsigned long long>(),
+               run.result["state"].get<std::string>().c_str(), dir.resultFile().c_str());
+  return 0;
+}
+
+}  // namespace
+
+int runCommand(const Args& args) {
+  for (const auto& a : args)
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
       return 0;
     }
-    writeFileAtomically((dir / "series.json").string(), run.series.dump() + "\n");
-    writeFileAtomically((dir / "result.json").string(), run.result.dump(2) + "\n");
-    std::fprintf(stderr, "poreflow run: %s, %llu exits, %llu clogs, state %s; result in %s\n",
-                 run.result["window"]["ended_by"].get<std::string>().c_str(),
-                 run.result["exits"]["count"].get<unsigned long long>(),
-                 run.result["clogs"]["n_clogs"].get<unsigned long long>(),
-                 run.result["state"].get<std::string>().c_str(), (dir / "result.json").c_str());
-  } catch (const InputError& e) {
+  try {
+    const RunArgs a = parseArgs(args);
+    const JobSpec spec = parseJobSpec(readJsonFile(a.job_path));
+    const JobPlan plan = planJob(spec);  // refuses a job too large before anything is written
+    if (a.plan) {
+      nlohmann::json j = plan.toJson();
+      j["spec_hash"] = spec.hash;
+      std::printf("%s\n", j.dump().c_str());
+      return 0;
+    }
+    return runInDirectory(a, spec);
+  } catch (const InputError& e) {  // InitialStateError too: the placement, not the run, is at fault
     std::fprintf(stderr, "poreflow run: %s\n", e.what());
     return 2;
   } catch (const CheckpointError& e) {
     std::fprintf(stderr, "poreflow run: %s\n", e.what());
     return 2;
+  } catch (const jobdir::JobDirectoryBusy& e) {
+    std::fprintf(stderr, "poreflow run: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {  // BlowUpError, SettleError, IoError, ...
+    std::fprintf(stderr, "poreflow run: the run failed: %s\n", e.what());
+    return 1;
   }
-  return 0;
 }
 
 }  // namespace poreflow::cli

@@ -2,6 +2,7 @@
 #include <exception>
 #include <string>
 
+#include "engine/experiment/Experiment.hpp"
 #include "orchestrator/cli/Commands.hpp"
 
 namespace {
@@ -17,14 +18,16 @@ void usage() {
       "  frame [--lx-mm 6 --ly-mm 3 --lz-mm 20 --spacing-mm 1 --seed N --section-mm2 0.0104\n"
       "         --taper 0.6 --periodic-y --samples N --vtk FILE --stl FILE --json]\n"
       "                              build the Voronoi frame, print N_D, V_F, D, V_p\n"
-      "  run JOB.json [--out DIR] [--resume] [--threads T] [--quiet] [--progress-every S] [--plan]\n"
-      "                              run one job (schema/job.schema.json): fill, release, exits,\n"
-      "                              clog statistics; DIR gets result.json, series.json and\n"
-      "                              checkpoint.pfjob (SIGINT/SIGTERM checkpoint and stop);\n"
-      "                              --plan prints the job's size (particles, dp, dt) only\n"
+      "  run JOB.json [--out DIR] [--resume] [--threads T] [--plan] ...\n"
+      "                              run one job (schema/job.schema.json) in a job directory:\n"
+      "                              fill, release, exits, clog statistics (poreflow run --help)\n"
       "  clogstats FILE|- [--t-c-s X] [--bootstrap N] [--gof-sets N] [--min-tail K] [--seed S]\n"
       "            [--json]          clogs, avalanches, alpha with CI and the flow state of the\n"
-      "                              exit times in FILE {\"exit_times\": [s...], ...}\n",
+      "                              exit times in FILE {\"exit_times\": [s...], ...} or a run's\n"
+      "                              series.json\n"
+      "  --version                   print poreflow's version\n"
+      "Units: mm in job files and frame options, metres in scenes, VTK and STL output.\n"
+      "Exit status: 0 ok; 1 the run failed; 2 bad usage or input; 75 (run) stopped, resumable.\n",
       stderr);
 }
 }  // namespace
@@ -42,6 +45,10 @@ int main(int argc, char** argv) {
     if (cmd == "frame") return poreflow::cli::frameCommand(args);
     if (cmd == "run") return poreflow::cli::runCommand(args);
     if (cmd == "clogstats") return poreflow::cli::clogstatsCommand(args);
+    if (cmd == "--version" || cmd == "version") {
+      std::printf("poreflow %s\n", poreflow::engine::experiment::poreflowVersion());
+      return 0;
+    }
     if (cmd == "-h" || cmd == "--help" || cmd == "help") {
       usage();
       return 0;

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "engine/Checkpoint.hpp"
 #include "engine/Error.hpp"
@@ -122,6 +123,13 @@ TEST(Checkpoint, DamagedFilesAreRefusedWithAClearError) {
   refuse("", "truncated");
 }
 
+std::string readBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 TEST(Checkpoint, AtomicWriteLeavesNoTemporaryAndKeepsOldFileOnFailure) {
   ThreadPool pool(1);
   auto sim = pour(pool);
@@ -131,11 +139,18 @@ TEST(Checkpoint, AtomicWriteLeavesNoTemporaryAndKeepsOldFileOnFailure) {
   saveCheckpoint(*sim, path);
   EXPECT_TRUE(fs::exists(path));
   EXPECT_FALSE(fs::exists(path + ".tmp"));
-  const auto size = fs::file_size(path);
-  // Writing into a directory that does not exist fails cleanly and the old file stays.
-  EXPECT_THROW(saveCheckpoint(*sim, (dir / "missing" / "c.ckpt").string()), CheckpointError);
-  EXPECT_EQ(fs::file_size(path), size);
+  // A failing write to the same path (its temporary name is taken by a directory, so the
+  // write fails before a byte is written) throws and leaves the old file as it was.
+  const std::string before = readBytes(path);
+  sim->run(50);
+  ASSERT_NE(checkpointBytes(*sim), before);
+  fs::create_directory(path + ".tmp");
+  EXPECT_THROW(saveCheckpoint(*sim, path), IoError);
+  EXPECT_EQ(readBytes(path), before);
+  fs::remove(path + ".tmp");
   EXPECT_NO_THROW(loadCheckpoint(path, pool));
+  // And into a directory that does not exist.
+  EXPECT_THROW(saveCheckpoint(*sim, (dir / "missing" / "c.ckpt").string()), IoError);
   EXPECT_THROW(loadCheckpoint((dir / "nope.ckpt").string(), pool), CheckpointError);
   fs::remove_all(dir);
 }

@@ -7,6 +7,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "engine/experiment/JobSpec.hpp"
+#include "orchestrator/jobdir/JobDirectory.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -229,22 +232,29 @@ TEST(Cli, RunPlanSizesTheJobAndRunRefusesBadJobs) {
     std::ofstream(dir / name) << text;
     return (dir / name).string();
   };
-  // --plan: the paper's default job at D/dp 4.5 (the frame built, nothing run).
+  // --plan: the paper's default job at D/dp 4.5, sized from the lattice without building the
+  // frame. Its D lies within 1% of the built frame's (poreflow frame, the same lattice and seed).
   const Result plan = run("run " + write("job.json", R"({"D_over_dp": 4.5})") + " --plan");
   ASSERT_EQ(plan.status, 0) << plan.out;
   const auto j = nlohmann::json::parse(plan.out.substr(plan.out.find('{')));
-  EXPECT_EQ(j["frame"]["cells"], 360);
-  EXPECT_NEAR(j["dp_mm"].get<double>(), j["D_mm"].get<double>() / 4.5, 1e-12);
-  // N = 0.58 (6 x 3 x 40 mm^3 - V_F) / (pi dp^3 / 6): ~39,000 spheres.
-  const double dp = j["dp_mm"].get<double>();
-  const double expected = 0.58 * (720.0 - j["frame"]["V_F_mm3"].get<double>()) / (3.14159265358979 * dp * dp * dp / 6.0);
-  EXPECT_NEAR(j["particles"].get<double>(), expected, 1.0);
+  EXPECT_EQ(j["cells"], 360);
+  const Result frame = run("frame --periodic-y --samples 200000 --json");
+  ASSERT_EQ(frame.status, 0) << frame.out;
+  const auto built = nlohmann::json::parse(frame.out.substr(frame.out.find('{')));
+  EXPECT_NEAR(j["D_mm_estimate"].get<double>() / built["D_mm"].get<double>(), 1.0, 0.01);
+  const double dp = j["dp_mm_estimate"].get<double>();
+  EXPECT_NEAR(dp, j["D_mm_estimate"].get<double>() / 4.5, 1e-12);
+  // N = 0.58 (pores N_D pi D^3 / 6 + the 6 x 3 x 20 mm bed) / (pi dp^3 / 6): ~39,000 spheres.
+  const double D = j["D_mm_estimate"].get<double>();
+  const double expected = 0.58 * (360 * 3.14159265358979 * D * D * D / 6.0 + 360.0) / (3.14159265358979 * dp * dp * dp / 6.0);
+  EXPECT_NEAR(j["particles_estimate"].get<double>(), expected, 1.0);
   EXPECT_NEAR(j["steps_per_simulated_s"].get<double>() * j["dt_s"].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(j["window_steps"].get<double>() * j["dt_s"].get<double>(), 2.0, 1e-9);  // the default window
   EXPECT_EQ(j["spec_hash"].get<std::string>().size(), 16u);
   // Bad jobs exit 2 with the problem named; nothing is written.
   const Result broken = run("run " + write("broken.json", R"({"D_over_dp": 4.5,)") + " --out " + (dir / "o1").string());
   EXPECT_EQ(broken.status, 2);
-  EXPECT_NE(broken.out.find("not valid JSON"), std::string::npos) << broken.out;
+  EXPECT_NE(broken.out.find("malformed JSON"), std::string::npos) << broken.out;
   const Result unknown = run("run " + write("unknown.json", R"({"D_over_dp": 4.5, "mu": 0.2})") + " --out " + (dir / "o2").string());
   EXPECT_EQ(unknown.status, 2);
   EXPECT_NE(unknown.out.find("mu: unknown field"), std::string::npos) << unknown.out;
@@ -255,6 +265,96 @@ TEST(Cli, RunPlanSizesTheJobAndRunRefusesBadJobs) {
   EXPECT_FALSE(fs::exists(dir / "o2"));
   const Result no_ckpt = run("run " + (dir / "job.json").string() + " --resume --out " + (dir / "o3").string());
   EXPECT_EQ(no_ckpt.status, 2);
-  EXPECT_NE(no_ckpt.out.find("no checkpoint"), std::string::npos) << no_ckpt.out;
+  EXPECT_NE(no_ckpt.out.find("no job directory"), std::string::npos) << no_ckpt.out;
+  EXPECT_FALSE(fs::exists(dir / "o3"));  // a refused resume creates nothing
+  fs::remove_all(dir);
+}
+
+namespace {
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+// What a scheduler acts on: input refused before any work exits 2 and names the problem.
+TEST(Cli, RunExitCodesForInputARefusedDirectoryAndTheLargestBox) {
+  const fs::path dir = fs::temp_directory_path() / ("poreflow_cli_codes_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto write = [&](const char* name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  const Result overflow = run("run " + write("huge.json", R"({"D_over_dp": 1e400})") + " --plan");
+  EXPECT_EQ(overflow.status, 2) << overflow.out;
+  EXPECT_NE(overflow.out.find("malformed JSON"), std::string::npos) << overflow.out;
+  const Result directory = run("run " + dir.string() + " --plan");
+  EXPECT_EQ(directory.status, 2) << directory.out;
+  EXPECT_NE(directory.out.find("is a directory"), std::string::npos) << directory.out;
+  const Result twice = run("run " + write("twice.json", R"({"D_over_dp": 4, "D_over_dp": 5})") + " --plan");
+  EXPECT_EQ(twice.status, 2);
+  EXPECT_NE(twice.out.find("appears twice"), std::string::npos) << twice.out;
+  // The largest box the schema admits is refused at once by the frame's cell cap (the command
+  // runs under `timeout`: a build of it would take minutes and gigabytes).
+  const Result largest = run("run " + write("largest.json", R"({"D_over_dp": 12, "Lx_mm": 60, "Ly_mm": 60, "Lz_mm": 100, "bed_height_mm": 200})") + " --plan");
+  EXPECT_EQ(largest.status, 2) << largest.out;
+  EXPECT_NE(largest.out.find("360000 cells"), std::string::npos) << largest.out;
+  // Under the cell cap but past the particle cap: refused from the lattice, nothing built.
+  const Result many = run("run " + write("many.json", R"({"D_over_dp": 12, "Lx_mm": 40, "Ly_mm": 20, "Lz_mm": 40})") + " --out " + (dir / "many").string());
+  EXPECT_EQ(many.status, 2) << many.out;
+  EXPECT_NE(many.out.find("spheres"), std::string::npos) << many.out;
+  EXPECT_FALSE(fs::exists(dir / "many" / "job.json"));
+  // --help and --version answer on stdout with status 0.
+  const Result help = run("run --help");
+  EXPECT_EQ(help.status, 0);
+  EXPECT_NE(help.out.find("75 stopped"), std::string::npos) << help.out;
+  const Result version = run("--version");
+  EXPECT_EQ(version.status, 0);
+  EXPECT_NE(version.out.find("poreflow 0."), std::string::npos) << version.out;
+  const Result none = run("");
+  EXPECT_EQ(none.status, 2);
+  const Result unknown = run("fly");
+  EXPECT_EQ(unknown.status, 2);
+  EXPECT_NE(unknown.out.find("unknown command 'fly'"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// The job directory: a second run into it is refused at once; a run (or a resume) of another
+// job is refused naming the fields that differ, and leaves every file as it was.
+TEST(Cli, RunRefusesABusyOrForeignJobDirectoryAndChangesNothing) {
+  const fs::path dir = fs::temp_directory_path() / ("poreflow_cli_dir_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "out");
+  std::ofstream(dir / "a.json") << R"({"D_over_dp": 3.5, "Lz_mm": 3, "bed_height_mm": 2})";
+  std::ofstream(dir / "b.json") << R"({"D_over_dp": 3.5, "Lz_mm": 3, "bed_height_mm": 2, "mu_s": 0.4})";
+  const fs::path out = dir / "out";
+  {
+    poreflow::jobdir::JobDirectory held(out);  // as another run would hold it
+    const Result busy = run("run " + (dir / "a.json").string() + " --out " + out.string());
+    EXPECT_EQ(busy.status, 2) << busy.out;
+    EXPECT_NE(busy.out.find("in use by another run"), std::string::npos) << busy.out;
+    EXPECT_FALSE(fs::exists(out / "job.json"));
+    // Written while holding it, as a run of job a leaves them.
+    held.writeJob(poreflow::engine::experiment::parseJobSpec(nlohmann::json::parse(slurp(dir / "a.json"))));
+    held.writeCheckpoint("not read: the refusal comes first");
+  }
+  const std::string job_before = slurp(out / "job.json"), ckpt_before = slurp(out / "checkpoint.pfjob");
+  for (const char* mode : {"", " --resume"}) {
+    const Result other = run("run " + (dir / "b.json").string() + " --out " + out.string() + mode);
+    EXPECT_EQ(other.status, 2) << other.out;
+    EXPECT_NE(other.out.find("holds another job's files (it differs in mu_s)"), std::string::npos) << other.out;
+    EXPECT_EQ(slurp(out / "job.json"), job_before);
+    EXPECT_EQ(slurp(out / "checkpoint.pfjob"), ckpt_before);
+    EXPECT_FALSE(fs::exists(out / "result.json"));
+  }
+  // A resume of the right job from a damaged checkpoint: refused by name, nothing changed.
+  const Result damaged = run("run " + (dir / "a.json").string() + " --out " + out.string() + " --resume");
+  EXPECT_EQ(damaged.status, 2) << damaged.out;
+  EXPECT_NE(damaged.out.find("checkpoint.pfjob"), std::string::npos) << damaged.out;
+  EXPECT_EQ(slurp(out / "job.json"), job_before);
+  EXPECT_EQ(slurp(out / "checkpoint.pfjob"), ckpt_before);
   fs::remove_all(dir);
 }

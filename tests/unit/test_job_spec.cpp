@@ -41,7 +41,6 @@ TEST(JobSpec, DefaultsAreThePapers) {
   EXPECT_FALSE(s.U0_m_per_s.has_value());  // "open"
   EXPECT_FALSE(s.t_c_s.has_value());       // "auto"
   EXPECT_EQ(s.geometry, Geometry::Frame);
-  EXPECT_EQ(s.threads, 1);
   EXPECT_EQ(s.canonical["Ly_mm"], 3.0);
   EXPECT_EQ(s.canonical["window"]["t_max_s"], 2.0);
   EXPECT_FALSE(s.canonical.contains("Do_over_dp"));  // only for the orifice
@@ -57,13 +56,16 @@ TEST(JobSpec, DefaultsAreThePapers) {
 TEST(JobSpec, TheSamePointHasTheSameHash) {
   const JobSpec a = parseJobSpec(json::parse(R"({"D_over_dp": 4, "mu_s": 0.3, "Lx_mm": 6})"));
   const JobSpec b = parseJobSpec(json::parse(R"({"Lx_mm": 6.0, "D_over_dp": 4.0})"));  // defaults, order, 6 vs 6.0
-  const JobSpec c = parseJobSpec(json::parse(R"({"D_over_dp": 4, "threads": 2, "checkpoint_every_s": 60})"));
+  const JobSpec c = parseJobSpec(json::parse(R"({"D_over_dp": 4, "window": {"t_max_s": 5}})"));
   const JobSpec d = parseJobSpec(json::parse(R"({"D_over_dp": 4.25})"));
   const JobSpec e = parseJobSpec(json::parse(R"({"D_over_dp": 4, "seeds": {"packing": 2}})"));
   EXPECT_EQ(a.canonical.dump(), b.canonical.dump());
   EXPECT_EQ(a.hash, b.hash);
-  EXPECT_EQ(a.hash, c.hash);  // threads and the checkpoint interval do not change the result
-  EXPECT_NE(a.canonical.dump(), c.canonical.dump());
+  // Another window is another point, of the same setup (the run of one can extend into the other).
+  EXPECT_NE(a.hash, c.hash);
+  EXPECT_EQ(a.setup_hash, c.setup_hash);
+  EXPECT_EQ(specDifferences(a.canonical, c.canonical), std::vector<std::string>{"window.t_max_s"});
+  EXPECT_NE(a.setup_hash, d.setup_hash);
   EXPECT_NE(a.hash, d.hash);
   EXPECT_NE(a.hash, e.hash);
   EXPECT_EQ(a.hash.size(), 16u);
@@ -86,7 +88,10 @@ TEST(JobSpec, BadSpecsNameTheField) {
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"U0_m_per_s", 0}}).find("U0_m_per_s"), std::string::npos);
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"t_c_s", -0.1}}).find("t_c_s"), std::string::npos);
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"e", 1.5}}).find("e: must be <= 1"), std::string::npos);
-  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"threads", 1.5}}).find("threads: must be integer"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"window", {{"target_clogs", 1.5}}}}).find("window.target_clogs: must be integer"),
+            std::string::npos);
+  // Run options are not the job's: the spec refuses them.
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"threads", 2}}).find("threads"), std::string::npos);
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"seeds", {{"frame", -3}}}}).find("seeds.frame: must be >= 0"), std::string::npos);
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"geometry", "sieve"}}).find("geometry: must be one of"), std::string::npos);
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"Do_over_dp", 5}}).find("Do_over_dp: only for geometry"), std::string::npos);

@@ -293,3 +293,20 @@ TEST(Simulation, BitwiseIdenticalAtAnyThreadCount) {
     }
   }
 }
+
+// Two spheres at one point before any step: the placement is at fault, not the time step, and
+// the error says so (InitialStateError, an InputError, not a BlowUpError).
+TEST(Simulation, ABadInitialStateIsNotABlowUp) {
+  ThreadPool pool(1);
+  Simulation sim(paperBox(), pool);
+  sim.addParticle(Vec3(1.0e-3, 1.5e-3, 3e-3), Vec3::Zero(), Vec3::Zero(), kRadius, 0);
+  sim.addParticle(Vec3(1.0e-3, 1.5e-3, 3e-3), Vec3::Zero(), Vec3::Zero(), kRadius, 0);
+  try {
+    sim.run(1);
+    FAIL() << "two spheres at one point were accepted";
+  } catch (const InitialStateError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("bad initial state"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find("time step"), std::string::npos) << msg;
+  }
+}

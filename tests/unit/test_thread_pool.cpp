@@ -2,7 +2,10 @@
 // to, over many rounds, including rounds far apart (workers asleep) and more threads than cores.
 #include <gtest/gtest.h>
 
+#include <sched.h>
+
 #include <chrono>
+#include <cstdio>
 #include <thread>
 #include <vector>
 
@@ -48,4 +51,49 @@ TEST(ThreadPool, MoreThreadsThanCores) {
   const int threads = 4 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   ThreadPool pool(threads);
   expectEveryIndexOnce(pool, 10000, 500, {});
+}
+
+namespace {
+/// Wall seconds for `rounds` parallelFor of a step-sized body (~50 us of arithmetic).
+double timeRounds(ThreadPool& pool, int rounds) {
+  std::vector<double> out(4096, 0.0);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int r = 0; r < rounds; ++r)
+    pool.parallelFor(out.size(), [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t i = b; i < e; ++i)
+        for (int k = 0; k < 20; ++k) out[i] = out[i] * 0.999 + static_cast<double>(k);
+    });
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+// Two threads on one CPU: a caller spinning on the worker it waits for would hold the only core
+// while the worker waits to run (30x slower than one thread, measured before the caller slept
+// on the counter). Pinned to one CPU, the 2-thread pool must stay within twice the 1-thread
+// pool's time: the failure is an order of magnitude, the machine's noise 40%.
+TEST(ThreadPool, TwoThreadsOnOneCpuAreNotMuchSlowerThanOne) {
+  cpu_set_t before;
+  ASSERT_EQ(sched_getaffinity(0, sizeof before, &before), 0);
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  for (int c = 0; c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &before)) {
+      CPU_SET(c, &one);
+      break;
+    }
+  ASSERT_EQ(sched_setaffinity(0, sizeof one, &one), 0);
+  EXPECT_EQ(poreflow::engine::usableCpus(), 1);
+  double t1 = 0, t2 = 0;
+  {
+    ThreadPool pool(1);
+    t1 = timeRounds(pool, 2000);
+  }
+  {
+    ThreadPool pool(2);  // its worker inherits the one-CPU mask
+    t2 = timeRounds(pool, 2000);
+  }
+  sched_setaffinity(0, sizeof before, &before);
+  std::printf("one CPU: 1 thread %.3f s, 2 threads %.3f s (ratio %.2f)\n", t1, t2, t2 / t1);
+  EXPECT_LT(t2, 2.0 * t1 + 0.05);
+  EXPECT_GE(poreflow::engine::usableCpus(), 1);
 }

@@ -5,6 +5,7 @@
 // SIGTERM) ends with the same document as an unbroken one.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -44,7 +45,7 @@ const Unbroken& unbroken() {
     JobHooks hooks;
     hooks.checkpoint = [&](const std::string& b) { r.checkpoints.push_back(b); };
     hooks.progress = [&](const JobProgress& p) { r.last = p; };
-    r.run = runJob(parseJobSpec(kJob), hooks);
+    r.run = runJob(parseJobSpec(kJob), RunOptions{}, hooks);
     return r;
   }();
   return u;
@@ -86,7 +87,7 @@ TEST(Experiment, ResultValidatesAndItsNumbersAgree) {
   const json& ex = r["exits"];
   const std::size_t count = ex["count"];
   EXPECT_GT(count, 50u);
-  const auto times = ex["times_s"].get<std::vector<double>>();
+  const auto times = u.run.series["exit_times_s"].get<std::vector<double>>();
   ASSERT_EQ(times.size(), count);
   EXPECT_TRUE(std::is_sorted(times.begin(), times.end()));
   EXPECT_GE(times.front(), 0.0);
@@ -121,7 +122,7 @@ TEST(Experiment, ResultValidatesAndItsNumbersAgree) {
   EXPECT_EQ(f["U0_m_per_s"], "open");
   EXPECT_TRUE(f["Q_eq1_kg_per_s"].is_null());
   // The last progress report is the result's: exits, clogs and the window's mean Q.
-  EXPECT_EQ(u.last.phase, "done");
+  EXPECT_EQ(u.last.phase, JobPhase::Done);
   EXPECT_EQ(u.last.exits, count);
   EXPECT_EQ(u.last.clogs, c["n_clogs"].get<std::uint64_t>());
   EXPECT_EQ(u.last.Q_kg_per_s, f["Q_mean_kg_per_s"].get<double>());
@@ -134,13 +135,9 @@ TEST(Experiment, ResultValidatesAndItsNumbersAgree) {
   EXPECT_GT(no["phi"].get<double>(), 0.05);
   EXPECT_LT(no["phi"].get<double>(), f["bed_phi"].get<double>());
   EXPECT_GT(no["T_g_J"].get<double>(), 0.0);
-  // The KE at the blockage over itself is 1.
-  if (!r["ke_after_clog"].empty()) {
-    EXPECT_DOUBLE_EQ(r["ke_after_clog"][0]["mean_ke_ratio"].get<double>(), 1.0);
-  }
-  // The series hold the same exits.
-  EXPECT_EQ(u.run.series["exit_times_s"], ex["times_s"]);
+  // The series hold the exits, one id each; the result document only their count.
   EXPECT_EQ(u.run.series["exit_ids"].size(), count);
+  EXPECT_FALSE(ex.contains("times_s"));
 }
 
 TEST(Experiment, AStoppedAndResumedRunEndsWithTheSameResult) {
@@ -151,32 +148,33 @@ TEST(Experiment, AStoppedAndResumedRunEndsWithTheSameResult) {
   std::atomic<bool> stop{false};
   std::vector<std::string> saved;
   JobHooks hooks;
-  hooks.progress_every_s = 0.0;
+  RunOptions now;
+  now.progress_every_s = 0.0;
   hooks.progress = [&](const JobProgress& p) {
-    if (p.phase == "flowing" && p.sim_time_s > 0.013) stop = true;
+    if (p.phase == JobPhase::Flowing && p.sim_time_s > 0.013) stop = true;
   };
   hooks.cancel = &stop;
   hooks.checkpoint = [&](const std::string& b) { saved.push_back(b); };
-  const JobRun first = runJob(spec, hooks, u.checkpoints.front());
+  const JobRun first = runJob(spec, now, hooks, u.checkpoints.front());
   EXPECT_FALSE(first.completed);
   EXPECT_TRUE(first.checkpointed);
   ASSERT_FALSE(saved.empty());
   // ... then resumed to the end, on two threads: the same document (the engine's results do not
   // depend on the thread count).
-  json two = kJob;
-  two["threads"] = 2;
-  const JobRun second = runJob(parseJobSpec(two), JobHooks{}, saved.back());
+  RunOptions two;
+  two.threads = 2;
+  const JobRun second = runJob(spec, two, JobHooks{}, saved.back());
   ASSERT_TRUE(second.completed);
   EXPECT_EQ(withoutProvenance(second.result), withoutProvenance(u.run.result));
   EXPECT_EQ(second.series, u.run.series);
   // A checkpoint of another job, or a damaged one, is refused by name.
   json other = kJob;
   other["mu_s"] = 0.4;
-  EXPECT_THROW(runJob(parseJobSpec(other), JobHooks{}, saved.back()), InputError);
+  EXPECT_THROW(runJob(parseJobSpec(other), RunOptions{}, JobHooks{}, saved.back()), InputError);
   std::string bad = saved.back();
   bad[bad.size() / 2] ^= 0x10;
   try {
-    runJob(spec, JobHooks{}, bad);
+    runJob(spec, RunOptions{}, JobHooks{}, bad);
     ADD_FAILURE() << "a damaged checkpoint was accepted";
   } catch (const CheckpointError& e) {
     EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
@@ -184,24 +182,28 @@ TEST(Experiment, AStoppedAndResumedRunEndsWithTheSameResult) {
 }
 
 // A cancel during the fill ends the job there: nothing to checkpoint (a half-filled box), and
-// the run says so.
+// the run says so. The fill reports its rounds as they go.
 TEST(Experiment, ACancelDuringTheFillEndsItWithoutACheckpoint) {
   std::atomic<bool> stop{false};
   int checkpoints = 0;
-  std::string last_phase;
+  JobPhase last_phase = JobPhase::Frame;
+  std::size_t placed = 0;
   JobHooks hooks;
-  hooks.progress_every_s = 0.0;
+  RunOptions options;
+  options.progress_every_s = 0.0;
   hooks.progress = [&](const JobProgress& p) {
     last_phase = p.phase;
-    if (p.phase == "filling") stop = true;
+    placed = p.fill_placed;
+    if (p.phase == JobPhase::Filling && p.fill_round >= 1) stop = true;
   };
   hooks.cancel = &stop;
   hooks.checkpoint = [&](const std::string&) { ++checkpoints; };
-  const JobRun r = runJob(parseJobSpec(kJob), hooks);
+  const JobRun r = runJob(parseJobSpec(kJob), options, hooks);
   EXPECT_FALSE(r.completed);
   EXPECT_FALSE(r.checkpointed);
   EXPECT_EQ(checkpoints, 0);
-  EXPECT_EQ(last_phase, "filling");
+  EXPECT_EQ(last_phase, JobPhase::Filling);
+  EXPECT_GT(placed, 0u);  // the fill reported its first round's spheres
 }
 
 TEST(Experiment, PoreflowRunStopsOnSigtermAndResumes) {
@@ -233,7 +235,7 @@ TEST(Experiment, PoreflowRunStopsOnSigtermAndResumes) {
   int status = 0;
   ::waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFEXITED(status)) << slurp(err);
-  EXPECT_EQ(WEXITSTATUS(status), 0) << slurp(err);
+  EXPECT_EQ(WEXITSTATUS(status), 75) << slurp(err);  // stopped, resumable
   EXPECT_NE(slurp(err).find("stopped; checkpoint in"), std::string::npos) << slurp(err);
   EXPECT_FALSE(fs::exists(dir / "result.json"));
   EXPECT_NE(slurp(dir / "checkpoint.pfjob"), u.checkpoints.front());  // a later one
@@ -245,4 +247,66 @@ TEST(Experiment, PoreflowRunStopsOnSigtermAndResumes) {
   EXPECT_EQ(withoutProvenance(doc), withoutProvenance(u.run.result));
   EXPECT_TRUE(fs::exists(dir / "series.json"));
   fs::remove_all(dir);
+}
+
+// A finished run extended to a longer window continues from its last state (the checkpoint of
+// the end): the fill and the flow already done are not recomputed, its exits up to the old
+// window's end are the shorter run's, and the result says what it extended.
+TEST(Experiment, AFinishedRunExtendsToALongerWindowFromItsLastState) {
+  const Unbroken& u = unbroken();
+  json longer = kJob;
+  longer["window"]["t_max_s"] = 0.05;
+  const JobSpec spec = parseJobSpec(longer);
+  std::vector<JobPhase> phases;
+  JobHooks hooks;
+  RunOptions options;
+  options.progress_every_s = 0.0;
+  hooks.progress = [&](const JobProgress& p) { phases.push_back(p.phase); };
+  const JobRun r = runJob(spec, options, hooks, u.checkpoints.back());  // the end's checkpoint
+  ASSERT_TRUE(r.completed);
+  EXPECT_EQ(std::count(phases.begin(), phases.end(), JobPhase::Filling), 0);
+  EXPECT_EQ(std::count(phases.begin(), phases.end(), JobPhase::Settling), 0);
+  const auto short_t = u.run.series["exit_times_s"].get<std::vector<double>>();
+  const auto long_t = r.series["exit_times_s"].get<std::vector<double>>();
+  const auto short_ids = u.run.series["exit_ids"].get<std::vector<std::uint64_t>>();
+  const auto long_ids = r.series["exit_ids"].get<std::vector<std::uint64_t>>();
+  ASSERT_GE(long_t.size(), short_t.size());
+  EXPECT_TRUE(std::equal(short_t.begin(), short_t.end(), long_t.begin()));
+  EXPECT_TRUE(std::equal(short_ids.begin(), short_ids.end(), long_ids.begin()));
+  EXPECT_GE(r.result["window"]["t_end_s"].get<double>(), 0.05 - 1e-5);
+  const json& from = r.result["provenance"]["extended_from"];
+  EXPECT_EQ(from["spec_hash"], u.run.result["spec_hash"]);
+  EXPECT_NEAR(from["t_end_s"].get<double>(), u.run.result["window"]["t_end_s"].get<double>(), 1e-12);
+  EXPECT_TRUE(schemaViolations(json::parse(resultSchemaText()), r.result).empty());
+  // Shortened, or another setup: refused by name.
+  json shorter = kJob;
+  shorter["window"]["t_max_s"] = 0.02;
+  try {
+    runJob(parseJobSpec(shorter), options, JobHooks{}, u.checkpoints.back());
+    ADD_FAILURE() << "a shorter window was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("extended, not shortened"), std::string::npos) << e.what();
+  }
+}
+
+// A checkpoint that cannot be written (disk full, EIO) is reported and the run goes on to its
+// result, the same as an unbroken run's.
+TEST(Experiment, ARunSurvivesFailingCheckpointWrites) {
+  const Unbroken& u = unbroken();
+  std::vector<std::string> warnings;
+  int tries = 0;
+  JobHooks hooks;
+  RunOptions options;
+  options.checkpoint_every_s = 0.0;  // try one at every step of the loop that may write one
+  hooks.checkpoint = [&](const std::string&) {
+    ++tries;
+    throw IoError("cannot write /full/checkpoint.pfjob.tmp: No space left on device");
+  };
+  hooks.warning = [&](const std::string& w) { warnings.push_back(w); };
+  const JobRun r = runJob(parseJobSpec(kJob), options, hooks, u.checkpoints.front());
+  ASSERT_TRUE(r.completed);
+  EXPECT_GT(tries, 10);
+  EXPECT_EQ(warnings.size(), static_cast<std::size_t>(tries));
+  EXPECT_NE(warnings.front().find("No space left on device"), std::string::npos) << warnings.front();
+  EXPECT_EQ(withoutProvenance(r.result), withoutProvenance(u.run.result));
 }

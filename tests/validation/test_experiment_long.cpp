@@ -21,14 +21,16 @@ json with(json base, const json& extra) {
   return base;
 }
 
-json run(const json& job) {
+json run(const json& job, int threads = 1) {
   JobHooks hooks;
-  hooks.progress_every_s = 30.0;
+  RunOptions options;
+  options.progress_every_s = 30.0;
+  options.threads = threads;
   hooks.progress = [](const JobProgress& p) {
-    std::fprintf(stderr, "  [%s] t = %.4f s, exits %llu, %zu particles, %.3g p-steps/s\n", p.phase.c_str(),
+    std::fprintf(stderr, "  [%s] t = %.4f s, exits %llu, %zu particles, %.3g p-steps/s\n", phaseName(p.phase),
                  p.sim_time_s, static_cast<unsigned long long>(p.exits), p.particles, p.particle_steps_per_s);
   };
-  const JobRun r = runJob(parseJobSpec(job), hooks);
+  const JobRun r = runJob(parseJobSpec(job), options, hooks);
   EXPECT_TRUE(r.completed);
   return r.result;
 }
@@ -51,7 +53,8 @@ json run(const json& job) {
 static void expectEq1(double U0_m_per_s, double layers, int threads) {
   const double window_s = layers * 0.244e-3 / U0_m_per_s;  // dp = D / 5, D ~ 1.22 mm
   const json r = run(with(json::parse(R"({"D_over_dp": 5.0, "Lz_mm": 3, "bed_height_mm": 2})"),
-                          {{"U0_m_per_s", U0_m_per_s}, {"window", {{"t_max_s", window_s}}}, {"threads", threads}}));
+                          {{"U0_m_per_s", U0_m_per_s}, {"window", {{"t_max_s", window_s}}}}),
+                     threads);
   const json& f = r["flow_rate"];
   const double Q = f["Q_mean_kg_per_s"], Q1 = f["Q_eq1_kg_per_s"];
   const double plate_phi = f["plate_column_phi"].is_number() ? f["plate_column_phi"].get<double>() : -1.0;

@@ -1,0 +1,58 @@
+#pragma once
+/// @file JobSetup.hpp
+/// What a job is built from: its frame (or orifice plate), the spheres' size and number, the
+/// fill, the box and the simulation's configuration. And the bounds checked before any of it is
+/// built, so that a spec too large for one job is refused at once.
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "engine/Insertion.hpp"
+#include "engine/Simulation.hpp"
+#include "engine/experiment/JobSpec.hpp"
+#include "engine/frame/Frame.hpp"
+
+namespace poreflow::engine::experiment {
+
+/// The most spheres one job may hold.
+inline constexpr std::size_t kMaxParticles = 5000000;
+/// The settled bed's packing fraction, to size the fill (the paper's bed: 0.575).
+inline constexpr double kBedPhi = 0.58;
+/// Random insertion stays easy up to phi ~ 0.3 (RSA jams at 0.38): the fill region above the
+/// frame and the re-insertion layer are sized for 0.25.
+inline constexpr double kFillPhi = 0.25;
+
+struct JobSetup {
+  std::shared_ptr<frame::Frame> frame;  ///< the frame, or the orifice plate as a frame
+  nlohmann::json frame_info;            ///< as in the result document
+  double D_m = 0.0, dp_m = 0.0;
+  double frame_volume_m3 = 0.0;
+  std::size_t particles = 0;
+  FrameFillSpec fill;
+  double z_fill_m = 0.0, z_remove_m = 0.0;
+  SimulationConfig config;
+  std::size_t plate_wall = 0;           ///< the bottom plate's index in config.walls (Simulation::configWall)
+};
+
+/// Builds the frame (CGAL, V_F by Monte Carlo) and sizes the job from it. Refuses (InputError)
+/// a job whose sphere count is certainly beyond kMaxParticles before building anything.
+JobSetup buildSetup(const JobSpec& spec);
+
+/// The sizes a job will have, from the seed lattice alone (nothing built): N_D exactly; D from
+/// Eq. A2 with the frame volume estimated as V_F = kFrameVolumeFactor S a N_D (a the cell's edge,
+/// the cube root of its volume); the built frame's D lies within 1% of it
+/// (tests/unit/test_job_setup.cpp).
+struct JobSize {
+  std::size_t cells = 0;
+  double D_m = 0.0, dp_m = 0.0;
+  std::size_t particles = 0;
+  /// Fewer spheres than any frame of this lattice can give (V_F >= 0 bounds D from above).
+  std::size_t particles_at_least = 0;
+};
+JobSize estimateJobSize(const JobSpec& spec);
+
+/// V_F / (S a N_D) of the paper's jittered lattice (R_m = a/3; the lattice is self-similar, so
+/// V_F / V scales as S / a^2): 4.5-4.7 on built frames from 6 x 3 x 20 to 40 x 20 x 40 mm, walls
+/// in x and z, periodic in y (struts' length per cell 5.8 a, less their overlaps at the joints).
+inline constexpr double kFrameVolumeFactor = 4.6;
+
+}  // namespace poreflow::engine::experiment

@@ -1,0 +1,52 @@
+// The strict JSON reader (engine/JsonInput.hpp): what nlohmann's parser would take silently or
+// crash on is refused with the problem named.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "engine/Error.hpp"
+#include "engine/JsonInput.hpp"
+
+using namespace poreflow::engine;
+
+namespace {
+std::string errorOf(const std::string& text) {
+  try {
+    parseJsonStrict(text, "in.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(JsonInput, AcceptsOrdinaryInput) {
+  const auto j = parseJsonStrict(R"({"a": [1, 2, {"b": null}], "c": {"d": 1e300}})", "in.json");
+  EXPECT_EQ(j["a"][2]["b"], nullptr);
+  EXPECT_EQ(j["c"]["d"], 1e300);
+  // Nesting up to the limit is fine.
+  const std::string ok = std::string(kMaxJsonDepth, '[') + std::string(kMaxJsonDepth, ']');
+  EXPECT_NO_THROW(parseJsonStrict(ok, "in.json"));
+}
+
+TEST(JsonInput, RefusesDeepNestingWithoutCrashing) {
+  // 100,000 levels: a recursive parser or destructor would overflow the stack.
+  std::string deep;
+  for (int k = 0; k < 100000; ++k) deep += "{\"a\":";
+  deep += "1" + std::string(100000, '}');
+  EXPECT_NE(errorOf(deep).find("in.json: nested deeper than 64 levels"), std::string::npos) << errorOf(deep);
+  const std::string arrays = std::string(kMaxJsonDepth + 1, '[') + std::string(kMaxJsonDepth + 1, ']');
+  EXPECT_NE(errorOf(arrays).find("nested deeper"), std::string::npos);
+}
+
+TEST(JsonInput, RefusesDuplicateKeysOverflowAndMalformedText) {
+  EXPECT_NE(errorOf(R"({"mu_s": 0.2, "mu_s": 0.4})").find("the key \"mu_s\" appears twice"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"w": {"t": 1, "t": 2}})").find("\"t\" appears twice"), std::string::npos);
+  // The same key in two objects is fine.
+  EXPECT_EQ(errorOf(R"([{"t": 1}, {"t": 2}])"), "");
+  EXPECT_NE(errorOf(R"({"D_over_dp": 1e400})").find("in.json: malformed JSON"), std::string::npos)
+      << errorOf(R"({"D_over_dp": 1e400})");
+  EXPECT_NE(errorOf(R"({"D_over_dp": 4,)").find("malformed JSON at byte"), std::string::npos);
+  EXPECT_NE(errorOf("").find("malformed JSON"), std::string::npos);
+  EXPECT_NE(errorOf("{\"a\": NaN}").find("malformed JSON"), std::string::npos);
+}
