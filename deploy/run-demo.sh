@@ -9,6 +9,6 @@ cd "$(dirname "$0")/.."
 deploy/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc 2>/dev/null || echo 2)" --target poreflow
-mkdir -p demo-out
-build/orchestrator/poreflow run deploy/demo-job.json --out demo-out --threads 1
+
+build/orchestrator/poreflow run deploy/demo-job.json --out demo-out
 echo "demo: result in demo-out/result.json, series in demo-out/series.json"
