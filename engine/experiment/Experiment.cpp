@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "engine/Constants.hpp"
-#include "engine/Error.hpp"
 #include "engine/Material.hpp"
 #include "engine/ThreadPool.hpp"
 #include "engine/TimeStep.hpp"
@@ -62,10 +61,7 @@ json JobPlan::toJson() const {
 
 JobPlan planJob(const JobSpec& spec) {
   const JobSize z = estimateJobSize(spec);
-  if (z.particles_at_least > kMaxParticles)
-    throw InputError("job spec: at least " + std::to_string(z.particles_at_least) +
-                     " spheres (D_over_dp, the box and bed_height_mm together), beyond the " +
-                     std::to_string(kMaxParticles) + " one job can run");
+  checkParticleCap(static_cast<double>(z.particles_at_least), "at least ");
   Material m;
   m.youngs_modulus_Pa = spec.E_Pa;
   m.poisson_ratio = spec.nu;

@@ -53,14 +53,14 @@ double bedSpheres(const JobSpec& s, std::size_t cells, double D_m) {
   return kBedPhi * (pores_m3 + bed_m3) / sphereVolume(0.5 * dp);
 }
 
+}  // namespace
+
 void checkParticleCap(double spheres, const std::string& what) {
   if (spheres > static_cast<double>(kMaxParticles))
     throw InputError("job spec: " + what + std::to_string(std::llround(spheres)) +
                      " spheres (D_over_dp, the box and bed_height_mm together), beyond the " +
                      std::to_string(kMaxParticles) + " one job can run");
 }
-
-}  // namespace
 
 JobSize estimateJobSize(const JobSpec& s) {
   const frame::Lattice lattice = frame::latticeOf(frameSpecOf(s));

@@ -5,6 +5,7 @@
 /// built, so that a spec too large for one job is refused at once.
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "engine/Insertion.hpp"
 #include "engine/Simulation.hpp"
@@ -36,6 +37,9 @@ struct JobSetup {
 /// Builds the frame (CGAL, V_F by Monte Carlo) and sizes the job from it. Refuses (InputError)
 /// a job whose sphere count is certainly beyond kMaxParticles before building anything.
 JobSetup buildSetup(const JobSpec& spec);
+
+/// Throws InputError when `spheres` exceed kMaxParticles; `what` qualifies the count ("at least ").
+void checkParticleCap(double spheres, const std::string& what);
 
 /// The sizes a job will have, from the seed lattice alone (nothing built): N_D exactly; D from
 /// Eq. A2 with the frame volume estimated as V_F = kFrameVolumeFactor S a N_D (a the cell's edge,

@@ -1,9 +1,10 @@
 #include "engine/experiment/Measurements.hpp"
-#include "engine/Constants.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+
+#include "engine/Constants.hpp"
 
 namespace poreflow::engine::experiment {
 
