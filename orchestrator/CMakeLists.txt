@@ -13,4 +13,5 @@ add_executable(poreflow
   cli/ClogstatsCommand.cpp
   cli/Options.cpp
 )
-target_link_libraries(poreflow PRIVATE poreflow_engine poreflow_frame poreflow_experiment poreflow_jobdir)
+target_link_libraries(poreflow PRIVATE poreflow_core poreflow_io poreflow_stats poreflow_frame poreflow_bench
+                      poreflow_experiment poreflow_jobdir)

@@ -9,7 +9,7 @@ include(GoogleTest)
 # poreflow_test(NAME LABEL SOURCES...): one test executable per unit, listed explicitly.
 function(poreflow_test name label)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE poreflow_engine GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE poreflow_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     POREFLOW_BINARY="$<TARGET_FILE:poreflow>"
     POREFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -32,6 +32,10 @@ poreflow_test(test_bench_cases unit unit/test_bench_cases.cpp)
 poreflow_test(test_clog_statistics unit unit/test_clog_statistics.cpp)
 poreflow_test(test_json_input unit unit/test_json_input.cpp)
 target_link_libraries(test_cli PRIVATE poreflow_jobdir)
+target_link_libraries(test_scene PRIVATE poreflow_io)
+target_link_libraries(test_json_input PRIVATE poreflow_io)
+target_link_libraries(test_clog_statistics PRIVATE poreflow_stats)
+target_link_libraries(test_bench_cases PRIVATE poreflow_bench)
 add_dependencies(test_cli poreflow)
 
 # Validation tests (tests/validation/): added below by their authors, label "validation" or "long".
@@ -49,3 +53,8 @@ poreflow_test(test_job_spec unit unit/test_job_spec.cpp)
 target_link_libraries(test_job_spec PRIVATE poreflow_experiment)
 poreflow_test(test_result_document unit unit/test_result_document.cpp)
 target_link_libraries(test_result_document PRIVATE poreflow_experiment)
+
+# The layers of engine/ (engine/CMakeLists.txt): no include crosses them the wrong way.
+add_test(NAME Layering.EngineIncludesFollowTheLayers
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/test_layers.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(Layering.EngineIncludesFollowTheLayers PROPERTIES LABELS unit TIMEOUT 60)

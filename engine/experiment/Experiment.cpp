@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "engine/Constants.hpp"
-#include "engine/Material.hpp"
-#include "engine/ThreadPool.hpp"
-#include "engine/TimeStep.hpp"
+#include "engine/core/Constants.hpp"
+#include "engine/core/Material.hpp"
+#include "engine/core/ThreadPool.hpp"
+#include "engine/core/TimeStep.hpp"
 #include "engine/experiment/JobRunner.hpp"
 #include "engine/experiment/JobSetup.hpp"
 

@@ -4,12 +4,12 @@
 #include <cmath>
 #include <cstdio>
 
-#include "engine/Constants.hpp"
-#include "engine/Checkpoint.hpp"
-#include "engine/Error.hpp"
-#include "engine/Insertion.hpp"
-#include "engine/VtkWriter.hpp"
-#include "engine/experiment/ClogStatistics.hpp"
+#include "engine/core/Constants.hpp"
+#include "engine/core/Checkpoint.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/core/Insertion.hpp"
+#include "engine/io/VtkWriter.hpp"
+#include "engine/stats/ClogStatistics.hpp"
 #include "engine/experiment/ResultDocument.hpp"
 #include "engine/frame/FrameMesh.hpp"
 

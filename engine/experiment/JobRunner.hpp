@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/ThreadPool.hpp"
+#include "engine/core/ThreadPool.hpp"
 #include "engine/experiment/Experiment.hpp"
 #include "engine/experiment/JobSetup.hpp"
 #include "engine/experiment/JobState.hpp"

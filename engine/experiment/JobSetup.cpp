@@ -3,9 +3,9 @@
 #include <cmath>
 #include <string>
 
-#include "engine/Constants.hpp"
-#include "engine/Error.hpp"
-#include "engine/TimeStep.hpp"
+#include "engine/core/Constants.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/core/TimeStep.hpp"
 #include "engine/frame/FrameVolume.hpp"
 #include "engine/frame/VoronoiFrame.hpp"
 

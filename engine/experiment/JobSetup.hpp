@@ -7,10 +7,10 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "engine/Insertion.hpp"
-#include "engine/Simulation.hpp"
+#include "engine/core/Insertion.hpp"
+#include "engine/core/Simulation.hpp"
 #include "engine/experiment/JobSpec.hpp"
-#include "engine/frame/Frame.hpp"
+#include "engine/core/frame/Frame.hpp"
 
 namespace poreflow::engine::experiment {
 

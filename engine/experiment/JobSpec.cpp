@@ -2,8 +2,8 @@
 
 #include <cstdio>
 
-#include "engine/Error.hpp"
-#include "engine/Fnv1a.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/core/Fnv1a.hpp"
 #include "engine/experiment/JsonSchema.hpp"
 
 namespace poreflow::engine::experiment {

@@ -56,7 +56,7 @@ JobSpec parseJobSpec(const nlohmann::json& spec);
 /// The fields in which two canonical specs differ, as paths ("mu_s", "window.t_max_s").
 std::vector<std::string> specDifferences(const nlohmann::json& a, const nlohmann::json& b);
 
-/// FNV-1a 64 (engine/Fnv1a.hpp) of `text` as 16 lower-case hex digits.
+/// FNV-1a 64 (engine/core/Fnv1a.hpp) of `text` as 16 lower-case hex digits.
 std::string fnv1a64Hex(std::string_view text);
 
 }  // namespace poreflow::engine::experiment

@@ -2,8 +2,8 @@
 
 #include <cstring>
 
-#include "engine/Checkpoint.hpp"
-#include "engine/Error.hpp"
+#include "engine/core/Checkpoint.hpp"
+#include "engine/core/Error.hpp"
 #include "engine/experiment/JobSpec.hpp"
 
 namespace poreflow::engine::experiment {

@@ -2,14 +2,14 @@
 /// @file JobState.hpp
 /// Everything a job carries besides the engine's state: its phase, its counters and its
 /// measurements, with one toJson / fromJson. A job checkpoint is the engine's checkpoint
-/// container (engine/Checkpoint.hpp) holding the spec, this state and the simulation.
+/// container (engine/core/Checkpoint.hpp) holding the spec, this state and the simulation.
 #include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 
-#include "engine/Simulation.hpp"
+#include "engine/core/Simulation.hpp"
 #include "engine/experiment/Experiment.hpp"
 #include "engine/experiment/Measurements.hpp"
 
@@ -37,7 +37,7 @@ struct JobCheckpoint {
   nlohmann::json spec;      ///< the canonical spec
   std::string spec_hash, setup_hash;
   JobState state;
-  std::string engine;       ///< engine/Checkpoint.hpp's bytes of the simulation
+  std::string engine;       ///< engine/core/Checkpoint.hpp's bytes of the simulation
 };
 
 /// Whether `spec` may continue from `c`: the same job, or the same setup with a window no

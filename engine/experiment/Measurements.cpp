@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "engine/Constants.hpp"
+#include "engine/core/Constants.hpp"
 
 namespace poreflow::engine::experiment {
 

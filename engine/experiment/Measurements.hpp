@@ -10,7 +10,7 @@
 #include <unordered_set>
 #include <vector>
 
-#include "engine/Simulation.hpp"
+#include "engine/core/Simulation.hpp"
 
 namespace poreflow::engine::experiment {
 

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "engine/experiment/ClogStatistics.hpp"
-#include "engine/Constants.hpp"
+#include "engine/stats/ClogStatistics.hpp"
+#include "engine/core/Constants.hpp"
 
 namespace poreflow::engine::experiment {
 

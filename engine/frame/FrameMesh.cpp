@@ -1,5 +1,5 @@
 #include "engine/frame/FrameMesh.hpp"
-#include "engine/Constants.hpp"
+#include "engine/core/Constants.hpp"
 
 #include <algorithm>
 #include <cmath>

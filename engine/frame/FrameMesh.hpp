@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/frame/Frame.hpp"
+#include "engine/core/frame/Frame.hpp"
 
 namespace poreflow::engine::frame {
 

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <limits>
 
-#include "engine/Error.hpp"
-#include "engine/Rng.hpp"
-#include "engine/frame/FrameGrid.hpp"
-#include "engine/Constants.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/core/Rng.hpp"
+#include "engine/core/frame/FrameGrid.hpp"
+#include "engine/core/Constants.hpp"
 
 namespace poreflow::engine::frame {
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/frame/Frame.hpp"
+#include "engine/core/frame/Frame.hpp"
 
 namespace poreflow::engine::frame {
 

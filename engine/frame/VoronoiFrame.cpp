@@ -9,8 +9,8 @@
 #include <map>
 #include <sstream>
 
-#include "engine/Error.hpp"
-#include "engine/Rng.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/core/Rng.hpp"
 
 namespace poreflow::engine::frame {
 

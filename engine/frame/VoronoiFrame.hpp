@@ -4,7 +4,7 @@
 /// diagram as the dual of the 3-D Delaunay triangulation, struts along its edges.
 #include <cstdint>
 
-#include "engine/frame/Frame.hpp"
+#include "engine/core/frame/Frame.hpp"
 
 namespace poreflow::engine::frame {
 

@@ -3,9 +3,9 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "engine/BenchCases.hpp"
-#include "engine/Error.hpp"
-#include "engine/frame/FrameBench.hpp"
+#include "engine/bench/BenchCases.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/bench/FrameBench.hpp"
 #include "engine/frame/FrameMesh.hpp"
 #include "orchestrator/cli/Commands.hpp"
 #include "orchestrator/cli/Options.hpp"

@@ -1,4 +1,4 @@
-// `poreflow clogstats`: the clog statistics (engine/experiment/ClogStatistics.hpp) of a list of
+// `poreflow clogstats`: the clog statistics (engine/stats/ClogStatistics.hpp) of a list of
 // exit times read from a JSON file, printed as one JSON object (--json) or a short summary.
 #include <cstdio>
 #include <fstream>
@@ -7,9 +7,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "engine/Error.hpp"
-#include "engine/JsonInput.hpp"
-#include "engine/experiment/ClogStatistics.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/io/JsonInput.hpp"
+#include "engine/stats/ClogStatistics.hpp"
 #include "orchestrator/cli/Commands.hpp"
 #include "orchestrator/cli/Options.hpp"
 

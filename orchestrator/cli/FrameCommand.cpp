@@ -6,13 +6,13 @@
 #include <optional>
 #include <string>
 
-#include "engine/Error.hpp"
+#include "engine/core/Error.hpp"
 #include "engine/frame/FrameMesh.hpp"
 #include "engine/frame/FrameVolume.hpp"
 #include "engine/frame/VoronoiFrame.hpp"
 #include "orchestrator/cli/Commands.hpp"
 #include "orchestrator/cli/Options.hpp"
-#include "engine/Constants.hpp"
+#include "engine/core/Constants.hpp"
 
 namespace poreflow::cli {
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "engine/Error.hpp"
+#include "engine/core/Error.hpp"
 
 namespace poreflow::cli {
 

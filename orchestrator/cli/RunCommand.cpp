@@ -8,8 +8,8 @@
 #include <string>
 #include <unistd.h>  // isatty
 
-#include "engine/Error.hpp"
-#include "engine/JsonInput.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/io/JsonInput.hpp"
 #include "engine/experiment/Experiment.hpp"
 #include "engine/experiment/JobState.hpp"
 #include "orchestrator/cli/Commands.hpp"

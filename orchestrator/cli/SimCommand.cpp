@@ -3,8 +3,8 @@
 #include <iostream>
 #include <sstream>
 
-#include "engine/Error.hpp"
-#include "engine/SceneRunner.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/io/SceneRunner.hpp"
 #include "orchestrator/cli/Commands.hpp"
 
 namespace poreflow::cli {

@@ -9,9 +9,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/Checkpoint.hpp"
-#include "engine/Error.hpp"
-#include "engine/JsonInput.hpp"
+#include "engine/core/Checkpoint.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/io/JsonInput.hpp"
 
 namespace poreflow::jobdir {
 

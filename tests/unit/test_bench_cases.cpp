@@ -2,9 +2,9 @@
 // it are removed, and the particle-steps count the particles present at each step.
 #include <gtest/gtest.h>
 
-#include "engine/BenchCases.hpp"
-#include "engine/Insertion.hpp"
-#include "engine/ThreadPool.hpp"
+#include "engine/bench/BenchCases.hpp"
+#include "engine/core/Insertion.hpp"
+#include "engine/core/ThreadPool.hpp"
 
 using namespace poreflow::engine;
 

@@ -6,9 +6,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/Checkpoint.hpp"
-#include "engine/Error.hpp"
-#include "engine/Insertion.hpp"
+#include "engine/core/Checkpoint.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/core/Insertion.hpp"
 
 using namespace poreflow::engine;
 namespace fs = std::filesystem;

@@ -1,7 +1,7 @@
-// Clog statistics (engine/experiment/ClogStatistics.hpp): synthetic exit sequences with a known
+// Clog statistics (engine/stats/ClogStatistics.hpp): synthetic exit sequences with a known
 // truth (Pareto clog lifetimes, exponential flowing gaps), hand-made sequences with exact answers,
 // and bad input.
-#include "engine/experiment/ClogStatistics.hpp"
+#include "engine/stats/ClogStatistics.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,8 @@
 #include <limits>
 #include <numeric>
 
-#include "engine/Error.hpp"
-#include "engine/Rng.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/core/Rng.hpp"
 
 using namespace poreflow::engine;
 using namespace poreflow::engine::experiment;

@@ -1,10 +1,10 @@
-// Analytic checks of the pure contact-law functions (engine/contact/).
+// Analytic checks of the pure contact-law functions (engine/core/contact/).
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "engine/Material.hpp"
-#include "engine/contact/ContactLaw.hpp"
+#include "engine/core/Material.hpp"
+#include "engine/core/contact/ContactLaw.hpp"
 
 using namespace poreflow::engine;
 using namespace poreflow::engine::contact;

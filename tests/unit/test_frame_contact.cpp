@@ -1,4 +1,4 @@
-// Contact of spheres with the frame (engine/frame/FrameContact.hpp, ForceLoop.cpp): the touch
+// Contact of spheres with the frame (engine/core/frame/FrameContact.hpp, ForceLoop.cpp): the touch
 // geometry against its closed forms, a sphere resting on a strut against Hertz with the chosen
 // radius, a drop on a strut against the same drop on a plane, and the tangential history across
 // a junction.
@@ -8,12 +8,12 @@
 #include <cmath>
 #include <memory>
 
-#include "engine/Checkpoint.hpp"
-#include "engine/Error.hpp"
-#include "engine/Insertion.hpp"
-#include "engine/Simulation.hpp"
-#include "engine/ThreadPool.hpp"
-#include "engine/frame/FrameContact.hpp"
+#include "engine/core/Checkpoint.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/core/Insertion.hpp"
+#include "engine/core/Simulation.hpp"
+#include "engine/core/ThreadPool.hpp"
+#include "engine/core/frame/FrameContact.hpp"
 #include "engine/frame/VoronoiFrame.hpp"
 
 using namespace poreflow::engine;

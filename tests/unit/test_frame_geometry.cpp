@@ -11,10 +11,10 @@
 #include <string>
 #include <unistd.h>
 
-#include "engine/Error.hpp"
-#include "engine/Rng.hpp"
-#include "engine/frame/FrameContact.hpp"
-#include "engine/frame/FrameGrid.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/core/Rng.hpp"
+#include "engine/core/frame/FrameContact.hpp"
+#include "engine/core/frame/FrameGrid.hpp"
 #include "engine/frame/FrameMesh.hpp"
 #include "engine/frame/FrameVolume.hpp"
 #include "engine/frame/VoronoiFrame.hpp"

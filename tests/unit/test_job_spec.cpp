@@ -4,7 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/Error.hpp"
+#include "engine/core/Error.hpp"
 #include "engine/experiment/JobSpec.hpp"
 #include "engine/experiment/JsonSchema.hpp"
 

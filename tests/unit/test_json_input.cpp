@@ -1,11 +1,11 @@
-// The strict JSON reader (engine/JsonInput.hpp): what nlohmann's parser would take silently or
+// The strict JSON reader (engine/io/JsonInput.hpp): what nlohmann's parser would take silently or
 // crash on is refused with the problem named.
 #include <gtest/gtest.h>
 
 #include <string>
 
-#include "engine/Error.hpp"
-#include "engine/JsonInput.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/io/JsonInput.hpp"
 
 using namespace poreflow::engine;
 

@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "engine/Error.hpp"
-#include "engine/Material.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/core/Material.hpp"
 
 using namespace poreflow::engine;
 

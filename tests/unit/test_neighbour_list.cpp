@@ -3,8 +3,8 @@
 
 #include <set>
 
-#include "engine/NeighbourList.hpp"
-#include "engine/Rng.hpp"
+#include "engine/core/NeighbourList.hpp"
+#include "engine/core/Rng.hpp"
 
 using namespace poreflow::engine;
 

@@ -6,10 +6,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "engine/Error.hpp"
-#include "engine/Scene.hpp"
-#include "engine/SceneRunner.hpp"
-#include "engine/VtkWriter.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/io/Scene.hpp"
+#include "engine/io/SceneRunner.hpp"
+#include "engine/io/VtkWriter.hpp"
 
 using namespace poreflow::engine;
 using nlohmann::json;

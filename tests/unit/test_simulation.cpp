@@ -5,10 +5,10 @@
 #include <cmath>
 #include <cstring>
 
-#include "engine/Error.hpp"
-#include "engine/Insertion.hpp"
-#include "engine/Simulation.hpp"
-#include "engine/TimeStep.hpp"
+#include "engine/core/Error.hpp"
+#include "engine/core/Insertion.hpp"
+#include "engine/core/Simulation.hpp"
+#include "engine/core/TimeStep.hpp"
 
 using namespace poreflow::engine;
 

@@ -1,4 +1,4 @@
-// The thread pool (engine/ThreadPool.hpp): every index run exactly once, by the chunk it belongs
+// The thread pool (engine/core/ThreadPool.hpp): every index run exactly once, by the chunk it belongs
 // to, over many rounds, including rounds far apart (workers asleep) and more threads than cores.
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <thread>
 #include <vector>
 
-#include "engine/ThreadPool.hpp"
+#include "engine/core/ThreadPool.hpp"
 
 using poreflow::engine::ThreadPool;
 

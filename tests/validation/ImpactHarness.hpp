@@ -7,9 +7,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "engine/Material.hpp"
-#include "engine/Simulation.hpp"
-#include "engine/ThreadPool.hpp"
+#include "engine/core/Material.hpp"
+#include "engine/core/Simulation.hpp"
+#include "engine/core/ThreadPool.hpp"
 #include "ReferenceIntegrator.hpp"
 
 namespace poreflow::validation {

@@ -18,7 +18,7 @@
 #include <thread>
 #include <unistd.h>
 
-#include "engine/Error.hpp"
+#include "engine/core/Error.hpp"
 #include "engine/experiment/Experiment.hpp"
 #include "engine/experiment/JsonSchema.hpp"
 

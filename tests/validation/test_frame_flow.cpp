@@ -6,10 +6,10 @@
 #include <memory>
 #include <string>
 
-#include "engine/Insertion.hpp"
-#include "engine/Simulation.hpp"
-#include "engine/ThreadPool.hpp"
-#include "engine/TimeStep.hpp"
+#include "engine/core/Insertion.hpp"
+#include "engine/core/Simulation.hpp"
+#include "engine/core/ThreadPool.hpp"
+#include "engine/core/TimeStep.hpp"
 #include "engine/frame/VoronoiFrame.hpp"
 
 using namespace poreflow::engine;

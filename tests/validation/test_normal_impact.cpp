@@ -22,7 +22,7 @@
 
 #include "ImpactHarness.hpp"
 #include "ReferenceIntegrator.hpp"
-#include "engine/contact/ContactLaw.hpp"
+#include "engine/core/contact/ContactLaw.hpp"
 
 namespace pv = poreflow::validation;
 namespace eng = poreflow::engine;

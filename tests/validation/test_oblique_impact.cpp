@@ -165,7 +165,7 @@ TEST(ObliqueImpact, GrossSlidingMatchesRigidBody) {
 // 4-10% short at e = 0.6: at contact onset F_N is all damping, |eta_T v_t| / (mu_s |F_N|) ->
 // 0.907 tan(angle)/mu_s > 1, the first step slid and the reset stored delta_t ~ delta^(-1/4)
 // pushing the contact point forward. The engine now lets the spring alone decide sliding, see
-// engine/contact/TangentialMindlin.hpp.) Reference tolerance 1e-3 on R: the measured R is 1 to
+// engine/core/contact/TangentialMindlin.hpp.) Reference tolerance 1e-3 on R: the measured R is 1 to
 // 4e-5 (the reset is first order in the reference's step h = t_c/5e4).
 // ---------------------------------------------------------------------------------------------
 TEST(ObliqueImpact, PaperLawGrossSlidingGivesFullFrictionImpulse) {
@@ -329,7 +329,7 @@ TEST(ObliqueImpact, ReboundReversal) {
 // |eta_T v_t|/(mu_s |F_N|) -> 0.907 tan(angle)/mu_s > 1 (angle > 18 deg at mu_s = 0.3), the first
 // step slid and stored delta_t ~ delta_1^(-1/4) ~ dt^(-1/4), without limit as dt -> 0: engine
 // v_t'/v_t at 30 deg, e = 0.6 was -0.048 (N = 100), -0.096 (400), -0.164 (1600), -0.259 (6400).
-// Now the spring alone decides sliding (engine/contact/TangentialMindlin.hpp) and the reference
+// Now the spring alone decides sliding (engine/core/contact/TangentialMindlin.hpp) and the reference
 // integrator resets the same way.
 // ---------------------------------------------------------------------------------------------
 TEST(ObliqueImpact, PartialSlipOnsetConvergesWithStep) {

@@ -30,8 +30,8 @@
 #include <numbers>
 #include <vector>
 
-#include "engine/Insertion.hpp"
-#include "engine/Simulation.hpp"
+#include "engine/core/Insertion.hpp"
+#include "engine/core/Simulation.hpp"
 
 using namespace poreflow::engine;
 

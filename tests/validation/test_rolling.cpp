@@ -58,9 +58,9 @@
 #include <ostream>
 #include <vector>
 
-#include "engine/Material.hpp"
-#include "engine/Simulation.hpp"
-#include "engine/TimeStep.hpp"
+#include "engine/core/Material.hpp"
+#include "engine/core/Simulation.hpp"
+#include "engine/core/TimeStep.hpp"
 
 using namespace poreflow::engine;
 

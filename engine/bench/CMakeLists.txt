@@ -1,0 +1,6 @@
+# The benchmark fixtures (poreflow bench, tests/bench/compare_liggghts.sh).
+add_library(poreflow_bench STATIC
+  BenchCases.cpp
+  FrameBench.cpp
+)
+target_link_libraries(poreflow_bench PUBLIC poreflow_core poreflow_frame)

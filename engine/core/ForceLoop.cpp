@@ -1,0 +1,576 @@
+/// @file ForceLoop.cpp
+/// Simulation's force loop: every contact's force and torque, summed per particle in one fixed
+/// order whatever the thread count, with the closing half kick fused in.
+///
+/// The order is that of one thread going through the half list row by row (pairs i < j, rows
+/// sorted by j): a particle receives the j sides of the rows before its own in row order, then
+/// its own row, then its walls. One thread does exactly that, adding each pair's result to both
+/// particles as it goes (no per-pair buffer). With T threads each owns a contiguous chunk of
+/// particles and runs the same loop over its rows. A pair whose j lies in a later chunk (a
+/// "crossing" pair, a few percent of all with spatially sorted particles) is evaluated first, in
+/// its own parallel phase, into a buffer; the owner of j starts its accumulators with the
+/// crossings into its chunk in row order, which is where a single thread would have added them,
+/// and the owner of i adds the buffered result at the pair's place in its row. Every particle
+/// thus sees the same additions in the same order, and results are bitwise the same for any
+/// thread count.
+///
+/// A particle's velocity is read only by its own row and the rows before it, so its closing half
+/// kick can follow its row at once. The rolling torques need every particle's complete
+/// tangential torque (the predicted spins, RollingCdt.hpp) and run as a second sweep of the
+/// same shape.
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "engine/core/Error.hpp"
+#include "engine/core/Integrator.hpp"
+#include "engine/core/Simulation.hpp"
+#include "engine/core/frame/FrameContact.hpp"
+#include "engine/core/Constants.hpp"
+
+namespace poreflow::engine {
+
+namespace {
+
+/// The first offending contact a thread saw: the smallest (particle, other) key wins, so the
+/// message does not depend on the thread count.
+struct OverlapViolation {
+  bool found = false;
+  ParticleIndex i = 0;
+  std::size_t other = 0;  ///< particle index, or particles + wall for a wall
+  double overlap_m = 0.0;
+  double radius_m = 0.0;
+
+  void record(ParticleIndex a, std::size_t b, double overlap, double radius) {
+    if (found && (a > i || (a == i && b >= other))) return;
+    *this = {true, a, b, overlap, radius};
+  }
+};
+
+/// One pair's contribution: the force on i (j gets minus it) and the tangential torques.
+struct PairOutcome {
+  Vec3 force_i;
+  Vec3 torque_i;
+  Vec3 torque_j;
+  double capacity;  ///< rolling capacity mu_r |F_N| R [N m]
+};
+
+}  // namespace
+
+void Simulation::resizeContactArrays() {
+  const std::size_t pairs = m_list.pairCount(), n = m_particles.size();
+  // "Touched at the last evaluation" is unknown after a rebuild or restore: 1 makes the next
+  // evaluation clear any history that is left.
+  m_pair_contact.assign(pairs, Touched::Yes);
+  m_pair_rolling_capacity.assign(pairs, 0.0);
+  m_acc.assign(n, Accumulator{});  // phase 1 leaves every sum zero again after using it
+  m_rolling_state.assign(n, RollingState{});
+  m_inv_rolling_capacity.assign(n, 0.0);
+  m_rolling_acc.assign(n, Vec3::Zero());  // the sweep leaves every sum zero again
+  m_wall_rolling_capacity.assign(n * m_walls.size(), 0.0);
+  m_wall_contacts.assign(n, ~0u);
+  const auto& row = m_list.rowStart();
+  m_pair_row.resize(pairs);
+  for (std::size_t i = 0; i < n; ++i)
+    std::fill(m_pair_row.begin() + static_cast<std::ptrdiff_t>(row[i]),
+              m_pair_row.begin() + static_cast<std::ptrdiff_t>(row[i + 1]), static_cast<ParticleIndex>(i));
+  const int chunks = m_pool.threads();
+  m_touching.resize(static_cast<std::size_t>(chunks));
+  m_touching_count.assign(static_cast<std::size_t>(chunks), 0);
+  for (int t = 0; t < chunks; ++t)
+    m_touching[static_cast<std::size_t>(t)].resize(row[ThreadPool::chunkBegin(n, chunks, t + 1)] -
+                                                   row[ThreadPool::chunkBegin(n, chunks, t)]);
+  indexChunkCrossings();
+  findWallCandidates();
+}
+
+void Simulation::findWallCandidates() {
+  // Within the skin of a wall at the list's reference positions. A particle moves at most half a
+  // skin before the list is rebuilt, so one that is not a candidate cannot reach a wall that
+  // stays where it was at the build; walls that move are tested by every particle.
+  const std::size_t n = m_particles.size(), nw = m_walls.size();
+  const double skin = m_config.skin_m;
+  const auto &rx = m_list.refX(), &ry = m_list.refY(), &rz = m_list.refZ();
+  m_wall_candidates.assign(n, 0u);
+  m_wall_ref_points.resize(nw);
+  for (std::size_t w = 0; w < nw; ++w) {
+    const Wall& wall = m_walls[w];
+    m_wall_ref_points[w] = wall.point_m;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double gap = (Vec3(rx[i], ry[i], rz[i]) - wall.point_m).dot(wall.normal) - m_particles.radius[i];
+      if (gap < skin) m_wall_candidates[i] |= 1u << w;
+    }
+  }
+}
+
+void Simulation::indexChunkCrossings() {
+  const std::size_t n = m_particles.size();
+  const int chunks = m_pool.threads();
+  const auto& row = m_list.rowStart();
+  const auto& nbr = m_list.neighbours();
+  m_cross_pair.clear();
+  m_cross_start.assign(static_cast<std::size_t>(chunks) + 1, 0);
+  for (int t = 0; t < chunks; ++t) {
+    const std::size_t b = ThreadPool::chunkBegin(n, chunks, t), e = ThreadPool::chunkBegin(n, chunks, t + 1);
+    for (std::size_t i = b; i < e; ++i)
+      for (PairIndex k = row[i]; k < row[i + 1]; ++k)
+        if (nbr[k] >= e) m_cross_pair.push_back(k);
+    m_cross_start[static_cast<std::size_t>(t) + 1] = m_cross_pair.size();
+  }
+  // Into each chunk, by (j, row): the order in which one thread would have added them.
+  m_incoming.resize(m_cross_pair.size());
+  for (std::size_t c = 0; c < m_incoming.size(); ++c) m_incoming[c] = static_cast<std::uint32_t>(c);
+  std::sort(m_incoming.begin(), m_incoming.end(), [&](std::uint32_t a, std::uint32_t b) {
+    const ParticleIndex ja = nbr[m_cross_pair[a]], jb = nbr[m_cross_pair[b]];
+    return ja != jb ? ja < jb : a < b;
+  });
+  m_incoming_start.assign(static_cast<std::size_t>(chunks) + 1, 0);
+  std::size_t q = 0;
+  for (int t = 0; t < chunks; ++t) {
+    const std::size_t e = ThreadPool::chunkBegin(n, chunks, t + 1);
+    while (q < m_incoming.size() && nbr[m_cross_pair[m_incoming[q]]] < e) ++q;
+    m_incoming_start[static_cast<std::size_t>(t) + 1] = q;
+  }
+  m_cross_result.resize(m_cross_pair.size());
+  m_cross_rolling.resize(m_cross_pair.size());
+}
+
+inline void Simulation::closeStep(std::size_t i, int thread) {
+  auto& p = m_particles;
+  halfKick(p, i, m_config.gravity_m_per_s2, 0.5 * m_config.dt_s);
+  // One test per particle catches NaN or Inf in any velocity component (positions follow from
+  // velocities; a sum of finite values that overflows is also a blow-up).
+  const double s = p.vx[i] + p.vy[i] + p.vz[i] + p.wx[i] + p.wy[i] + p.wz[i];
+  auto& bad = m_nonfinite[static_cast<std::size_t>(thread)];
+  if (!std::isfinite(s) && bad == p.size()) bad = i;
+}
+
+void Simulation::computeForces(bool update_history, bool close_step) {
+  auto& p = m_particles;
+  const std::size_t n = p.size();
+  const double dt = m_config.dt_s;
+  const auto& model = m_config.model;
+  const double frac = m_config.max_overlap_fraction;
+  const Box& box = m_config.box;
+  const bool per[3] = {box.periodic(0), box.periodic(1), box.periodic(2)};
+  const double len[3] = {box.length(0), box.length(1), box.length(2)};
+  const auto& row = m_list.rowStart();
+  const auto& nbr = m_list.neighbours();
+  auto& hist = m_list.history();
+  const std::size_t nw = m_walls.size();
+  const bool rolling = m_any_rolling_friction;
+  const int threads = m_pool.threads();
+  std::vector<OverlapViolation> violation(static_cast<std::size_t>(threads));
+  m_nonfinite.assign(static_cast<std::size_t>(threads), n);
+  const std::uint32_t all_walls = nw == 32 ? ~0u : (1u << nw) - 1u;
+  std::uint32_t moved_walls = 0;  // walls away from where they were at the list's build
+  for (std::size_t w = 0; w < nw; ++w)
+    if (m_walls[w].point_m != m_wall_ref_points[w]) moved_walls |= 1u << w;
+
+  // Pair k = (i, j) stops touching: its history can only be non-zero if it touched at the last
+  // evaluation.
+  auto separate = [&](PairIndex k) __attribute__((always_inline)) {
+    m_pair_rolling_capacity[k] = 0.0;
+    if (update_history) {
+      hist[k].setZero();
+      m_pair_contact[k] = Touched::No;
+    }  // else the flag is kept: the history is still to clear
+  };
+  // x_i - x_j (minimum image) and its square.
+  auto separation = [&](std::size_t i, ParticleIndex j, double d[3]) __attribute__((always_inline)) {
+    d[0] = p.x[i] - p.x[j];
+    d[1] = p.y[i] - p.y[j];
+    d[2] = p.z[i] - p.z[j];
+    for (int a = 0; a < 3; ++a)
+      if (per[a]) d[a] = minimumImage(d[a], len[a]);
+    return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  };
+  // The normal and tangential laws of a touching pair k = (i, j), at squared distance d2 < (r_i +
+  // r_j)^2; updates its history and flags. Every phase evaluates a pair through this one
+  // function, so its result does not depend on which phase did.
+  auto pairLaw = [&](std::size_t i, PairIndex k, ParticleIndex j, const double d[3], double d2,
+                     OverlapViolation& bad, PairOutcome& out) __attribute__((always_inline)) {
+    const double ri = p.radius[i], rj = p.radius[j];
+    const double sum_r = ri + rj;
+    const double dist = std::sqrt(d2);
+    const double overlap = sum_r - dist;
+    if (overlap > frac * std::min(ri, rj)) bad.record(static_cast<ParticleIndex>(i), j, overlap, std::min(ri, rj));
+    const double inv_dist = 1.0 / dist;
+    const double mi = p.mass[i], mj = p.mass[j];
+    contact::ContactPoint c;
+    c.normal = Vec3(d[0] * inv_dist, d[1] * inv_dist, d[2] * inv_dist);
+    c.overlap_m = overlap;
+    c.reduced_radius_m = ri * rj / sum_r;
+    c.effective_mass_kg = mi * mj / (mi + mj);
+    c.lever_i_m = ri - 0.5 * overlap;
+    c.lever_j_m = rj - 0.5 * overlap;
+    c.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
+    c.velocity_j = Vec3(p.vx[j], p.vy[j], p.vz[j]);
+    c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
+    c.omega_j = Vec3(p.wx[j], p.wy[j], p.wz[j]);
+    Vec3 h = hist[k];
+    const PairProperties& pp = m_pair_table(p.material[i], p.material[j]);
+    const auto res = contact::evaluateContact(pp, model, c, dt, h);
+    if (update_history) hist[k] = h;
+    out.force_i = res.force_i;
+    out.torque_i = res.torque_i;
+    out.torque_j = res.torque_j;
+    out.capacity = pp.rolling_friction * std::abs(res.normal_force_N) * c.reduced_radius_m;
+    m_pair_rolling_capacity[k] = out.capacity;
+    m_pair_contact[k] = Touched::Yes;
+  };
+
+  // The law of particle i against a fixed surface (a wall, a part of the frame): infinite mass,
+  // no spin, moving at surface_velocity. Adds the force, torque and rolling capacity to i's sums
+  // and returns that capacity, mu_r |F_N| R.
+  auto surfaceLaw = [&](std::size_t i, const Vec3& normal, double overlap, double reduced_radius,
+                        const Vec3& surface_velocity, MaterialIndex surface_material, Vec3& history,
+                        Vec3& f, Vec3& tq, double& capacity) __attribute__((always_inline)) {
+    contact::ContactPoint c;
+    c.normal = normal;
+    c.overlap_m = overlap;
+    c.reduced_radius_m = reduced_radius;
+    c.effective_mass_kg = p.mass[i];
+    c.lever_i_m = p.radius[i] - overlap;
+    c.lever_j_m = 0.0;
+    c.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
+    c.velocity_j = surface_velocity;
+    c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
+    c.omega_j.setZero();
+    const PairProperties& pp = m_pair_table(p.material[i], surface_material);
+    const auto res = contact::evaluateContact(pp, model, c, dt, history);
+    f += res.force_i;
+    tq += res.torque_i;
+    const double cap = pp.rolling_friction * std::abs(res.normal_force_N) * reduced_radius;
+    capacity += cap;
+    return cap;
+  };
+
+  // Particle i against every wall, added to its sums.
+  auto addWalls = [&](std::size_t i, Vec3& f, Vec3& tq, double& capacity, OverlapViolation& bad)
+                      __attribute__((always_inline)) {
+    const double ri = p.radius[i];
+    const Vec3 xi(p.x[i], p.y[i], p.z[i]);
+    const std::uint32_t touched_before = m_wall_contacts[i];
+    std::uint32_t wall_contacts = 0;
+    for (std::uint32_t mask = m_wall_candidates[i] | moved_walls | (touched_before & all_walls);
+         mask != 0; mask &= mask - 1) {
+      const std::size_t w = static_cast<std::size_t>(__builtin_ctz(mask));
+      const Wall& wall = m_walls[w];
+      const double overlap = ri - (xi - wall.point_m).dot(wall.normal);
+      if (overlap <= 0.0) {
+        // The history can only be non-zero if the particle touched this wall last time.
+        if (touched_before >> w & 1u) {
+          m_wall_rolling_capacity[i * nw + w] = 0.0;
+          if (update_history) m_wall_history[i * nw + w].setZero();
+          else wall_contacts |= 1u << w;  // bit kept: the history is still to clear
+        }
+        continue;
+      }
+      Vec3& wh = m_wall_history[i * nw + w];
+      wall_contacts |= 1u << w;
+      if (overlap > frac * ri) bad.record(static_cast<ParticleIndex>(i), n + w, overlap, ri);
+      Vec3 h = wh;
+      m_wall_rolling_capacity[i * nw + w] = surfaceLaw(i, wall.normal, overlap, ri, wall.velocity_m_per_s,
+                                                       wall.material, h, f, tq, capacity);
+      if (update_history) wh = h;
+    }
+    m_wall_contacts[i] = wall_contacts;
+  };
+
+  // Particle i against the frame: every strut surface and node it overlaps (FrameContact.hpp),
+  // with the law of walls (infinite mass, no spin) and the Hertz radius of the touch.
+  //  - Where struts meet, a sphere can overlap a strut and a node (or two struts) at nearly the
+  //    same point: touches whose normals lie within 30 degrees of a deeper one are the same
+  //    contact and are dropped, so a joint is as stiff as a plain strut.
+  //  - A touch keeps the history of the particle's previous touch of the same part or, failing
+  //    that, of a previous touch within 30 degrees of it: sliding from a strut over a node onto
+  //    the next strut keeps its tangential spring.
+  const double kSameContactCos = std::cos(30.0 * kPi / 180.0);
+  const bool has_frame = m_frame != nullptr;
+  // Called only with a frame: the call itself (this lambda is not inlined, it is large) would
+  // cost ~25 instructions per particle and step without one.
+  auto addFrame = [&](std::size_t i, Vec3& f, Vec3& tq, double& capacity, OverlapViolation& bad) {
+    const frame::Frame& fr = *m_frame;
+    const Vec3 c(p.x[i], p.y[i], p.z[i]);
+    const double ri = p.radius[i];
+    struct Candidate {
+      std::uint32_t part;
+      frame::FrameTouch touch;
+    };
+    Candidate found[16];
+    std::size_t count = 0;
+    // The parts listed near i at the build (struts, then nodes), as the grid gives them.
+    const auto strut_count = static_cast<std::uint32_t>(fr.struts.size());
+    for (std::uint32_t q = m_frame_near_start[i], e = m_frame_near_start[i + 1]; q < e; ++q) {
+      const std::uint32_t k = m_frame_near[q];
+      auto t = k < strut_count ? frame::touchStrut(fr.struts[k], c, ri) : frame::touchNode(fr.nodes[k - strut_count], c, ri);
+      if (t && count < 16) found[count++] = {k, *t};
+    }
+    const auto node_count = static_cast<std::uint32_t>(fr.nodes.size());
+    for (std::uint32_t k = 0; k < fr.plates.size(); ++k)
+      if (auto t = frame::touchPlate(fr.plates[k], c, ri); t && count < 16) found[count++] = {strut_count + node_count + k, *t};
+    // Most particles touch no part now and touched none before: nothing to do or to store.
+    if (count == 0 && m_frame_slots[i][0].part == kNoFramePart) return;
+    std::sort(found, found + count, [](const Candidate& a, const Candidate& b) {
+      return a.touch.overlap_m != b.touch.overlap_m ? a.touch.overlap_m > b.touch.overlap_m : a.part < b.part;
+    });
+    const FrameSlots before = m_frame_slots[i];
+    FrameSlots after{};
+    bool inherited[kMaxFrameContacts] = {};
+    std::size_t accepted = 0;
+    for (std::size_t q = 0; q < count && accepted < kMaxFrameContacts; ++q) {
+      const frame::FrameTouch& t = found[q].touch;
+      bool same = false;
+      for (std::size_t a = 0; a < accepted && !same; ++a) same = t.normal.dot(after[a].normal) > kSameContactCos;
+      if (same) continue;
+      // History: the same part's, else the closest previous touch within 30 degrees.
+      Vec3 h = Vec3::Zero();
+      int from = -1;
+      for (std::size_t b = 0; b < kMaxFrameContacts; ++b)
+        if (before[b].part == found[q].part) from = static_cast<int>(b);
+      if (from < 0) {
+        double best = kSameContactCos;
+        for (std::size_t b = 0; b < kMaxFrameContacts; ++b)
+          if (before[b].part != kNoFramePart && !inherited[b] && before[b].normal.dot(t.normal) > best) {
+            best = before[b].normal.dot(t.normal);
+            from = static_cast<int>(b);
+          }
+      }
+      if (from >= 0) {
+        h = before[static_cast<std::size_t>(from)].history;
+        inherited[from] = true;
+      }
+      if (t.overlap_m > frac * ri) bad.record(static_cast<ParticleIndex>(i), n + nw + found[q].part, t.overlap_m, ri);
+      const Vec3 h_before = h;
+      FrameContactSlot& slot = after[accepted++];
+      slot.rolling_capacity = surfaceLaw(i, t.normal, t.overlap_m, t.reduced_radius_m, Vec3::Zero(),
+                                         m_frame_material, h, f, tq, capacity);
+      slot.part = found[q].part;
+      slot.normal = t.normal;
+      slot.history = update_history ? h : h_before;
+    }
+    m_frame_slots[i] = after;
+  };
+
+  // Phase 0: the crossing pairs, by the owner of their row.
+  if (threads > 1)
+    m_pool.parallelFor(n, [&](std::size_t, std::size_t, int t) {
+      OverlapViolation& bad = violation[static_cast<std::size_t>(t)];
+      PairOutcome out;
+      double d[3];
+      for (std::size_t c = m_cross_start[static_cast<std::size_t>(t)]; c < m_cross_start[static_cast<std::size_t>(t) + 1]; ++c) {
+        const PairIndex k = m_cross_pair[c];
+        const std::size_t i = m_pair_row[k];
+        const ParticleIndex j = nbr[k];
+        const double d2 = separation(i, j, d);
+        const double sum_r = p.radius[i] + p.radius[j];
+        CrossResult& r = m_cross_result[c];
+        r.contact = d2 < sum_r * sum_r;
+        if (!r.contact) {
+          if (m_pair_contact[k] == Touched::Yes) separate(k);
+          continue;
+        }
+        pairLaw(i, k, j, d, d2, bad, out);
+        r.force_i = out.force_i;
+        r.torque_i = out.torque_i;
+        r.torque_j = out.torque_j;
+        r.capacity = out.capacity;
+      }
+    });
+
+  // Phase 1, a block of rows at a time: (1) the touching pairs of the block are listed without a
+  // branch (touching or not is unpredictable from one pair to the next, and a mispredicted branch
+  // also stops the square roots of consecutive pairs from overlapping in the pipeline); (2) their
+  // laws run in pair order, both sides added to the particles' sums as they go; (3) the rows are
+  // closed: crossing pairs, walls, the closing half kick. The sums see the same additions in the
+  // same order as a single thread going row by row.
+  m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int t) {
+    OverlapViolation& bad = violation[static_cast<std::size_t>(t)];
+    for (std::size_t q = m_incoming_start[static_cast<std::size_t>(t)]; q < m_incoming_start[static_cast<std::size_t>(t) + 1]; ++q) {
+      const std::uint32_t c = m_incoming[q];
+      const CrossResult& r = m_cross_result[c];
+      if (!r.contact) continue;
+      Accumulator& a = m_acc[nbr[m_cross_pair[c]]];
+      a.force -= r.force_i;
+      a.torque += r.torque_j;
+      a.capacity += r.capacity;
+    }
+    PairIndex* const touching = m_touching[static_cast<std::size_t>(t)].data();
+    std::size_t touching_count = 0;
+    std::size_t cross = m_cross_start[static_cast<std::size_t>(t)];
+    PairOutcome out;
+    double d[3];
+    for (std::size_t i0 = b; i0 < e;) {
+      std::size_t i1 = i0 + 1;
+      while (i1 < e && row[i1 + 1] - row[i0] <= kBlockPairs) ++i1;
+      const std::size_t block_first = touching_count;
+      for (PairIndex k = row[i0]; k < row[i1]; ++k) {
+        const ParticleIndex j = nbr[k];
+        const double d2 = separation(m_pair_row[k], j, d);
+        const double sum_r = p.radius[m_pair_row[k]] + p.radius[j];
+        const bool in_chunk = j < e;  // crossing pairs belong to phase 0
+        const bool touches = d2 < sum_r * sum_r;
+        if (!touches && in_chunk && m_pair_contact[k] == Touched::Yes) separate(k);  // rare
+        touching[touching_count] = k;
+        touching_count += touches & in_chunk;
+      }
+      for (std::size_t q = block_first; q < touching_count; ++q) {
+        const PairIndex k = touching[q];
+        const std::size_t i = m_pair_row[k];
+        const ParticleIndex j = nbr[k];
+        const double d2 = separation(i, j, d);
+        pairLaw(i, k, j, d, d2, bad, out);
+        Accumulator& ai = m_acc[i];
+        ai.force += out.force_i;
+        ai.torque += out.torque_i;
+        ai.capacity += out.capacity;
+        Accumulator& aj = m_acc[j];
+        aj.force -= out.force_i;
+        aj.torque += out.torque_j;
+        aj.capacity += out.capacity;
+      }
+      for (std::size_t i = i0; i < i1; ++i) {
+        Vec3 f = m_acc[i].force, tq = m_acc[i].torque;
+        double capacity = m_acc[i].capacity;  // summed rolling capacity mu_r |F_N| R of i's contacts
+        m_acc[i] = Accumulator{};  // zero for the next evaluation, while the line is in cache
+        // The crossing pairs close the row (rows are sorted by j).
+        for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k, ++cross) {
+          const CrossResult& r = m_cross_result[cross];
+          if (!r.contact) continue;
+          f += r.force_i;
+          tq += r.torque_i;
+          capacity += r.capacity;
+        }
+        addWalls(i, f, tq, capacity, bad);
+        if (has_frame) addFrame(i, f, tq, capacity, bad);
+        p.fx[i] = f.x(); p.fy[i] = f.y(); p.fz[i] = f.z();
+        p.tx[i] = tq.x(); p.ty[i] = tq.y(); p.tz[i] = tq.z();
+        if (rolling) {
+          // The rolling sweep reads these only for particles with a rolling contact.
+          m_inv_rolling_capacity[i] = capacity > 0.0 ? 1.0 / capacity : 0.0;
+          if (capacity > 0.0) {
+            RollingState& s = m_rolling_state[i];
+            s.inv_inertia = p.inv_inertia[i];
+            s.predicted_omega = Vec3(p.wx[i], p.wy[i], p.wz[i]) + (dt * s.inv_inertia) * tq;
+          } else if (close_step) {  // no rolling torque will come
+            closeStep(i, t);
+          }
+        } else if (close_step) {
+          closeStep(i, t);
+        }
+      }
+      i0 = i1;
+    }
+    m_touching_count[static_cast<std::size_t>(t)] = touching_count;
+  });
+
+  if (rolling) applyRollingTorques(close_step);
+
+  const OverlapViolation* worst = nullptr;
+  for (const auto& v : violation)
+    if (v.found && (!worst || v.i < worst->i || (v.i == worst->i && v.other < worst->other))) worst = &v;
+  if (worst) {
+    std::ostringstream os;
+    // Before the first step nothing has moved: the state was placed so, the time step is innocent.
+    const bool initial = m_step == 0;
+    if (initial) os << "bad initial state: particle id " << p.id[worst->i] << " overlaps ";
+    else os << "blow-up at step " << m_step << " (t = " << m_time_s << " s): particle id " << p.id[worst->i] << " overlaps ";
+    if (worst->other < n) os << "particle id " << p.id[worst->other];
+    else if (worst->other < n + nw) os << "wall '" << m_walls[worst->other - n].name << "'";
+    else if (worst->other - n - nw < m_frame->struts.size()) os << "frame strut " << worst->other - n - nw;
+    else if (worst->other - n - nw - m_frame->struts.size() < m_frame->nodes.size())
+      os << "frame node " << worst->other - n - nw - m_frame->struts.size();
+    else os << "the orifice plate";
+    os << " by " << worst->overlap_m << " m, " << 100.0 * worst->overlap_m / worst->radius_m
+       << "% of its radius (limit " << 100.0 * frac << "%)";
+    if (initial) {
+      os << "; particles were placed overlapping, at one point, or through a wall";
+      throw InitialStateError(os.str());
+    }
+    os << "; likely cause: the time step dt = " << dt << " s is too large for the impact speeds";
+    throw BlowUpError(os.str());
+  }
+  for (std::size_t b : m_nonfinite)
+    if (b != n) reportNonFinite(b);
+}
+
+void Simulation::applyRollingTorques(bool close_step) {
+  // The rolling torque of every contact from the spins the particles would reach this step under
+  // all their other torques (RollingCdt.hpp), in the same order and chunking as the forces.
+  auto& p = m_particles;
+  const std::size_t n = p.size();
+  const double dt = m_config.dt_s;
+  const auto& row = m_list.rowStart();
+  const auto& nbr = m_list.neighbours();
+  const std::size_t nw = m_walls.size();
+  const auto& state = m_rolling_state;
+
+  auto pairTorque = [&](double cap, std::size_t i, ParticleIndex j)
+                        __attribute__((always_inline)) {
+    const RollingState& si = state[i];
+    const RollingState& sj = state[j];
+    const double share = cap * std::min(m_inv_rolling_capacity[i], m_inv_rolling_capacity[j]);
+    const double stop_gain = share / ((si.inv_inertia + sj.inv_inertia) * dt);
+    return contact::rollingTorqueCdt(cap, si.predicted_omega - sj.predicted_omega, stop_gain);
+  };
+
+  if (m_pool.threads() > 1)
+    m_pool.parallelFor(n, [&](std::size_t, std::size_t, int t) {
+      for (std::size_t c = m_cross_start[static_cast<std::size_t>(t)]; c < m_cross_start[static_cast<std::size_t>(t) + 1]; ++c) {
+        const PairIndex k = m_cross_pair[c];
+        const double cap = m_pair_rolling_capacity[k];
+        if (cap > 0.0) m_cross_rolling[c] = pairTorque(cap, m_pair_row[k], nbr[k]);
+      }
+    });
+
+  // The touching pairs of phase 1 in pair order, then each row closed.
+  m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int t) {
+    for (std::size_t q = m_incoming_start[static_cast<std::size_t>(t)]; q < m_incoming_start[static_cast<std::size_t>(t) + 1]; ++q) {
+      const std::uint32_t c = m_incoming[q];
+      const PairIndex k = m_cross_pair[c];
+      if (m_pair_rolling_capacity[k] > 0.0) m_rolling_acc[nbr[k]] -= m_cross_rolling[c];
+    }
+    const PairIndex* const touching = m_touching[static_cast<std::size_t>(t)].data();
+    const std::size_t touching_count = m_touching_count[static_cast<std::size_t>(t)];
+    for (std::size_t q = 0; q < touching_count; ++q) {
+      const PairIndex k = touching[q];
+      const double cap = m_pair_rolling_capacity[k];
+      if (cap == 0.0) continue;  // mu_r = 0, or F_N = 0
+      const std::size_t i = m_pair_row[k];
+      const ParticleIndex j = nbr[k];
+      const Vec3 mk = pairTorque(cap, i, j);
+      m_rolling_acc[i] += mk;
+      m_rolling_acc[j] -= mk;
+    }
+    std::size_t cross = m_cross_start[static_cast<std::size_t>(t)];
+    for (std::size_t i = b; i < e; ++i) {
+      const RollingState& si = state[i];
+      const double inv_capacity = m_inv_rolling_capacity[i];
+      if (inv_capacity == 0.0) {  // no contact with rolling friction: closed in phase 1
+        for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k) ++cross;
+        continue;
+      }
+      // A fixed surface's rolling torque: its share of the stopping torque, from i's spin alone.
+      auto surfaceTorque = [&](double cap) {
+        return contact::rollingTorqueCdt(cap, si.predicted_omega, cap * inv_capacity / (si.inv_inertia * dt));
+      };
+      Vec3 m = m_rolling_acc[i];
+      m_rolling_acc[i].setZero();  // zero for the next sweep
+      for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k, ++cross)
+        if (m_pair_rolling_capacity[m_cross_pair[cross]] > 0.0) m += m_cross_rolling[cross];
+      for (std::uint32_t mask = m_wall_contacts[i]; mask != 0; mask &= mask - 1) {
+        const std::size_t w = static_cast<std::size_t>(__builtin_ctz(mask));
+        const double cap = m_wall_rolling_capacity[i * nw + w];
+        if (cap != 0.0) m += surfaceTorque(cap);
+      }
+      if (m_frame)
+        for (const FrameContactSlot& slot : m_frame_slots[i])
+          if (slot.part != kNoFramePart && slot.rolling_capacity != 0.0) m += surfaceTorque(slot.rolling_capacity);
+      p.tx[i] += m.x(); p.ty[i] += m.y(); p.tz[i] += m.z();
+      if (close_step) closeStep(i, t);
+    }
+  });
+}
+
+}  // namespace poreflow::engine

@@ -1,0 +1,97 @@
+#pragma once
+/// @file NeighbourList.hpp
+/// Cell list plus Verlet list with a skin, as a half list in CSR form (pairs i<j by index), with
+/// the tangential contact history stored parallel to the pairs and a transposed index (the pairs
+/// in which a particle is the second one).
+#include <vector>
+
+#include "engine/core/Domain.hpp"
+#include "engine/core/ThreadPool.hpp"
+#include "engine/core/Types.hpp"
+
+namespace poreflow::engine {
+
+/// Contact history of one pair, keyed by the particles' stable ids so that it survives
+/// re-sorting, rebuilds, periodic wrap and checkpoints. delta_T is stored as seen from the
+/// particle with the smaller id.
+struct HistoryEntry {
+  std::uint64_t key;  ///< (min id << 32) | max id
+  Vec3 delta_t_m;
+};
+
+inline std::uint64_t pairKey(ParticleId a, ParticleId b) {
+  return a < b ? (std::uint64_t{a} << 32) | b : (std::uint64_t{b} << 32) | a;
+}
+
+class NeighbourList {
+ public:
+  /// Grid of cells of at least `cell_size_m` spanning the box; particles outside the box along
+  /// an open or walled axis are clamped to the edge cells, which keeps the search exact.
+  struct Grid {
+    std::array<int, 3> cells{1, 1, 1};
+    Vec3 lo_m = Vec3::Zero();
+    Vec3 inv_cell_m = Vec3::Ones();
+    std::size_t cellOf(double x, double y, double z) const;
+    std::size_t count() const {
+      return static_cast<std::size_t>(cells[0]) * static_cast<std::size_t>(cells[1]) *
+             static_cast<std::size_t>(cells[2]);
+    }
+  };
+
+  static Grid makeGrid(const Box& box, double cell_size_m);
+
+  /// Stable counting-sort order of the particles by cell: order[k] is the old index of the
+  /// particle that goes to k. Applied to the store before build() it gives a spatially sorted
+  /// store (cache locality) and leaves build() sorting nothing.
+  std::vector<ParticleIndex> cellOrder(const Grid& grid, const double* x, const double* y,
+                                       const double* z, std::size_t n);
+
+  /// Builds the pairs (i, j>i) whose distance (minimum image on periodic axes) is below
+  /// r_i + r_j + skin, from the given positions, which become the reference positions for
+  /// needsRebuild(). A pure function of its inputs, so a list rebuilt from saved reference
+  /// positions is the very same list.
+  void build(const double* x, const double* y, const double* z, const double* radius,
+             std::size_t n, const Box& box, double skin_m, ThreadPool& pool);
+
+  std::size_t particleCount() const { return m_row_start.empty() ? 0 : m_row_start.size() - 1; }
+  std::size_t pairCount() const { return m_neighbour.size(); }
+  double skin() const { return m_skin; }
+
+  // CSR: pairs of row i are [rowStart(i), rowStart(i+1)); neighbour(k) is j.
+  const std::vector<PairIndex>& rowStart() const { return m_row_start; }
+  const std::vector<ParticleIndex>& neighbours() const { return m_neighbour; }
+  // Transposed: the pairs in which i is the second particle, as indices into the pair arrays.
+  const std::vector<PairIndex>& transposedStart() const { return m_trans_start; }
+  const std::vector<PairIndex>& transposedPairs() const { return m_trans_pair; }
+
+  /// delta_T per pair, as seen from the row particle i.
+  std::vector<Vec3>& history() { return m_history; }
+  const std::vector<Vec3>& history() const { return m_history; }
+
+  /// Reference positions (those of the last build).
+  const std::vector<double>& refX() const { return m_ref_x; }
+  const std::vector<double>& refY() const { return m_ref_y; }
+  const std::vector<double>& refZ() const { return m_ref_z; }
+
+  /// The non-zero histories, sorted by key, for a rebuild or a checkpoint.
+  std::vector<HistoryEntry> collectHistory(const std::vector<ParticleId>& ids) const;
+  /// Puts saved histories back onto the current pairs (pairs not found start from zero).
+  void restoreHistory(const std::vector<HistoryEntry>& saved, const std::vector<ParticleId>& ids);
+
+ private:
+  double m_skin = 0.0;
+  std::vector<PairIndex> m_row_start;
+  std::vector<ParticleIndex> m_neighbour;
+  std::vector<PairIndex> m_trans_start;
+  std::vector<PairIndex> m_trans_pair;
+  // Scratch of the cell sort and the build, kept between builds: a grid of the box can hold
+  // 1e5 cells, and allocating it anew at every build costs page faults (a sparse, falling
+  // system rebuilds every ~10 steps).
+  std::vector<std::size_t> m_scratch_start, m_scratch_fill, m_scratch_cell;
+  std::vector<std::uint32_t> m_scratch_cell_of;
+  std::vector<ParticleIndex> m_scratch_members;
+  std::vector<Vec3> m_history;
+  std::vector<double> m_ref_x, m_ref_y, m_ref_z;
+};
+
+}  // namespace poreflow::engine

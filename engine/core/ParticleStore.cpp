@@ -1,0 +1,51 @@
+#include "engine/core/ParticleStore.hpp"
+#include "engine/core/Constants.hpp"
+
+#include <numbers>
+
+namespace poreflow::engine {
+
+template <class F>
+void ParticleStore::forEachArray(F&& f) {
+  for (auto* a : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz,
+                  &radius, &mass, &inv_mass, &inv_inertia})
+    f(*a);
+  f(id);
+  f(material);
+}
+
+ParticleIndex ParticleStore::add(ParticleId pid, const Vec3& p, const Vec3& v, const Vec3& w,
+                                 double r, double rho, MaterialIndex mat) {
+  const auto index = static_cast<ParticleIndex>(size());
+  const double m = rho * sphereVolume(r);
+  x.push_back(p.x()); y.push_back(p.y()); z.push_back(p.z());
+  vx.push_back(v.x()); vy.push_back(v.y()); vz.push_back(v.z());
+  wx.push_back(w.x()); wy.push_back(w.y()); wz.push_back(w.z());
+  for (auto* a : {&fx, &fy, &fz, &tx, &ty, &tz}) a->push_back(0.0);
+  radius.push_back(r);
+  mass.push_back(m);
+  inv_mass.push_back(1.0 / m);
+  inv_inertia.push_back(1.0 / (0.4 * m * r * r));
+  id.push_back(pid);
+  material.push_back(mat);
+  return index;
+}
+
+void ParticleStore::permute(const std::vector<ParticleIndex>& order) {
+  forEachArray([&](auto& a) {
+    std::remove_reference_t<decltype(a)> out(a.size());
+    for (std::size_t k = 0; k < order.size(); ++k) out[k] = a[order[k]];
+    a.swap(out);
+  });
+}
+
+void ParticleStore::compact(const std::vector<char>& keep) {
+  forEachArray([&](auto& a) {
+    std::size_t w = 0;
+    for (std::size_t r = 0; r < a.size(); ++r)
+      if (keep[r]) a[w++] = a[r];
+    a.resize(w);
+  });
+}
+
+}  // namespace poreflow::engine
