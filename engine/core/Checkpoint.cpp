@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -19,6 +20,8 @@ namespace {
 constexpr char kMagic[8] = {'P', 'F', 'C', 'K', 'P', 'T', '\0', '\n'};
 
 std::uint64_t fnv1a(const char* data, std::size_t n) { return fnv1a64(std::string_view(data, n)); }
+bool finite(const Vec3& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
+bool positive(double x) { return std::isfinite(x) && x > 0.0; }
 
 class Writer {
  public:
@@ -377,6 +380,8 @@ std::unique_ptr<Simulation> restoreFromBytes(const std::string& bytes, ThreadPoo
       st.b_m = r.vec3("frame strut");
       st.end_radius_m = r.pod<double>("frame strut");
       st.mid_radius_m = r.pod<double>("frame strut");
+      if (!finite(st.a_m) || !finite(st.b_m) || !positive(st.end_radius_m) || !positive(st.mid_radius_m))
+        r.fail("frame strut " + std::to_string(k) + " has a non-finite end or a radius that is not positive");
       f->struts.push_back(st);
     }
     const auto nn = count("frame nodes", 32);
@@ -384,6 +389,8 @@ std::unique_ptr<Simulation> restoreFromBytes(const std::string& bytes, ThreadPoo
       frame::FrameNode nd;
       nd.centre_m = r.vec3("frame node");
       nd.radius_m = r.pod<double>("frame node");
+      if (!finite(nd.centre_m) || !positive(nd.radius_m))
+        r.fail("frame node " + std::to_string(k) + " has a non-finite centre or a radius that is not positive");
       f->nodes.push_back(nd);
     }
     const auto np = count("frame plates", 40);
@@ -392,6 +399,8 @@ std::unique_ptr<Simulation> restoreFromBytes(const std::string& bytes, ThreadPoo
       pl.centre_m = r.vec3("frame plate");
       pl.hole_diameter_m = r.pod<double>("frame plate");
       pl.thickness_m = r.pod<double>("frame plate");
+      if (!finite(pl.centre_m) || !positive(pl.hole_diameter_m) || !positive(pl.thickness_m))
+        r.fail("frame plate " + std::to_string(k) + " has a non-finite centre or a size that is not positive");
       f->plates.push_back(pl);
     }
     const std::size_t parts = f->struts.size() + f->nodes.size() + f->plates.size();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "engine/core/Constants.hpp"
 #include "engine/core/Checkpoint.hpp"
@@ -64,7 +65,10 @@ JobRun JobRunner::run(const std::optional<std::string>& resume) {
     if (!fill()) return {};
   }
   if (!m_options.vtk_dir.empty() && m_options.vtk_every_s > 0.0) {
-    frame::writeVtk(frame::frameSurface(*m_setup.frame), m_options.vtk_dir + "/frame.vtk");
+    const std::string frame_vtk = m_options.vtk_dir + "/frame.vtk";
+    if (!std::filesystem::exists(frame_vtk)) frame::writeVtk(frame::frameSurface(*m_setup.frame), frame_vtk);
+    // Snapshot k is of simulated time k * vtk_every_s (from the fill's start), so a resumed run
+    // goes on with the numbers the unbroken run would have used.
     m_vtk_written = static_cast<std::uint64_t>(std::floor(m_sim->time() / m_options.vtk_every_s)) + 1;
   }
   if (m_state.phase == JobPhase::Settling) {

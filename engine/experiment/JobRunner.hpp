@@ -65,8 +65,8 @@ class JobRunner {
   double m_flow_t_start = 0.0;
   std::uint64_t m_settle_prev_steps = 0;
   double m_settle_prev_ke = 0.0;
-  std::uint64_t m_vtk_written = 0;
-  std::optional<JobPhase> m_reported_phase;  ///< index of the next particle snapshot
+  std::uint64_t m_vtk_written = 0;           ///< index of the next particle snapshot
+  std::optional<JobPhase> m_reported_phase;
 };
 
 }  // namespace poreflow::engine::experiment

@@ -21,6 +21,9 @@ using namespace poreflow::engine::frame;
 
 namespace {
 
+// The engine checkpoint's magic: its first eight bytes (Checkpoint.cpp).
+constexpr ContainerMagic kEngineMagic = {'P', 'F', 'C', 'K', 'P', 'T', '\0', '\n'};
+
 constexpr double kR = 1.5e-4;       // particle radius, dp = 0.3 mm
 constexpr double kRho = 0.06e-3;    // straight strut radius
 constexpr double kDt = 2.32e-6;
@@ -234,10 +237,25 @@ TEST(FrameContact, CheckpointWithAFrameContinuesBitwise) {
   spec.periodic_y = false;
   Simulation other(c, one);
   EXPECT_THROW(other.setFrame(std::make_shared<Frame>(buildVoronoiFrame(spec)), 0), InputError);
-  // A damaged frame section is refused.
-  std::string bad = bytes;
-  bad[bad.size() - 20] ^= 0x40;
-  EXPECT_THROW(restoreFromBytes(bad, one), CheckpointError);
+  // A damaged frame section is refused by name, also when the damage came with a valid
+  // checksum (a bug in a writer, not a bad disk): the first strut's end radius made negative,
+  // then the checksum recomputed, so that the reader gets as far as the frame section.
+  const Container container = unpackContainer(bytes, kEngineMagic, "test");
+  std::string payload(container.payload);
+  const Strut& first = frame->struts.front();
+  std::string ends;
+  for (const Vec3* v : {&first.a_m, &first.b_m})
+    for (int k = 0; k < 3; ++k) ends.append(reinterpret_cast<const char*>(&(*v)[k]), sizeof(double));
+  const std::size_t at = payload.find(ends);
+  ASSERT_NE(at, std::string::npos);
+  const double negative = -first.end_radius_m;
+  payload.replace(at + ends.size(), sizeof negative, reinterpret_cast<const char*>(&negative), sizeof negative);
+  try {
+    restoreFromBytes(packContainer(kEngineMagic, container.version, payload), one, "damaged.ckpt");
+    ADD_FAILURE() << "a frame strut with a negative radius was accepted";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("damaged.ckpt: frame strut 0 has"), std::string::npos) << e.what();
+  }
 }
 
 TEST(FrameContact, RandomInsertionKeepsClearOfTheFrame) {

@@ -4,7 +4,9 @@
 // (Q_m, Fr_m), and the schema.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "engine/experiment/JobSpec.hpp"
@@ -122,4 +124,55 @@ TEST(ResultDocument, AWindowWithoutExitsIsAResult) {
   const json a = buildResultDocument(in);
   EXPECT_TRUE(schemaViolations(json::parse(resultSchemaText()), a).empty()) << a.dump(1);
   EXPECT_EQ(a["clogs"]["state"], "clogged");
+}
+
+// The kinetic energy after each clog (Fig. 3c) from a KE series built to decay as
+// exp(-lag / tau) from each clog's start, tau 20 ms for a 0.25 s clog and 40 ms for a 30 ms one:
+// each lag's ratio is the mean of exp(-lag / tau) over the clogs still blocked at that lag. The
+// samples are 0.5 ms apart, so linear interpolation errs by at most h^2 / (8 tau^2) < 1e-4.
+TEST(ResultDocument, KineticEnergyAfterAClogIsTheMeanDecayOverTheClogsStillBlocked) {
+  const JobSpec spec = parseJobSpec({{"D_over_dp", 5.0}, {"Lz_mm", 3}, {"t_c_s", 0.01},
+                                     {"window", {{"t_max_s", 0.6}}}});
+  const double T = 0.6, E0 = 1e-9, rate = 1000.0;
+  struct Clog { double start, duration, tau; };
+  std::vector<Clog> clogs;
+  Measurements m;
+  auto flow = [&](double from, double to) {
+    for (double t = from; t < to - 1e-12; t += 1.0 / rate) m.exit_times_s.push_back(t);
+  };
+  flow(0.0, 0.1);
+  clogs.push_back({m.exit_times_s.back(), 0.25, 0.02});
+  flow(clogs[0].start + 0.25, 0.45);
+  clogs.push_back({m.exit_times_s.back(), 0.03, 0.04});
+  flow(clogs[1].start + 0.03, T);
+  for (std::size_t k = 0; k < m.exit_times_s.size(); ++k) m.exit_ids.push_back(k);
+  for (double t = 0.0; t <= T + 1e-12; t += 0.0005) {
+    double e = E0;
+    for (const Clog& c : clogs)
+      if (t >= c.start && t <= c.start + c.duration) e = E0 * std::exp(-(t - c.start) / c.tau);
+    m.ke_times_s.push_back(t);
+    m.ke_mean_J.push_back(e);
+  }
+  m.bed_phi_sum = 0.57;
+  m.bed_phi_samples = 1;
+  const json r = buildResultDocument(inputsFor(spec, m, T));
+  ASSERT_EQ(r["clogs"]["n_clogs"], 2);
+  const json& decay = r["ke_after_clog"];
+  std::size_t checked = 0;
+  for (const double lag : kKeLags_s) {
+    double sum = 0.0;
+    int blocked = 0;
+    for (const Clog& c : clogs)
+      if (lag <= c.duration) sum += std::exp(-lag / c.tau), ++blocked;
+    const auto it = std::find_if(decay.begin(), decay.end(), [&](const json& d) { return d["lag_s"] == lag; });
+    if (blocked == 0) {
+      EXPECT_EQ(it, decay.end()) << "lag " << lag << " is longer than every clog";
+      continue;
+    }
+    ASSERT_NE(it, decay.end()) << "lag " << lag;
+    EXPECT_EQ((*it)["clogs"], blocked) << "lag " << lag;
+    EXPECT_NEAR((*it)["mean_ke_ratio"].get<double>(), sum / blocked, 2e-4) << "lag " << lag;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 9u);  // lags 0 to 0.2 s
 }

@@ -4,6 +4,7 @@
 
 #include <sched.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <thread>
@@ -83,14 +84,14 @@ TEST(ThreadPool, TwoThreadsOnOneCpuAreNotMuchSlowerThanOne) {
     }
   ASSERT_EQ(sched_setaffinity(0, sizeof one, &one), 0);
   EXPECT_EQ(poreflow::engine::usableCpus(), 1);
-  double t1 = 0, t2 = 0;
-  {
-    ThreadPool pool(1);
-    t1 = timeRounds(pool, 2000);
-  }
-  {
-    ThreadPool pool(2);  // its worker inherits the one-CPU mask
-    t2 = timeRounds(pool, 2000);
+  // The best of three interleaved runs each, so that another process on the CPU (ctest -j2)
+  // during one run does not decide the ratio.
+  double t1 = 1e9, t2 = 1e9;
+  for (int repeat = 0; repeat < 3; ++repeat) {
+    ThreadPool pool1(1);
+    t1 = std::min(t1, timeRounds(pool1, 2000));
+    ThreadPool pool2(2);  // its worker inherits the one-CPU mask
+    t2 = std::min(t2, timeRounds(pool2, 2000));
   }
   sched_setaffinity(0, sizeof before, &before);
   std::printf("one CPU: 1 thread %.3f s, 2 threads %.3f s (ratio %.2f)\n", t1, t2, t2 / t1);

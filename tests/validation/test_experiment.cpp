@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "engine/core/Error.hpp"
+#include "engine/core/ThreadPool.hpp"
 #include "engine/experiment/Experiment.hpp"
 #include "engine/experiment/JsonSchema.hpp"
 
@@ -86,7 +87,9 @@ TEST(Experiment, ResultValidatesAndItsNumbersAgree) {
   // exit is in an avalanche (complete or cut by the window).
   const json& ex = r["exits"];
   const std::size_t count = ex["count"];
-  EXPECT_GT(count, 50u);
+  // Packing seeds 1, 2, 3 give 260, 224 and 219 exits (mean 234, sd 22): mean +- 4 sd.
+  EXPECT_GT(count, 150u);
+  EXPECT_LT(count, 330u);
   const auto times = u.run.series["exit_times_s"].get<std::vector<double>>();
   ASSERT_EQ(times.size(), count);
   EXPECT_TRUE(std::is_sorted(times.begin(), times.end()));
@@ -126,14 +129,16 @@ TEST(Experiment, ResultValidatesAndItsNumbersAgree) {
   EXPECT_EQ(u.last.exits, count);
   EXPECT_EQ(u.last.clogs, c["n_clogs"].get<std::uint64_t>());
   EXPECT_EQ(u.last.Q_kg_per_s, f["Q_mean_kg_per_s"].get<double>());
-  // A random packing of frictional spheres: 0.5-0.64 (random loose to random close).
-  EXPECT_GT(f["bed_phi"].get<double>(), 0.5);
-  EXPECT_LT(f["bed_phi"].get<double>(), 0.64);
+  // The bed during the flow (2 mm, six dp, under a free top): seeds 1-3 give 0.547, 0.555,
+  // 0.553 (sd 0.004), looser than a bulk random packing (~0.6) as a dilated, thin bed is.
+  EXPECT_GT(f["bed_phi"].get<double>(), 0.535);
+  EXPECT_LT(f["bed_phi"].get<double>(), 0.57);
   // Near the outlet: looser than the bed, and agitated.
   const json& no = r["near_outlet"];
   EXPECT_NEAR(no["height_mm"].get<double>(), 2.0 * r["D_mm"].get<double>(), 1e-12);
-  EXPECT_GT(no["phi"].get<double>(), 0.05);
-  EXPECT_LT(no["phi"].get<double>(), f["bed_phi"].get<double>());
+  // Seeds 1-3: 0.347, 0.364, 0.364.
+  EXPECT_GT(no["phi"].get<double>(), 0.30);
+  EXPECT_LT(no["phi"].get<double>(), 0.42);
   EXPECT_GT(no["T_g_J"].get<double>(), 0.0);
   // The series hold the exits, one id each; the result document only their count.
   EXPECT_EQ(u.run.series["exit_ids"].size(), count);
@@ -309,4 +314,39 @@ TEST(Experiment, ARunSurvivesFailingCheckpointWrites) {
   EXPECT_EQ(warnings.size(), static_cast<std::size_t>(tries));
   EXPECT_NE(warnings.front().find("No space left on device"), std::string::npos) << warnings.front();
   EXPECT_EQ(withoutProvenance(r.result), withoutProvenance(u.run.result));
+}
+
+// The fill, the settling and the flow at 2 threads give the 1-thread result bit for bit: each
+// particle's forces are summed in one order whatever the threads (ForceLoop.cpp).
+TEST(Experiment, TwoThreadsGiveTheOneThreadResult) {
+  if (usableCpus() < 2) GTEST_SKIP() << "this process may use one CPU only";
+  RunOptions options;
+  options.threads = 2;
+  const JobRun r = runJob(parseJobSpec(kJob), options, JobHooks{});
+  ASSERT_TRUE(r.completed);
+  EXPECT_EQ(r.result["provenance"]["threads"], 2);
+  EXPECT_EQ(withoutProvenance(r.result), withoutProvenance(unbroken().run.result));
+  EXPECT_EQ(r.series, unbroken().run.series);
+}
+
+// The same frame and bed under a plate that descends at U0 = 10 mm/s: the plate limits the
+// flow to at most what it sweeps, rho_p phi Lx Ly U0 (Eq. 1), 0.7 of the open flow's Q. The
+// window holds only 1.7 dp of plate travel, and the first layer crosses z = 0 after ~17 ms, so
+// the window's mean is about half of Eq. 1 (0.49 with seed 1); the long tier checks Eq. 1 to
+// 5% over many layers (test_experiment_long.cpp).
+TEST(Experiment, APlateJobIsLimitedByItsPlate) {
+  json job = kJob;
+  job["U0_m_per_s"] = 0.01;
+  job["window"]["t_max_s"] = 0.06;
+  const JobRun r = runJob(parseJobSpec(job), RunOptions{}, JobHooks{});
+  ASSERT_TRUE(r.completed);
+  const json& f = r.result["flow_rate"];
+  ASSERT_TRUE(f["Q_eq1_kg_per_s"].is_number());
+  const double eq1 = f["Q_eq1_kg_per_s"], Q = f["Q_mean_kg_per_s"];
+  EXPECT_NEAR(eq1, 2000.0 * f["bed_phi"].get<double>() * 18e-6 * 0.01, 1e-12 * eq1);
+  EXPECT_LE(Q, 1.05 * eq1);
+  EXPECT_GT(Q, 0.3 * eq1);
+  EXPECT_TRUE(f["Fr_m"].is_null());  // Fr_m is the open flow's
+  EXPECT_EQ(f["U0_m_per_s"], 0.01);
+  EXPECT_TRUE(schemaViolations(json::parse(resultSchemaText()), r.result).empty());
 }

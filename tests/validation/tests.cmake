@@ -10,3 +10,11 @@ add_dependencies(test_experiment poreflow)
 # Opt-in (ctest -L long): the experiment against Eq. 1, Beverloo and the phase diagram's ends.
 poreflow_test(test_experiment_long long validation/test_experiment_long.cpp)
 target_link_libraries(test_experiment_long PRIVATE poreflow_experiment)
+
+# The arrest and target-clog endings, and the single orifice (about 30 s).
+poreflow_test(test_experiment_endings validation validation/test_experiment_endings.cpp)
+target_link_libraries(test_experiment_endings PRIVATE poreflow_experiment)
+
+# VTK snapshots of a job across a resume (a few seconds).
+poreflow_test(test_experiment_vtk validation validation/test_experiment_vtk.cpp)
+target_link_libraries(test_experiment_vtk PRIVATE poreflow_experiment)
