@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "engine/core/Error.hpp"
@@ -66,6 +67,12 @@ std::uint64_t runScene(const Scene& scene, std::ostream& out,
            "wy_rad_per_s,wz_rad_per_s,fx_N,fy_N,fz_N,contacts,max_overlap_m\n";
   sim.prepare();
   writeRows(sim, scene, out, scene.output.particles);
+  if (scene.vtk.every) {  // the snapshots' folder, as the scene names it (relative to here)
+    const std::filesystem::path folder = std::filesystem::path(scene.vtk.prefix).parent_path();
+    std::error_code ec;
+    if (!folder.empty()) std::filesystem::create_directories(folder, ec);
+    if (ec) throw IoError("cannot create the VTK folder " + folder.string() + ": " + ec.message());
+  }
   auto vtk = [&] {
     if (scene.vtk.every && sim.stepCount() % scene.vtk.every == 0) {
       char name[32];

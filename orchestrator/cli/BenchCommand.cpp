@@ -14,8 +14,24 @@ namespace poreflow::cli {
 
 using namespace poreflow::engine;
 
+namespace {
+constexpr const char* kUsage =
+    "usage: poreflow bench --case bed|pour|orifice|frame [--threads T] [--steps S] [--json]\n"
+    "                      [--cache-dir DIR] [--write-liggghts-data FILE] [--write-liggghts-mesh FILE.stl]\n"
+    "Times the engine on a fixed case (docs/benchmarks.md) and prints particle-steps per second\n"
+    "(--json: one JSON object). The settled starts are cached in DIR (default: the user's cache).\n"
+    "  --threads T    threads of the engine's pool, 1-256 (default 1)\n"
+    "  --steps S      steps timed (default 2000; pour 5000)\n"
+    "  --write-liggghts-data FILE, --write-liggghts-mesh FILE.stl\n"
+    "                 the same start for LIGGGHTS (metres), as tests/bench/compare_liggghts.sh uses\n"
+    "Exit status: 0 done; 1 the run failed; 2 bad usage.\n";
+}  // namespace
 
 int benchCommand(const Args& args) {
+  if (wantsHelp(args)) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
   std::string case_name, cache_dir = defaultCacheDir(), liggghts_data, liggghts_mesh;
   int threads = 1;
   long long steps = -1;

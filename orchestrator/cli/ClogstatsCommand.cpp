@@ -114,9 +114,28 @@ void printSummary(const ClogStats& r) {
               r.state_certain ? "certain" : "not certain");
 }
 
+
+constexpr const char* kUsage =
+    "usage: poreflow clogstats FILE|- [--t-c-s X] [--bootstrap N] [--gof-sets N] [--min-tail K]\n"
+    "                          [--seed S] [--json]\n"
+    "The clog statistics of a list of exit times (the paper's Sec. 3): clogs (gaps > t_c),\n"
+    "avalanches, the power-law tail of the clog lifetimes P(T > tau) ~ tau^-alpha with its\n"
+    "bootstrap CI and goodness of fit, and the flow state. FILE (- for stdin) is a run's\n"
+    "series.json or {\"exit_times\": [s...], \"t_c\", \"t_start_s\", \"t_end_s\", \"arrested\"}.\n"
+    "  --t-c-s X      the clog threshold t_c [s] (default: chosen from the gaps)\n"
+    "  --bootstrap N  bootstrap resamples for the CI of alpha (default 1000)\n"
+    "  --gof-sets N   synthetic sets for the goodness-of-fit p-value (default 200)\n"
+    "  --min-tail K   fewest clogs in the tail for a fit (default 10)\n"
+    "  --seed S       the resampling's seed; --json prints one JSON object\n"
+    "Exit status: 0 done; 2 bad usage or input.\n";
+
 }  // namespace
 
 int clogstatsCommand(const Args& args) {
+  if (wantsHelp(args)) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
   ClogStatsOptions o;
   std::optional<double> t_c_option;
   std::string file;

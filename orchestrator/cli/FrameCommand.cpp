@@ -18,7 +18,23 @@ namespace poreflow::cli {
 
 using namespace poreflow::engine;
 
+namespace {
+constexpr const char* kUsage =
+    "usage: poreflow frame [--lx-mm 6] [--ly-mm 3] [--lz-mm 20] [--spacing-mm 1]\n"
+    "                      [--spacing-x-mm S --spacing-y-mm S --spacing-z-mm S] [--seed N]\n"
+    "                      [--section-mm2 0.0104] [--taper 0.6] [--periodic-y] [--samples N]\n"
+    "                      [--vtk FILE] [--stl FILE] [--json]\n"
+    "Builds the paper's Voronoi frame (Appendix A; lengths in mm) and prints its cells N_D, struts,\n"
+    "solid volume V_F, mean pore size D and the pores' volumes V_p (Monte Carlo with N samples,\n"
+    "default 2,000,000). --vtk and --stl write its surface (metres); --json prints one object.\n"
+    "Exit status: 0 done; 2 bad usage or a frame too large to build.\n";
+}  // namespace
+
 int frameCommand(const Args& args) {
+  if (wantsHelp(args)) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
   frame::FrameSpec spec;
   std::optional<double> spacing_mm, spacing_mm_axis[3];
   long long samples = 2000000;

@@ -7,6 +7,12 @@
 
 namespace poreflow::cli {
 
+bool wantsHelp(const std::vector<std::string>& args) {
+  for (const auto& a : args)
+    if (a == "--help" || a == "-h") return true;
+  return false;
+}
+
 const std::string& optionValue(const std::vector<std::string>& args, std::size_t& k) {
   if (k + 1 >= args.size()) throw engine::InputError("option " + args[k] + " needs a value");
   return args[++k];

@@ -6,6 +6,8 @@
 
 namespace poreflow::cli {
 
+/// Whether the arguments ask for the command's help (--help or -h anywhere).
+bool wantsHelp(const std::vector<std::string>& args);
 /// The value after the option args[k] (k then points at it); InputError if there is none.
 const std::string& optionValue(const std::vector<std::string>& args, std::size_t& k);
 /// A whole decimal integer, e.g. "--steps 100".

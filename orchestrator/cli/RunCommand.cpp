@@ -42,9 +42,9 @@ constexpr const char* kUsage =
     "  --quiet               no progress lines\n"
     "  --plan                print the job's size (cells, D, dp, particles, dt, particle-steps)\n"
     "                        estimated from the lattice, at once, and run nothing\n"
-    "exit status: 0 completed; 75 stopped, resumable with --resume (a batch system requeues);\n"
+    "Exit status: 0 completed; 75 stopped, resumable with --resume (a batch system requeues);\n"
     "2 refused before any work (bad input or checkpoint, another job's directory, a directory in\n"
-    "use); 1 the run failed (blow-up, the bed did not settle, I/O)\n";
+    "use); 1 the run failed (blow-up, the bed did not settle, I/O).\n";
 
 constexpr int kExitStopped = 75;  // EX_TEMPFAIL: "try again later", what batch systems requeue on
 

@@ -6,12 +6,26 @@
 #include "engine/core/Error.hpp"
 #include "engine/io/SceneRunner.hpp"
 #include "orchestrator/cli/Commands.hpp"
+#include "orchestrator/cli/Options.hpp"
 
 namespace poreflow::cli {
 
 using namespace poreflow::engine;
 
+namespace {
+constexpr const char* kUsage =
+    "usage: poreflow sim SCENE.json [--out FILE]   |   poreflow sim --schema\n"
+    "Runs a JSON scene (schema/scene.schema.json; SI units: metres, seconds, kg) and writes its\n"
+    "trajectory to FILE (default stdout) in the scene's output format (CSV or JSON lines), with\n"
+    "the step, simulated time and an ETA on stderr. --schema prints the scene's JSON Schema.\n"
+    "Exit status: 0 done; 1 the run blew up; 2 bad usage or a bad scene.\n";
+}  // namespace
+
 int simCommand(const Args& args) {
+  if (wantsHelp(args)) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
   std::string scene_path, out_path;
   for (std::size_t k = 0; k < args.size(); ++k) {
     if (args[k] == "--schema") {
@@ -30,7 +44,7 @@ int simCommand(const Args& args) {
     }
   }
   if (scene_path.empty()) {
-    std::fputs("usage: poreflow sim SCENE.json [--out FILE]   |   poreflow sim --schema\n", stderr);
+    std::fputs(kUsage, stderr);
     return 2;
   }
   std::ifstream in(scene_path);

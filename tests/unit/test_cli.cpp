@@ -358,3 +358,15 @@ TEST(Cli, RunRefusesABusyOrForeignJobDirectoryAndChangesNothing) {
   EXPECT_EQ(slurp(out / "checkpoint.pfjob"), ckpt_before);
   fs::remove_all(dir);
 }
+
+// Every command answers --help on stdout with its usage and status 0, and names its units.
+TEST(Cli, EveryCommandHasHelp) {
+  for (const char* command : {"sim", "bench", "frame", "run", "clogstats"}) {
+    const Result r = run(std::string(command) + " --help");
+    EXPECT_EQ(r.status, 0) << command << ": " << r.out;
+    EXPECT_EQ(r.out.rfind(std::string("usage: poreflow ") + command, 0), 0u) << r.out;
+    EXPECT_NE(r.out.find("Exit status"), std::string::npos) << command;
+  }
+  EXPECT_NE(run("sim --help").out.find("metres"), std::string::npos);
+  EXPECT_NE(run("frame --help").out.find("mm"), std::string::npos);
+}

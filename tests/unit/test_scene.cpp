@@ -122,8 +122,8 @@ TEST(SceneRunner, WritesTrajectoryRowsAndVtk) {
   json j = minimalScene();
   j["output"] = {{"every", 50}, {"format", "jsonl"}};
   const auto dir = std::filesystem::temp_directory_path() / ("poreflow_scene_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  j["vtk"] = {{"every", 100}, {"prefix", (dir / "frame").string()}};
+  std::filesystem::remove_all(dir);  // the runner makes the snapshots' folder (as the demo scene needs)
+  j["vtk"] = {{"every", 100}, {"prefix", (dir / "vtk" / "frame").string()}};
   const Scene s = parseScene(j);
   std::ostringstream out;
   runScene(s, out);
@@ -135,7 +135,7 @@ TEST(SceneRunner, WritesTrajectoryRowsAndVtk) {
   EXPECT_EQ(rows[2]["step"], 100);
   // Free flight at -0.1 m/s for 1e-5 s (no gravity): z drops by 1 um exactly.
   EXPECT_NEAR(rows[2]["position_m"][2].get<double>(), 0.0002 - 1e-6, 1e-15);
-  std::ifstream vtk(dir / "frame_0000000100.vtk");
+  std::ifstream vtk(dir / "vtk" / "frame_0000000100.vtk");
   ASSERT_TRUE(vtk.good());
   std::string header;
   std::getline(vtk, header);
