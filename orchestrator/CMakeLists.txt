@@ -1,9 +1,37 @@
-# The job directory: one definition shared by the CLI, the daemon and a batch executor.
+# The orchestrator, one library per folder; only store/ links SQLite and only api/ links
+# cpp-httplib (the engine's libraries link neither):
+#   jobdir    the job directory, shared by the CLI, the daemon and a batch executor
+#   store     the SQLite connection and the migrations of schema/migrations/
+#   queue     the job queue, a state machine in SQL        -> store
+#   workers   the in-process executor (worker threads)     -> queue, jobdir, the engine's experiment
+#   api       the HTTP/JSON routes of /api/v1               -> workers, queue
+#   cli       the `poreflow` executable;  daemon  the `poreflowd` executable
+find_package(SQLite3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
 add_library(poreflow_jobdir STATIC jobdir/JobDirectory.cpp)
 target_include_directories(poreflow_jobdir PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(poreflow_jobdir PUBLIC poreflow_experiment)
 
-# The CLI `poreflow` (later also the daemon poreflowd: SQLite store, queue, HTTP API).
+add_subdirectory(store)
+add_library(poreflow_store STATIC store/Database.cpp store/Migrations.cpp ${CMAKE_CURRENT_BINARY_DIR}/store/MigrationList.cpp)
+target_include_directories(poreflow_store PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(poreflow_store PUBLIC SQLite::SQLite3)
+
+add_library(poreflow_queue STATIC queue/JobQueue.cpp)
+target_link_libraries(poreflow_queue PUBLIC poreflow_store nlohmann_json::nlohmann_json)
+
+add_library(poreflow_workers STATIC workers/WorkerPool.cpp)
+target_link_libraries(poreflow_workers PUBLIC poreflow_queue poreflow_jobdir poreflow_experiment)
+
+add_library(poreflow_api STATIC api/Routes.cpp api/StudyReader.cpp api/SweepRequest.cpp)
+target_link_libraries(poreflow_api PUBLIC poreflow_workers poreflow_queue poreflow_io PkgConfig::HTTPLIB)
+
+add_library(poreflow_options STATIC cli/Options.cpp)
+target_link_libraries(poreflow_options PUBLIC poreflow_core)
+
+# The CLI `poreflow`.
 add_executable(poreflow
   cli/main.cpp
   cli/SimCommand.cpp
@@ -11,7 +39,10 @@ add_executable(poreflow
   cli/FrameCommand.cpp
   cli/RunCommand.cpp
   cli/ClogstatsCommand.cpp
-  cli/Options.cpp
 )
 target_link_libraries(poreflow PRIVATE poreflow_core poreflow_io poreflow_stats poreflow_frame poreflow_bench
-                      poreflow_experiment poreflow_jobdir)
+                      poreflow_experiment poreflow_jobdir poreflow_options)
+
+# The daemon `poreflowd`.
+add_executable(poreflowd daemon/main.cpp)
+target_link_libraries(poreflowd PRIVATE poreflow_api poreflow_options)

@@ -1,6 +1,7 @@
 #include "engine/experiment/JobSpec.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 
 #include "engine/core/Error.hpp"
 #include "engine/core/Fnv1a.hpp"
@@ -43,9 +44,13 @@ JobSpec parseJobSpec(const json& spec) {
   }
   if (c["geometry"] == "frame") c.erase("Do_over_dp");
   // One spelling per value: 6 and 6.0 are the same width, so every "number" field is stored as
-  // a double (the "integer" ones, seeds, target_clogs and threads, stay integers).
+  // a double (the "integer" ones, seeds and target_clogs, stay integers), rounded to 12
+  // significant digits, so that 0.3 and 0.1 + 0.2 (0.30000000000000004) are one point.
   auto asDouble = [](json& v) {
-    if (v.is_number()) v = v.get<double>();
+    if (!v.is_number()) return;
+    char text[32];
+    std::snprintf(text, sizeof text, "%.12g", v.get<double>());
+    v = std::strtod(text, nullptr);
   };
   for (auto& [key, v] : c.items())
     if (key != "seeds" && key != "window") asDouble(v);

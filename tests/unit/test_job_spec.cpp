@@ -71,6 +71,14 @@ TEST(JobSpec, TheSamePointHasTheSameHash) {
   EXPECT_EQ(a.hash.size(), 16u);
   // The canonical form parses back to the same spec.
   EXPECT_EQ(parseJobSpec(a.canonical).hash, a.hash);
+  // Floats are rounded to 12 significant digits before hashing: 0.1 + 0.2 is the point 0.3.
+  json sum = json::parse(R"({"D_over_dp": 4, "Lx_mm": 6})");
+  sum["mu_s"] = 0.1 + 0.2;
+  ASSERT_NE(0.1 + 0.2, 0.3);
+  EXPECT_EQ(parseJobSpec(sum).hash, a.hash);
+  EXPECT_EQ(parseJobSpec(sum).mu_s, 0.3);
+  sum["mu_s"] = 0.3000001;  // a difference a user means stays one
+  EXPECT_NE(parseJobSpec(sum).hash, a.hash);
   // FNV-1a 64 reference values (from the algorithm's published test vectors).
   EXPECT_EQ(fnv1a64Hex(""), "cbf29ce484222325");
   EXPECT_EQ(fnv1a64Hex("a"), "af63dc4c8601ec8c");

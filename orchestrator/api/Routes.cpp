@@ -1,0 +1,230 @@
+#include "orchestrator/api/Routes.hpp"
+
+#include <httplib.h>
+
+#include <fstream>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+
+#include "engine/core/Error.hpp"
+#include "engine/experiment/Experiment.hpp"
+#include "engine/io/JsonInput.hpp"
+#include "orchestrator/api/StudyReader.hpp"
+#include "orchestrator/api/SweepRequest.hpp"
+#include "orchestrator/queue/JobQueue.hpp"
+#include "orchestrator/workers/WorkerPool.hpp"
+
+namespace poreflow::api {
+
+using json = nlohmann::json;
+
+namespace {
+
+void reply(httplib::Response& res, int status, const json& body) {
+  res.status = status;
+  res.set_content(body.dump(), "application/json");
+}
+
+void replyError(httplib::Response& res, int status, const std::string& message, const std::string& field = "") {
+  reply(res, status, {{"error", message}, {"field", field}});
+}
+
+/// This thread's read-only connection to the database (httplib's pool threads live as long as
+/// the server).
+store::Database& reader(const std::string& path) {
+  thread_local std::map<std::string, std::unique_ptr<store::Database>> connections;
+  auto& db = connections[path];
+  if (!db) db = std::make_unique<store::Database>(path, store::Database::Mode::ReadOnly);
+  return *db;
+}
+
+/// Equal strings in time that does not depend on where they differ.
+bool constantTimeEqual(const std::string& a, const std::string& b) {
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (std::size_t k = 0; k < std::max(a.size(), b.size()); ++k)
+    diff |= static_cast<unsigned char>((k < a.size() ? a[k] : 0) ^ (k < b.size() ? b[k] : 0));
+  return diff == 0;
+}
+
+std::int64_t pathId(const httplib::Request& req, const char* what) {
+  const std::string text = req.matches[1];
+  if (text.size() > 18) throw RequestError(404, "id", std::string("no ") + what + " " + text);
+  return std::stoll(text);
+}
+
+std::int64_t queryInt(const httplib::Request& req, const char* key, std::int64_t fallback, std::int64_t lo,
+                      std::int64_t hi) {
+  if (!req.has_param(key)) return fallback;
+  const std::string text = req.get_param_value(key);
+  std::size_t used = 0;
+  long long v = 0;
+  try {
+    v = std::stoll(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || text.empty() || v < lo || v > hi)
+    throw RequestError(400, key, std::string(key) + ": must be an integer in [" + std::to_string(lo) + ", " +
+                                     std::to_string(hi) + "] (got \"" + text.substr(0, 40) + "\")");
+  return v;
+}
+
+json parseBody(const httplib::Request& req) {
+  if (req.body.empty()) return json::object();
+  try {
+    return engine::parseJsonStrict(req.body, "request body");
+  } catch (const engine::InputError& e) {
+    throw RequestError(400, "", e.what());
+  }
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + p.string());
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
+
+/// Turns a handler's exceptions into JSON errors; checks the token for a mutation.
+Handler guarded(const Services& services, bool mutation, Handler handler) {
+  return [&services, mutation, handler](const httplib::Request& req, httplib::Response& res) {
+    if (mutation && !services.token.empty()) {
+      const std::string auth = req.get_header_value("Authorization");
+      if (!constantTimeEqual(auth, "Bearer " + services.token))
+        return replyError(res, 401, "this request needs the header Authorization: Bearer <token>", "Authorization");
+    }
+    try {
+      handler(req, res);
+    } catch (const RequestError& e) {
+      replyError(res, e.status(), e.what(), e.field());
+    } catch (const store::StoreError& e) {
+      replyError(res, 503, std::string("the store could not answer: ") + e.what());
+    }
+  };
+}
+
+void sweepRoutes(httplib::Server& server, const Services& s) {
+  server.Post("/api/v1/sweeps", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
+    const SweepRequest sweep = parseSweepRequest(parseBody(req));
+    if (sweep.dry_run)
+      return reply(res, 200, {{"dry_run", true},
+                              {"jobs", sweep.submission.jobs.size()},
+                              {"planned_particle_steps", sweep.planned_particle_steps},
+                              {"workers", s.workers},
+                              {"threads_per_job", s.threads_per_job}});
+    const queue::Submitted done = s.queue->submit(sweep.submission);
+    if (s.pool) s.pool->notify();
+    reply(res, 201, {{"sweep_id", done.sweep_id},
+                     {"job_ids", done.job_ids},
+                     {"created", done.created},
+                     {"attached", done.attached},
+                     {"reused", done.reused},
+                     {"planned_particle_steps", sweep.planned_particle_steps}});
+  }));
+  server.Get("/api/v1/sweeps", guarded(s, false, [&s](const httplib::Request&, httplib::Response& res) {
+    reply(res, 200, {{"sweeps", StudyReader(reader(s.database_path)).sweeps()}});
+  }));
+  server.Get(R"(/api/v1/sweeps/(\d+))", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
+    const auto id = pathId(req, "sweep");
+    const auto sweep = StudyReader(reader(s.database_path)).sweep(id);
+    if (!sweep) throw RequestError(404, "id", "no sweep " + std::to_string(id));
+    reply(res, 200, *sweep);
+  }));
+  server.Post(R"(/api/v1/sweeps/(\d+)/cancel)", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
+    const auto id = pathId(req, "sweep");
+    if (!StudyReader(reader(s.database_path)).sweep(id)) throw RequestError(404, "id", "no sweep " + std::to_string(id));
+    reply(res, 200, {{"sweep_id", id}, {"cancelled", s.queue->cancelSweep(id)}});
+  }));
+}
+
+void jobRoutes(httplib::Server& server, const Services& s) {
+  server.Get("/api/v1/jobs", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
+    JobFilter f;
+    if (req.has_param("sweep")) f.sweep_id = queryInt(req, "sweep", 0, 1, INT64_MAX);
+    if (req.has_param("state")) {
+      f.state = req.get_param_value("state");
+      static const std::set<std::string> states = {"queued", "running", "done", "failed", "lost", "cancelled"};
+      if (!states.contains(*f.state))
+        throw RequestError(400, "state", "state: must be queued, running, done, failed, lost or cancelled");
+    }
+    f.limit = queryInt(req, "limit", 100, 1, 1000);
+    f.offset = queryInt(req, "offset", 0, 0, INT64_MAX);
+    reply(res, 200, StudyReader(reader(s.database_path)).jobs(f));
+  }));
+  server.Get(R"(/api/v1/jobs/(\d+))", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
+    const auto id = pathId(req, "job");
+    const auto job = StudyReader(reader(s.database_path)).job(id);
+    if (!job) throw RequestError(404, "id", "no job " + std::to_string(id));
+    reply(res, 200, *job);
+  }));
+  for (const bool series : {false, true}) {
+    server.Get(series ? R"(/api/v1/jobs/(\d+)/series)" : R"(/api/v1/jobs/(\d+)/result)",
+               guarded(s, false, [&s, series](const httplib::Request& req, httplib::Response& res) {
+                 const auto id = pathId(req, "job");
+                 StudyReader r(reader(s.database_path));
+                 if (!r.job(id)) throw RequestError(404, "id", "no job " + std::to_string(id));
+                 const auto file = r.resultFile(id, series);
+                 if (!file) throw RequestError(404, "id", "job " + std::to_string(id) + " has no result yet");
+                 res.status = 200;
+                 res.set_content(slurp(s.data_dir / *file), "application/json");
+               }));
+  }
+  server.Post(R"(/api/v1/jobs/(\d+)/cancel)", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
+    const auto id = pathId(req, "job");
+    if (!StudyReader(reader(s.database_path)).job(id)) throw RequestError(404, "id", "no job " + std::to_string(id));
+    if (!s.queue->cancel(id)) throw RequestError(409, "id", "job " + std::to_string(id) + " has already finished");
+    reply(res, 200, {{"job_id", id}, {"cancel", "requested"}});
+  }));
+  server.Post(R"(/api/v1/jobs/(\d+)/retry)", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
+    const auto id = pathId(req, "job");
+    const json body = parseBody(req);
+    for (const auto& [key, v] : body.items())
+      if (key != "fresh") throw RequestError(400, key, key + ": unknown field (fresh)");
+    if (body.contains("fresh") && !body["fresh"].is_boolean())
+      throw RequestError(400, "fresh", "fresh: must be true or false");
+    if (!StudyReader(reader(s.database_path)).job(id)) throw RequestError(404, "id", "no job " + std::to_string(id));
+    if (!s.queue->retry(id, body.value("fresh", false)))
+      throw RequestError(409, "id", "job " + std::to_string(id) + " is not failed, lost or cancelled");
+    if (s.pool) s.pool->notify();
+    reply(res, 200, {{"job_id", id}, {"state", "queued"}});
+  }));
+}
+
+}  // namespace
+
+void registerRoutes(httplib::Server& server, const Services& s) {
+  server.set_payload_max_length(kMaxBodyBytes);
+  server.set_read_timeout(10, 0);  // a half-sent request gives up its thread after 10 s
+  server.Get("/api/v1/healthz", guarded(s, false, [&s](const httplib::Request&, httplib::Response& res) {
+    reply(res, 200, {{"status", "ok"},
+                     {"version", engine::experiment::poreflowVersion()},
+                     {"boot_id", s.queue->bootId()},
+                     {"jobs", StudyReader(reader(s.database_path)).stateCounts()}});
+  }));
+  sweepRoutes(server, s);
+  jobRoutes(server, s);
+  server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+    std::string what = "internal error";
+    try {
+      std::rethrow_exception(ep);
+    } catch (const std::exception& e) {
+      what = e.what();
+    } catch (...) {
+    }
+    replyError(res, 500, what);
+  });
+  server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    if (!res.body.empty()) return;
+    if (res.status == 413)
+      return replyError(res, 413, "the request body is larger than " + std::to_string(kMaxBodyBytes) + " bytes");
+    if (res.status == 404) return replyError(res, 404, "no route " + req.method + " " + req.path);
+    replyError(res, res.status, "HTTP " + std::to_string(res.status));
+  });
+}
+
+}  // namespace poreflow::api

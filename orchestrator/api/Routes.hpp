@@ -1,0 +1,35 @@
+#pragma once
+/// @file Routes.hpp
+/// Every route of /api/v1, wired in one place (schema/openapi.yaml describes them). A handler
+/// parses its request, calls the queue (writes) or a StudyReader (reads) and serialises; every
+/// error is JSON {"error", "field"} with its status, and nothing is half-stored.
+#include <filesystem>
+#include <string>
+
+namespace httplib {
+class Server;
+}
+
+namespace poreflow::queue {
+class JobQueue;
+}
+namespace poreflow::workers {
+class WorkerPool;
+}
+
+namespace poreflow::api {
+
+inline constexpr std::size_t kMaxBodyBytes = 1 << 20;
+
+struct Services {
+  queue::JobQueue* queue = nullptr;
+  workers::WorkerPool* pool = nullptr;  ///< woken on submit and retry; may be null
+  std::filesystem::path data_dir;
+  std::string database_path;            ///< readers open it read-only, one connection per thread
+  std::string token;                    ///< empty: no token needed
+  int workers = 0, threads_per_job = 0;
+};
+
+void registerRoutes(httplib::Server& server, const Services& services);
+
+}  // namespace poreflow::api

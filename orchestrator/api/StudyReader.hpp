@@ -1,0 +1,39 @@
+#pragma once
+/// @file StudyReader.hpp
+/// The API's read side: sweeps, jobs, attempts and results as JSON, from a read-only
+/// connection (each HTTP thread has its own), so that reads never wait on the writer.
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "orchestrator/store/Database.hpp"
+
+namespace poreflow::api {
+
+struct JobFilter {
+  std::optional<std::int64_t> sweep_id;
+  std::optional<std::string> state;
+  std::int64_t limit = 100, offset = 0;
+};
+
+class StudyReader {
+ public:
+  explicit StudyReader(store::Database& reader) : m_db(reader) {}
+
+  nlohmann::json sweeps();
+  /// nullopt for an unknown id.
+  std::optional<nlohmann::json> sweep(std::int64_t id);
+  nlohmann::json jobs(const JobFilter& filter);
+  std::optional<nlohmann::json> job(std::int64_t id);
+  /// The path (relative to the data directory) of a done job's result or series file.
+  std::optional<std::string> resultFile(std::int64_t job_id, bool series);
+  /// Jobs per state over the whole store.
+  nlohmann::json stateCounts();
+
+ private:
+  nlohmann::json sweepSummary(std::int64_t id, const std::string& name, int priority, double created_at);
+  store::Database& m_db;
+};
+
+}  // namespace poreflow::api

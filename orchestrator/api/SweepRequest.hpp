@@ -1,0 +1,44 @@
+#pragma once
+/// @file SweepRequest.hpp
+/// A sweep as POST /api/v1/sweeps receives it (schema/sweep.schema.json):
+///   {"name", "base": {job spec fields}, "grid": {"D_over_dp": [...], "mu_s": [...], "e": [...],
+///    "Lx_mm": [...]}, "replicas", "priority", "dry_run"}
+/// The grid is the Cartesian product of its lists (an axis left out keeps the base's value);
+/// replica r of a point has the packing seed base + r. Every point is checked as a job spec and
+/// planned (its particle-steps) before anything is stored.
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "orchestrator/queue/JobQueue.hpp"
+
+namespace poreflow::api {
+
+/// A request refused, with the field it names ("grid.mu_s[2]") and the HTTP status (400, 413).
+class RequestError : public std::runtime_error {
+ public:
+  RequestError(int status, std::string field, const std::string& message)
+      : std::runtime_error(message), m_status(status), m_field(std::move(field)) {}
+  int status() const { return m_status; }
+  const std::string& field() const { return m_field; }
+
+ private:
+  int m_status;
+  std::string m_field;
+};
+
+inline constexpr std::size_t kMaxJobsPerSweep = 10000;
+inline constexpr std::size_t kMaxAxisValues = 1000;
+inline constexpr int kMaxReplicas = 100;
+
+struct SweepRequest {
+  queue::Submission submission;
+  bool dry_run = false;
+  double planned_particle_steps = 0;
+};
+
+/// Parses and checks a sweep (already parsed JSON); throws RequestError naming the field.
+SweepRequest parseSweepRequest(const nlohmann::json& body);
+
+}  // namespace poreflow::api

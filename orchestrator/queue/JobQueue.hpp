@@ -1,0 +1,131 @@
+#pragma once
+/// @file JobQueue.hpp
+/// The job queue as a state machine in SQL (schema/migrations/0001_initial.sql):
+///
+///   queued --claim--> running --complete--> done
+///     ^                 |  \--fail--> failed          (the engine raised; message kept)
+///     |                 |---stop (shutdown)--> queued  (resumes from its checkpoint)
+///     |                 |---stop (cancel)----> cancelled
+///     |                 \---requeueLost------> lost    (its worker or the daemon died)
+///     \---- retry: failed, lost, cancelled;  claim takes queued and lost jobs alike
+///
+/// Every change is one IMMEDIATE transaction on the writer connection; a claim is one UPDATE
+/// ... RETURNING, so no job is ever leased twice. A result is stored once (results is keyed by
+/// job): a late result of a job already requeued and finished elsewhere is ignored.
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "orchestrator/store/Database.hpp"
+
+namespace poreflow::queue {
+
+/// Seconds since the Unix epoch; injectable so that tests can expire leases.
+using Clock = std::function<double()>;
+double systemSeconds();
+
+/// One point of a sweep, its spec already canonical (engine/experiment/JobSpec.hpp).
+struct NewJob {
+  nlohmann::json spec;
+  std::string spec_hash;
+  double D_over_dp = 0, mu_s = 0, e = 0, Lx_mm = 0;
+  std::int64_t packing_seed = 1;
+  double planned_particle_steps = 0;
+};
+
+struct Submission {
+  std::string name;
+  nlohmann::json request;  ///< the sweep as submitted, canonical
+  int priority = 0;
+  std::vector<NewJob> jobs;
+};
+
+struct Submitted {
+  std::int64_t sweep_id = 0;
+  std::vector<std::int64_t> job_ids;  ///< in the order of Submission::jobs
+  int created = 0;   ///< new points
+  int attached = 0;  ///< points already queued, running or requeued for this sweep
+  int reused = 0;    ///< points already done: their results serve this sweep
+};
+
+/// A job handed to a worker.
+struct Lease {
+  std::int64_t job_id = 0;
+  std::int64_t attempt_id = 0;
+  nlohmann::json spec;
+  bool resume = false;  ///< a checkpoint exists and no fresh start was asked for
+};
+
+/// The scalar figures of a result document, for the results table.
+struct ResultRow {
+  std::string state;
+  std::optional<double> alpha, alpha_lo, alpha_hi, mean_avalanche, Fr_m, Q_mean_kg_per_s;
+  std::int64_t n_clogs = 0, n_exits = 0;
+  double t_end_s = 0;
+  std::string result_path, result_hash, series_path, series_hash;
+  static ResultRow fromDocument(const nlohmann::json& result);
+};
+
+/// What a heartbeat tells the worker.
+enum class LeaseStatus { Held, CancelRequested, Lost };
+
+class JobQueue {
+ public:
+  /// `writer` is this queue's own connection (not shared with anything else); `boot_id`
+  /// identifies this daemon run.
+  JobQueue(store::Database& writer, std::string boot_id, Clock clock = systemSeconds);
+
+  const std::string& bootId() const { return m_boot_id; }
+
+  /// Stores the sweep and its points in one transaction: new points are queued; points
+  /// already known attach to this sweep (a cancelled one is queued again).
+  Submitted submit(const Submission& s);
+
+  /// The highest-priority queued or lost job, leased to `worker` for `lease_s`, with its
+  /// attempt row; nullopt when there is none.
+  std::optional<Lease> claim(const std::string& worker, double lease_s);
+
+  /// Extends the lease and stores the progress (JSON); Lost when the job is no longer this
+  /// attempt's (requeued after an expiry, or done elsewhere).
+  LeaseStatus heartbeat(const Lease& lease, const nlohmann::json& progress, double lease_s);
+
+  /// A checkpoint written to `path` (relative to the data directory) at simulated time t.
+  void recordCheckpoint(const Lease& lease, const std::string& path, double sim_time_s);
+
+  /// Stores the result and marks the job done, in one transaction. False when the job's result
+  /// was stored before (a late duplicate): nothing changes.
+  bool complete(const Lease& lease, const ResultRow& row);
+
+  void fail(const Lease& lease, const std::string& error);
+
+  /// The worker stopped the job with a checkpoint (or without one, during the fill): back to
+  /// the queue, or to cancelled when a cancel was requested.
+  void stopped(const Lease& lease, std::optional<double> sim_time_s);
+
+  /// Jobs running under another daemon run, or whose lease expired, become lost (attempt
+  /// outcome lost) and are claimable again. Returns how many.
+  int requeueLost();
+
+  /// Cancel: a queued or lost job at once; a running one when its worker sees the request at
+  /// its next heartbeat. False for an unknown job or one already finished.
+  bool cancel(std::int64_t job_id);
+  int cancelSweep(std::int64_t sweep_id);
+  /// Failed, lost or cancelled jobs go back to the queue; with `fresh`, the next run ignores
+  /// the checkpoint. False when the job is in none of those states.
+  bool retry(std::int64_t job_id, bool fresh);
+
+ private:
+  void endAttempt(const Lease& lease, const char* outcome, std::optional<double> sim_time_s,
+                  const std::optional<std::string>& error);
+
+  store::Database& m_db;
+  std::string m_boot_id;
+  Clock m_clock;
+  std::mutex m_mutex;  ///< the connection is used by one thread at a time
+};
+
+}  // namespace poreflow::queue

@@ -1,0 +1,14 @@
+# The SQLite store: the connection wrapper and the migrations of schema/migrations/, listed here
+# in order (each file's number is its version).
+set(POREFLOW_MIGRATIONS 0001_initial.sql)
+set(POREFLOW_MIGRATION_ENTRIES "")
+foreach(file IN LISTS POREFLOW_MIGRATIONS)
+  set(path ${PROJECT_SOURCE_DIR}/schema/migrations/${file})
+  file(READ ${path} sql)
+  string(REGEX MATCH "^[0-9]+" number ${file})
+  math(EXPR version "${number}")
+  string(APPEND POREFLOW_MIGRATION_ENTRIES
+         "    {${version}, \"${file}\", R\"POREFLOW_SQL(${sql})POREFLOW_SQL\"},\n")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${path})
+endforeach()
+configure_file(MigrationList.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/MigrationList.cpp @ONLY)

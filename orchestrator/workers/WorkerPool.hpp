@@ -1,0 +1,63 @@
+#pragma once
+/// @file WorkerPool.hpp
+/// The daemon's in-process executor: `workers` threads, each leasing one job at a time from
+/// the queue and running it with the engine (engine/experiment/Experiment.hpp) in its job
+/// directory DATA/jobs/<id> (orchestrator/jobdir). Workers x threads per job never exceed the
+/// CPUs the daemon may use: the engine's fork-join pool waits for its slowest thread, so an
+/// oversubscribed job runs ~3x slower.
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "orchestrator/queue/JobQueue.hpp"
+
+namespace poreflow::workers {
+
+struct PoolConfig {
+  std::filesystem::path data_dir;
+  int workers = 1;
+  int threads_per_job = 1;
+  double lease_s = 120.0;             ///< a job whose heartbeat stops this long is lost
+  double heartbeat_every_s = 2.0;     ///< wall clock between progress writes (heartbeats)
+  double checkpoint_every_s = 60.0;   ///< wall clock between checkpoints
+  double idle_poll_s = 1.0;           ///< how long an idle worker waits before asking again
+};
+
+/// Checks a configuration against the CPUs this process may use; throws engine::InputError
+/// naming the option when workers x threads per job would oversubscribe them.
+void checkCores(const PoolConfig& config);
+
+class WorkerPool {
+ public:
+  WorkerPool(PoolConfig config, queue::JobQueue& queue);
+  ~WorkerPool();  ///< stop()
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+
+  /// Wakes an idle worker (a sweep was submitted, a job retried).
+  void notify();
+  /// Asks every running job to checkpoint and stop (they return to the queue), then joins.
+  void stop();
+  /// Number of jobs running now.
+  int running() const;
+
+ private:
+  void loop(int index);
+  void runLease(const queue::Lease& lease);
+
+  PoolConfig m_config;
+  queue::JobQueue& m_queue;
+  std::vector<std::thread> m_threads;
+  std::atomic<bool> m_stopping{false};
+  mutable std::mutex m_mutex;
+  std::condition_variable m_wake;
+  std::map<std::int64_t, std::atomic<bool>*> m_cancel;  ///< running job -> its cancel flag
+};
+
+}  // namespace poreflow::workers
