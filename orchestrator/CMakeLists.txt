@@ -8,7 +8,7 @@
 #   cli       the `poreflow` executable;  daemon  the `poreflowd` executable
 find_package(SQLite3 REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 
 add_library(poreflow_jobdir STATIC jobdir/JobDirectory.cpp)
 target_include_directories(poreflow_jobdir PUBLIC ${PROJECT_SOURCE_DIR})

@@ -58,3 +58,14 @@ target_link_libraries(test_result_document PRIVATE poreflow_experiment)
 add_test(NAME Layering.EngineIncludesFollowTheLayers
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/test_layers.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(Layering.EngineIncludesFollowTheLayers PROPERTIES LABELS unit TIMEOUT 60)
+
+# The orchestrator's store and queue on real SQLite files.
+poreflow_test(test_queue unit unit/test_queue.cpp)
+target_link_libraries(test_queue PRIVATE poreflow_queue)
+
+# poreflowd end to end: a real daemon process, real HTTP on loopback, a real SQLite file.
+poreflow_test(test_daemon validation integration/test_daemon.cpp)
+target_link_libraries(test_daemon PRIVATE poreflow_store PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+target_compile_definitions(test_daemon PRIVATE POREFLOWD_BINARY="$<TARGET_FILE:poreflowd>")
+target_include_directories(test_daemon PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(test_daemon poreflowd)

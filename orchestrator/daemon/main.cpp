@@ -31,13 +31,15 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: poreflowd [--listen HOST:PORT] [--data DIR] [--workers N] [--threads-per-job T] [--token T]\n"
+    "                 [--checkpoint-every S]\n"
     "The study service: a SQLite queue of jobs in DIR/poreflow.sqlite (default ./data), run on N\n"
     "worker threads (default: one per CPU this process may use) of T engine threads each\n"
     "(N x T <= the CPUs), and the HTTP/JSON API under /api/v1 on HOST:PORT (default\n"
     "127.0.0.1:8080; port 0 picks a free one). The URL it serves is written to DIR/poreflowd.url.\n"
     "With --token (or the environment's POREFLOW_TOKEN), every POST needs\n"
     "Authorization: Bearer <token>. SIGTERM or SIGINT checkpoints the running jobs, returns them\n"
-    "to the queue and exits 0.\n"
+    "to the queue and exits 0. Running jobs checkpoint every S wall seconds (default 60); a\n"
+    "daemon killed outright resumes them from there when it starts again.\n"
     "Exit status: 0 stopped cleanly; 1 the store failed; 2 bad usage, or DIR in use by another poreflowd.\n";
 
 std::atomic<bool> g_stop{false};
@@ -71,6 +73,10 @@ Config parseArgs(int argc, char** argv) {
     else if (a == "--threads-per-job")
       c.pool.threads_per_job = static_cast<int>(cli::integerOption(a, cli::optionValue(args, k)));
     else if (a == "--token") c.token = cli::optionValue(args, k);
+    else if (a == "--checkpoint-every") {
+      c.pool.checkpoint_every_s = cli::numberOption(a, cli::optionValue(args, k));
+      if (c.pool.checkpoint_every_s <= 0) throw engine::InputError("--checkpoint-every must be > 0 (seconds)");
+    }
     else throw engine::InputError("unknown option '" + a + "'");
   }
   c.pool.data_dir = c.data_dir;

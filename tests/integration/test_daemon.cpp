@@ -1,0 +1,278 @@
+// poreflowd end to end: a real daemon process on loopback, a real SQLite file, real jobs of the
+// engine (D/dp ~ 2 under a 2 mm bed: ~430 spheres, arrested within ~0.1 s of flow, a few
+// seconds each), stopped with SIGTERM and killed with SIGKILL.
+#include <gtest/gtest.h>
+#include <sys/socket.h>
+#include <netinet/in.h>
+#include <arpa/inet.h>
+
+#include <functional>
+#include <random>
+#include <set>
+
+#include "orchestrator/store/Database.hpp"
+#include "tests/integration/DaemonProcess.hpp"
+
+using namespace poreflow;
+using poreflow::testing::DaemonProcess;
+using poreflow::testing::body;
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+const json kBase = json::parse(R"({"Lz_mm": 3, "bed_height_mm": 2, "window": {"t_max_s": 0.3, "arrest_s": 0.02}})");
+
+fs::path scratch() {
+  const fs::path p = fs::temp_directory_path() / ("poreflowd-" + std::to_string(::getpid()) + "-" +
+                                                  ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  fs::remove_all(p);
+  return p;
+}
+
+json sweep(const std::string& name, std::vector<double> d_over_dp) {
+  return {{"name", name}, {"base", kBase}, {"grid", {{"D_over_dp", d_over_dp}}}};
+}
+
+bool waitFor(const std::function<bool()>& done, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  return done();
+}
+
+std::int64_t scalar(const fs::path& data, const std::string& sql) {
+  store::Database db((data / "poreflow.sqlite").string(), store::Database::Mode::ReadOnly);
+  auto q = db.prepare(sql);
+  q.step();
+  return q.getInt(0);
+}
+
+std::string jobState(const DaemonProcess& d, std::int64_t id) { return body(d.client().Get("/api/v1/jobs/" + std::to_string(id)))["state"]; }
+
+}  // namespace
+
+TEST(Daemon, ASweepRunsToResultsWithProgressOnTheWay) {
+  const fs::path data = scratch() / "data";
+  DaemonProcess d(data);
+  auto c = d.client();
+  // The dry run says what it would cost and stores nothing.
+  json dry = sweep("tiny", {2.0, 2.2});
+  dry["dry_run"] = true;
+  auto r = c.Post("/api/v1/sweeps", dry.dump(), "application/json");
+  ASSERT_EQ(r->status, 200) << r->body;
+  EXPECT_EQ(body(r)["jobs"], 2);
+  EXPECT_GT(body(r)["planned_particle_steps"].get<double>(), 1e6);
+  EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM sweeps"), 0);
+
+  r = c.Post("/api/v1/sweeps", sweep("tiny", {2.0, 2.2}).dump(), "application/json");
+  ASSERT_EQ(r->status, 201) << r->body;
+  const json submitted = body(r);
+  ASSERT_EQ(submitted["job_ids"].size(), 2u);
+  const std::int64_t first = submitted["job_ids"][0], sweep_id = submitted["sweep_id"];
+  // Progress while it runs: a phase, and the counts never go down.
+  std::set<std::string> phases;
+  std::uint64_t exits_seen = 0;
+  ASSERT_TRUE(waitFor([&] {
+    const json j = body(c.Get("/api/v1/jobs/" + std::to_string(first)));
+    if (j["progress"].is_object()) {
+      phases.insert(j["progress"]["phase"].get<std::string>());
+      const auto exits = j["progress"].value("exits", std::uint64_t{0});
+      EXPECT_GE(exits, exits_seen);
+      exits_seen = exits;
+    }
+    return j["state"] == "done";
+  }, 120)) << d.log();
+  EXPECT_TRUE(phases.contains("flowing") || phases.contains("filling") || phases.contains("settling")) << d.log();
+  ASSERT_TRUE(waitFor([&] { return jobState(d, submitted["job_ids"][1]) == "done"; }, 120)) << d.log();
+
+  // The results: the document, the series, the scalar row, the sweep's counts.
+  const json job = body(c.Get("/api/v1/jobs/" + std::to_string(first)));
+  EXPECT_EQ(job["result"]["state"], "clogged");  // D/dp = 2 arrests
+  EXPECT_EQ(job["attempts"].size(), 1u);
+  EXPECT_EQ(job["attempts"][0]["outcome"], "done");
+  const json result = body(c.Get("/api/v1/jobs/" + std::to_string(first) + "/result"));
+  EXPECT_EQ(result["spec_hash"], job["spec_hash"]);
+  EXPECT_EQ(result["clogs"]["n_clogs"], job["result"]["n_clogs"]);
+  const json series = body(c.Get("/api/v1/jobs/" + std::to_string(first) + "/series"));
+  EXPECT_EQ(series["exit_times_s"].size(), result["exits"]["count"].get<std::size_t>());
+  const json s = body(c.Get("/api/v1/sweeps/" + std::to_string(sweep_id)));
+  EXPECT_EQ(s["counts"]["done"], 2);
+  EXPECT_EQ(s["finished"], 2);
+  EXPECT_GT(s["particle_steps_per_s"].get<double>(), 0.0);
+  EXPECT_EQ(body(c.Get("/api/v1/sweeps"))["sweeps"].size(), 1u);
+  EXPECT_EQ(body(c.Get("/api/v1/jobs?sweep=" + std::to_string(sweep_id) + "&state=done"))["jobs"].size(), 2u);
+
+  // The same points again: one more sweep, no more jobs; their results serve it.
+  r = c.Post("/api/v1/sweeps", sweep("again", {2.2, 2.0}).dump(), "application/json");
+  ASSERT_EQ(r->status, 201);
+  EXPECT_EQ(body(r)["reused"], 2);
+  EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM jobs"), 2);
+  EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM results"), 2);
+  EXPECT_EQ(d.kill(SIGTERM), 0);
+  EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM jobs WHERE state = 'done'"), 2);
+  fs::remove_all(data.parent_path());
+}
+
+// Every bad request gets a 4xx JSON answer naming the problem; the daemon keeps serving and the
+// database is unchanged.
+TEST(Daemon, BadRequestsAreRefusedByNameAndChangeNothing) {
+  const fs::path data = scratch() / "data";
+  DaemonProcess d(data);
+  auto c = d.client();
+  ASSERT_EQ(c.Post("/api/v1/sweeps", sweep("kept", {2.0}).dump(), "application/json")->status, 201);
+  const auto before = std::make_tuple(scalar(data, "SELECT COUNT(*) FROM sweeps"), scalar(data, "SELECT COUNT(*) FROM jobs"),
+                                      scalar(data, "SELECT COUNT(*) FROM sweep_jobs"));
+  struct Case {
+    std::string what, body;
+    int status;
+    std::string needle;
+  };
+  json negative = sweep("bad", {2.0, -1.0});
+  json unknown_base = sweep("bad", {2.0});
+  unknown_base["base"]["threads"] = 2;
+  json huge_grid = sweep("bad", {});
+  std::vector<double> many(101);
+  for (std::size_t k = 0; k < many.size(); ++k) many[k] = 2.0 + 0.01 * static_cast<double>(k);
+  huge_grid["grid"] = {{"D_over_dp", many}, {"mu_s", many}};
+  json empty_list = sweep("bad", {});
+  json wrong_type = sweep("bad", {2.0});
+  wrong_type["replicas"] = "three";
+  json unknown_top = sweep("bad", {2.0});
+  unknown_top["priorty"] = 3;
+  json bad_axis = sweep("bad", {2.0});
+  bad_axis["grid"]["Ly_mm"] = {3};
+  std::string deep(100000, '[');
+  const std::vector<Case> cases = {
+      {"malformed", "{\"name\": ", 400, "malformed JSON"},
+      {"NaN", R"({"name": "x", "grid": {"D_over_dp": [NaN]}})", 400, "malformed JSON"},
+      {"1e400", R"({"name": "x", "grid": {"D_over_dp": [1e400]}})", 400, "malformed JSON"},
+      {"duplicate keys", R"({"name": "x", "name": "y"})", 400, "appears twice"},
+      {"deep nesting", deep, 400, "nested"},
+      {"not an object", "[1, 2]", 400, "must be a JSON object"},
+      {"negative D/dp", negative.dump(), 400, "D_over_dp"},
+      {"unknown base field", unknown_base.dump(), 400, "threads"},
+      {"huge grid", huge_grid.dump(), 400, "more than 10000 jobs"},
+      {"empty list", empty_list.dump(), 400, "at least one value"},
+      {"wrong type", wrong_type.dump(), 400, "replicas"},
+      {"unknown field", unknown_top.dump(), 400, "priorty: unknown field"},
+      {"unknown axis", bad_axis.dump(), 400, "grid.Ly_mm: unknown axis"},
+      {"oversized", "{\"name\": \"" + std::string(2 << 20, 'x') + "\"}", 413, "larger than"},
+  };
+  for (const Case& k : cases) {
+    const auto r = c.Post("/api/v1/sweeps", k.body, "application/json");
+    ASSERT_TRUE(r) << k.what;
+    EXPECT_EQ(r->status, k.status) << k.what << ": " << r->body.substr(0, 300);
+    const json e = json::parse(r->body, nullptr, false);
+    ASSERT_TRUE(e.is_object() && e.contains("error")) << k.what << ": " << r->body.substr(0, 300);
+    EXPECT_NE(e["error"].get<std::string>().find(k.needle), std::string::npos) << k.what << ": " << e["error"];
+  }
+  // The field is named where there is one.
+  EXPECT_EQ(body(c.Post("/api/v1/sweeps", negative.dump(), "application/json"))["field"], "base.D_over_dp");
+  EXPECT_EQ(body(c.Post("/api/v1/sweeps", wrong_type.dump(), "application/json"))["field"], "replicas");
+  // Unknown ids, bad queries and paths.
+  EXPECT_EQ(c.Get("/api/v1/jobs/999999")->status, 404);
+  EXPECT_EQ(c.Get("/api/v1/jobs/99999999999999999999999")->status, 404);
+  EXPECT_EQ(c.Get("/api/v1/jobs/999/result")->status, 404);
+  EXPECT_EQ(c.Get("/api/v1/sweeps/42")->status, 404);
+  EXPECT_EQ(c.Post("/api/v1/jobs/999/cancel", "", "application/json")->status, 404);
+  EXPECT_EQ(c.Get("/api/v1/jobs?limit=abc")->status, 400);
+  EXPECT_EQ(c.Get("/api/v1/jobs?state=sleeping")->status, 400);
+  EXPECT_EQ(c.Get("/api/v1/../../etc/passwd")->status, 404);
+  EXPECT_EQ(c.Get("/api/v1/jobs/1/../../../poreflow.sqlite")->status, 404);
+  EXPECT_EQ(c.Post("/api/v1/jobs/1/retry", R"({"fresh": "yes"})", "application/json")->status, 400);
+  // A half-sent request holds one connection, not the daemon.
+  const int sock = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(d.port()));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::connect(sock, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  const std::string partial = "POST /api/v1/sweeps HTTP/1.1\r\nHost: x\r\nContent-Length: 100\r\n\r\n{\"na";
+  ASSERT_EQ(::send(sock, partial.data(), partial.size(), 0), static_cast<ssize_t>(partial.size()));
+  EXPECT_EQ(c.Get("/api/v1/healthz")->status, 200);
+  ::close(sock);
+
+  EXPECT_EQ(std::make_tuple(scalar(data, "SELECT COUNT(*) FROM sweeps"), scalar(data, "SELECT COUNT(*) FROM jobs"),
+                            scalar(data, "SELECT COUNT(*) FROM sweep_jobs")),
+            before);
+  EXPECT_EQ(c.Get("/api/v1/healthz")->status, 200);
+  EXPECT_EQ(d.kill(SIGTERM), 0);
+  fs::remove_all(data.parent_path());
+}
+
+// With a token, every mutation needs it; reads do not.
+TEST(Daemon, ATokenGuardsEveryMutation) {
+  const fs::path data = scratch() / "data";
+  DaemonProcess d(data, {"--token", "s3cret"});
+  auto c = d.client();
+  const std::string s = sweep("t", {2.0}).dump();
+  EXPECT_EQ(c.Post("/api/v1/sweeps", s, "application/json")->status, 401);
+  EXPECT_EQ(c.Post("/api/v1/sweeps", {{"Authorization", "Bearer wrong"}}, s, "application/json")->status, 401);
+  EXPECT_EQ(c.Post("/api/v1/sweeps", {{"Authorization", "Bearer s3cret"}}, s, "application/json")->status, 201);
+  EXPECT_EQ(c.Post("/api/v1/jobs/1/cancel", "", "application/json")->status, 401);
+  EXPECT_EQ(c.Post("/api/v1/sweeps/1/cancel", "", "application/json")->status, 401);
+  EXPECT_EQ(c.Get("/api/v1/jobs/1")->status, 200);
+  EXPECT_EQ(body(c.Post("/api/v1/sweeps", s, "application/json"))["field"], "Authorization");
+  EXPECT_EQ(d.kill(SIGTERM), 0);
+  fs::remove_all(data.parent_path());
+}
+
+// A cancel stops a running job at its next step boundary, keeping its checkpoint; a retry
+// resumes it from there to its result.
+TEST(Daemon, CancelStopsARunningJobAndRetryFinishesIt) {
+  const fs::path data = scratch() / "data";
+  DaemonProcess d(data, {"--checkpoint-every", "0.5"});
+  auto c = d.client();
+  json long_job = sweep("long", {2.0});
+  long_job["base"]["window"] = {{"t_max_s", 0.4}, {"arrest_s", 5.0}};  // no arrest: the full window
+  const std::int64_t id = body(c.Post("/api/v1/sweeps", long_job.dump(), "application/json"))["job_ids"][0];
+  ASSERT_TRUE(waitFor([&] {
+    const json j = body(c.Get("/api/v1/jobs/" + std::to_string(id)));
+    return j["progress"].is_object() && j["progress"]["phase"] == "flowing" && !j["checkpoint_sim_time_s"].is_null();
+  }, 60)) << d.log();
+  ASSERT_EQ(c.Post("/api/v1/jobs/" + std::to_string(id) + "/cancel", "", "application/json")->status, 200);
+  ASSERT_TRUE(waitFor([&] { return jobState(d, id) == "cancelled"; }, 30)) << d.log();
+  EXPECT_EQ(c.Post("/api/v1/jobs/" + std::to_string(id) + "/cancel", "", "application/json")->status, 409);
+  ASSERT_EQ(c.Post("/api/v1/jobs/" + std::to_string(id) + "/retry", "{}", "application/json")->status, 200);
+  ASSERT_TRUE(waitFor([&] { return jobState(d, id) == "done"; }, 120)) << d.log();
+  const json job = body(c.Get("/api/v1/jobs/" + std::to_string(id)));
+  ASSERT_EQ(job["attempts"].size(), 2u);
+  EXPECT_EQ(job["attempts"][0]["outcome"], "cancelled");
+  EXPECT_EQ(job["attempts"][1]["outcome"], "done");
+  EXPECT_EQ(d.kill(SIGTERM), 0);
+  fs::remove_all(data.parent_path());
+}
+
+// The daemon killed with SIGKILL at random moments while jobs run, and started again each time:
+// every job finishes, from its checkpoint, and its result is stored exactly once; the database
+// passes its integrity check.
+TEST(Daemon, SurvivesSigkillAndStoresEveryResultOnce) {
+  const fs::path data = scratch() / "data";
+  json s = sweep("crash", {2.0, 2.1, 2.2});
+  s["base"]["window"] = {{"t_max_s", 0.25}, {"arrest_s", 5.0}};
+  std::mt19937 rng(7);
+  {
+    DaemonProcess d(data, {"--checkpoint-every", "0.3"});
+    ASSERT_EQ(d.client().Post("/api/v1/sweeps", s.dump(), "application/json")->status, 201);
+    for (int kill = 0; kill < 3; ++kill) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1500 + rng() % 3000));
+      EXPECT_EQ(d.kill(SIGKILL), 128 + SIGKILL);
+      d.start();
+    }
+    ASSERT_TRUE(waitFor([&] { return scalar(data, "SELECT COUNT(*) FROM jobs WHERE state = 'done'") == 3; }, 240))
+        << d.log();
+    EXPECT_EQ(d.kill(SIGTERM), 0);
+  }
+  EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM results"), 3);
+  EXPECT_EQ(scalar(data, "SELECT COUNT(DISTINCT job_id) FROM results"), 3);
+  EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM attempts WHERE outcome = 'done'"), 3);
+  EXPECT_GE(scalar(data, "SELECT COUNT(*) FROM attempts WHERE outcome = 'lost'"), 1);
+  store::Database db((data / "poreflow.sqlite").string(), store::Database::Mode::ReadOnly);
+  auto check = db.prepare("PRAGMA integrity_check");
+  check.step();
+  EXPECT_EQ(check.getText(0), "ok");
+  fs::remove_all(data.parent_path());
+}
