@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(cmake g++ make pkg-config libeigen3-dev nlohmann-json3-dev libsqlite3-dev
-          libcgal-dev libcpp-httplib-dev libgtest-dev googletest libbenchmark-dev)
+          libcgal-dev libcpp-httplib-dev libgtest-dev googletest libbenchmark-dev curl)
 for arg in "$@"; do
   case "$arg" in
     --with-liggghts) packages+=(liggghts) ;;

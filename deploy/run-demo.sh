@@ -1,14 +1,34 @@
 #!/usr/bin/env bash
-# The main job until the daemon exists: installs what is missing, builds, and runs one small job
-# of the paper's experiment (deploy/demo-job.json: D/dp = 3.5 through a 6 x 3 x 3 mm frame under
-# a 2 mm bed, ~2,300 spheres, filled, settled, released, 0.1 s of flow; about a minute), writing
-# demo-out/result.json (clog statistics, flow rate, Fr_m, ...), demo-out/series.json and a
-# checkpoint. `poreflow run ... --resume` continues a stopped run.
+# The main job: installs what is missing, builds, starts poreflowd on ./data (embedded SQLite,
+# nothing else to run) and submits the demo sweep (deploy/demo-sweep.json: D/dp 2-3.5 x mu_s
+# 0.2, 0.5 through a 6 x 3 x 3 mm frame under a 2 mm bed, 0.1 s of flow each; a few minutes on
+# two cores). Reduced-size points are not quantitatively the paper's system. It prints the
+# sweep's progress until it is done; the daemon keeps serving until Ctrl-C (which checkpoints
+# what runs and stops it cleanly). Usage: deploy/run-demo.sh [PORT]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+port=${1:-8080}
 deploy/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
-cmake --build build -j"$(nproc 2>/dev/null || echo 2)" --target poreflow
+cmake --build build -j"$(nproc 2>/dev/null || echo 2)" --target poreflow poreflowd
 
-build/orchestrator/poreflow run deploy/demo-job.json --out demo-out
-echo "demo: result in demo-out/result.json, series in demo-out/series.json"
+build/orchestrator/poreflowd --listen "127.0.0.1:$port" --data data &
+daemon=$!
+trap 'kill -TERM $daemon 2>/dev/null; wait $daemon' INT TERM
+url="http://127.0.0.1:$port/api/v1"
+for _ in $(seq 100); do curl -sf "$url/healthz" >/dev/null && break; sleep 0.2; done
+answer=$(curl -sf -X POST "$url/sweeps" -H 'Content-Type: application/json' --data @deploy/demo-sweep.json)
+sweep=$(sed -E 's/.*"sweep_id":([0-9]+).*/\1/' <<<"$answer")
+echo "demo: sweep $sweep submitted; try:"
+echo "  curl $url/sweeps/$sweep"
+echo "  curl '$url/jobs?sweep=$sweep'"
+echo "  curl $url/jobs/1/result"
+while :; do
+  status=$(curl -sf "$url/sweeps/$sweep") || break
+  counts=$(sed -E 's/.*"counts":(\{[^}]*\}).*/\1/' <<<"$status")
+  echo "demo: $counts"
+  grep -q "\"finished\":$(sed -E 's/.*"jobs":([0-9]+).*/\1/' <<<"$status")," <<<"$status" && break
+  sleep 10
+done
+echo "demo: done; poreflowd keeps serving $url (Ctrl-C stops it)"
+wait $daemon

@@ -211,6 +211,46 @@ std::optional<double> automaticClogThreshold(const std::vector<double>& t) {
   return t_c ? t_c : std::optional<double>(floor);
 }
 
+TailFit fitTailWithBootstrap(std::vector<double> u, std::vector<double> c, int min_tail, int bootstrap,
+                             std::uint64_t seed) {
+  if (min_tail < 2) throw InputError("min_tail must be >= 2 (got " + std::to_string(min_tail) + ")");
+  for (const auto* v : {&u, &c})
+    for (double d : *v)
+      if (!std::isfinite(d) || d <= 0) throw InputError("clog durations must be finite and > 0 (got " + std::to_string(d) + ")");
+  std::sort(u.begin(), u.end());
+  std::sort(c.begin(), c.end());
+  TailFit t;
+  t.fit = fitSorted(u, c, min_tail);
+  if (!t.fit || bootstrap <= 0) return t;
+  // Case resampling of all clogs with their censoring flag (Efron 1981), the whole fit (x_min
+  // included) redone on each resample.
+  const std::size_t n = u.size() + c.size();
+  Rng rng(seed);
+  std::vector<double> alphas, bu, bc;
+  alphas.reserve(static_cast<std::size_t>(bootstrap));
+  for (int b = 0; b < bootstrap; ++b) {
+    bu.clear();
+    bc.clear();
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t idx = drawIndex(rng, n);
+      if (idx < u.size()) bu.push_back(u[idx]);
+      else bc.push_back(c[idx - u.size()]);
+    }
+    std::sort(bu.begin(), bu.end());
+    std::sort(bc.begin(), bc.end());
+    if (const auto f = fitSorted(bu, bc, min_tail)) alphas.push_back(f->alpha);
+  }
+  t.bootstrap_fitted = static_cast<int>(alphas.size());
+  // A CI from a minority of resamples would describe only the lucky ones: require half.
+  if (2 * alphas.size() >= static_cast<std::size_t>(bootstrap)) {
+    std::sort(alphas.begin(), alphas.end());
+    t.alpha_ci = std::array<double, 2>{quantile(alphas, 0.025), quantile(alphas, 0.975)};
+    const auto above = std::count_if(alphas.begin(), alphas.end(), [](double a) { return a > 1; });
+    t.p_alpha_gt_1 = static_cast<double>(above) / static_cast<double>(alphas.size());
+  }
+  return t;
+}
+
 ClogStats analyseExits(const std::vector<double>& t, const ClogStatsOptions& o) {
   if (t.empty() && !(o.t_start_s && o.t_end_s))
     throw InputError("exit_times is empty: no exit to analyse (a window without exits needs t_start_s and t_end_s)");
@@ -266,35 +306,12 @@ ClogStats analyseExits(const std::vector<double>& t, const ClogStatsOptions& o) 
   std::vector<double> u = s.clogs, c;
   std::sort(u.begin(), u.end());
   if (s.censored && *s.censored > 0) c.push_back(*s.censored);
-  r.fit = fitSorted(u, c, o.min_tail);
-
-  if (r.fit && o.bootstrap > 0) {
-    // Case resampling of all clogs with their censoring flag (Efron 1981), the whole fit
-    // (x_min included) redone on each resample.
-    const std::size_t n = u.size() + c.size();
-    Rng rng(o.seed);
-    std::vector<double> alphas, bu, bc;
-    alphas.reserve(static_cast<std::size_t>(o.bootstrap));
-    for (int b = 0; b < o.bootstrap; ++b) {
-      bu.clear();
-      bc.clear();
-      for (std::size_t k = 0; k < n; ++k) {
-        const std::size_t idx = drawIndex(rng, n);
-        if (idx < u.size()) bu.push_back(u[idx]);
-        else bc.push_back(c[idx - u.size()]);
-      }
-      std::sort(bu.begin(), bu.end());
-      std::sort(bc.begin(), bc.end());
-      if (const auto f = fitSorted(bu, bc, o.min_tail)) alphas.push_back(f->alpha);
-    }
-    r.bootstrap_fitted = static_cast<int>(alphas.size());
-    // A CI from a minority of resamples would describe only the lucky ones: require half.
-    if (2 * alphas.size() >= static_cast<std::size_t>(o.bootstrap)) {
-      std::sort(alphas.begin(), alphas.end());
-      r.alpha_ci = std::array<double, 2>{quantile(alphas, 0.025), quantile(alphas, 0.975)};
-      const auto above = std::count_if(alphas.begin(), alphas.end(), [](double a) { return a > 1; });
-      r.p_alpha_gt_1 = static_cast<double>(above) / static_cast<double>(alphas.size());
-    }
+  {
+    TailFit tail = fitTailWithBootstrap(u, c, o.min_tail, o.bootstrap, o.seed);
+    r.fit = tail.fit;
+    r.alpha_ci = tail.alpha_ci;
+    r.p_alpha_gt_1 = tail.p_alpha_gt_1;
+    r.bootstrap_fitted = tail.bootstrap_fitted;
   }
 
   if (r.fit && o.gof_sets > 0) {

@@ -143,6 +143,18 @@ std::optional<PowerLawFit> fitPowerLawTail(const std::vector<double>& durations_
 std::optional<PowerLawFit> fitPowerLawTail(const std::vector<double>& durations_s,
                                            const std::vector<double>& censored_s, int min_tail);
 
+/// The tail fit of clog durations (complete ones, and censored ones: still open when their run
+/// ended) with its 95% case-resampling bootstrap CI and the share of resampled alphas > 1, as
+/// analyseExits computes them; also for clogs pooled from several replicas of one point.
+/// Throws InputError for min_tail < 2 or a non-finite / non-positive duration.
+struct TailFit {
+  std::optional<PowerLawFit> fit;
+  std::optional<std::array<double, 2>> alpha_ci;
+  std::optional<double> p_alpha_gt_1;
+  int bootstrap_fitted = 0;
+};
+TailFit fitTailWithBootstrap(std::vector<double> complete_s, std::vector<double> censored_s, int min_tail,
+                             int bootstrap, std::uint64_t seed);
 /// The stable script interface (README "Clog statistics"): n_exits, n_clogs, clog_durations_s,
 /// avalanche_sizes, censored_clog_s, alpha, alpha_ci, x_min_s, n_tail, mean_avalanche_size, state,
 /// t_c_s, t_c_automatic, first/last_avalanche_size, mean_clog_s, ks_distance, gof_p_value,

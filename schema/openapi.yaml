@@ -1,0 +1,140 @@
+openapi: 3.0.3
+info:
+  title: poreflowd
+  version: 0.5.0
+  description: >
+    The study service's HTTP/JSON API (docs/service.md). Every error is
+    {"error": message, "field": the field it names, or ""}. With a token configured, every POST
+    needs "Authorization: Bearer <token>".
+servers:
+  - url: http://127.0.0.1:8080/api/v1
+components:
+  schemas:
+    Error:
+      type: object
+      required: [error, field]
+      properties:
+        error: {type: string}
+        field: {type: string}
+    Sweep:
+      type: object
+      required: [name]
+      additionalProperties: false
+      properties:
+        name: {type: string, minLength: 1, maxLength: 200}
+        base: {type: object, description: "job spec fields (schema/job.schema.json)"}
+        grid:
+          type: object
+          additionalProperties: false
+          properties:
+            D_over_dp: {type: array, items: {type: number}, minItems: 1, maxItems: 1000}
+            mu_s: {type: array, items: {type: number}, minItems: 1, maxItems: 1000}
+            e: {type: array, items: {type: number}, minItems: 1, maxItems: 1000}
+            Lx_mm: {type: array, items: {type: number}, minItems: 1, maxItems: 1000}
+        replicas: {type: integer, minimum: 1, maximum: 100, default: 1}
+        priority: {type: integer, minimum: -1000, maximum: 1000, default: 0}
+        dry_run: {type: boolean, default: false}
+    SweepSummary:
+      type: object
+      properties:
+        id: {type: integer}
+        name: {type: string}
+        priority: {type: integer}
+        created_at: {type: number}
+        jobs: {type: integer}
+        counts: {type: object, additionalProperties: {type: integer}}
+        finished: {type: integer}
+        planned_particle_steps: {type: number}
+        done_particle_steps: {type: number}
+        particle_steps_per_s: {type: number, nullable: true}
+        eta_s: {type: number, nullable: true}
+    Job:
+      type: object
+      properties:
+        id: {type: integer}
+        spec_hash: {type: string}
+        D_over_dp: {type: number}
+        mu_s: {type: number}
+        e: {type: number}
+        Lx_mm: {type: number}
+        packing_seed: {type: integer}
+        state: {type: string, enum: [queued, running, done, failed, lost, cancelled]}
+        priority: {type: integer}
+        progress: {type: object, nullable: true, description: "phase, sim_time_s, target_s, exits, clogs, Q_kg_per_s, particle_steps_per_s, eta_s, ..."}
+        checkpoint_sim_time_s: {type: number, nullable: true}
+        error: {type: string, nullable: true}
+        planned_particle_steps: {type: number}
+        result: {type: object, nullable: true, description: "state, alpha, n_clogs, Fr_m"}
+  responses:
+    Error:
+      description: the request was refused
+      content: {application/json: {schema: {$ref: '#/components/schemas/Error'}}}
+  parameters:
+    id: {name: id, in: path, required: true, schema: {type: integer}}
+paths:
+  /healthz:
+    get:
+      summary: 200 once the daemon serves
+      responses: {'200': {description: status, version, boot id, jobs per state}}
+  /sweeps:
+    post:
+      summary: submit a sweep (the grid's Cartesian product x replicas), or price it with dry_run
+      requestBody: {required: true, content: {application/json: {schema: {$ref: '#/components/schemas/Sweep'}}}}
+      responses:
+        '201': {description: '{"sweep_id", "job_ids", "created", "attached", "reused", "planned_particle_steps"}'}
+        '200': {description: 'dry run: {"dry_run": true, "jobs", "planned_particle_steps", "workers", "threads_per_job"}'}
+        '400': {$ref: '#/components/responses/Error'}
+        '401': {$ref: '#/components/responses/Error'}
+        '413': {$ref: '#/components/responses/Error'}
+    get:
+      summary: every sweep with its counts
+      responses: {'200': {description: '{"sweeps": [SweepSummary]}'}}
+  /sweeps/{id}:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: a sweep's counts, throughput and ETA, and its request
+      responses:
+        '200': {description: SweepSummary and "request", content: {application/json: {schema: {$ref: '#/components/schemas/SweepSummary'}}}}
+        '404': {$ref: '#/components/responses/Error'}
+  /sweeps/{id}/cancel:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    post:
+      summary: cancel the sweep's jobs (running ones stop at their next step boundary)
+      responses: {'200': {description: '{"sweep_id", "cancelled"}'}, '404': {$ref: '#/components/responses/Error'}}
+  /jobs:
+    get:
+      summary: jobs, filtered and paginated
+      parameters:
+        - {name: sweep, in: query, schema: {type: integer}}
+        - {name: state, in: query, schema: {type: string, enum: [queued, running, done, failed, lost, cancelled]}}
+        - {name: limit, in: query, schema: {type: integer, minimum: 1, maximum: 1000, default: 100}}
+        - {name: offset, in: query, schema: {type: integer, minimum: 0, default: 0}}
+      responses: {'200': {description: '{"jobs": [Job], "limit", "offset"}'}, '400': {$ref: '#/components/responses/Error'}}
+  /jobs/{id}:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: a job with its spec, progress, attempts and sweeps
+      responses:
+        '200': {description: Job and "spec", "attempts", "sweeps", content: {application/json: {schema: {$ref: '#/components/schemas/Job'}}}}
+        '404': {$ref: '#/components/responses/Error'}
+  /jobs/{id}/result:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: the result document (schema/result.schema.json)
+      responses: {'200': {description: the document}, '404': {$ref: '#/components/responses/Error'}}
+  /jobs/{id}/series:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: the series (exit times and ids, Q(t), KE(t))
+      responses: {'200': {description: the series}, '404': {$ref: '#/components/responses/Error'}}
+  /jobs/{id}/cancel:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    post:
+      summary: cancel a queued, lost or running job
+      responses: {'200': {description: requested}, '404': {$ref: '#/components/responses/Error'}, '409': {$ref: '#/components/responses/Error'}}
+  /jobs/{id}/retry:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    post:
+      summary: requeue a failed, lost or cancelled job (from its checkpoint, or fresh)
+      requestBody: {content: {application/json: {schema: {type: object, additionalProperties: false, properties: {fresh: {type: boolean}}}}}}
+      responses: {'200': {description: queued}, '400': {$ref: '#/components/responses/Error'}, '404': {$ref: '#/components/responses/Error'}, '409': {$ref: '#/components/responses/Error'}}
