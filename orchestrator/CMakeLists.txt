@@ -4,7 +4,8 @@
 #   store     the SQLite connection and the migrations of schema/migrations/
 #   queue     the job queue, a state machine in SQL        -> store
 #   workers   the in-process executor (worker threads)     -> queue, jobdir, the engine's experiment
-#   api       the HTTP/JSON routes of /api/v1               -> workers, queue
+#   diagram   the phase diagram and the Froude fit          -> store, the engine's stats
+#   api       the HTTP/JSON routes of /api/v1               -> workers, queue, diagram
 #   cli       the `poreflow` executable;  daemon  the `poreflowd` executable
 find_package(SQLite3 REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -25,8 +26,11 @@ target_link_libraries(poreflow_queue PUBLIC poreflow_store nlohmann_json::nlohma
 add_library(poreflow_workers STATIC workers/WorkerPool.cpp)
 target_link_libraries(poreflow_workers PUBLIC poreflow_queue poreflow_jobdir poreflow_experiment)
 
+add_library(poreflow_diagram STATIC diagram/PhaseDiagram.cpp)
+target_link_libraries(poreflow_diagram PUBLIC poreflow_store poreflow_stats)
+
 add_library(poreflow_api STATIC api/Routes.cpp api/StudyReader.cpp api/SweepRequest.cpp)
-target_link_libraries(poreflow_api PUBLIC poreflow_workers poreflow_queue poreflow_io PkgConfig::HTTPLIB)
+target_link_libraries(poreflow_api PUBLIC poreflow_workers poreflow_queue poreflow_diagram poreflow_io PkgConfig::HTTPLIB)
 
 add_library(poreflow_options STATIC cli/Options.cpp)
 target_link_libraries(poreflow_options PUBLIC poreflow_core)

@@ -2,6 +2,8 @@
 
 #include <httplib.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -13,6 +15,7 @@
 #include "engine/io/JsonInput.hpp"
 #include "orchestrator/api/StudyReader.hpp"
 #include "orchestrator/api/SweepRequest.hpp"
+#include "orchestrator/diagram/PhaseDiagram.hpp"
 #include "orchestrator/queue/JobQueue.hpp"
 #include "orchestrator/workers/WorkerPool.hpp"
 
@@ -195,6 +198,67 @@ void jobRoutes(httplib::Server& server, const Services& s) {
   }));
 }
 
+std::optional<double> queryNumber(const httplib::Request& req, const std::string& key) {
+  if (!req.has_param(key)) return std::nullopt;
+  const std::string text = req.get_param_value(key);
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (text.empty() || used != text.size() || !std::isfinite(v))
+    throw RequestError(400, key, key + ": must be a finite number (got \"" + text.substr(0, 40) + "\")");
+  return v;
+}
+
+void onlyParams(const httplib::Request& req, std::initializer_list<const char*> allowed) {
+  for (const auto& [key, value] : req.params)
+    if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) {
+      std::string list;
+      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+      throw RequestError(400, key, key + ": unknown parameter (" + list + ")");
+    }
+}
+
+void diagramRoutes(httplib::Server& server, const Services& s) {
+  server.Get("/api/v1/phase-diagram", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
+    onlyParams(req, {"x", "y", "D_over_dp", "mu_s", "e", "Lx_mm", "sweep"});
+    diagram::DiagramQuery q;
+    q.x = req.has_param("x") ? req.get_param_value("x") : "D_over_dp";
+    q.y = req.has_param("y") ? req.get_param_value("y") : "mu_s";
+    for (const auto* axis : {&q.x, &q.y})
+      if (!diagram::isAxis(*axis))
+        throw RequestError(400, axis == &q.x ? "x" : "y",
+                           std::string(axis == &q.x ? "x" : "y") + ": must be D_over_dp, mu_s, e or Lx_mm");
+    if (q.x == q.y) throw RequestError(400, "y", "y: must differ from x");
+    for (const char* axis : {"D_over_dp", "mu_s", "e", "Lx_mm"}) {
+      if (axis == q.x || axis == q.y) {
+        if (req.has_param(axis))
+          throw RequestError(400, axis, std::string(axis) + ": is an axis of the diagram, not a fixed value");
+        continue;
+      }
+      const auto value = queryNumber(req, axis);
+      const auto fallback = diagram::axisDefault(axis);
+      if (!value && !fallback)
+        throw RequestError(400, axis, std::string(axis) + ": required when it is not an axis of the diagram");
+      q.fixed[axis] = value ? *value : *fallback;
+    }
+    if (req.has_param("sweep")) q.sweep_id = queryInt(req, "sweep", 0, 1, INT64_MAX);
+    reply(res, 200, s.diagram->diagram(reader(s.database_path), q));
+  }));
+  server.Get("/api/v1/froude", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
+    onlyParams(req, {"mu_s", "e", "Lx_mm", "sweep"});
+    diagram::FroudeQuery q;
+    q.mu_s = queryNumber(req, "mu_s");
+    q.e = queryNumber(req, "e");
+    q.Lx_mm = queryNumber(req, "Lx_mm");
+    if (req.has_param("sweep")) q.sweep_id = queryInt(req, "sweep", 0, 1, INT64_MAX);
+    reply(res, 200, s.diagram->froude(reader(s.database_path), q));
+  }));
+}
+
 }  // namespace
 
 void registerRoutes(httplib::Server& server, const Services& s) {
@@ -208,6 +272,7 @@ void registerRoutes(httplib::Server& server, const Services& s) {
   }));
   sweepRoutes(server, s);
   jobRoutes(server, s);
+  if (s.diagram) diagramRoutes(server, s);
   server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
     std::string what = "internal error";
     try {

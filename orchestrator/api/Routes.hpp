@@ -16,6 +16,9 @@ class JobQueue;
 namespace poreflow::workers {
 class WorkerPool;
 }
+namespace poreflow::diagram {
+class PhaseDiagram;
+}
 
 namespace poreflow::api {
 
@@ -24,6 +27,7 @@ inline constexpr std::size_t kMaxBodyBytes = 1 << 20;
 struct Services {
   queue::JobQueue* queue = nullptr;
   workers::WorkerPool* pool = nullptr;  ///< woken on submit and retry; may be null
+  diagram::PhaseDiagram* diagram = nullptr;
   std::filesystem::path data_dir;
   std::string database_path;            ///< readers open it read-only, one connection per thread
   std::string token;                    ///< empty: no token needed

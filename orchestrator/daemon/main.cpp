@@ -20,6 +20,7 @@
 #include "engine/core/ThreadPool.hpp"
 #include "orchestrator/api/Routes.hpp"
 #include "orchestrator/cli/Options.hpp"
+#include "orchestrator/diagram/PhaseDiagram.hpp"
 #include "orchestrator/queue/JobQueue.hpp"
 #include "orchestrator/store/Migrations.hpp"
 #include "orchestrator/workers/WorkerPool.hpp"
@@ -111,7 +112,8 @@ int serve(const Config& c) {
   workers::WorkerPool pool(c.pool, queue);
 
   httplib::Server server;
-  api::Services services{&queue, &pool, c.data_dir, db_path, c.token, c.pool.workers, c.pool.threads_per_job};
+  diagram::PhaseDiagram diagram(c.data_dir);
+  api::Services services{&queue, &pool, &diagram, c.data_dir, db_path, c.token, c.pool.workers, c.pool.threads_per_job};
   api::registerRoutes(server, services);
   const int port = c.port == 0 ? server.bind_to_any_port(c.host) : (server.bind_to_port(c.host, c.port) ? c.port : -1);
   if (port < 0) throw engine::InputError("cannot listen on " + c.host + ":" + std::to_string(c.port));

@@ -105,6 +105,32 @@ TEST(Daemon, ASweepRunsToResultsWithProgressOnTheWay) {
   EXPECT_EQ(body(c.Get("/api/v1/sweeps"))["sweeps"].size(), 1u);
   EXPECT_EQ(body(c.Get("/api/v1/jobs?sweep=" + std::to_string(sweep_id) + "&state=done"))["jobs"].size(), 2u);
 
+  // The phase diagram: one cell per point, each the state and clogs of its job's result (one
+  // replica: the pooled refit is that run's fit); Fr_m over the continuous results only.
+  const json diagram = body(c.Get("/api/v1/phase-diagram?x=D_over_dp&y=mu_s&sweep=" + std::to_string(sweep_id)));
+  ASSERT_EQ(diagram["cells"].size(), 2u) << diagram.dump();
+  EXPECT_EQ(diagram["fixed"]["e"], 0.6);
+  for (const json& cell : diagram["cells"]) {
+    ASSERT_EQ(cell["job_ids"].size(), 1u);
+    const json r = body(c.Get("/api/v1/jobs/" + std::to_string(cell["job_ids"][0].get<std::int64_t>()) + "/result"));
+    EXPECT_EQ(cell["state"], r["state"]);
+    EXPECT_EQ(cell["n_clogs"], r["clogs"]["n_clogs"]);
+    EXPECT_EQ(cell["alpha"], r["clogs"]["alpha"]);
+    EXPECT_EQ(cell["D_over_dp"], r["spec"]["D_over_dp"]);
+    EXPECT_EQ(cell["replicas"], 1);
+    EXPECT_EQ(cell["pending"], 0);
+  }
+  const json froude = body(c.Get("/api/v1/froude?sweep=" + std::to_string(sweep_id)));
+  for (const json& p : froude["points"])
+    EXPECT_EQ(body(c.Get("/api/v1/jobs/" + std::to_string(p["job_id"].get<std::int64_t>())))["result"]["state"], "continuous");
+  EXPECT_EQ(froude["paper"]["chi"], 8.72);
+  EXPECT_EQ(c.Get("/api/v1/phase-diagram?x=D_over_dp&y=D_over_dp")->status, 400);
+  EXPECT_EQ(body(c.Get("/api/v1/phase-diagram?x=mu_s&y=e"))["field"], "D_over_dp");
+  EXPECT_EQ(body(c.Get("/api/v1/phase-diagram?x=D_over_dp&y=mu_s&mu=0.3"))["field"], "mu");
+  EXPECT_EQ(body(c.Get("/api/v1/phase-diagram?x=D_over_dp&y=mu_s&e=nan"))["field"], "e");
+  EXPECT_EQ(c.Get("/api/v1/phase-diagram?x=D_over_dp&y=mu_s&e=0.9")->status, 200);
+  EXPECT_TRUE(body(c.Get("/api/v1/phase-diagram?x=D_over_dp&y=mu_s&e=0.9"))["cells"].empty());
+
   // The same points again: one more sweep, no more jobs; their results serve it.
   r = c.Post("/api/v1/sweeps", sweep("again", {2.2, 2.0}).dump(), "application/json");
   ASSERT_EQ(r->status, 201);

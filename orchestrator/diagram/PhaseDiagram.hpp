@@ -1,0 +1,60 @@
+#pragma once
+/// @file PhaseDiagram.hpp
+/// The phase diagram in the plane of two of the axes (D_over_dp, mu_s, e, Lx_mm), the others
+/// fixed, assembled from the jobs and their results: per cell the replicas' clogs pooled and
+/// refitted (engine/stats/PooledClogs.hpp); and Fr_m against D/dp over the continuous-flow
+/// results with the Eq. 2 fit (engine/stats/FroudeFit.hpp). A result never changes once stored,
+/// so each job's clogs and each cell's pooled fit are computed once and kept.
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/stats/PooledClogs.hpp"
+#include "orchestrator/store/Database.hpp"
+
+namespace poreflow::diagram {
+
+struct DiagramQuery {
+  std::string x, y;                     ///< two distinct axes
+  std::map<std::string, double> fixed;  ///< the other two, by axis name
+  std::optional<std::int64_t> sweep_id; ///< only this sweep's jobs
+};
+
+struct FroudeQuery {
+  std::optional<double> mu_s, e, Lx_mm;
+  std::optional<std::int64_t> sweep_id;
+};
+
+/// The axes, as the jobs table names its columns.
+bool isAxis(const std::string& name);
+/// An axis's value when the query leaves it out: the job spec's default (D_over_dp has none).
+std::optional<double> axisDefault(const std::string& axis);
+
+class PhaseDiagram {
+ public:
+  explicit PhaseDiagram(std::filesystem::path data_dir) : m_data_dir(std::move(data_dir)) {}
+
+  /// {"x", "y", "fixed", "cells": [{x, y, "state", "alpha", "alpha_ci", "p_alpha_gt_1",
+  /// "state_certain", "n_clogs", "replicas", "jobs", "pending", "mean_avalanche_size", "Fr_m",
+  /// "job_ids"}]}; "state" is "pending" for a cell with jobs but no result yet.
+  nlohmann::json diagram(store::Database& reader, const DiagramQuery& q);
+  /// {"points": [{D_over_dp, mu_s, e, Lx_mm, Fr_m, job_id}], "fit": {...} or null, "paper": {...}}
+  nlohmann::json froude(store::Database& reader, const FroudeQuery& q);
+
+ private:
+  engine::experiment::ReplicaClogs replicaClogs(std::int64_t job_id, const std::string& result_path);
+  const engine::experiment::PooledClogs& pooled(const std::vector<std::int64_t>& job_ids,
+                                                 const std::vector<std::string>& paths);
+
+  std::filesystem::path m_data_dir;
+  std::mutex m_mutex;
+  std::map<std::int64_t, engine::experiment::ReplicaClogs> m_replicas;
+  std::map<std::vector<std::int64_t>, engine::experiment::PooledClogs> m_cells;
+};
+
+}  // namespace poreflow::diagram
