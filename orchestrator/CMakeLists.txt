@@ -1,11 +1,12 @@
-# The orchestrator, one library per folder; only store/ links SQLite and only api/ links
-# cpp-httplib (the engine's libraries link neither):
+# The orchestrator, one library per folder; only store/ links SQLite and only api/ and client/
+# link cpp-httplib (the engine's libraries link neither):
 #   jobdir    the job directory, shared by the CLI, the daemon and a batch executor
 #   store     the SQLite connection and the migrations of schema/migrations/
 #   queue     the job queue, a state machine in SQL        -> store
 #   workers   the in-process executor (worker threads)     -> queue, jobdir, the engine's experiment
 #   diagram   the phase diagram and the Froude fit          -> store, the engine's stats
 #   api       the HTTP/JSON routes of /api/v1               -> workers, queue, diagram
+#   client    the CLI's HTTP client of /api/v1
 #   cli       the `poreflow` executable;  daemon  the `poreflowd` executable
 find_package(SQLite3 REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -32,6 +33,10 @@ target_link_libraries(poreflow_diagram PUBLIC poreflow_store poreflow_stats)
 add_library(poreflow_api STATIC api/Routes.cpp api/StudyReader.cpp api/SweepRequest.cpp)
 target_link_libraries(poreflow_api PUBLIC poreflow_workers poreflow_queue poreflow_diagram poreflow_io PkgConfig::HTTPLIB)
 
+add_library(poreflow_client STATIC client/DaemonClient.cpp)
+target_include_directories(poreflow_client PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(poreflow_client PUBLIC nlohmann_json::nlohmann_json PRIVATE PkgConfig::HTTPLIB)
+
 add_library(poreflow_options STATIC cli/Options.cpp)
 target_link_libraries(poreflow_options PUBLIC poreflow_core)
 
@@ -43,9 +48,10 @@ add_executable(poreflow
   cli/FrameCommand.cpp
   cli/RunCommand.cpp
   cli/ClogstatsCommand.cpp
+  cli/DaemonCommands.cpp
 )
 target_link_libraries(poreflow PRIVATE poreflow_core poreflow_io poreflow_stats poreflow_frame poreflow_bench
-                      poreflow_experiment poreflow_jobdir poreflow_options)
+                      poreflow_experiment poreflow_jobdir poreflow_options poreflow_client)
 
 # The daemon `poreflowd`.
 add_executable(poreflowd daemon/main.cpp)

@@ -68,7 +68,7 @@ poreflow_test(test_daemon validation integration/test_daemon.cpp)
 target_link_libraries(test_daemon PRIVATE poreflow_store PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 target_compile_definitions(test_daemon PRIVATE POREFLOWD_BINARY="$<TARGET_FILE:poreflowd>")
 target_include_directories(test_daemon PRIVATE ${PROJECT_SOURCE_DIR})
-add_dependencies(test_daemon poreflowd)
+add_dependencies(test_daemon poreflowd poreflow)
 
 # The phase diagram's pooled clog statistics and the Eq. 2 fit (engine/stats).
 poreflow_test(test_diagram_stats unit unit/test_diagram_stats.cpp)

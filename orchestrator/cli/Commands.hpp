@@ -14,5 +14,12 @@ int benchCommand(const Args& args);
 int frameCommand(const Args& args);
 int runCommand(const Args& args);
 int clogstatsCommand(const Args& args);
+// Talking to a poreflowd (DaemonCommands.cpp).
+int submitCommand(const Args& args);
+int statusCommand(const Args& args);
+int diagramCommand(const Args& args);
+int froudeCommand(const Args& args);
+int cancelCommand(const Args& args);
+int retryCommand(const Args& args);
 
 }  // namespace poreflow::cli

@@ -25,6 +25,11 @@ void usage() {
       "            [--json]          clogs, avalanches, alpha with CI and the flow state of the\n"
       "                              exit times in FILE {\"exit_times\": [s...], ...} or a run's\n"
       "                              series.json\n"
+      "  submit SWEEP.json [--dry-run] submit a sweep to poreflowd (or price it)\n"
+      "  status [SWEEP]              sweeps, or one sweep's jobs, with progress and ETA\n"
+      "  diagram [--x A --y B ...]   the phase diagram;  froude [--mu_s V]  Fr_m and the Eq. 2 fit\n"
+      "  cancel JOB | --sweep N;  retry JOB [--fresh]\n"
+      "                              (these take --url URL, --token T, --json; COMMAND --help)\n"
       "  --version                   print poreflow's version\n"
       "Units: mm in job files and frame options, metres in scenes, VTK and STL output.\n"
       "Exit status: 0 ok; 1 the run failed; 2 bad usage or input; 75 (run) stopped, resumable.\n",
@@ -45,6 +50,12 @@ int main(int argc, char** argv) {
     if (cmd == "frame") return poreflow::cli::frameCommand(args);
     if (cmd == "run") return poreflow::cli::runCommand(args);
     if (cmd == "clogstats") return poreflow::cli::clogstatsCommand(args);
+    if (cmd == "submit") return poreflow::cli::submitCommand(args);
+    if (cmd == "status") return poreflow::cli::statusCommand(args);
+    if (cmd == "diagram") return poreflow::cli::diagramCommand(args);
+    if (cmd == "froude") return poreflow::cli::froudeCommand(args);
+    if (cmd == "cancel") return poreflow::cli::cancelCommand(args);
+    if (cmd == "retry") return poreflow::cli::retryCommand(args);
     if (cmd == "--version" || cmd == "version") {
       std::printf("poreflow %s\n", poreflow::engine::experiment::poreflowVersion());
       return 0;

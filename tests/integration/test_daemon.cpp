@@ -302,3 +302,48 @@ TEST(Daemon, SurvivesSigkillAndStoresEveryResultOnce) {
   EXPECT_EQ(check.getText(0), "ok");
   fs::remove_all(data.parent_path());
 }
+
+// The CLI's daemon commands against a real daemon: tables for a person, JSON for a script, and
+// exit status 2 when the daemon refuses, 1 when there is none.
+TEST(Daemon, TheCliSubmitsWatchesAndQueries) {
+  const fs::path root = scratch();
+  DaemonProcess d(root / "data");
+  const std::string url = " --url http://127.0.0.1:" + std::to_string(d.port());
+  auto run = [&](const std::string& args) {
+    const std::string cmd = std::string(POREFLOW_BINARY) + " " + args + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    std::string out;
+    char buf[4096];
+    while (std::size_t k = std::fread(buf, 1, sizeof buf, p)) out.append(buf, k);
+    const int status = pclose(p);
+    return std::make_pair(WEXITSTATUS(status), out);
+  };
+  std::ofstream(root / "sweep.json") << sweep("cli", {2.0}).dump();
+  auto [dry_status, dry] = run("submit " + (root / "sweep.json").string() + " --dry-run" + url);
+  EXPECT_EQ(dry_status, 0) << dry;
+  EXPECT_NE(dry.find("dry run: 1 jobs"), std::string::npos) << dry;
+  auto [submit_status, submitted] = run("submit " + (root / "sweep.json").string() + url + " --json");
+  ASSERT_EQ(submit_status, 0) << submitted;
+  const json s = json::parse(submitted);
+  const std::int64_t job = s["job_ids"][0];
+  ASSERT_TRUE(waitFor([&] { return jobState(d, job) == "done"; }, 120)) << d.log();
+  auto [status_status, table] = run("status " + std::to_string(s["sweep_id"].get<std::int64_t>()) + url);
+  EXPECT_EQ(status_status, 0);
+  EXPECT_NE(table.find("clogged"), std::string::npos) << table;
+  auto [diagram_status, diagram] = run("diagram --x D_over_dp --y mu_s" + url + " --json");
+  ASSERT_EQ(diagram_status, 0) << diagram;
+  EXPECT_EQ(json::parse(diagram), body(d.client().Get("/api/v1/phase-diagram?x=D_over_dp&y=mu_s")));
+  auto [table_status, grid] = run("diagram" + url);
+  EXPECT_EQ(table_status, 0);
+  EXPECT_NE(grid.find("phase diagram, D_over_dp across, mu_s down"), std::string::npos) << grid;
+  EXPECT_EQ(run("froude" + url).first, 0);
+  // Refused by the daemon (a done job cannot be retried; a bad axis): 2, with its message.
+  auto [retry_status, retried] = run("retry " + std::to_string(job) + url);
+  EXPECT_EQ(retry_status, 2);
+  EXPECT_NE(retried.find("is not failed, lost or cancelled"), std::string::npos) << retried;
+  EXPECT_EQ(run("diagram --x foo" + url).first, 2);
+  EXPECT_EQ(run("status --url http://127.0.0.1:1").first, 1);
+  EXPECT_EQ(run("submit --help").first, 0);
+  EXPECT_EQ(d.kill(SIGTERM), 0);
+  fs::remove_all(root);
+}

@@ -361,7 +361,7 @@ TEST(Cli, RunRefusesABusyOrForeignJobDirectoryAndChangesNothing) {
 
 // Every command answers --help on stdout with its usage and status 0, and names its units.
 TEST(Cli, EveryCommandHasHelp) {
-  for (const char* command : {"sim", "bench", "frame", "run", "clogstats"}) {
+  for (const char* command : {"sim", "bench", "frame", "run", "clogstats", "submit", "status", "diagram", "froude", "cancel", "retry"}) {
     const Result r = run(std::string(command) + " --help");
     EXPECT_EQ(r.status, 0) << command << ": " << r.out;
     EXPECT_EQ(r.out.rfind(std::string("usage: poreflow ") + command, 0), 0u) << r.out;
