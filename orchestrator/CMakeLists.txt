@@ -21,7 +21,7 @@ add_library(poreflow_store STATIC store/Database.cpp store/Migrations.cpp ${CMAK
 target_include_directories(poreflow_store PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(poreflow_store PUBLIC SQLite::SQLite3)
 
-add_library(poreflow_queue STATIC queue/JobQueue.cpp)
+add_library(poreflow_queue STATIC queue/JobQueue.cpp queue/EventHub.cpp)
 target_link_libraries(poreflow_queue PUBLIC poreflow_store nlohmann_json::nlohmann_json)
 
 add_library(poreflow_workers STATIC workers/WorkerPool.cpp)
@@ -30,7 +30,7 @@ target_link_libraries(poreflow_workers PUBLIC poreflow_queue poreflow_jobdir por
 add_library(poreflow_diagram STATIC diagram/PhaseDiagram.cpp)
 target_link_libraries(poreflow_diagram PUBLIC poreflow_store poreflow_stats)
 
-add_library(poreflow_api STATIC api/Routes.cpp api/StudyReader.cpp api/SweepRequest.cpp)
+add_library(poreflow_api STATIC api/Metrics.cpp api/Routes.cpp api/StudyReader.cpp api/SweepRequest.cpp)
 target_link_libraries(poreflow_api PUBLIC poreflow_workers poreflow_queue poreflow_diagram poreflow_io PkgConfig::HTTPLIB)
 
 add_library(poreflow_client STATIC client/DaemonClient.cpp)

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <chrono>
 #include <memory>
 #include <set>
 #include <sstream>
@@ -13,6 +14,7 @@
 #include "engine/core/Error.hpp"
 #include "engine/experiment/Experiment.hpp"
 #include "engine/io/JsonInput.hpp"
+#include "orchestrator/api/Metrics.hpp"
 #include "orchestrator/api/StudyReader.hpp"
 #include "orchestrator/api/SweepRequest.hpp"
 #include "orchestrator/diagram/PhaseDiagram.hpp"
@@ -259,7 +261,54 @@ void diagramRoutes(httplib::Server& server, const Services& s) {
   }));
 }
 
+/// GET /events: server-sent events, one "data: {json}" per change, from the one after ?after=N
+/// (or from now); a comment every 15 s keeps proxies from closing an idle stream.
+void eventRoutes(httplib::Server& server, const Services& s) {
+  server.Get("/api/v1/events", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
+    onlyParams(req, {"after"});
+    queue::EventHub& hub = s.queue->events();
+    const auto start = static_cast<std::uint64_t>(queryInt(req, "after", static_cast<std::int64_t>(hub.last()), 0, INT64_MAX));
+    auto seen = std::make_shared<std::uint64_t>(start);
+    res.set_header("Cache-Control", "no-cache");
+    res.set_chunked_content_provider("text/event-stream", [&hub, seen](std::size_t, httplib::DataSink& sink) {
+      const auto events = hub.after(*seen, 15.0);
+      if (hub.closed()) return false;
+      std::string text = events.empty() ? ": keep-alive\n\n" : "";
+      for (const auto& e : events) {
+        *seen = e["seq"].get<std::uint64_t>();
+        text += "id: " + std::to_string(*seen) + "\nevent: " + e["type"].get<std::string>() + "\ndata: " + e.dump() + "\n\n";
+      }
+      return sink.write(text.data(), text.size());
+    });
+  }));
+}
+
+/// GET /metrics: Prometheus text of the jobs by state, the queue depth, the running jobs'
+/// particle-steps per second, and the requests' counts and latencies.
+void metricsRoute(httplib::Server& server, const Services& s) {
+  server.Get("/api/v1/metrics", guarded(s, false, [&s](const httplib::Request&, httplib::Response& res) {
+    store::Database& db = reader(s.database_path);
+    const json counts = StudyReader(db).stateCounts();
+    std::string text = "# HELP poreflow_jobs Jobs by state.\n# TYPE poreflow_jobs gauge\n";
+    for (const auto& [state, n] : counts.items())
+      text += "poreflow_jobs{state=\"" + state + "\"} " + std::to_string(n.get<std::int64_t>()) + "\n";
+    text += "# HELP poreflow_queue_depth Jobs waiting for a worker (queued or lost).\n# TYPE poreflow_queue_depth gauge\n";
+    text += "poreflow_queue_depth " + std::to_string(counts["queued"].get<std::int64_t>() + counts["lost"].get<std::int64_t>()) + "\n";
+    auto q = db.prepare("SELECT COALESCE(SUM(json_extract(progress, '$.particle_steps_per_s')), 0) FROM jobs WHERE state = 'running'");
+    q.step();
+    text += "# HELP poreflow_running_particle_steps_per_second The running jobs' engine speed.\n"
+            "# TYPE poreflow_running_particle_steps_per_second gauge\n";
+    text += "poreflow_running_particle_steps_per_second " + std::to_string(q.getDouble(0)) + "\n";
+    q.run();
+    if (s.metrics) text += s.metrics->text();
+    res.status = 200;
+    res.set_content(text, "text/plain; version=0.0.4");
+  }));
+}
+
 }  // namespace
+
+void closeEventStreams(const Services& s) { s.queue->events().close(); }
 
 void registerRoutes(httplib::Server& server, const Services& s) {
   server.set_payload_max_length(kMaxBodyBytes);
@@ -273,6 +322,20 @@ void registerRoutes(httplib::Server& server, const Services& s) {
   sweepRoutes(server, s);
   jobRoutes(server, s);
   if (s.diagram) diagramRoutes(server, s);
+  eventRoutes(server, s);
+  metricsRoute(server, s);
+  if (s.metrics) {
+    // The start of each request, kept per server thread, for the latency the logger records.
+    static thread_local std::chrono::steady_clock::time_point started;
+    server.set_pre_routing_handler([](const httplib::Request&, httplib::Response&) {
+      started = std::chrono::steady_clock::now();
+      return httplib::Server::HandlerResponse::Unhandled;
+    });
+    server.set_logger([&s](const httplib::Request& req, const httplib::Response& res) {
+      s.metrics->record(req.method, req.path, res.status,
+                        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+    });
+  }
   server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
     std::string what = "internal error";
     try {

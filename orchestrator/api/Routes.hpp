@@ -24,10 +24,13 @@ namespace poreflow::api {
 
 inline constexpr std::size_t kMaxBodyBytes = 1 << 20;
 
+class Metrics;
+
 struct Services {
   queue::JobQueue* queue = nullptr;
   workers::WorkerPool* pool = nullptr;  ///< woken on submit and retry; may be null
   diagram::PhaseDiagram* diagram = nullptr;
+  Metrics* metrics = nullptr;           ///< request counts and latencies; may be null
   std::filesystem::path data_dir;
   std::string database_path;            ///< readers open it read-only, one connection per thread
   std::string token;                    ///< empty: no token needed
@@ -35,5 +38,8 @@ struct Services {
 };
 
 void registerRoutes(httplib::Server& server, const Services& services);
+
+/// Ends every open event stream (call before Server::stop()).
+void closeEventStreams(const Services& services);
 
 }  // namespace poreflow::api

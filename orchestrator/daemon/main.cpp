@@ -18,6 +18,7 @@
 
 #include "engine/core/Error.hpp"
 #include "engine/core/ThreadPool.hpp"
+#include "orchestrator/api/Metrics.hpp"
 #include "orchestrator/api/Routes.hpp"
 #include "orchestrator/cli/Options.hpp"
 #include "orchestrator/diagram/PhaseDiagram.hpp"
@@ -32,7 +33,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: poreflowd [--listen HOST:PORT] [--data DIR] [--workers N] [--threads-per-job T] [--token T]\n"
-    "                 [--checkpoint-every S]\n"
+    "                 [--checkpoint-every S] [--progress-every S]\n"
     "The study service: a SQLite queue of jobs in DIR/poreflow.sqlite (default ./data), run on N\n"
     "worker threads (default: one per CPU this process may use) of T engine threads each\n"
     "(N x T <= the CPUs), and the HTTP/JSON API under /api/v1 on HOST:PORT (default\n"
@@ -40,7 +41,8 @@ constexpr const char* kUsage =
     "With --token (or the environment's POREFLOW_TOKEN), every POST needs\n"
     "Authorization: Bearer <token>. SIGTERM or SIGINT checkpoints the running jobs, returns them\n"
     "to the queue and exits 0. Running jobs checkpoint every S wall seconds (default 60); a\n"
-    "daemon killed outright resumes them from there when it starts again.\n"
+    "daemon killed outright resumes them from there when it starts again. Their progress (and\n"
+    "heartbeat) is stored every --progress-every wall seconds (default 2).\n"
     "Exit status: 0 stopped cleanly; 1 the store failed; 2 bad usage, or DIR in use by another poreflowd.\n";
 
 std::atomic<bool> g_stop{false};
@@ -74,7 +76,11 @@ Config parseArgs(int argc, char** argv) {
     else if (a == "--threads-per-job")
       c.pool.threads_per_job = static_cast<int>(cli::integerOption(a, cli::optionValue(args, k)));
     else if (a == "--token") c.token = cli::optionValue(args, k);
-    else if (a == "--checkpoint-every") {
+    else if (a == "--progress-every") {
+      c.pool.heartbeat_every_s = cli::numberOption(a, cli::optionValue(args, k));
+      if (c.pool.heartbeat_every_s <= 0 || c.pool.heartbeat_every_s > 60)
+        throw engine::InputError("--progress-every must lie in (0, 60] (seconds)");
+    } else if (a == "--checkpoint-every") {
       c.pool.checkpoint_every_s = cli::numberOption(a, cli::optionValue(args, k));
       if (c.pool.checkpoint_every_s <= 0) throw engine::InputError("--checkpoint-every must be > 0 (seconds)");
     }
@@ -113,7 +119,11 @@ int serve(const Config& c) {
 
   httplib::Server server;
   diagram::PhaseDiagram diagram(c.data_dir);
-  api::Services services{&queue, &pool, &diagram, c.data_dir, db_path, c.token, c.pool.workers, c.pool.threads_per_job};
+  api::Metrics metrics;
+  api::Services services{&queue, &pool, &diagram, &metrics, c.data_dir, db_path, c.token, c.pool.workers,
+                         c.pool.threads_per_job};
+  // Event streams hold a thread each: room for them beside the requests.
+  server.new_task_queue = [] { return new httplib::ThreadPool(32); };
   api::registerRoutes(server, services);
   const int port = c.port == 0 ? server.bind_to_any_port(c.host) : (server.bind_to_port(c.host, c.port) ? c.port : -1);
   if (port < 0) throw engine::InputError("cannot listen on " + c.host + ":" + std::to_string(c.port));
@@ -124,6 +134,7 @@ int serve(const Config& c) {
   std::thread http([&] { server.listen_after_bind(); });
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   std::fputs("poreflowd: stopping: checkpointing the running jobs\n", stderr);
+  api::closeEventStreams(services);
   server.stop();
   http.join();
   pool.stop();

@@ -40,6 +40,10 @@ ResultRow ResultRow::fromDocument(const json& r) {
 JobQueue::JobQueue(store::Database& writer, std::string boot_id, Clock clock)
     : m_db(writer), m_boot_id(std::move(boot_id)), m_clock(std::move(clock)) {}
 
+void JobQueue::publishState(std::int64_t job_id, const char* state) {
+  m_events.publish({{"type", "job"}, {"job_id", job_id}, {"state", state}});
+}
+
 Submitted JobQueue::submit(const Submission& s) {
   std::lock_guard lock(m_mutex);
   Transaction tx(m_db);
@@ -80,6 +84,7 @@ Submitted JobQueue::submit(const Submission& s) {
     out.job_ids.push_back(id);
   }
   tx.commit();
+  m_events.publish({{"type", "sweep"}, {"sweep_id", out.sweep_id}, {"job_ids", out.job_ids}});
   return out;
 }
 
@@ -105,6 +110,7 @@ std::optional<Lease> JobQueue::claim(const std::string& worker, double lease_s) 
     m_db.prepare("UPDATE jobs SET fresh_requested = 0, checkpoint_path = NULL, sim_time_s = NULL WHERE id = ?")
         .bind(1, lease.job_id).run();
   tx.commit();
+  publishState(lease.job_id, "running");
   return lease;
 }
 
@@ -121,6 +127,7 @@ LeaseStatus JobQueue::heartbeat(const Lease& lease, const json& progress, double
   const bool cancel = beat.getInt(0) != 0;
   beat.run();
   tx.commit();
+  m_events.publish({{"type", "job"}, {"job_id", lease.job_id}, {"state", "running"}, {"progress", progress}});
   return cancel ? LeaseStatus::CancelRequested : LeaseStatus::Held;
 }
 
@@ -157,6 +164,7 @@ bool JobQueue::complete(const Lease& lease, const ResultRow& r) {
                  "finished_at = ? WHERE id = ?")
         .bind(1, now).bind(2, lease.job_id).run();
   tx.commit();
+  if (stored) publishState(lease.job_id, "done");
   return stored;
 }
 
@@ -167,7 +175,9 @@ void JobQueue::fail(const Lease& lease, const std::string& error) {
   m_db.prepare("UPDATE jobs SET state = 'failed', error = ?, lease_owner = NULL, lease_expires_at = NULL, "
                "finished_at = ? WHERE id = ? AND state = 'running'")
       .bind(1, error).bind(2, m_clock()).bind(3, lease.job_id).run();
+  const bool changed = m_db.changes() > 0;
   tx.commit();
+  if (changed) publishState(lease.job_id, "failed");
 }
 
 void JobQueue::stopped(const Lease& lease, std::optional<double> sim_time_s) {
@@ -183,6 +193,7 @@ void JobQueue::stopped(const Lease& lease, std::optional<double> sim_time_s) {
     m_db.prepare("UPDATE jobs SET state = ?, lease_owner = NULL, lease_expires_at = NULL WHERE id = ?")
         .bind(1, cancelled ? "cancelled" : "queued").bind(2, lease.job_id).run();
   tx.commit();
+  if (running) publishState(lease.job_id, cancelled ? "cancelled" : "queued");
 }
 
 int JobQueue::requeueLost() {
@@ -197,6 +208,7 @@ int JobQueue::requeueLost() {
       .bind(1, m_boot_id).bind(2, now).run();
   const int n = m_db.changes();
   tx.commit();
+  if (n > 0) m_events.publish({{"type", "lost"}, {"jobs", n}});
   return n;
 }
 
@@ -205,10 +217,12 @@ bool JobQueue::cancel(std::int64_t job_id) {
   Transaction tx(m_db);
   m_db.prepare("UPDATE jobs SET state = 'cancelled', finished_at = ?2 WHERE id = ?1 AND state IN ('queued', 'lost')")
       .bind(1, job_id).bind(2, m_clock()).run();
-  int n = m_db.changes();
+  const int now_cancelled = m_db.changes();
+  int n = now_cancelled;
   m_db.prepare("UPDATE jobs SET cancel_requested = 1 WHERE id = ? AND state = 'running'").bind(1, job_id).run();
   n += m_db.changes();
   tx.commit();
+  if (now_cancelled) publishState(job_id, "cancelled");
   return n > 0;
 }
 
@@ -233,6 +247,7 @@ bool JobQueue::retry(std::int64_t job_id, bool fresh) {
       .bind(1, job_id).bind(2, fresh ? 1 : 0).run();
   const bool changed = m_db.changes() > 0;
   tx.commit();
+  if (changed) publishState(job_id, "queued");
   return changed;
 }
 

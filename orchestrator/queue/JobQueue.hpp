@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "orchestrator/queue/EventHub.hpp"
 #include "orchestrator/store/Database.hpp"
 
 namespace poreflow::queue {
@@ -79,6 +80,10 @@ class JobQueue {
   /// identifies this daemon run.
   JobQueue(store::Database& writer, std::string boot_id, Clock clock = systemSeconds);
 
+  /// Every committed change of a job's state or progress is published here:
+  /// {"type": "job", "job_id", "state", ["progress"]} and {"type": "sweep", "sweep_id", "job_ids"}.
+  EventHub& events() { return m_events; }
+
   const std::string& bootId() const { return m_boot_id; }
 
   /// Stores the sweep and its points in one transaction: new points are queued; points
@@ -122,7 +127,10 @@ class JobQueue {
   void endAttempt(const Lease& lease, const char* outcome, std::optional<double> sim_time_s,
                   const std::optional<std::string>& error);
 
+  void publishState(std::int64_t job_id, const char* state);
+
   store::Database& m_db;
+  EventHub m_events;
   std::string m_boot_id;
   Clock m_clock;
   std::mutex m_mutex;  ///< the connection is used by one thread at a time

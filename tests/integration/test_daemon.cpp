@@ -6,7 +6,9 @@
 #include <netinet/in.h>
 #include <arpa/inet.h>
 
+#include <atomic>
 #include <functional>
+#include <mutex>
 #include <random>
 #include <set>
 
@@ -56,7 +58,7 @@ std::string jobState(const DaemonProcess& d, std::int64_t id) { return body(d.cl
 
 TEST(Daemon, ASweepRunsToResultsWithProgressOnTheWay) {
   const fs::path data = scratch() / "data";
-  DaemonProcess d(data);
+  DaemonProcess d(data, {"--progress-every", "0.1"});
   auto c = d.client();
   // The dry run says what it would cost and stores nothing.
   json dry = sweep("tiny", {2.0, 2.2});
@@ -346,4 +348,63 @@ TEST(Daemon, TheCliSubmitsWatchesAndQueries) {
   EXPECT_EQ(run("submit --help").first, 0);
   EXPECT_EQ(d.kill(SIGTERM), 0);
   fs::remove_all(root);
+}
+
+// GET /events streams each change of a job (server-sent events, numbered), from its sweep's
+// submission to its result; GET /metrics counts the jobs, the queue and the requests.
+TEST(Daemon, EventsStreamEveryChangeAndMetricsCountThem) {
+  const fs::path data = scratch() / "data";
+  DaemonProcess d(data);
+  std::mutex m;
+  std::vector<json> events;
+  std::string pending;
+  std::atomic<bool> done{false};
+  std::thread listener([&] {
+    auto c = d.client();
+    c.Get("/api/v1/events?after=0", [&](const char* bytes, std::size_t n) {
+      pending.append(bytes, n);
+      for (auto end = pending.find("\n\n"); end != std::string::npos; end = pending.find("\n\n")) {
+        const std::string block = pending.substr(0, end);
+        pending.erase(0, end + 2);
+        const auto at = block.find("data: ");
+        if (at == std::string::npos) continue;
+        const json e = json::parse(block.substr(at + 6));
+        std::lock_guard lock(m);
+        events.push_back(e);
+        if (e["type"] == "job" && e["state"] == "done") done = true;
+      }
+      return !done.load();
+    });
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  auto c = d.client();
+  const json s = body(c.Post("/api/v1/sweeps", sweep("events", {2.0}).dump(), "application/json"));
+  ASSERT_TRUE(waitFor([&] { return done.load(); }, 120)) << d.log();
+  listener.join();
+  std::lock_guard lock(m);
+  ASSERT_GE(events.size(), 3u);
+  EXPECT_EQ(events.front()["type"], "sweep");
+  EXPECT_EQ(events.front()["sweep_id"], s["sweep_id"]);
+  bool progress = false;
+  for (std::size_t k = 1; k < events.size(); ++k) {
+    EXPECT_GT(events[k]["seq"].get<std::uint64_t>(), events[k - 1]["seq"].get<std::uint64_t>());
+    progress = progress || events[k].contains("progress");
+  }
+  EXPECT_TRUE(progress);
+  EXPECT_EQ(events.back()["state"], "done");
+  EXPECT_EQ(events.back()["job_id"], s["job_ids"][0]);
+
+  for (int k = 0; k < 3; ++k) c.Get("/api/v1/jobs/" + std::to_string(s["job_ids"][0].get<std::int64_t>()));
+  const auto r = c.Get("/api/v1/metrics");
+  ASSERT_EQ(r->status, 200);
+  const std::string& text = r->body;
+  EXPECT_NE(text.find("poreflow_jobs{state=\"done\"} 1"), std::string::npos) << text;
+  EXPECT_NE(text.find("poreflow_queue_depth 0"), std::string::npos) << text;
+  EXPECT_NE(text.find("poreflow_http_requests_total{method=\"GET\",route=\"/api/v1/jobs/{id}\",status=\"200\"} 3"),
+            std::string::npos) << text;
+  EXPECT_NE(text.find("poreflow_http_request_duration_seconds_bucket{route=\"/api/v1/jobs/{id}\",le=\"+Inf\"} 3"),
+            std::string::npos) << text;
+  EXPECT_NE(text.find("poreflow_running_particle_steps_per_second"), std::string::npos);
+  EXPECT_EQ(d.kill(SIGTERM), 0);
+  fs::remove_all(data.parent_path());
 }

@@ -1,0 +1,61 @@
+#include "orchestrator/api/Metrics.hpp"
+
+#include <cctype>
+#include <cstdio>
+#include <sstream>
+
+namespace poreflow::api {
+
+std::string Metrics::routeOf(const std::string& path) {
+  if (!path.starts_with("/api/v1/")) return "other";
+  std::string out;
+  for (std::size_t k = 0; k < path.size();) {
+    if (std::isdigit(static_cast<unsigned char>(path[k])) && k > 0 && path[k - 1] == '/') {
+      while (k < path.size() && std::isdigit(static_cast<unsigned char>(path[k]))) ++k;
+      out += "{id}";
+    } else {
+      out += path[k++];
+    }
+  }
+  return out.size() > 64 ? "other" : out;
+}
+
+void Metrics::record(const std::string& method, const std::string& path, int status, double seconds) {
+  // An unknown route is one label, so that scanning paths cannot grow the table without end.
+  const std::string route = status == 404 && !path.starts_with("/api/v1/jobs/") && !path.starts_with("/api/v1/sweeps/")
+                                ? "other"
+                                : routeOf(path);
+  std::lock_guard lock(m_mutex);
+  ++m_requests[{method, route, status}];
+  Histogram& h = m_latency[route];
+  for (std::size_t b = 0; b < kBuckets.size(); ++b)
+    if (seconds <= kBuckets[b]) ++h.buckets[b];
+  ++h.count;
+  h.sum += seconds;
+}
+
+std::string Metrics::text() const {
+  std::lock_guard lock(m_mutex);
+  std::ostringstream out;
+  out << "# HELP poreflow_http_requests_total HTTP requests by method, route and status.\n"
+      << "# TYPE poreflow_http_requests_total counter\n";
+  for (const auto& [key, n] : m_requests)
+    out << "poreflow_http_requests_total{method=\"" << std::get<0>(key) << "\",route=\"" << std::get<1>(key)
+        << "\",status=\"" << std::get<2>(key) << "\"} " << n << "\n";
+  out << "# HELP poreflow_http_request_duration_seconds Time to answer a request, by route.\n"
+      << "# TYPE poreflow_http_request_duration_seconds histogram\n";
+  for (const auto& [route, h] : m_latency) {
+    for (std::size_t b = 0; b < kBuckets.size(); ++b) {
+      char le[32];
+      std::snprintf(le, sizeof le, "%g", kBuckets[b]);
+      out << "poreflow_http_request_duration_seconds_bucket{route=\"" << route << "\",le=\"" << le << "\"} "
+          << h.buckets[b] << "\n";
+    }
+    out << "poreflow_http_request_duration_seconds_bucket{route=\"" << route << "\",le=\"+Inf\"} " << h.count << "\n"
+        << "poreflow_http_request_duration_seconds_sum{route=\"" << route << "\"} " << h.sum << "\n"
+        << "poreflow_http_request_duration_seconds_count{route=\"" << route << "\"} " << h.count << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace poreflow::api
