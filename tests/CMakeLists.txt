@@ -73,3 +73,10 @@ add_dependencies(test_daemon poreflowd poreflow)
 # The phase diagram's pooled clog statistics and the Eq. 2 fit (engine/stats).
 poreflow_test(test_diagram_stats unit unit/test_diagram_stats.cpp)
 target_link_libraries(test_diagram_stats PRIVATE poreflow_stats)
+
+# poreflowd under concurrent clients while its worker simulates.
+poreflow_test(test_daemon_load validation integration/test_daemon_load.cpp)
+target_link_libraries(test_daemon_load PRIVATE poreflow_store PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+target_compile_definitions(test_daemon_load PRIVATE POREFLOWD_BINARY="$<TARGET_FILE:poreflowd>")
+target_include_directories(test_daemon_load PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(test_daemon_load poreflowd)

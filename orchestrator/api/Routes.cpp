@@ -248,7 +248,8 @@ void diagramRoutes(httplib::Server& server, const Services& s) {
       q.fixed[axis] = value ? *value : *fallback;
     }
     if (req.has_param("sweep")) q.sweep_id = queryInt(req, "sweep", 0, 1, INT64_MAX);
-    reply(res, 200, s.diagram->diagram(reader(s.database_path), q));
+    res.status = 200;
+    res.set_content(s.diagram->diagram(reader(s.database_path), q, s.queue->stateVersion()), "application/json");
   }));
   server.Get("/api/v1/froude", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
     onlyParams(req, {"mu_s", "e", "Lx_mm", "sweep"});
@@ -313,6 +314,7 @@ void closeEventStreams(const Services& s) { s.queue->events().close(); }
 void registerRoutes(httplib::Server& server, const Services& s) {
   server.set_payload_max_length(kMaxBodyBytes);
   server.set_read_timeout(10, 0);  // a half-sent request gives up its thread after 10 s
+  server.set_tcp_nodelay(true);    // else Nagle and delayed ACKs add ~40 ms to each answer
   server.Get("/api/v1/healthz", guarded(s, false, [&s](const httplib::Request&, httplib::Response& res) {
     reply(res, 200, {{"status", "ok"},
                      {"version", engine::experiment::poreflowVersion()},

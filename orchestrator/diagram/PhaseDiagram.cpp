@@ -19,9 +19,14 @@ constexpr double kSame = 1e-9;
 
 json opt(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
 
+/// A fixed axis as a range the axis's index can serve: value +- 1e-9 max(1, |value|).
 std::string axisFilter(const std::string& column, int param) {
-  return " AND ABS(j." + column + " - ?" + std::to_string(param) + ") <= 1e-9 * MAX(1.0, ABS(?" +
-         std::to_string(param) + "))";
+  return " AND j." + column + " BETWEEN ?" + std::to_string(param) + " AND ?" + std::to_string(param + 1);
+}
+
+void bindAxis(store::Statement& stmt, int param, double value) {
+  const double tolerance = kSame * std::max(1.0, std::abs(value));
+  stmt.bind(param, value - tolerance).bind(param + 1, value + tolerance);
 }
 }  // namespace
 
@@ -47,23 +52,44 @@ ReplicaClogs PhaseDiagram::replicaClogs(std::int64_t job_id, const std::string& 
   return m_replicas[job_id] = std::move(r);
 }
 
-const PooledClogs& PhaseDiagram::pooled(const std::vector<std::int64_t>& ids, const std::vector<std::string>& paths) {
+PooledClogs PhaseDiagram::pooled(const std::vector<std::int64_t>& ids, const std::vector<std::string>& paths) {
+  std::lock_guard lock(m_mutex);
   if (const auto it = m_cells.find(ids); it != m_cells.end()) return it->second;
   std::vector<ReplicaClogs> reps;
   for (std::size_t k = 0; k < ids.size(); ++k) reps.push_back(replicaClogs(ids[k], paths[k]));
   return m_cells[ids] = poolReplicas(reps);
 }
 
-json PhaseDiagram::diagram(store::Database& db, const DiagramQuery& q) {
+std::string PhaseDiagram::diagram(store::Database& db, const DiagramQuery& q, std::uint64_t version) {
+  std::string key = q.x + "|" + q.y + "|" + (q.sweep_id ? std::to_string(*q.sweep_id) : "");
+  for (const auto& [axis, value] : q.fixed) key += "|" + axis + "=" + json(value).dump();
+  // One assembly at a time: when the store moves, the requests that arrive meanwhile wait for
+  // that one answer instead of each building their own on the same cores.
+  std::lock_guard lock(m_answers_mutex);
+  if (const auto it = m_answers.find(key); it != m_answers.end() && it->second.first == version)
+    return it->second.second;
+  std::string answer = assemble(db, q).dump();
+  if (m_answers.size() >= 64) m_answers.clear();  // a bound; the common queries come back at once
+  m_answers[key] = {version, answer};
+  return answer;
+}
+
+json PhaseDiagram::assemble(store::Database& db, const DiagramQuery& q) {
   std::string sql = "SELECT j.id, j." + q.x + ", j." + q.y + ", j.state, r.result_path, r.Fr_m FROM jobs j "
                     "LEFT JOIN results r ON r.job_id = j.id WHERE 1";
   int param = 1;
-  for (const auto& [axis, value] : q.fixed) sql += axisFilter(axis, param++);
+  for (const auto& [axis, value] : q.fixed) {
+    sql += axisFilter(axis, param);
+    param += 2;
+  }
   if (q.sweep_id) sql += " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?" + std::to_string(param) + ")";
   sql += " ORDER BY j." + q.x + ", j." + q.y + ", j.id";
   auto stmt = db.prepare(sql);
   param = 1;
-  for (const auto& [axis, value] : q.fixed) stmt.bind(param++, value);
+  for (const auto& [axis, value] : q.fixed) {
+    bindAxis(stmt, param, value);
+    param += 2;
+  }
   if (q.sweep_id) stmt.bind(param, *q.sweep_id);
 
   struct Cell {
@@ -90,7 +116,6 @@ json PhaseDiagram::diagram(store::Database& db, const DiagramQuery& q) {
     }
   }
   json out_cells = json::array();
-  std::lock_guard lock(m_mutex);
   for (const Cell& c : cells) {
     json cell = {{q.x, c.x}, {q.y, c.y}, {"jobs", c.all.size()}, {"replicas", c.done.size()},
                  {"pending", c.all.size() - c.done.size() - static_cast<std::size_t>(c.failed)},
@@ -103,7 +128,7 @@ json PhaseDiagram::diagram(store::Database& db, const DiagramQuery& q) {
                    {"alpha", nullptr}, {"alpha_ci", nullptr}, {"p_alpha_gt_1", nullptr}, {"state_certain", false},
                    {"n_clogs", 0}, {"mean_avalanche_size", nullptr}});
     } else {
-      const PooledClogs& p = pooled(c.done, c.paths);
+      const PooledClogs p = pooled(c.done, c.paths);
       cell.update({{"state", toString(p.state)},
                    {"alpha", p.tail.fit ? json(p.tail.fit->alpha) : json(nullptr)},
                    {"alpha_ci", p.tail.alpha_ci ? json(*p.tail.alpha_ci) : json(nullptr)},
@@ -127,12 +152,18 @@ json PhaseDiagram::froude(store::Database& db, const FroudeQuery& q) {
   if (q.e) filters.emplace_back("e", *q.e);
   if (q.Lx_mm) filters.emplace_back("Lx_mm", *q.Lx_mm);
   int param = 1;
-  for (const auto& [axis, value] : filters) sql += axisFilter(axis, param++);
+  for (const auto& [axis, value] : filters) {
+    sql += axisFilter(axis, param);
+    param += 2;
+  }
   if (q.sweep_id) sql += " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?" + std::to_string(param) + ")";
   sql += " ORDER BY j.mu_s, j.D_over_dp, j.id";
   auto stmt = db.prepare(sql);
   param = 1;
-  for (const auto& [axis, value] : filters) stmt.bind(param++, value);
+  for (const auto& [axis, value] : filters) {
+    bindAxis(stmt, param, value);
+    param += 2;
+  }
   if (q.sweep_id) stmt.bind(param, *q.sweep_id);
   json points = json::array();
   std::vector<FroudePoint> fit_points;

@@ -42,17 +42,24 @@ class PhaseDiagram {
   /// {"x", "y", "fixed", "cells": [{x, y, "state", "alpha", "alpha_ci", "p_alpha_gt_1",
   /// "state_certain", "n_clogs", "replicas", "jobs", "pending", "mean_avalanche_size", "Fr_m",
   /// "job_ids"}]}; "state" is "pending" for a cell with jobs but no result yet.
-  nlohmann::json diagram(store::Database& reader, const DiagramQuery& q);
+  /// The answer as JSON text. `version` is the store's state version
+  /// (queue::JobQueue::stateVersion()): an answer is kept and served again until it changes.
+  std::string diagram(store::Database& reader, const DiagramQuery& q, std::uint64_t version);
   /// {"points": [{D_over_dp, mu_s, e, Lx_mm, Fr_m, job_id}], "fit": {...} or null, "paper": {...}}
   nlohmann::json froude(store::Database& reader, const FroudeQuery& q);
 
  private:
   engine::experiment::ReplicaClogs replicaClogs(std::int64_t job_id, const std::string& result_path);
-  const engine::experiment::PooledClogs& pooled(const std::vector<std::int64_t>& job_ids,
-                                                 const std::vector<std::string>& paths);
+  /// The cell's pooled statistics, computed once per set of jobs (under m_mutex).
+  engine::experiment::PooledClogs pooled(const std::vector<std::int64_t>& job_ids,
+                                         const std::vector<std::string>& paths);
+
+  nlohmann::json assemble(store::Database& reader, const DiagramQuery& q);
 
   std::filesystem::path m_data_dir;
   std::mutex m_mutex;
+  std::mutex m_answers_mutex;
+  std::map<std::string, std::pair<std::uint64_t, std::string>> m_answers;  ///< by query
   std::map<std::int64_t, engine::experiment::ReplicaClogs> m_replicas;
   std::map<std::vector<std::int64_t>, engine::experiment::PooledClogs> m_cells;
 };

@@ -41,6 +41,7 @@ JobQueue::JobQueue(store::Database& writer, std::string boot_id, Clock clock)
     : m_db(writer), m_boot_id(std::move(boot_id)), m_clock(std::move(clock)) {}
 
 void JobQueue::publishState(std::int64_t job_id, const char* state) {
+  ++m_state_version;
   m_events.publish({{"type", "job"}, {"job_id", job_id}, {"state", state}});
 }
 
@@ -84,6 +85,7 @@ Submitted JobQueue::submit(const Submission& s) {
     out.job_ids.push_back(id);
   }
   tx.commit();
+  ++m_state_version;
   m_events.publish({{"type", "sweep"}, {"sweep_id", out.sweep_id}, {"job_ids", out.job_ids}});
   return out;
 }
@@ -208,7 +210,10 @@ int JobQueue::requeueLost() {
       .bind(1, m_boot_id).bind(2, now).run();
   const int n = m_db.changes();
   tx.commit();
-  if (n > 0) m_events.publish({{"type", "lost"}, {"jobs", n}});
+  if (n > 0) {
+    ++m_state_version;
+    m_events.publish({{"type", "lost"}, {"jobs", n}});
+  }
   return n;
 }
 

@@ -12,6 +12,7 @@
 /// Every change is one IMMEDIATE transaction on the writer connection; a claim is one UPDATE
 /// ... RETURNING, so no job is ever leased twice. A result is stored once (results is keyed by
 /// job): a late result of a job already requeued and finished elsewhere is ignored.
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <mutex>
@@ -83,6 +84,9 @@ class JobQueue {
   /// Every committed change of a job's state or progress is published here:
   /// {"type": "job", "job_id", "state", ["progress"]} and {"type": "sweep", "sweep_id", "job_ids"}.
   EventHub& events() { return m_events; }
+  /// Counts the commits that changed a job's state, a result or a sweep (not progress), so that
+  /// answers built from them (the phase diagram) can be kept until it moves.
+  std::uint64_t stateVersion() const { return m_state_version.load(); }
 
   const std::string& bootId() const { return m_boot_id; }
 
@@ -131,6 +135,7 @@ class JobQueue {
 
   store::Database& m_db;
   EventHub m_events;
+  std::atomic<std::uint64_t> m_state_version{0};
   std::string m_boot_id;
   Clock m_clock;
   std::mutex m_mutex;  ///< the connection is used by one thread at a time

@@ -93,6 +93,9 @@ Database::Database(const std::string& path, Mode mode) : m_path(path) {
     exec("PRAGMA synchronous = NORMAL");  // durable at each WAL checkpoint; atomic always
   } else {
     exec("PRAGMA query_only = ON");
+    // Pages read through a memory map: no read() and copy of each page a query touches again
+    // after a commit (every commit of the writer invalidates a reader's page cache).
+    exec("PRAGMA mmap_size = 268435456");
   }
   exec("PRAGMA foreign_keys = ON");
 }
