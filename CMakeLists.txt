@@ -15,14 +15,22 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(POREFLOW_NATIVE "Compile for this machine's CPU (-march=native)" OFF)
 option(POREFLOW_BUILD_TESTS "Build the test suite" ON)
 option(POREFLOW_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(POREFLOW_TSAN "Build with ThreadSanitizer" OFF)
+# The sanitizer builds (CMakePresets.json) run the unit tier only: the validation tier's physics
+# runs would take hours under them and exercise no code the unit tier does not.
+option(POREFLOW_UNIT_TIER_ONLY "Register only the unit tier's tests" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(POREFLOW_NATIVE)
   add_compile_options(-march=native)
 endif()
 if(POREFLOW_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(POREFLOW_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 find_package(Threads REQUIRED)

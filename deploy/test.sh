@@ -1,15 +1,24 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds (Release) and runs the test suite: unit and validation tiers.
-# The long tier is opt-in: POREFLOW_LONG=1 deploy/test.sh (or ctest -L long in build/).
+# Installs what is missing, builds (Release) and runs the test suite: the unit and validation
+# tiers; then the unit tier again under AddressSanitizer + UBSan and under ThreadSanitizer
+# (CMakePresets.json: asan, tsan; each its own build directory). The long tier is opt-in:
+# POREFLOW_LONG=1 deploy/test.sh (or ctest -L long in build/). POREFLOW_SANITIZERS=0 skips the
+# sanitizer builds (a quicker local run; CI runs them).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/install-deps.sh
 jobs=$(nproc 2>/dev/null || echo 2)
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$jobs"
-cd build
 if [ "${POREFLOW_LONG:-0}" = "1" ]; then
-  ctest --output-on-failure -j"$jobs"
+  (cd build && ctest --output-on-failure -j"$jobs")
 else
-  ctest --output-on-failure -j"$jobs" -LE long
+  (cd build && ctest --output-on-failure -j"$jobs" -LE long)
+fi
+if [ "${POREFLOW_SANITIZERS:-1}" = "1" ]; then
+  for preset in asan tsan; do
+    cmake --preset "$preset"
+    cmake --build --preset "$preset" -j"$jobs"
+    ctest --preset "$preset" -j"$jobs"
+  done
 fi

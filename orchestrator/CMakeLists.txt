@@ -30,7 +30,11 @@ target_link_libraries(poreflow_workers PUBLIC poreflow_queue poreflow_jobdir por
 add_library(poreflow_diagram STATIC diagram/PhaseDiagram.cpp)
 target_link_libraries(poreflow_diagram PUBLIC poreflow_store poreflow_stats)
 
-add_library(poreflow_api STATIC api/Metrics.cpp api/Routes.cpp api/StudyReader.cpp api/SweepRequest.cpp)
+file(READ ${PROJECT_SOURCE_DIR}/schema/sweep.schema.json POREFLOW_SWEEP_SCHEMA)
+configure_file(api/SweepSchema.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/api/SweepSchema.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/schema/sweep.schema.json)
+add_library(poreflow_api STATIC api/Metrics.cpp api/Routes.cpp api/StudyReader.cpp api/SweepRequest.cpp
+            ${CMAKE_CURRENT_BINARY_DIR}/api/SweepSchema.cpp)
 target_link_libraries(poreflow_api PUBLIC poreflow_workers poreflow_queue poreflow_diagram poreflow_io PkgConfig::HTTPLIB)
 
 add_library(poreflow_client STATIC client/DaemonClient.cpp)

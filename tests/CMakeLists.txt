@@ -17,6 +17,9 @@ function(poreflow_test name label)
   set(timeout_unit 120)
   set(timeout_validation 900)
   set(timeout_long 14400)
+  if(POREFLOW_TSAN OR POREFLOW_SANITIZE)  # a sanitizer build runs the same code 5-20x slower
+    set(timeout_unit 900)
+  endif()
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT ${timeout_${label}} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -39,7 +42,10 @@ target_link_libraries(test_bench_cases PRIVATE poreflow_bench)
 add_dependencies(test_cli poreflow)
 
 # Validation tests (tests/validation/): added below by their authors, label "validation" or "long".
-include(${CMAKE_CURRENT_SOURCE_DIR}/validation/tests.cmake OPTIONAL)
+if(NOT POREFLOW_UNIT_TIER_ONLY)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/validation/tests.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/integration/tests.cmake)
+endif()
 
 # The porous frame (engine/frame/, CGAL).
 poreflow_test(test_frame_geometry unit unit/test_frame_geometry.cpp)
@@ -63,20 +69,11 @@ set_tests_properties(Layering.EngineIncludesFollowTheLayers PROPERTIES LABELS un
 poreflow_test(test_queue unit unit/test_queue.cpp)
 target_link_libraries(test_queue PRIVATE poreflow_queue)
 
-# poreflowd end to end: a real daemon process, real HTTP on loopback, a real SQLite file.
-poreflow_test(test_daemon validation integration/test_daemon.cpp)
-target_link_libraries(test_daemon PRIVATE poreflow_store PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
-target_compile_definitions(test_daemon PRIVATE POREFLOWD_BINARY="$<TARGET_FILE:poreflowd>")
-target_include_directories(test_daemon PRIVATE ${PROJECT_SOURCE_DIR})
-add_dependencies(test_daemon poreflowd poreflow)
-
 # The phase diagram's pooled clog statistics and the Eq. 2 fit (engine/stats).
 poreflow_test(test_diagram_stats unit unit/test_diagram_stats.cpp)
 target_link_libraries(test_diagram_stats PRIVATE poreflow_stats)
 
-# poreflowd under concurrent clients while its worker simulates.
-poreflow_test(test_daemon_load validation integration/test_daemon_load.cpp)
-target_link_libraries(test_daemon_load PRIVATE poreflow_store PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
-target_compile_definitions(test_daemon_load PRIVATE POREFLOWD_BINARY="$<TARGET_FILE:poreflowd>")
-target_include_directories(test_daemon_load PRIVATE ${PROJECT_SOURCE_DIR})
-add_dependencies(test_daemon_load poreflowd)
+# The daemon's threads in one process (queue, workers, HTTP server), for the sanitizer builds.
+poreflow_test(test_service_threads unit unit/test_service_threads.cpp)
+target_link_libraries(test_service_threads PRIVATE poreflow_api)
+add_subdirectory(fuzz)

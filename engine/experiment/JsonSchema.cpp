@@ -73,6 +73,16 @@ void check(const json& schema, const json& v, const std::string& path, std::vect
     if (auto m = schema.find("exclusiveMaximum"); m != schema.end() && !(d < m->get<double>()))
       out.push_back(where + ": must be < " + m->dump() + " (got " + describe(v) + ")");
   }
+  if (v.is_string()) {
+    // JSON Schema counts characters (code points), not bytes: skip UTF-8 continuation bytes.
+    const std::string& text = v.get_ref<const std::string&>();
+    std::size_t length = 0;
+    for (unsigned char ch : text) length += (ch & 0xC0) != 0x80;
+    if (auto m = schema.find("minLength"); m != schema.end() && length < m->get<std::size_t>())
+      out.push_back(where + ": needs at least " + m->dump() + " characters (got " + std::to_string(length) + ")");
+    if (auto m = schema.find("maxLength"); m != schema.end() && length > m->get<std::size_t>())
+      out.push_back(where + ": allows at most " + m->dump() + " characters (got " + std::to_string(length) + ")");
+  }
   if (v.is_array()) {
     if (auto m = schema.find("minItems"); m != schema.end() && v.size() < m->get<std::size_t>())
       out.push_back(where + ": needs at least " + m->dump() + " items (got " + std::to_string(v.size()) + ")");

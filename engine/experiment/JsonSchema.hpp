@@ -4,7 +4,8 @@
 /// is checked against schema/job.schema.json itself, the one place its rules and defaults live,
 /// and a result document against schema/result.schema.json:
 ///   type (a name or a list; "integer" is a number with no fraction), properties, required,
-///   additionalProperties (false or a schema), items, minItems, maxItems, enum, const,
+///   additionalProperties (false or a schema), items, minItems, maxItems, minLength, maxLength,
+///   enum, const,
 ///   minimum, maximum, exclusiveMinimum, exclusiveMaximum, oneOf, anyOf, default, description.
 /// Other keywords ($schema, $id, title, ...) are ignored.
 #include <nlohmann/json.hpp>

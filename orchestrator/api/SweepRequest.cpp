@@ -1,10 +1,10 @@
 #include "orchestrator/api/SweepRequest.hpp"
 
 #include <algorithm>
-#include <cmath>
 
 #include "engine/core/Error.hpp"
 #include "engine/experiment/Experiment.hpp"
+#include "engine/experiment/JsonSchema.hpp"
 
 namespace poreflow::api {
 
@@ -16,30 +16,15 @@ namespace {
 constexpr const char* kAxes[] = {"D_over_dp", "mu_s", "e", "Lx_mm"};
 
 std::vector<double> axisValues(const json& grid, const char* axis) {
-  const std::string field = std::string("grid.") + axis;
-  const json& list = grid[axis];
-  if (!list.is_array()) throw RequestError(400, field, field + ": must be a list of numbers");
-  if (list.empty()) throw RequestError(400, field, field + ": must hold at least one value");
-  if (list.size() > kMaxAxisValues)
-    throw RequestError(400, field, field + ": " + std::to_string(list.size()) + " values, more than " +
-                                       std::to_string(kMaxAxisValues));
   std::vector<double> out;
-  for (std::size_t k = 0; k < list.size(); ++k) {
-    if (!list[k].is_number() || !std::isfinite(list[k].get<double>()))
-      throw RequestError(400, field + "[" + std::to_string(k) + "]",
-                         field + "[" + std::to_string(k) + "]: must be a finite number");
-    out.push_back(list[k].get<double>());
-  }
+  for (const json& v : grid[axis]) out.push_back(v.get<double>());
   return out;
 }
 
-int integerField(const json& body, const char* key, int fallback, int lo, int hi) {
-  if (!body.contains(key)) return fallback;
-  const json& v = body[key];
-  if (!v.is_number_integer() || v.get<std::int64_t>() < lo || v.get<std::int64_t>() > hi)
-    throw RequestError(400, key, std::string(key) + ": must be an integer in [" + std::to_string(lo) + ", " +
-                                     std::to_string(hi) + "]");
-  return static_cast<int>(v.get<std::int64_t>());
+/// The field a violation names: "grid.mu_s[2]: must be number" -> "grid.mu_s[2]".
+std::string violationField(const std::string& violation) {
+  const auto colon = violation.find(": ");
+  return colon == std::string::npos ? std::string() : violation.substr(0, colon);
 }
 
 /// The field a job-spec error names: its message starts "job spec:\n  <field>: ...".
@@ -54,27 +39,21 @@ std::string specField(const std::string& message) {
 
 SweepRequest parseSweepRequest(const json& body) {
   if (!body.is_object()) throw RequestError(400, "", "the sweep must be a JSON object");
-  for (const auto& [key, v] : body.items())
-    if (key != "name" && key != "base" && key != "grid" && key != "replicas" && key != "priority" && key != "dry_run")
-      throw RequestError(400, key, key + ": unknown field (name, base, grid, replicas, priority, dry_run)");
-  if (!body.contains("name") || !body["name"].is_string() || body["name"].get<std::string>().empty() ||
-      body["name"].get<std::string>().size() > 200)
-    throw RequestError(400, "name", "name: must be a string of 1 to 200 characters");
-  const json base = body.value("base", json::object());
-  if (!base.is_object()) throw RequestError(400, "base", "base: must be an object of job spec fields");
-  const json grid = body.value("grid", json::object());
-  if (!grid.is_object()) throw RequestError(400, "grid", "grid: must be an object of lists");
-  for (const auto& [key, v] : grid.items())
-    if (std::find(std::begin(kAxes), std::end(kAxes), key) == std::end(kAxes))
-      throw RequestError(400, "grid." + key, "grid." + key + ": unknown axis (D_over_dp, mu_s, e, Lx_mm)");
-  if (body.contains("dry_run") && !body["dry_run"].is_boolean())
-    throw RequestError(400, "dry_run", "dry_run: must be true or false");
+  static const json schema = json::parse(sweepSchemaText());
+  if (const auto problems = schemaViolations(schema, body); !problems.empty()) {
+    std::string message = problems.front();
+    for (std::size_t k = 1; k < problems.size(); ++k) message += "; " + problems[k];
+    throw RequestError(400, violationField(problems.front()), message);
+  }
+  const json filled = withDefaults(schema, body);
+  const json base = filled.value("base", json::object());
+  const json grid = filled.value("grid", json::object());
 
   SweepRequest out;
-  out.dry_run = body.value("dry_run", false);
-  const int replicas = integerField(body, "replicas", 1, 1, kMaxReplicas);
-  out.submission.priority = integerField(body, "priority", 0, -1000, 1000);
-  out.submission.name = body["name"];
+  out.dry_run = filled["dry_run"];
+  const int replicas = filled["replicas"];
+  out.submission.priority = filled["priority"];
+  out.submission.name = filled["name"];
 
   // The grid's size first, so an absurd one is refused before any point is built.
   std::vector<std::pair<const char*, std::vector<double>>> axes;

@@ -1,6 +1,6 @@
 #pragma once
 /// @file SweepRequest.hpp
-/// A sweep as POST /api/v1/sweeps receives it (schema/sweep.schema.json):
+/// A sweep as POST /api/v1/sweeps receives it (schema/sweep.schema.json, checked by one validator):
 ///   {"name", "base": {job spec fields}, "grid": {"D_over_dp": [...], "mu_s": [...], "e": [...],
 ///    "Lx_mm": [...]}, "replicas", "priority", "dry_run"}
 /// The grid is the Cartesian product of its lists (an axis left out keeps the base's value);
@@ -28,9 +28,8 @@ class RequestError : public std::runtime_error {
   std::string m_field;
 };
 
+/// The grid's product times the replicas (the lists' and replicas' own bounds are the schema's).
 inline constexpr std::size_t kMaxJobsPerSweep = 10000;
-inline constexpr std::size_t kMaxAxisValues = 1000;
-inline constexpr int kMaxReplicas = 100;
 
 struct SweepRequest {
   queue::Submission submission;
@@ -38,7 +37,12 @@ struct SweepRequest {
   double planned_particle_steps = 0;
 };
 
-/// Parses and checks a sweep (already parsed JSON); throws RequestError naming the field.
+/// schema/sweep.schema.json, compiled in.
+const std::string& sweepSchemaText();
+
+/// Parses and checks a sweep (already parsed JSON) against the sweep schema (with the engine's
+/// validator, engine/experiment/JsonSchema.hpp, as the job spec is), then builds and checks
+/// every point; throws RequestError naming the field.
 SweepRequest parseSweepRequest(const nlohmann::json& body);
 
 }  // namespace poreflow::api

@@ -180,13 +180,15 @@ TEST(Daemon, BadRequestsAreRefusedByNameAndChangeNothing) {
       {"duplicate keys", R"({"name": "x", "name": "y"})", 400, "appears twice"},
       {"deep nesting", deep, 400, "nested"},
       {"not an object", "[1, 2]", 400, "must be a JSON object"},
+      {"empty name", R"({"name": ""})", 400, "name: needs at least 1 characters"},
+      {"replica seeds past the schema's", R"({"name": "x", "base": {"D_over_dp": 4, "seeds": {"packing": 4294967295}}, "replicas": 2})", 400, "seeds.packing"},
       {"negative D/dp", negative.dump(), 400, "D_over_dp"},
       {"unknown base field", unknown_base.dump(), 400, "threads"},
       {"huge grid", huge_grid.dump(), 400, "more than 10000 jobs"},
-      {"empty list", empty_list.dump(), 400, "at least one value"},
+      {"empty list", empty_list.dump(), 400, "grid.D_over_dp: needs at least 1 items"},
       {"wrong type", wrong_type.dump(), 400, "replicas"},
       {"unknown field", unknown_top.dump(), 400, "priorty: unknown field"},
-      {"unknown axis", bad_axis.dump(), 400, "grid.Ly_mm: unknown axis"},
+      {"unknown axis", bad_axis.dump(), 400, "grid.Ly_mm: unknown field"},
       {"oversized", "{\"name\": \"" + std::string(2 << 20, 'x') + "\"}", 413, "larger than"},
   };
   for (const Case& k : cases) {

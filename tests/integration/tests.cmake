@@ -1,0 +1,14 @@
+# Integration tests of poreflowd (label "validation": a real daemon, real jobs; tens of seconds).
+# poreflowd end to end: a real daemon process, real HTTP on loopback, a real SQLite file.
+poreflow_test(test_daemon validation integration/test_daemon.cpp)
+target_link_libraries(test_daemon PRIVATE poreflow_store PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+target_compile_definitions(test_daemon PRIVATE POREFLOWD_BINARY="$<TARGET_FILE:poreflowd>")
+target_include_directories(test_daemon PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(test_daemon poreflowd poreflow)
+
+# poreflowd under concurrent clients while its worker simulates.
+poreflow_test(test_daemon_load validation integration/test_daemon_load.cpp)
+target_link_libraries(test_daemon_load PRIVATE poreflow_store PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+target_compile_definitions(test_daemon_load PRIVATE POREFLOWD_BINARY="$<TARGET_FILE:poreflowd>")
+target_include_directories(test_daemon_load PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(test_daemon_load poreflowd)
