@@ -216,8 +216,9 @@ std::optional<double> queryNumber(const httplib::Request& req, const std::string
 }
 
 void onlyParams(const httplib::Request& req, std::initializer_list<const char*> allowed) {
-  for (const auto& [key, value] : req.params)
-    if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) {
+  for (const auto& param : req.params)
+    if (const std::string& key = param.first;
+        std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) {
       std::string list;
       for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
       throw RequestError(400, key, key + ": unknown parameter (" + list + ")");

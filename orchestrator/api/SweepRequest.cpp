@@ -47,6 +47,10 @@ SweepRequest parseSweepRequest(const json& body) {
   }
   const json filled = withDefaults(schema, body);
   const json base = filled.value("base", json::object());
+  // Replicas write seeds.packing: a "seeds" that is no object is refused here, by name (the
+  // job schema would say so too, but only after the write had failed on it).
+  if (base.contains("seeds") && !base["seeds"].is_object())
+    throw RequestError(400, "base.seeds", "base.seeds: must be an object {\"frame\", \"packing\"}");
   const json grid = filled.value("grid", json::object());
 
   SweepRequest out;
