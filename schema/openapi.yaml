@@ -107,6 +107,7 @@ paths:
       parameters:
         - {name: sweep, in: query, schema: {type: integer}}
         - {name: state, in: query, schema: {type: string, enum: [queued, running, done, failed, lost, cancelled]}}
+        - {name: D_over_dp_min, in: query, schema: {type: number}, description: "also D_over_dp_max, mu_s_min, mu_s_max, e_min, e_max, Lx_mm_min, Lx_mm_max (inclusive)"}
         - {name: limit, in: query, schema: {type: integer, minimum: 1, maximum: 1000, default: 100}}
         - {name: offset, in: query, schema: {type: integer, minimum: 0, default: 0}}
       responses: {'200': {description: '{"jobs": [Job], "limit", "offset"}'}, '400': {$ref: '#/components/responses/Error'}}
@@ -138,3 +139,38 @@ paths:
       summary: requeue a failed, lost or cancelled job (from its checkpoint, or fresh)
       requestBody: {content: {application/json: {schema: {type: object, additionalProperties: false, properties: {fresh: {type: boolean}}}}}}
       responses: {'200': {description: queued}, '400': {$ref: '#/components/responses/Error'}, '404': {$ref: '#/components/responses/Error'}, '409': {$ref: '#/components/responses/Error'}}
+  /phase-diagram:
+    get:
+      summary: the phase diagram in the plane of two axes, the others fixed (replicas pooled and refitted)
+      parameters:
+        - {name: x, in: query, schema: {type: string, enum: [D_over_dp, mu_s, e, Lx_mm], default: D_over_dp}}
+        - {name: y, in: query, schema: {type: string, enum: [D_over_dp, mu_s, e, Lx_mm], default: mu_s}}
+        - {name: D_over_dp, in: query, schema: {type: number}, description: "required when not an axis"}
+        - {name: mu_s, in: query, schema: {type: number, default: 0.3}}
+        - {name: e, in: query, schema: {type: number, default: 0.6}}
+        - {name: Lx_mm, in: query, schema: {type: number, default: 6}}
+        - {name: sweep, in: query, schema: {type: integer}}
+      responses:
+        '200': {description: '{"x", "y", "fixed", "cells": [{<x>, <y>, "state" (clogged, intermittent, continuous, undecided, pending, failed), "alpha", "alpha_ci", "p_alpha_gt_1", "state_certain", "n_clogs", "replicas", "jobs", "pending", "failed", "mean_avalanche_size", "Fr_m", "job_ids"}]}'}
+        '400': {$ref: '#/components/responses/Error'}
+  /froude:
+    get:
+      summary: Fr_m of the continuous-flow results and the least-squares fit of Eq. 2
+      parameters:
+        - {name: mu_s, in: query, schema: {type: number}}
+        - {name: e, in: query, schema: {type: number}}
+        - {name: Lx_mm, in: query, schema: {type: number}}
+        - {name: sweep, in: query, schema: {type: integer}}
+      responses:
+        '200': {description: '{"points": [{job_id, D_over_dp, mu_s, e, Lx_mm, Fr_m}], "fit": {points, Theta, Theta_se, chi, chi_se, xi, xi_se, offset, offset_se, rms_residual} or null, "equation", "paper": {Theta, chi, xi}}'}
+        '400': {$ref: '#/components/responses/Error'}
+  /events:
+    get:
+      summary: server-sent events of every committed change (event sweep, job, lost), numbered by id
+      parameters:
+        - {name: after, in: query, schema: {type: integer}, description: "the last id seen (default: now)"}
+      responses: {'200': {description: text/event-stream}}
+  /metrics:
+    get:
+      summary: Prometheus text (jobs by state, queue depth, running particle-steps/s, requests and latencies)
+      responses: {'200': {description: text/plain; version=0.0.4}}

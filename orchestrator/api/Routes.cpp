@@ -76,6 +76,21 @@ std::int64_t queryInt(const httplib::Request& req, const char* key, std::int64_t
   return v;
 }
 
+std::optional<double> queryNumber(const httplib::Request& req, const std::string& key) {
+  if (!req.has_param(key)) return std::nullopt;
+  const std::string text = req.get_param_value(key);
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (text.empty() || used != text.size() || !std::isfinite(v))
+    throw RequestError(400, key, key + ": must be a finite number (got \"" + text.substr(0, 40) + "\")");
+  return v;
+}
+
 json parseBody(const httplib::Request& req) {
   if (req.body.empty()) return json::object();
   try {
@@ -157,6 +172,17 @@ void jobRoutes(httplib::Server& server, const Services& s) {
       if (!states.contains(*f.state))
         throw RequestError(400, "state", "state: must be queued, running, done, failed, lost or cancelled");
     }
+    // Axis ranges: D_over_dp_min=2&D_over_dp_max=4 (either end may be left open).
+    for (const char* axis : {"D_over_dp", "mu_s", "e", "Lx_mm"}) {
+      const auto lo = queryNumber(req, std::string(axis) + "_min");
+      const auto hi = queryNumber(req, std::string(axis) + "_max");
+      if (!lo && !hi) continue;
+      if (lo && hi && *lo > *hi)
+        throw RequestError(400, std::string(axis) + "_min", std::string(axis) + "_min: must not exceed " + axis + "_max");
+      // The bounds widened by the canonical rounding, so that the ends are inclusive.
+      f.ranges[axis] = {lo ? *lo - 1e-9 * std::max(1.0, std::abs(*lo)) : -1e300,
+                        hi ? *hi + 1e-9 * std::max(1.0, std::abs(*hi)) : 1e300};
+    }
     f.limit = queryInt(req, "limit", 100, 1, 1000);
     f.offset = queryInt(req, "offset", 0, 0, INT64_MAX);
     reply(res, 200, StudyReader(reader(s.database_path)).jobs(f));
@@ -198,21 +224,6 @@ void jobRoutes(httplib::Server& server, const Services& s) {
     if (s.pool) s.pool->notify();
     reply(res, 200, {{"job_id", id}, {"state", "queued"}});
   }));
-}
-
-std::optional<double> queryNumber(const httplib::Request& req, const std::string& key) {
-  if (!req.has_param(key)) return std::nullopt;
-  const std::string text = req.get_param_value(key);
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (text.empty() || used != text.size() || !std::isfinite(v))
-    throw RequestError(400, key, key + ": must be a finite number (got \"" + text.substr(0, 40) + "\")");
-  return v;
 }
 
 void onlyParams(const httplib::Request& req, std::initializer_list<const char*> allowed) {

@@ -116,11 +116,21 @@ json StudyReader::jobs(const JobFilter& f) {
   std::string sql = std::string("SELECT ") + kJobColumns + " FROM jobs j LEFT JOIN results r ON r.job_id = j.id WHERE 1";
   if (f.sweep_id) sql += " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?1)";
   if (f.state) sql += " AND j.state = ?2";
+  int param = 5;
+  for (const auto& [axis, range] : f.ranges) {  // axis names are checked by the route: columns
+    sql += " AND j." + axis + " BETWEEN ?" + std::to_string(param) + " AND ?" + std::to_string(param + 1);
+    param += 2;
+  }
   sql += " ORDER BY j.id LIMIT ?3 OFFSET ?4";
   Statement q = m_db.prepare(sql);
   if (f.sweep_id) q.bind(1, *f.sweep_id);
   if (f.state) q.bind(2, *f.state);
   q.bind(3, f.limit).bind(4, f.offset);
+  param = 5;
+  for (const auto& [axis, range] : f.ranges) {
+    q.bind(param, range.first).bind(param + 1, range.second);
+    param += 2;
+  }
   json items = json::array();
   while (q.step()) items.push_back(jobRow(q));
   return {{"jobs", items}, {"limit", f.limit}, {"offset", f.offset}};

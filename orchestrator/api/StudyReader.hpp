@@ -3,6 +3,7 @@
 /// The API's read side: sweeps, jobs, attempts and results as JSON, from a read-only
 /// connection (each HTTP thread has its own), so that reads never wait on the writer.
 #include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -14,6 +15,8 @@ namespace poreflow::api {
 struct JobFilter {
   std::optional<std::int64_t> sweep_id;
   std::optional<std::string> state;
+  /// Axis ranges, inclusive: axis name (D_over_dp, mu_s, e, Lx_mm) -> [min, max].
+  std::map<std::string, std::pair<double, double>> ranges;
   std::int64_t limit = 100, offset = 0;
 };
 

@@ -106,6 +106,13 @@ TEST(Daemon, ASweepRunsToResultsWithProgressOnTheWay) {
   EXPECT_GT(s["particle_steps_per_s"].get<double>(), 0.0);
   EXPECT_EQ(body(c.Get("/api/v1/sweeps"))["sweeps"].size(), 1u);
   EXPECT_EQ(body(c.Get("/api/v1/jobs?sweep=" + std::to_string(sweep_id) + "&state=done"))["jobs"].size(), 2u);
+  // Axis ranges, inclusive at both ends.
+  const json narrow = body(c.Get("/api/v1/jobs?D_over_dp_min=2.1&D_over_dp_max=2.2"));
+  ASSERT_EQ(narrow["jobs"].size(), 1u);
+  EXPECT_EQ(narrow["jobs"][0]["D_over_dp"], 2.2);
+  EXPECT_EQ(body(c.Get("/api/v1/jobs?D_over_dp_max=2.0&mu_s_min=0.3&mu_s_max=0.3"))["jobs"].size(), 1u);
+  EXPECT_EQ(body(c.Get("/api/v1/jobs?D_over_dp_min=3"))["jobs"].size(), 0u);
+  EXPECT_EQ(body(c.Get("/api/v1/jobs?D_over_dp_min=3&D_over_dp_max=2"))["field"], "D_over_dp_min");
 
   // The phase diagram: one cell per point, each the state and clogs of its job's result (one
   // replica: the pooled refit is that run's fit); Fr_m over the continuous results only.
