@@ -87,7 +87,7 @@ std::optional<json> StudyReader::sweep(std::int64_t id) {
 namespace {
 constexpr const char* kJobColumns =
     "j.id, j.spec_hash, j.D_over_dp, j.mu_s, j.e, j.Lx_mm, j.packing_seed, j.state, j.priority, j.progress, "
-    "j.sim_time_s, j.error, j.planned_particle_steps, r.state, r.alpha, r.n_clogs, r.Fr_m";
+    "j.sim_time_s, j.error, j.planned_particle_steps, r.state, r.alpha, r.n_clogs, r.Fr_m, j.checkpoint_hash";
 
 json jobRow(const Statement& q) {
   json j = {{"id", q.getInt(0)},
@@ -102,7 +102,8 @@ json jobRow(const Statement& q) {
             {"progress", optionalJson(q.optText(9))},
             {"checkpoint_sim_time_s", optional(q.optDouble(10))},
             {"error", q.isNull(11) ? json(nullptr) : json(q.getText(11))},
-            {"planned_particle_steps", q.getDouble(12)}};
+            {"planned_particle_steps", q.getDouble(12)},
+            {"checkpoint_hash", q.isNull(17) ? json(nullptr) : json(q.getText(17))}};
   j["result"] = q.isNull(13) ? json(nullptr)
                              : json{{"state", q.getText(13)},
                                     {"alpha", optional(q.optDouble(14))},
@@ -142,7 +143,7 @@ std::optional<json> StudyReader::job(std::int64_t id) {
   q.bind(1, id);
   if (!q.step()) return std::nullopt;
   json j = jobRow(q);
-  j["spec"] = json::parse(q.getText(17));
+  j["spec"] = json::parse(q.getText(18));
   q.run();
   json attempts = json::array();
   Statement a = m_db.prepare(

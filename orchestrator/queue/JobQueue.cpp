@@ -109,7 +109,8 @@ std::optional<Lease> JobQueue::claim(const std::string& worker, double lease_s) 
       .bind(1, lease.job_id).bind(2, worker).bind(3, m_boot_id).bind(4, now).run();
   lease.attempt_id = m_db.lastInsertId();
   if (!lease.resume)  // a fresh start was asked for: the old checkpoint no longer counts
-    m_db.prepare("UPDATE jobs SET fresh_requested = 0, checkpoint_path = NULL, sim_time_s = NULL WHERE id = ?")
+    m_db.prepare("UPDATE jobs SET fresh_requested = 0, checkpoint_path = NULL, checkpoint_hash = NULL, "
+                 "sim_time_s = NULL WHERE id = ?")
         .bind(1, lease.job_id).run();
   tx.commit();
   publishState(lease.job_id, "running");
@@ -133,11 +134,12 @@ LeaseStatus JobQueue::heartbeat(const Lease& lease, const json& progress, double
   return cancel ? LeaseStatus::CancelRequested : LeaseStatus::Held;
 }
 
-void JobQueue::recordCheckpoint(const Lease& lease, const std::string& path, double sim_time_s) {
+void JobQueue::recordCheckpoint(const Lease& lease, const std::string& path, double sim_time_s,
+                                const std::string& hash) {
   std::lock_guard lock(m_mutex);
   Transaction tx(m_db);
-  m_db.prepare("UPDATE jobs SET checkpoint_path = ?, sim_time_s = ? WHERE id = ?")
-      .bind(1, path).bind(2, sim_time_s).bind(3, lease.job_id).run();
+  m_db.prepare("UPDATE jobs SET checkpoint_path = ?, sim_time_s = ?, checkpoint_hash = ? WHERE id = ?")
+      .bind(1, path).bind(2, sim_time_s).bind(3, hash).bind(4, lease.job_id).run();
   tx.commit();
 }
 

@@ -102,8 +102,9 @@ class JobQueue {
   /// attempt's (requeued after an expiry, or done elsewhere).
   LeaseStatus heartbeat(const Lease& lease, const nlohmann::json& progress, double lease_s);
 
-  /// A checkpoint written to `path` (relative to the data directory) at simulated time t.
-  void recordCheckpoint(const Lease& lease, const std::string& path, double sim_time_s);
+  /// A checkpoint written to `path` (relative to the data directory) at simulated time t, with
+  /// the FNV-1a 64 of its bytes.
+  void recordCheckpoint(const Lease& lease, const std::string& path, double sim_time_s, const std::string& hash);
 
   /// Stores the result and marks the job done, in one transaction. False when the job's result
   /// was stored before (a late duplicate): nothing changes.

@@ -128,7 +128,7 @@ void WorkerPool::runLease(const queue::Lease& lease) {
     };
     hooks.checkpoint = [&](const std::string& bytes) {
       dir.writeCheckpoint(bytes);
-      m_queue.recordCheckpoint(lease, (rel / "checkpoint.pfjob").string(), last.sim_time_s);
+      m_queue.recordCheckpoint(lease, (rel / "checkpoint.pfjob").string(), last.sim_time_s, fnv1a64Hex(bytes));
     };
     hooks.warning = [&](const std::string& w) {
       std::fprintf(stderr, "poreflowd: job %lld: %s\n", static_cast<long long>(lease.job_id), w.c_str());

@@ -12,6 +12,7 @@
 #include <random>
 #include <set>
 
+#include "engine/experiment/JobSpec.hpp"
 #include "orchestrator/store/Database.hpp"
 #include "tests/integration/DaemonProcess.hpp"
 
@@ -148,6 +149,19 @@ TEST(Daemon, ASweepRunsToResultsWithProgressOnTheWay) {
   EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM results"), 2);
   EXPECT_EQ(d.kill(SIGTERM), 0);
   EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM jobs WHERE state = 'done'"), 2);
+  // The store holds each file's path and the hash of its bytes.
+  {
+    store::Database db((data / "poreflow.sqlite").string(), store::Database::Mode::ReadOnly);
+    auto q = db.prepare("SELECT j.checkpoint_path, j.checkpoint_hash, r.result_path, r.result_hash, r.series_path, "
+                        "r.series_hash FROM jobs j JOIN results r ON r.job_id = j.id");
+    int rows = 0;
+    while (q.step()) {
+      ++rows;
+      for (int k = 0; k < 6; k += 2)
+        EXPECT_EQ(q.getText(k + 1), engine::experiment::fnv1a64Hex(DaemonProcess::slurp(data / q.getText(k)))) << q.getText(k);
+    }
+    EXPECT_EQ(rows, 2);
+  }
   fs::remove_all(data.parent_path());
 }
 

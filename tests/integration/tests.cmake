@@ -1,7 +1,7 @@
 # Integration tests of poreflowd (label "validation": a real daemon, real jobs; tens of seconds).
 # poreflowd end to end: a real daemon process, real HTTP on loopback, a real SQLite file.
 poreflow_test(test_daemon validation integration/test_daemon.cpp)
-target_link_libraries(test_daemon PRIVATE poreflow_store PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+target_link_libraries(test_daemon PRIVATE poreflow_store poreflow_experiment PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 target_compile_definitions(test_daemon PRIVATE POREFLOWD_BINARY="$<TARGET_FILE:poreflowd>")
 target_include_directories(test_daemon PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(test_daemon poreflowd poreflow)

@@ -237,7 +237,7 @@ TEST(JobQueue, CancelAndRetryFollowTheStateMachine) {
   EXPECT_TRUE(q.cancel(run->job_id));
   EXPECT_EQ(stateOf(db, run->job_id), "running");
   EXPECT_EQ(q.heartbeat(*run, json::object(), 60.0), queue::LeaseStatus::CancelRequested);
-  q.recordCheckpoint(*run, "jobs/1/checkpoint.pfjob", 0.5);
+  q.recordCheckpoint(*run, "jobs/1/checkpoint.pfjob", 0.5, "0123456789abcdef");
   q.stopped(*run, 0.5);
   EXPECT_EQ(stateOf(db, run->job_id), "cancelled");
   EXPECT_FALSE(q.cancel(run->job_id));  // already finished
