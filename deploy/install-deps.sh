@@ -4,7 +4,8 @@
 set -euo pipefail
 
 packages=(cmake g++ make pkg-config libeigen3-dev nlohmann-json3-dev libsqlite3-dev
-          libcgal-dev libcpp-httplib-dev libgtest-dev googletest libbenchmark-dev curl)
+          libcgal-dev libcpp-httplib-dev libgtest-dev googletest libbenchmark-dev curl
+          json-schema-test-suite)
 for arg in "$@"; do
   case "$arg" in
     --with-liggghts) packages+=(liggghts) ;;

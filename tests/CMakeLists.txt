@@ -77,3 +77,15 @@ target_link_libraries(test_diagram_stats PRIVATE poreflow_stats)
 poreflow_test(test_service_threads unit unit/test_service_threads.cpp)
 target_link_libraries(test_service_threads PRIVATE poreflow_api)
 add_subdirectory(fuzz)
+
+# The JSON Schema validator against the official test suite (Debian's json-schema-test-suite).
+poreflow_test(test_json_schema_suite unit unit/test_json_schema_suite.cpp)
+target_link_libraries(test_json_schema_suite PRIVATE poreflow_experiment)
+
+# The validator choice, measured (built only where libvalijson-dev is installed).
+find_path(VALIJSON_INCLUDE_DIR valijson/validator.hpp)
+if(VALIJSON_INCLUDE_DIR)
+  add_executable(validator_compare bench/validator_compare.cpp)
+  target_include_directories(validator_compare PRIVATE ${VALIJSON_INCLUDE_DIR})
+  target_link_libraries(validator_compare PRIVATE poreflow_experiment)
+endif()
