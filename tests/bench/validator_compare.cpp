@@ -33,7 +33,7 @@ int main() {
       valijson::adapters::NlohmannJsonAdapter ta(*doc);
       v.validate(schema, ta, &results);
       theirs += results.numErrors();
-      if (k == 0 && results.numErrors()) { valijson::ValidationResults::Error e; results.popError(e); first = e.description; for (auto& c : e.context) first += " @" + c; }
+      if (k == 0 && results.numErrors()) { valijson::ValidationResults::Error e; results.popError(e); first = e.description; for (auto& c : e.context) first.append(" @").append(c); }
     }
     auto t2 = std::chrono::steady_clock::now();
     std::printf("%s: ours %.2f us/doc (%zu violations/doc), valijson %.2f us/doc (%zu errors/doc); valijson's first: %s\n",
