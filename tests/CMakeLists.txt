@@ -88,4 +88,6 @@ if(VALIJSON_INCLUDE_DIR)
   add_executable(validator_compare bench/validator_compare.cpp)
   target_include_directories(validator_compare PRIVATE ${VALIJSON_INCLUDE_DIR})
   target_link_libraries(validator_compare PRIVATE poreflow_experiment)
+  # g++ 12's -Wrestrict false positive inside valijson's json_pointer.hpp (not this code).
+  target_compile_options(validator_compare PRIVATE -Wno-restrict)
 endif()
