@@ -3,6 +3,7 @@
 // answers the HTTP/JSON API under /api/v1.
 #include <httplib.h>
 #include <sys/file.h>
+#include <sys/socket.h>
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -46,6 +47,14 @@ constexpr const char* kUsage =
     "Exit status: 0 stopped cleanly; 1 the store failed; 2 bad usage, or DIR in use by another poreflowd.\n";
 
 std::atomic<bool> g_stop{false};
+
+/// httplib listens with a backlog of 5 (compiled into Debian's library): a burst of clients
+/// beyond it loses connections. listen() again on the bound socket widens it (Linux updates the
+/// backlog of a listening socket).
+class Server : public httplib::Server {
+ public:
+  void widenBacklog(int backlog) { ::listen(svr_sock_, backlog); }
+};
 void onSignal(int) { g_stop = true; }
 
 struct Config {
@@ -117,7 +126,7 @@ int serve(const Config& c) {
   const int lost = queue.requeueLost();
   workers::WorkerPool pool(c.pool, queue);
 
-  httplib::Server server;
+  Server server;
   diagram::PhaseDiagram diagram(c.data_dir);
   api::Metrics metrics;
   api::Services services{&queue, &pool, &diagram, &metrics, c.data_dir, db_path, c.token, c.pool.workers,
@@ -127,6 +136,7 @@ int serve(const Config& c) {
   api::registerRoutes(server, services);
   const int port = c.port == 0 ? server.bind_to_any_port(c.host) : (server.bind_to_port(c.host, c.port) ? c.port : -1);
   if (port < 0) throw engine::InputError("cannot listen on " + c.host + ":" + std::to_string(c.port));
+  server.widenBacklog(512);
   const std::string url = "http://" + c.host + ":" + std::to_string(port) + "/";
   std::ofstream(c.data_dir / "poreflowd.url") << url << "\n";
   std::fprintf(stderr, "poreflowd: serving %s (data %s, schema v%d, %d worker(s) x %d thread(s), %d lost job(s) requeued)\n",

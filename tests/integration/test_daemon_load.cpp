@@ -64,6 +64,12 @@ TEST(DaemonLoad, ConcurrentClientsWhileTheWorkerSimulates) {
   for (const auto& [status, n] : statuses) EXPECT_LT(status, 500) << n << " answers " << status;
   EXPECT_EQ(submitted.load(), kClients * kRounds / 5);
   EXPECT_EQ(d.client().Get("/api/v1/healthz")->status, 200);
+  // SIGTERM while the worker runs a job (wait for one to be running, if the clients were quick).
+  for (int k = 0; k < 300; ++k) {
+    const auto r = d.client().Get("/api/v1/jobs?state=running");
+    if (r && json::parse(r->body)["jobs"].size() == 1) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
   EXPECT_EQ(d.kill(SIGTERM), 0);
   EXPECT_EQ(d.log().find("locked"), std::string::npos) << d.log();
   store::Database db((root / "data" / "poreflow.sqlite").string(), store::Database::Mode::ReadOnly);
@@ -72,5 +78,16 @@ TEST(DaemonLoad, ConcurrentClientsWhileTheWorkerSimulates) {
   EXPECT_EQ(q.getInt(0), kClients * kRounds / 5);
   EXPECT_EQ(q.getInt(1), 2 * kClients * kRounds / 5);
   EXPECT_EQ(q.getInt(2), 2 * kClients * kRounds / 5);
+  q.run();
+  // SIGTERM came while the worker ran a job: it went back to the queue, none is left running,
+  // and the stopped attempt kept the simulated time it reached.
+  auto states = db.prepare("SELECT (SELECT COUNT(*) FROM jobs WHERE state = 'running'), "
+                           "(SELECT COUNT(*) FROM attempts WHERE outcome = 'stopped'), "
+                           "(SELECT COUNT(*) FROM attempts WHERE outcome IS NULL)");
+  states.step();
+  EXPECT_EQ(states.getInt(0), 0);
+  EXPECT_EQ(states.getInt(1), 1);
+  EXPECT_EQ(states.getInt(2), 0);
+  states.run();
   fs::remove_all(root);
 }
