@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The main job: installs what is missing, builds, starts poreflowd on ./data (embedded SQLite,
-# nothing else to run) and submits the demo sweep (deploy/demo-sweep.json: D/dp 2-3.5 x mu_s
-# 0.2, 0.5 through a 6 x 3 x 3 mm frame under a 2 mm bed, 0.1 s of flow each; a few minutes on
-# two cores). Reduced-size points are not quantitatively the paper's system. It prints the
+# nothing else to run) and submits the demo sweep (deploy/demo-sweep.json: D/dp 2, 3, 4, 5 x
+# mu_s 0.2, 0.5 through a 6 x 3 x 3 mm frame under a 2 mm bed, up to 0.15 s of flow each; about
+# 4 minutes on two cores). Reduced-size points are not quantitatively the paper's system. It prints the
 # sweep's progress until it is done; the daemon keeps serving until Ctrl-C (which checkpoints
 # what runs and stops it cleanly). Usage: deploy/run-demo.sh [PORT]
 set -euo pipefail
