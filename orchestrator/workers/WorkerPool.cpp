@@ -118,9 +118,16 @@ void WorkerPool::runLease(const queue::Lease& lease) {
         return;
       last_beat = now;
       const nlohmann::json j = p.toJson();
-      const queue::LeaseStatus status = m_queue.heartbeat(lease, j, m_config.lease_s);
-      if (status != queue::LeaseStatus::Held) cancel = true;
-      lost = lost || status == queue::LeaseStatus::Lost;
+      try {
+        const queue::LeaseStatus status = m_queue.heartbeat(lease, j, m_config.lease_s);
+        if (status != queue::LeaseStatus::Held) cancel = true;
+        lost = lost || status == queue::LeaseStatus::Lost;
+      } catch (const store::StoreError& e) {
+        // A store that is briefly unwritable must not fail a job that may have run for hours:
+        // the next heartbeat tries again (the lease outlasts many of them).
+        std::fprintf(stderr, "poreflowd: job %lld: heartbeat not stored: %s\n", static_cast<long long>(lease.job_id),
+                     e.what());
+      }
       try {
         dir.appendLog(j.dump());
       } catch (const std::exception&) {  // the log is a convenience; the database has the progress
