@@ -418,13 +418,17 @@ TEST(Daemon, EventsStreamEveryChangeAndMetricsCountThem) {
   EXPECT_EQ(events.back()["job_id"], s["job_ids"][0]);
 
   for (int k = 0; k < 3; ++k) c.Get("/api/v1/jobs/" + std::to_string(s["job_ids"][0].get<std::int64_t>()));
-  const auto r = c.Get("/api/v1/metrics");
-  ASSERT_EQ(r->status, 200);
-  const std::string& text = r->body;
+  // httplib records a request (its logger) just after sending the answer: the count may lag the
+  // client by a moment.
+  const std::string counted = "poreflow_http_requests_total{method=\"GET\",route=\"/api/v1/jobs/{id}\",status=\"200\"} 3";
+  std::string text;
+  ASSERT_TRUE(waitFor([&] {
+    const auto r = c.Get("/api/v1/metrics");
+    text = r && r->status == 200 ? r->body : "";
+    return text.find(counted) != std::string::npos;
+  }, 5)) << text;
   EXPECT_NE(text.find("poreflow_jobs{state=\"done\"} 1"), std::string::npos) << text;
   EXPECT_NE(text.find("poreflow_queue_depth 0"), std::string::npos) << text;
-  EXPECT_NE(text.find("poreflow_http_requests_total{method=\"GET\",route=\"/api/v1/jobs/{id}\",status=\"200\"} 3"),
-            std::string::npos) << text;
   EXPECT_NE(text.find("poreflow_http_request_duration_seconds_bucket{route=\"/api/v1/jobs/{id}\",le=\"+Inf\"} 3"),
             std::string::npos) << text;
   EXPECT_NE(text.find("poreflow_running_particle_steps_per_second"), std::string::npos);
