@@ -33,8 +33,16 @@ target_link_libraries(poreflow_diagram PUBLIC poreflow_store poreflow_stats)
 file(READ ${PROJECT_SOURCE_DIR}/schema/sweep.schema.json POREFLOW_SWEEP_SCHEMA)
 configure_file(api/SweepSchema.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/api/SweepSchema.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/schema/sweep.schema.json)
+# The page (web/) as bytes in the daemon; regenerated when a file of it changes.
+file(GLOB_RECURSE POREFLOW_WEB_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/web/*)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/api/WebAssets.cpp
+  COMMAND ${CMAKE_COMMAND} -DWEB_DIR=${PROJECT_SOURCE_DIR}/web -DOUT=${CMAKE_CURRENT_BINARY_DIR}/api/WebAssets.cpp
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/api/EmbedWeb.cmake
+  DEPENDS ${POREFLOW_WEB_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/api/EmbedWeb.cmake
+  COMMENT "Embedding the page of web/ into poreflowd")
 add_library(poreflow_api STATIC api/Metrics.cpp api/Routes.cpp api/StudyReader.cpp api/SweepRequest.cpp
-            ${CMAKE_CURRENT_BINARY_DIR}/api/SweepSchema.cpp)
+            api/WebRoutes.cpp ${CMAKE_CURRENT_BINARY_DIR}/api/SweepSchema.cpp ${CMAKE_CURRENT_BINARY_DIR}/api/WebAssets.cpp)
 target_link_libraries(poreflow_api PUBLIC poreflow_workers poreflow_queue poreflow_diagram poreflow_io PkgConfig::HTTPLIB)
 
 add_library(poreflow_client STATIC client/DaemonClient.cpp)

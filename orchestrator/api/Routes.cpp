@@ -13,6 +13,7 @@
 
 #include "engine/core/Error.hpp"
 #include "engine/experiment/Experiment.hpp"
+#include "engine/experiment/JobSpec.hpp"
 #include "engine/io/JsonInput.hpp"
 #include "orchestrator/api/Metrics.hpp"
 #include "orchestrator/api/StudyReader.hpp"
@@ -108,6 +109,15 @@ std::string slurp(const std::filesystem::path& p) {
   return s.str();
 }
 
+/// A retry's body: {} or {"fresh": true|false} (true: ignore the checkpoint).
+bool freshOption(const json& body) {
+  for (const auto& [key, v] : body.items())
+    if (key != "fresh") throw RequestError(400, key, key + ": unknown field (fresh)");
+  if (body.contains("fresh") && !body["fresh"].is_boolean())
+    throw RequestError(400, "fresh", "fresh: must be true or false");
+  return body.value("fresh", false);
+}
+
 using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
 
 /// Turns a handler's exceptions into JSON errors; checks the token for a mutation.
@@ -131,12 +141,20 @@ Handler guarded(const Services& services, bool mutation, Handler handler) {
 void sweepRoutes(httplib::Server& server, const Services& s) {
   server.Post("/api/v1/sweeps", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
     const SweepRequest sweep = parseSweepRequest(parseBody(req));
-    if (sweep.dry_run)
+    if (sweep.dry_run) {
+      // How long, from the speed of the jobs this daemon finished (null before the first).
+      const auto speed = StudyReader(reader(s.database_path)).jobParticleStepsPerSecond();
+      const auto jobs = sweep.submission.jobs.size();
+      const double parallel = static_cast<double>(std::max<std::size_t>(1, std::min<std::size_t>(jobs, s.workers)));
       return reply(res, 200, {{"dry_run", true},
-                              {"jobs", sweep.submission.jobs.size()},
+                              {"jobs", jobs},
                               {"planned_particle_steps", sweep.planned_particle_steps},
                               {"workers", s.workers},
-                              {"threads_per_job", s.threads_per_job}});
+                              {"threads_per_job", s.threads_per_job},
+                              {"job_particle_steps_per_s", speed ? json(*speed) : json(nullptr)},
+                              {"estimated_wall_s", speed ? json(sweep.planned_particle_steps / (*speed * parallel))
+                                                         : json(nullptr)}});
+    }
     const queue::Submitted done = s.queue->submit(sweep.submission);
     if (s.pool) s.pool->notify();
     reply(res, 201, {{"sweep_id", done.sweep_id},
@@ -159,6 +177,17 @@ void sweepRoutes(httplib::Server& server, const Services& s) {
     const auto id = pathId(req, "sweep");
     if (!StudyReader(reader(s.database_path)).sweep(id)) throw RequestError(404, "id", "no sweep " + std::to_string(id));
     reply(res, 200, {{"sweep_id", id}, {"cancelled", s.queue->cancelSweep(id)}});
+  }));
+}
+
+void sweepRetryRoute(httplib::Server& server, const Services& s) {
+  server.Post(R"(/api/v1/sweeps/(\d+)/retry)", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
+    const auto id = pathId(req, "sweep");
+    const bool fresh = freshOption(parseBody(req));
+    if (!StudyReader(reader(s.database_path)).sweep(id)) throw RequestError(404, "id", "no sweep " + std::to_string(id));
+    const int retried = s.queue->retrySweep(id, fresh);
+    if (s.pool && retried > 0) s.pool->notify();
+    reply(res, 200, {{"sweep_id", id}, {"retried", retried}});
   }));
 }
 
@@ -213,13 +242,9 @@ void jobRoutes(httplib::Server& server, const Services& s) {
   }));
   server.Post(R"(/api/v1/jobs/(\d+)/retry)", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
     const auto id = pathId(req, "job");
-    const json body = parseBody(req);
-    for (const auto& [key, v] : body.items())
-      if (key != "fresh") throw RequestError(400, key, key + ": unknown field (fresh)");
-    if (body.contains("fresh") && !body["fresh"].is_boolean())
-      throw RequestError(400, "fresh", "fresh: must be true or false");
+    const bool fresh = freshOption(parseBody(req));
     if (!StudyReader(reader(s.database_path)).job(id)) throw RequestError(404, "id", "no job " + std::to_string(id));
-    if (!s.queue->retry(id, body.value("fresh", false)))
+    if (!s.queue->retry(id, fresh))
       throw RequestError(409, "id", "job " + std::to_string(id) + " is not failed, lost or cancelled");
     if (s.pool) s.pool->notify();
     reply(res, 200, {{"job_id", id}, {"state", "queued"}});
@@ -333,11 +358,21 @@ void registerRoutes(httplib::Server& server, const Services& s) {
                      {"boot_id", s.queue->bootId()},
                      {"jobs", StudyReader(reader(s.database_path)).stateCounts()}});
   }));
+  server.Get(R"(/api/v1/schemas/(job|sweep|result))", guarded(s, false, [](const httplib::Request& req, httplib::Response& res) {
+    const std::string which = req.matches[1];
+    res.status = 200;
+    res.set_content(which == "job"     ? engine::experiment::jobSchemaText()
+                    : which == "sweep" ? sweepSchemaText()
+                                       : engine::experiment::resultSchemaText(),
+                    "application/schema+json");
+  }));
   sweepRoutes(server, s);
+  sweepRetryRoute(server, s);
   jobRoutes(server, s);
   if (s.diagram) diagramRoutes(server, s);
   eventRoutes(server, s);
   metricsRoute(server, s);
+  registerWebRoutes(server);
   if (s.metrics) {
     // The start of each request, kept per server thread, for the latency the logger records.
     static thread_local std::chrono::steady_clock::time_point started;

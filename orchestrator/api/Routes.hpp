@@ -39,6 +39,9 @@ struct Services {
 
 void registerRoutes(httplib::Server& server, const Services& services);
 
+/// The page of web/ at / (WebRoutes.cpp); registerRoutes calls it.
+void registerWebRoutes(httplib::Server& server);
+
 /// Ends every open event stream (call before Server::stop()).
 void closeEventStreams(const Services& services);
 

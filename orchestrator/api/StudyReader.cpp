@@ -176,6 +176,18 @@ std::optional<std::string> StudyReader::resultFile(std::int64_t job_id, bool ser
   return path;
 }
 
+std::optional<double> StudyReader::jobParticleStepsPerSecond() {
+  Statement q = m_db.prepare(
+      "SELECT SUM(planned_particle_steps), (SELECT SUM(a.ended_at - a.started_at) FROM attempts a "
+      "JOIN jobs d ON d.id = a.job_id WHERE d.state = 'done' AND a.ended_at IS NOT NULL) "
+      "FROM jobs WHERE state = 'done'");
+  q.step();
+  std::optional<double> speed;
+  if (!q.isNull(0) && !q.isNull(1) && q.getDouble(1) > 0) speed = q.getDouble(0) / q.getDouble(1);
+  q.run();
+  return speed;
+}
+
 json StudyReader::stateCounts() {
   json counts = json::object();
   for (const char* s : kStates) counts[s] = 0;

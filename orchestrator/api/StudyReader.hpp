@@ -31,6 +31,9 @@ class StudyReader {
   std::optional<nlohmann::json> job(std::int64_t id);
   /// The path (relative to the data directory) of a done job's result or series file.
   std::optional<std::string> resultFile(std::int64_t job_id, bool series);
+  /// The speed of one job on this store's workers: the planned particle-steps of the finished
+  /// jobs over the wall time of their attempts; nullopt before a job has finished.
+  std::optional<double> jobParticleStepsPerSecond();
   /// Jobs per state over the whole store.
   nlohmann::json stateCounts();
 

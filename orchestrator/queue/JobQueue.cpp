@@ -233,16 +233,24 @@ bool JobQueue::cancel(std::int64_t job_id) {
   return n > 0;
 }
 
-int JobQueue::cancelSweep(std::int64_t sweep_id) {
+std::vector<std::int64_t> JobQueue::sweepJobs(std::int64_t sweep_id) {
   std::vector<std::int64_t> ids;
-  {
-    std::lock_guard lock(m_mutex);
-    Statement q = m_db.prepare("SELECT job_id FROM sweep_jobs WHERE sweep_id = ?");
-    q.bind(1, sweep_id);
-    while (q.step()) ids.push_back(q.getInt(0));
-  }
+  std::lock_guard lock(m_mutex);
+  Statement q = m_db.prepare("SELECT job_id FROM sweep_jobs WHERE sweep_id = ?");
+  q.bind(1, sweep_id);
+  while (q.step()) ids.push_back(q.getInt(0));
+  return ids;
+}
+
+int JobQueue::cancelSweep(std::int64_t sweep_id) {
   int n = 0;
-  for (const auto id : ids) n += cancel(id);
+  for (const auto id : sweepJobs(sweep_id)) n += cancel(id);
+  return n;
+}
+
+int JobQueue::retrySweep(std::int64_t sweep_id, bool fresh) {
+  int n = 0;
+  for (const auto id : sweepJobs(sweep_id)) n += retry(id, fresh);
   return n;
 }
 

@@ -127,12 +127,15 @@ class JobQueue {
   /// Failed, lost or cancelled jobs go back to the queue; with `fresh`, the next run ignores
   /// the checkpoint. False when the job is in none of those states.
   bool retry(std::int64_t job_id, bool fresh);
+  /// Retries the sweep's failed, lost and cancelled jobs; returns how many.
+  int retrySweep(std::int64_t sweep_id, bool fresh);
 
  private:
   void endAttempt(const Lease& lease, const char* outcome, std::optional<double> sim_time_s,
                   const std::optional<std::string>& error);
 
   void publishState(std::int64_t job_id, const char* state);
+  std::vector<std::int64_t> sweepJobs(std::int64_t sweep_id);
 
   store::Database& m_db;
   EventHub m_events;

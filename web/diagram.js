@@ -1,0 +1,140 @@
+// The phase diagram in the plane of any two axes, the others fixed: each cell drawn as the paper
+// draws its state (grey squares clogged, orange triangles intermittent, green diamonds
+// continuous), undecided, pending and failed cells marked apart; a cell's figures on hover,
+// focus or click; it fills in as jobs finish.
+import {ApiError, coalesce, get, onEvent} from './api.js';
+import {axes, h, num} from './format.js';
+import {figure} from './export.js';
+import {marker, plot, svg} from './plot.js';
+
+export const look = {
+  clogged: {shape: 'square', fill: '#7f7f7f', stroke: '#4d4d4d', label: 'clogged'},
+  intermittent: {shape: 'triangle', fill: '#ff8c1a', stroke: '#b35900', label: 'intermittent'},
+  continuous: {shape: 'diamond', fill: '#2ca02c', stroke: '#1a661a', label: 'continuous'},
+  undecided: {shape: 'circle', fill: '#ffffff', stroke: '#000000', label: 'undecided'},
+  pending: {shape: 'circle', fill: 'none', stroke: '#999999', dash: '2 2', label: 'pending'},
+  failed: {shape: 'cross', fill: 'none', stroke: '#c00000', label: 'failed'},
+};
+
+const axisNames = Object.keys(axes);
+const defaults = {mu_s: 0.3, e: 0.6, Lx_mm: 6};
+
+function cellText(c, x, y) {
+  const ci = c.alpha_ci ? ` [${num(c.alpha_ci[0])}, ${num(c.alpha_ci[1])}]` : '';
+  return `${axes[x]} ${num(c[x])}, ${axes[y]} ${num(c[y])}: ${c.state}` +
+    (c.alpha !== null && c.alpha !== undefined ? `, α ${num(c.alpha)}${ci}` : '') +
+    `, ${c.n_clogs} clogs, ${c.replicas} of ${c.jobs} replicas done` + (c.pending ? `, ${c.pending} pending` : '') + (c.failed ? `, ${c.failed} failed` : '');
+}
+
+function details(c, x, y) {
+  const rows = [
+    ['State', `${c.state}${c.state_certain === false && c.alpha !== null ? ' (the CI of α straddles 1)' : ''}`],
+    ['α', c.alpha === null ? '–' : num(c.alpha)], ['95% CI of α', c.alpha_ci ? `[${num(c.alpha_ci[0])}, ${num(c.alpha_ci[1])}]` : '–'],
+    ['P(α > 1)', num(c.p_alpha_gt_1)], ['Clogs', c.n_clogs], ['Replicas done', `${c.replicas} of ${c.jobs}`],
+    ['Pending, failed', `${c.pending}, ${c.failed}`], ['Mean avalanche', num(c.mean_avalanche_size)], ['Fr_m', num(c.Fr_m)],
+  ];
+  return h('div', {class: 'cell-details', 'data-cell': `${c[x]},${c[y]}`},
+    h('h3', {}, `${axes[x]} = ${num(c[x])}, ${axes[y]} = ${num(c[y])}`),
+    h('table', {class: 'kv'}, h('tbody', {}, ...rows.map(([k, v]) => h('tr', {}, h('th', {scope: 'row'}, k), h('td', {}, String(v)))))),
+    h('p', {}, 'Jobs: ', ...c.job_ids.flatMap((j, k) => [k ? ', ' : '', h('a', {href: `#/jobs/${j}`}, `#${j}`)])));
+}
+
+function draw(d, show) {
+  const {x, y, cells} = d;
+  const distinct = (k) => [...new Set(cells.map((c) => c[k]))].sort((a, b) => a - b);
+  const xs = distinct(x), ys = distinct(y);
+  const legend = Object.values(look).map((l) => ({name: l.label, points: [], mode: 'markers', shape: l.shape, fill: l.fill === 'none' ? '#fff' : l.fill, stroke: l.stroke}));
+  const fixed = Object.entries(d.fixed).map(([k, v]) => `${axes[k]} ${num(v)}`).join(', ');
+  const el = plot({title: `Phase diagram (${fixed})`, width: 700, height: 420, legend: 'outside',
+    x: {label: axes[x], ticks: xs.length && xs.length <= 12 ? xs : undefined, pad: 0.12},
+    y: {label: axes[y], ticks: ys.length && ys.length <= 12 ? ys : undefined, pad: 0.12},
+    series: [{points: cells.map((c) => [c[x], c[y]]), mode: 'none'}, ...legend]});
+  const {X, Y} = el.scales;
+  const layer = svg('g', {}, el);
+  for (const c of cells) {
+    const l = look[c.state] ?? look.undecided;
+    const g = svg('g', {class: 'cell', tabindex: 0, role: 'button', 'data-x': c[x], 'data-y': c[y], 'data-state': c.state, 'data-shape': l.shape, 'aria-label': cellText(c, x, y)}, layer);
+    svg('title', {}, g).textContent = cellText(c, x, y);
+    marker(l.shape, X(c[x]), Y(c[y]), c.state === 'pending' ? 6 : 8,
+      {fill: l.fill, stroke: l.stroke, 'stroke-width': 1.5, 'stroke-dasharray': l.dash, 'fill-opacity': c.state_certain === false && c.alpha !== null ? 0.45 : 1}, g);
+    const open = () => show(c);
+    g.addEventListener('click', open);
+    g.addEventListener('keydown', (ev) => { if (ev.key === 'Enter' || ev.key === ' ') { ev.preventDefault(); open(); } });
+  }
+  return el;
+}
+
+function controls(params, apply, sweeps) {
+  const select = (name, label, options, value) => h('label', {}, label,
+    h('select', {name, onchange: apply}, ...options.map(([v, t]) => h('option', {value: v, selected: String(v) === String(value)}, t))));
+  const axisOptions = axisNames.map((a) => [a, axes[a]]);
+  const x = params.get('x') ?? 'D_over_dp', y = params.get('y') ?? 'mu_s';
+  const fixed = axisNames.filter((a) => a !== x && a !== y).map((a) => h('label', {}, `${axes[a]} fixed at`,
+    h('input', {name: a, type: 'text', inputmode: 'decimal', size: 6, value: params.get(a) ?? '', placeholder: defaults[a] ?? 'required', onchange: apply}),
+    h('span', {class: 'field-error', role: 'alert', 'data-error-for': a})));
+  return h('form', {class: 'diagram-controls', 'aria-label': 'Diagram axes', onsubmit: (e) => { e.preventDefault(); apply(); }},
+    select('x', 'x axis', axisOptions, x), select('y', 'y axis', axisOptions, y), ...fixed,
+    select('sweep', 'sweep', [['', 'all jobs'], ...sweeps.map((s) => [s.id, `#${s.id} ${s.name}`])], params.get('sweep') ?? ''),
+    h('span', {class: 'field-error', role: 'alert', 'data-error-for': 'x'}), h('span', {class: 'field-error', role: 'alert', 'data-error-for': 'y'}));
+}
+
+/// The fixed axes a sweep ran at, where the URL gives none: its base, or a grid of one value.
+async function sweepFixed(params) {
+  if (!params.get('sweep')) return;
+  const {request} = await get(`/sweeps/${params.get('sweep')}`);
+  for (const a of axisNames) {
+    if (params.has(a) || a === (params.get('x') ?? 'D_over_dp') || a === (params.get('y') ?? 'mu_s')) continue;
+    const grid = request.grid?.[a];
+    const v = grid?.length === 1 ? grid[0] : request.base?.[a];
+    if (v !== undefined) params.set(a, v);
+  }
+}
+
+export async function diagramView(main, query) {
+  const params = new URLSearchParams(query);
+  await sweepFixed(params);
+  const {sweeps} = await get('/sweeps');
+  const holder = h('div'), side = h('aside', {class: 'details', 'aria-live': 'polite'}, h('p', {class: 'muted'}, 'Hover, focus or click a cell for its figures.'));
+  const status = h('p', {role: 'status'});
+  main.append(h('h1', {}, 'Phase diagram'));
+  let form = null, data = null;
+  const apply = () => {
+    const next = new URLSearchParams();
+    for (const el of form.elements) if (el.name && el.value.trim()) next.set(el.name, el.value.trim());
+    for (const a of axisNames) if (a === next.get('x') || a === next.get('y')) next.delete(a);
+    history.replaceState(null, '', `#/diagram?${next}`);
+    params.forEach((_, k) => params.delete(k));
+    next.forEach((v, k) => params.set(k, v));
+    const fresh = controls(params, apply, sweeps);
+    form.replaceWith(fresh);
+    form = fresh;
+    render();
+  };
+  form = controls(params, apply, sweeps);
+  main.append(form, status, h('div', {class: 'columns'}, holder, side));
+  const show = (c) => side.replaceChildren(details(c, data.x, data.y));
+  const render = async () => {
+    form.querySelectorAll('.field-error').forEach((e) => { e.textContent = ''; });
+    try {
+      data = await get(`/phase-diagram?${params}`);
+    } catch (e) {
+      const box = e instanceof ApiError ? form.querySelector(`[data-error-for="${e.field}"]`) : null;
+      if (box) box.textContent = e.message;
+      status.textContent = e.message;
+      holder.replaceChildren();
+      return;
+    }
+    const counts = Object.keys(look).map((s) => [s, data.cells.filter((c) => c.state === s).length]).filter(([, n]) => n);
+    status.textContent = data.cells.length ? `${data.cells.length} cells: ${counts.map(([s, n]) => `${n} ${s}`).join(', ')}` : 'No job at these fixed values yet.';
+    const cols = [data.x, data.y, 'state', 'alpha', 'alpha_lo', 'alpha_hi', 'p_alpha_gt_1', 'state_certain', 'n_clogs', 'replicas', 'jobs', 'pending', 'failed', 'mean_avalanche_size', 'Fr_m', 'job_ids'];
+    const rows = data.cells.map((c) => cols.map((k) => (k === 'alpha_lo' ? c.alpha_ci?.[0] : k === 'alpha_hi' ? c.alpha_ci?.[1] : k === 'job_ids' ? c.job_ids.join(' ') : c[k])));
+    holder.replaceChildren(figure('phase-diagram', 'Grey squares: clogged; orange triangles: intermittent; green diamonds: continuous; pale: the CI of α straddles 1.',
+      draw(data, show), () => ({columns: cols, rows, json: data})));
+  };
+  const refresh = coalesce(render, 1000);
+  const off = onEvent((type, ev) => {
+    if (type === 'reconnect' || type === 'sweep' || (type === 'job' && ev.state !== 'running')) refresh();
+  });
+  await render();
+  return off;
+}

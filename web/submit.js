@@ -1,0 +1,211 @@
+// The sweep form: lists or ranges for the four axes, replicas, run length and the job schema's
+// other fields folded away. Each keystroke is checked here against the job schema's bounds and
+// then, after a pause, by the daemon's own dry run, whose error lands next to the field it
+// names and whose plan (jobs, particle-steps, wall time) shows before anything is submitted.
+import {ApiError, get, post, token} from './api.js';
+import {axes, duration, h, num} from './format.js';
+
+const axisNames = Object.keys(axes);
+const runFields = ['window.t_max_s', 'window.target_clogs'];
+
+/// "2, 3, 4" or "2:5:0.5" (start:stop:step, both ends in) or a mix -> numbers; throws with why.
+export function parseValues(text) {
+  const out = [];
+  for (const part of text.split(/[,\s]+/).filter(Boolean)) {
+    const bits = part.split(':');
+    if (bits.length === 1) {
+      const v = Number(part);
+      if (!Number.isFinite(v)) throw new Error(`"${part}" is not a number`);
+      out.push(v);
+      continue;
+    }
+    if (bits.length !== 3) throw new Error(`"${part}": a range is start:stop:step`);
+    const [a, b, step] = bits.map(Number);
+    if (![a, b, step].every(Number.isFinite) || step <= 0 || b < a) throw new Error(`"${part}": a range needs start <= stop and a step > 0`);
+    const n = Math.floor((b - a) / step + 1e-9);
+    if (n >= 1000) throw new Error(`"${part}" has more than 1000 values`);
+    for (let k = 0; k <= n; ++k) out.push(Number((a + k * step).toPrecision(12)));
+  }
+  if (out.length > 1000) throw new Error('more than 1000 values');
+  return out;
+}
+
+/// The schema's bounds on one number, as the daemon words them.
+function checkBounds(v, s) {
+  if (s.minimum !== undefined && v < s.minimum) return `must be >= ${s.minimum}`;
+  if (s.maximum !== undefined && v > s.maximum) return `must be <= ${s.maximum}`;
+  if (s.exclusiveMinimum !== undefined && v <= s.exclusiveMinimum) return `must be > ${s.exclusiveMinimum}`;
+  if (s.exclusiveMaximum !== undefined && v >= s.exclusiveMaximum) return `must be < ${s.exclusiveMaximum}`;
+  if (s.type === 'integer' && !Number.isInteger(v)) return 'must be an integer';
+  return null;
+}
+
+/// A text of one field -> its JSON value under its schema s (numbers, or a oneOf's constant).
+function fieldValue(text, s) {
+  if (s.enum) return text;
+  const consts = (s.oneOf ?? []).filter((o) => o.const !== undefined).map((o) => o.const);
+  if (consts.includes(text)) return text;
+  const v = Number(text);
+  if (!Number.isFinite(v)) throw new Error(consts.length ? `must be a number or "${consts.join('", "')}"` : 'must be a number');
+  const numeric = s.oneOf ? s.oneOf.find((o) => o.type) : s;
+  const why = checkBounds(v, numeric);
+  if (why) throw new Error(why);
+  return v;
+}
+
+function schemaAt(schema, path) {
+  return path.split('.').reduce((s, k) => s.properties[k], schema);
+}
+
+function fieldBox(field, label, s, {required = false, list = false} = {}) {
+  const id = `f-${field.replace(/\W/g, '-')}`;
+  const hint = [s.description ?? '', s.default !== undefined ? `default ${JSON.stringify(s.default)}` : ''].filter(Boolean).join('; ');
+  const control = s.enum
+    ? h('select', {id, 'data-field': field, 'aria-describedby': `${id}-hint ${id}-error`}, h('option', {value: ''}, `default (${s.default})`), ...s.enum.map((v) => h('option', {value: v}, v)))
+    : h('input', {id, 'data-field': field, type: 'text', inputmode: list ? 'text' : 'decimal', autocomplete: 'off', required,
+        placeholder: list ? 'e.g. 2, 3, 4 or 2:5:0.5' : s.default !== undefined ? String(s.default) : '', 'aria-describedby': `${id}-hint ${id}-error`});
+  return h('div', {class: 'field'},
+    h('label', {for: id}, label),
+    control,
+    h('small', {id: `${id}-hint`, class: 'hint'}, hint),
+    h('span', {id: `${id}-error`, class: 'field-error', role: 'alert', 'data-error-for': field}));
+}
+
+export async function submitView(main) {
+  const schema = await get('/schemas/job');
+  const form = h('form', {class: 'submit', novalidate: true, 'aria-label': 'Submit a sweep'});
+  const plan = h('div', {class: 'plan', role: 'status', 'aria-live': 'polite'}, 'Fill in D/dp to see the plan.');
+  const outcome = h('p', {role: 'status', 'aria-live': 'polite'});
+  const submit = h('button', {type: 'submit', disabled: true}, 'Submit sweep');
+
+  const advanced = Object.entries(schema.properties).flatMap(([k, s]) =>
+    axisNames.includes(k) ? [] : s.type === 'object' ? Object.keys(s.properties).map((sub) => `${k}.${sub}`) : [k])
+    .filter((f) => !runFields.includes(f));
+  form.append(
+    h('div', {class: 'field'}, h('label', {for: 'f-name'}, 'Name'),
+      h('input', {id: 'f-name', 'data-field': 'name', type: 'text', required: true, maxlength: 200, 'aria-describedby': 'f-name-error'}),
+      h('span', {id: 'f-name-error', class: 'field-error', role: 'alert', 'data-error-for': 'name'})),
+    h('fieldset', {}, h('legend', {}, 'Grid: a list (2, 3, 4) or a range (start:stop:step) per axis; empty keeps the default'),
+      ...axisNames.map((a) => fieldBox(a, axes[a], schema.properties[a], {required: a === 'D_over_dp', list: true}))),
+    h('fieldset', {}, h('legend', {}, 'Replicas and run length'),
+      fieldBox('replicas', 'Replicas (packing seeds per point)', {type: 'integer', minimum: 1, maximum: 100, default: 1}),
+      fieldBox('priority', 'Priority', {type: 'integer', minimum: -1000, maximum: 1000, default: 0}),
+      fieldBox(runFields[0], 'Run length t_max_s [s]', schemaAt(schema, runFields[0])),
+      fieldBox(runFields[1], 'Stop after clogs (target_clogs)', schemaAt(schema, runFields[1]))),
+    h('details', {}, h('summary', {}, 'Advanced parameters (the job schema)'),
+      h('div', {class: 'advanced'}, ...advanced.map((f) => fieldBox(f, f, schemaAt(schema, f))))),
+    plan, submit, outcome);
+  main.append(h('h1', {}, 'Submit a sweep'), form);
+
+  const errorFor = (field) => form.querySelector(`[data-error-for="${field}"]`);
+  const clearErrors = () => form.querySelectorAll('.field-error').forEach((e) => { e.textContent = ''; });
+  /// The input an API field names: "grid.mu_s[2]", "base.D_over_dp" or "base.window.t_max_s".
+  const inputFor = (field) => {
+    const f = field.replace(/\[\d+\]$/, '').replace(/^(grid|base)\./, '');
+    return form.querySelector(`[data-field="${f}"]`) ?? form.querySelector(`[data-field="${f.split('.')[0]}"]`);
+  };
+
+  const build = () => {
+    const body = {name: form.querySelector('[data-field="name"]').value.trim(), base: {}, grid: {}};
+    const errors = [];
+    if (!body.name) errors.push(['name', 'give the sweep a name']);
+    for (const input of form.querySelectorAll('[data-field]')) {
+      const field = input.dataset.field, text = input.value.trim();
+      if (field === 'name') continue;
+      try {
+        if (axisNames.includes(field)) {
+          if (!text) {
+            if (field === 'D_over_dp') throw new Error('give at least one value');
+            continue;
+          }
+          const values = parseValues(text);
+          for (const v of values) {
+            const why = checkBounds(v, schema.properties[field]);
+            if (why) throw new Error(`${v}: ${why}`);
+          }
+          body.grid[field] = values;
+        } else if (text) {
+          const s = field === 'replicas' || field === 'priority' ? {type: 'integer', minimum: field === 'replicas' ? 1 : -1000, maximum: field === 'replicas' ? 100 : 1000} : schemaAt(schema, field);
+          const v = fieldValue(text, s);
+          if (field === 'replicas' || field === 'priority') body[field] = v;
+          else {
+            const [k, sub] = field.split('.');
+            if (sub) (body.base[k] ??= {})[sub] = v;
+            else body.base[k] = v;
+          }
+        }
+      } catch (e) {
+        errors.push([field, e.message]);
+      }
+    }
+    return {body, errors};
+  };
+
+  let sequence = 0, timer = null, good = null, checked = '';
+  const check = () => {
+    // A change event repeats the last input event (on blur, as the submit button takes the
+    // click): only a different form, or token, is checked again.
+    const key = JSON.stringify([build(), token()]);
+    if (key === checked) return;
+    checked = key;
+    clearTimeout(timer);
+    clearErrors();
+    submit.disabled = true;
+    good = null;
+    const {body, errors} = build();
+    for (const [field, message] of errors) errorFor(field).textContent = message;
+    if (errors.length) {
+      plan.textContent = `${errors.length} field${errors.length > 1 ? 's' : ''} to correct`;
+      return;
+    }
+    plan.textContent = 'Asking the daemon for the plan…';
+    const mine = ++sequence;
+    timer = setTimeout(async () => {
+      try {
+        const r = await post('/sweeps', {...body, dry_run: true});
+        if (mine !== sequence) return;
+        const time = r.estimated_wall_s === null
+          ? 'no job has finished on this daemon yet to time it by'
+          : `about ${duration(r.estimated_wall_s)} on ${r.workers} worker${r.workers > 1 ? 's' : ''}`;
+        plan.replaceChildren(h('strong', {}, `${r.jobs} job${r.jobs > 1 ? 's' : ''}`), `, ${num(r.planned_particle_steps)} particle-steps, ${time}.`);
+        plan.dataset.jobs = r.jobs;
+        good = body;
+        submit.disabled = false;
+      } catch (e) {
+        if (mine !== sequence) return;
+        showApiError(e);
+      }
+    }, 350);
+  };
+  const showApiError = (e) => {
+    const input = e instanceof ApiError && e.field ? inputFor(e.field) : null;
+    const box = input ? errorFor(input.dataset.field) : null;
+    if (box) box.textContent = e.message;
+    plan.textContent = e.status === 401 ? `${e.message}: enter the API token at the top of the page.` : box ? 'The daemon refused a field (marked).' : e.message;
+    if (input?.closest('details')) input.closest('details').open = true;
+  };
+  form.addEventListener('input', check);
+  form.addEventListener('change', check);
+  document.getElementById('token').addEventListener('change', check);
+  form.addEventListener('submit', async (ev) => {
+    ev.preventDefault();
+    if (!good) return;
+    submit.disabled = true;
+    try {
+      const r = await post('/sweeps', good);
+      outcome.className = 'ok';
+      outcome.textContent = `Sweep #${r.sweep_id}: ${r.job_ids.length} jobs (${r.created} new, ${r.attached} already queued, ${r.reused} already done).`;
+      location.hash = `#/sweeps/${r.sweep_id}`;
+    } catch (e) {
+      outcome.className = 'error';
+      outcome.textContent = e.message;
+      showApiError(e);
+      checked = '';  // the next edit asks the daemon again
+      submit.disabled = false;
+    }
+  });
+  return () => {
+    clearTimeout(timer);
+    document.getElementById('token').removeEventListener('change', check);
+  };
+}
