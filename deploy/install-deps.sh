@@ -5,7 +5,10 @@ set -euo pipefail
 
 packages=(cmake g++ make pkg-config libeigen3-dev nlohmann-json3-dev libsqlite3-dev
           libcgal-dev libcpp-httplib-dev libgtest-dev googletest libbenchmark-dev curl
-          json-schema-test-suite)
+          json-schema-test-suite chromium nodejs)
+# chromium and nodejs run the page's tests (tests/web, with playwright-core from npm). nodejs is
+# the machine's own where it has one (npm comes with it; playwright-core needs Node.js 20).
+
 for arg in "$@"; do
   case "$arg" in
     --with-liggghts) packages+=(liggghts) ;;

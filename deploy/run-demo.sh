@@ -19,7 +19,8 @@ url="http://127.0.0.1:$port/api/v1"
 for _ in $(seq 100); do curl -sf "$url/healthz" >/dev/null && break; sleep 0.2; done
 answer=$(curl -sf -X POST "$url/sweeps" -H 'Content-Type: application/json' --data @deploy/demo-sweep.json)
 sweep=$(sed -E 's/.*"sweep_id":([0-9]+).*/\1/' <<<"$answer")
-echo "demo: sweep $sweep submitted; try:"
+echo "demo: sweep $sweep submitted; watch it at http://127.0.0.1:$port/#/sweeps/$sweep"
+echo "  (its phase diagram: http://127.0.0.1:$port/#/diagram?sweep=$sweep), or try:"
 echo "  curl $url/sweeps/$sweep"
 echo "  curl '$url/jobs?sweep=$sweep'"
 echo "  curl $url/jobs/1/result"
@@ -30,5 +31,5 @@ while :; do
   grep -q "\"finished\":$(sed -E 's/.*"jobs":([0-9]+).*/\1/' <<<"$status")," <<<"$status" && break
   sleep 10
 done
-echo "demo: done; poreflowd keeps serving $url (Ctrl-C stops it)"
+echo "demo: done; poreflowd keeps serving http://127.0.0.1:$port/ (Ctrl-C stops it)"
 wait $daemon

@@ -82,7 +82,7 @@ paths:
       requestBody: {required: true, content: {application/json: {schema: {$ref: '#/components/schemas/Sweep'}}}}
       responses:
         '201': {description: '{"sweep_id", "job_ids", "created", "attached", "reused", "planned_particle_steps"}'}
-        '200': {description: 'dry run: {"dry_run": true, "jobs", "planned_particle_steps", "workers", "threads_per_job"}'}
+        '200': {description: 'dry run: {"dry_run": true, "jobs", "planned_particle_steps", "workers", "threads_per_job", "job_particle_steps_per_s", "estimated_wall_s"}; the last two from the jobs this daemon finished, null before the first'}
         '400': {$ref: '#/components/responses/Error'}
         '401': {$ref: '#/components/responses/Error'}
         '413': {$ref: '#/components/responses/Error'}
@@ -101,6 +101,17 @@ paths:
     post:
       summary: cancel the sweep's jobs (running ones stop at their next step boundary)
       responses: {'200': {description: '{"sweep_id", "cancelled"}'}, '404': {$ref: '#/components/responses/Error'}}
+  /sweeps/{id}/retry:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    post:
+      summary: queue the sweep's failed, lost and cancelled jobs again (from their checkpoints; {"fresh":true} from the start)
+      requestBody: {required: false, content: {application/json: {schema: {type: object, additionalProperties: false, properties: {fresh: {type: boolean, default: false}}}}}}
+      responses: {'200': {description: '{"sweep_id", "retried"}'}, '400': {$ref: '#/components/responses/Error'}, '404': {$ref: '#/components/responses/Error'}}
+  /schemas/{name}:
+    get:
+      summary: the JSON Schema of a job spec, a sweep or a result document (the page builds its form from the job's)
+      parameters: [{name: name, in: path, required: true, schema: {type: string, enum: [job, sweep, result]}}]
+      responses: {'200': {description: the schema (application/schema+json)}, '404': {$ref: '#/components/responses/Error'}}
   /jobs:
     get:
       summary: jobs, filtered and paginated

@@ -1,6 +1,6 @@
 // Fr_m against D/dp, one colour per mu_s: the continuous-flow results, the least-squares fit of
 // Eq. 2 and the paper's line beside it.
-import {coalesce, get, onEvent} from './api.js';
+import {ApiError, coalesce, get, onEvent} from './api.js';
 import {h, num} from './format.js';
 import {figure} from './export.js';
 import {colours, plot} from './plot.js';
@@ -21,31 +21,57 @@ function fitTable(d) {
     h('tbody', {}, ...rows.map((r) => h('tr', {}, h('th', {scope: 'row'}, r[0]), h('td', {}, r[1]), h('td', {}, r[2])))));
 }
 
-function draw(d) {
+function draw(d, query) {
   const groups = new Map();
   for (const p of d.points) groups.set(p.mu_s, [...(groups.get(p.mu_s) ?? []), [p.D_over_dp, p.Fr_m]]);
   const mus = [...groups.keys()].sort((a, b) => a - b);
   const xs = d.points.map((p) => p.D_over_dp);
-  const span = xs.length ? [Math.min(...xs) - 0.5, Math.max(...xs) + 0.5] : [2, 6];
+  const span = xs.length ? [Math.min(...xs) - 0.5, Math.max(...xs) + 0.5] : [2, 8];
+  if (!mus.length) mus.push(query.mu_s ?? 0.3);  // no result yet: the paper's line alone
   const series = [];
   mus.forEach((mu, k) => {
     const colour = colours[k % colours.length];
-    series.push({name: `μs ${num(mu)}`, points: groups.get(mu), mode: 'markers', shape: 'circle', colour, size: 4.5});
+    if (groups.has(mu)) series.push({name: `μs ${num(mu)}`, points: groups.get(mu), mode: 'markers', shape: 'circle', colour, size: 4.5});
     if (d.fit) series.push({name: `fit, μs ${num(mu)}`, points: line(d.fit.Theta, d.fit.chi !== null ? d.fit.chi * mu + d.fit.xi : d.fit.offset, span), mode: 'line', colour});
     series.push({name: `paper, μs ${num(mu)}`, points: line(d.paper.Theta, d.paper.chi * mu + d.paper.xi, span), mode: 'line', colour, dash: '5 4', width: 1.2});
   });
-  return plot({title: 'Maximum flow rate', x: {label: 'D/dp'}, y: {label: 'Fr_m', min: 0}, series});
+  return plot({title: 'Maximum flow rate', width: 680, legend: 'outside', x: {label: 'D/dp'}, y: {label: 'Fr_m', min: 0}, series});
+}
+
+/// The filters of GET /froude: mu_s, e, Lx_mm (empty: every value) and the sweep.
+function controls(params, sweeps, apply) {
+  const input = (name, label) => h('label', {}, label, h('input', {name, type: 'text', inputmode: 'decimal', size: 6, value: params.get(name) ?? '', placeholder: 'any', onchange: apply}),
+    h('span', {class: 'field-error', role: 'alert', 'data-error-for': name}));
+  return h('form', {class: 'diagram-controls', 'aria-label': 'Filters', onsubmit: (e) => { e.preventDefault(); apply(); }},
+    input('mu_s', 'μs'), input('e', 'e'), input('Lx_mm', 'Lx [mm]'),
+    h('label', {}, 'sweep', h('select', {name: 'sweep', onchange: apply}, h('option', {value: ''}, 'all jobs'),
+      ...sweeps.map((s) => h('option', {value: s.id, selected: String(s.id) === params.get('sweep')}, `#${s.id} ${s.name}`)))));
 }
 
 export async function froudeView(main, query) {
   const params = new URLSearchParams(query);
+  const {sweeps} = await get('/sweeps');
   const holder = h('div'), table = h('div'), status = h('p', {role: 'status'});
-  main.append(h('h1', {}, 'Maximum flow rate Fr', h('sub', {}, 'm'), ' against D/dp'), status, holder, table);
+  const form = controls(params, sweeps, () => {
+    for (const el of form.elements) if (el.name) el.value.trim() ? params.set(el.name, el.value.trim()) : params.delete(el.name);
+    history.replaceState(null, '', `#/froude?${params}`);
+    refresh();
+  });
+  main.append(h('h1', {}, 'Maximum flow rate Fr', h('sub', {}, 'm'), ' against D/dp'), form, status, h('div', {class: 'columns'}, holder, table));
   const render = async () => {
-    const d = await get(`/froude?${params}`);
+    form.querySelectorAll('.field-error').forEach((e) => { e.textContent = ''; });
+    let d;
+    try {
+      d = await get(`/froude?${params}`);
+    } catch (e) {
+      const box = e instanceof ApiError ? form.querySelector(`[data-error-for="${e.field}"]`) : null;
+      if (box) box.textContent = e.message;
+      status.textContent = e.message;
+      return;
+    }
     status.textContent = `${d.points.length} continuous-flow results${params.toString() ? ` (${params})` : ''}`;
     const rows = d.points.map((p) => [p.job_id, p.D_over_dp, p.mu_s, p.e, p.Lx_mm, p.Fr_m]);
-    holder.replaceChildren(figure('froude', 'Points: continuous-flow jobs; solid: the fit of Eq. 2; dashed: the paper’s Θ, χ, ξ.', draw(d),
+    holder.replaceChildren(figure('froude', 'Points: continuous-flow jobs; solid: the fit of Eq. 2; dashed: the paper’s Θ, χ, ξ.', draw(d, {mu_s: params.has('mu_s') ? Number(params.get('mu_s')) : undefined}),
       () => ({columns: ['job_id', 'D_over_dp', 'mu_s', 'e', 'Lx_mm', 'Fr_m'], rows, json: d})));
     table.replaceChildren(fitTable(d));
   };

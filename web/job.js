@@ -19,7 +19,7 @@ function progressRows(j) {
     if (p.exits !== undefined) rows.push(['Exits', p.exits], ['Clogs', p.clogs]);
     if (p.fill) rows.push(['Fill', `${p.fill.placed} of ${p.fill.target} spheres (round ${p.fill.round})`]);
     rows.push(['Speed', `${num(p.particle_steps_per_s)} particle-steps/s`]);
-    if (j.state === 'running') rows.push(['ETA', duration(p.eta_s)]);
+    if (j.state === 'running') rows.push([`ETA (${p.phase})`, duration(p.eta_s)]);
   } else if (j.checkpoint_sim_time_s !== null) rows.push(['Checkpoint', `${num(j.checkpoint_sim_time_s)} s`]);
   return rows;
 }
@@ -125,7 +125,8 @@ export async function jobView(main, id) {
       h('button', {type: 'button', disabled: !['queued', 'running', 'lost'].includes(job.state), onclick: () => act('cancel')}, 'Cancel'),
       h('button', {type: 'button', disabled: !['failed', 'lost', 'cancelled'].includes(job.state), onclick: () => act('retry', {})}, 'Retry'),
       h('button', {type: 'button', disabled: !['failed', 'lost', 'cancelled'].includes(job.state), onclick: () => act('retry', {fresh: true})}, 'Retry from the start'));
-    const spec = Object.entries(job.spec).map(([k, v]) => [k, typeof v === 'object' ? JSON.stringify(v) : String(v)]);
+    const spec = Object.entries(job.spec).flatMap(([k, v]) =>
+      v !== null && typeof v === 'object' ? Object.entries(v).map(([sub, w]) => [`${k}.${sub}`, String(w)]) : [[k, String(v)]]);
     const attempts = job.attempts.map((a) => [`attempt ${a.id}`, `${a.worker}: ${a.outcome ?? 'running'}${a.sim_time_s !== null ? ` at ${num(a.sim_time_s)} s` : ''}${a.error ? ` (${a.error})` : ''}`]);
     detail.replaceChildren(h('section', {}, h('h2', {}, 'Parameters'), table(spec)),
       h('section', {'data-role': 'provenance'}, h('h2', {}, 'Provenance'), table([['Spec hash', job.spec_hash], ...attempts])));

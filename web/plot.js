@@ -41,7 +41,7 @@ function logTicks(lo, hi) {
 function tickLabel(t, log) {
   if (t === 0) return '0';
   const a = Math.abs(t);
-  if (log && (a >= 1e4 || a < 1e-2)) {
+  if (log && (a >= 1e4 || a < 1e-3)) {
     const k = Math.round(Math.log10(a));
     if (Math.abs(a - 10 ** k) < 1e-9 * a) return `1e${k}`;
   }

@@ -45,9 +45,11 @@ function sweepRow(s, refresh, status) {
     h('td', {}, s.name),
     h('td', {class: 'progress-cell'}, progressBar(s), h('span', {class: 'counts'}, `${s.finished}/${s.jobs} · ${counts(s)}`)),
     h('td', {class: 'num'}, s.particle_steps_per_s ? `${num(s.particle_steps_per_s)}/s` : '–'),
-    h('td', {class: 'num eta'}, s.finished === s.jobs ? 'finished' : duration(s.eta_s)),
+    h('td', {class: 'num eta'}, s.finished === s.jobs ? 'finished' : s.eta_s === null ? 'after its first job' : duration(s.eta_s)),
     actions(s, refresh, status));
 }
+
+const header = () => h('tr', {}, ...['Sweep', 'Name', 'Progress', 'Throughput (particle-steps)', 'ETA', ''].map((t) => h('th', {scope: 'col'}, t)));
 
 export async function sweepsView(main) {
   const status = h('p', {role: 'status', 'aria-live': 'polite'});
@@ -55,7 +57,7 @@ export async function sweepsView(main) {
   main.append(h('h1', {}, 'Sweeps'), h('p', {}, h('a', {href: '#/submit'}, 'Submit a sweep'), ' · ', h('a', {href: '#/diagram'}, 'Phase diagram')),
     status,
     h('table', {class: 'sweeps'},
-      h('thead', {}, h('tr', {}, ...['Sweep', 'Name', 'Progress', 'Throughput (particle-steps)', 'ETA', ''].map((t) => h('th', {scope: 'col'}, t)))),
+      h('thead', {}, header()),
       body));
   const render = async () => {
     const {sweeps} = await get('/sweeps');
@@ -75,7 +77,7 @@ function jobProgress(j) {
   if (!p) return j.checkpoint_sim_time_s ? `checkpoint at ${num(j.checkpoint_sim_time_s)} s` : '';
   const parts = [p.phase, `t ${num(p.sim_time_s)} s`];
   if (p.exits !== undefined) parts.push(`${p.exits} exits`, `${p.clogs} clogs`);
-  if (p.eta_s !== null && p.eta_s !== undefined && j.state === 'running') parts.push(`ETA ${duration(p.eta_s)}`);
+  if (p.phase === 'flowing' && p.eta_s !== null && p.eta_s !== undefined && j.state === 'running') parts.push(`ETA ${duration(p.eta_s)}`);
   return parts.join(' · ');
 }
 
@@ -105,7 +107,7 @@ export async function sweepView(main, id) {
     const list = [];
     for (let offset = 0; offset < s.jobs; offset += 1000) list.push(...(await get(`/jobs?sweep=${id}&limit=1000&offset=${offset}`)).jobs);
     jobs = new Map(list.map((j) => [j.id, j]));
-    head.replaceChildren(h('table', {class: 'sweeps'}, h('tbody', {}, sweepRow({...s}, refresh, status))),
+    head.replaceChildren(h('table', {class: 'sweeps'}, h('thead', {}, header()), h('tbody', {}, sweepRow({...s}, refresh, status))),
       h('p', {class: 'muted'}, `${s.name}: ${s.jobs} jobs, ${num(s.planned_particle_steps)} particle-steps planned, ${num(s.done_particle_steps)} done`));
     body.replaceChildren(...list.map(jobRow));
   };

@@ -435,3 +435,77 @@ TEST(Daemon, EventsStreamEveryChangeAndMetricsCountThem) {
   EXPECT_EQ(d.kill(SIGTERM), 0);
   fs::remove_all(data.parent_path());
 }
+
+// The page of web/ is served from the daemon itself, every file byte for byte, under a policy
+// that lets it load nothing from elsewhere; the schemas the form is built from are the project's.
+TEST(Daemon, ServesItsPageAndTheSchemasItIsBuiltFrom) {
+  const fs::path data = scratch() / "data";
+  DaemonProcess d(data);
+  auto c = d.client();
+  const auto index = c.Get("/");
+  ASSERT_TRUE(index);
+  EXPECT_EQ(index->status, 200);
+  EXPECT_EQ(index->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  EXPECT_NE(index->get_header_value("Content-Security-Policy").find("default-src 'self'"), std::string::npos);
+  EXPECT_NE(index->body.find("<script type=\"module\" src=\"/app.js\">"), std::string::npos);
+  int served = 0;
+  for (const auto& entry : fs::directory_iterator(POREFLOW_WEB_DIR)) {
+    const std::string name = entry.path().filename().string();
+    const auto r = c.Get("/" + name);
+    ASSERT_TRUE(r) << name;
+    EXPECT_EQ(r->status, 200) << name;
+    EXPECT_EQ(r->body, DaemonProcess::slurp(entry.path())) << name;
+    const std::string ext = entry.path().extension().string();
+    EXPECT_EQ(r->get_header_value("Content-Type").rfind(ext == ".js" ? "text/javascript" : ext == ".css" ? "text/css" : "text/html", 0), 0u) << name;
+    ++served;
+  }
+  EXPECT_GE(served, 10);
+  EXPECT_EQ(c.Get("/nothing.js")->status, 404);
+  EXPECT_EQ(c.Get("/app_js")->status, 404) << "the dot in a file name is literal";
+  for (const char* which : {"job", "sweep", "result"})
+    EXPECT_EQ(body(c.Get(std::string("/api/v1/schemas/") + which)),
+              json::parse(DaemonProcess::slurp(fs::path(POREFLOW_SCHEMA_DIR) / (std::string(which) + ".schema.json"))));
+  EXPECT_EQ(c.Get("/api/v1/schemas/other")->status, 404);
+  EXPECT_EQ(d.kill(SIGTERM), 0);
+  fs::remove_all(data.parent_path());
+}
+
+// A sweep's failed, lost and cancelled jobs are queued again in one request; the dry run times a
+// sweep by the speed of the jobs this daemon finished, and says it cannot before the first.
+TEST(Daemon, ASweepIsRetriedAndTheDryRunTimesItByTheJobsDone) {
+  const fs::path data = scratch() / "data";
+  DaemonProcess d(data);
+  auto c = d.client();
+  json dry = sweep("plan", {2.0, 2.2, 2.4});
+  dry["dry_run"] = true;
+  EXPECT_TRUE(body(c.Post("/api/v1/sweeps", dry.dump(), "application/json"))["estimated_wall_s"].is_null());
+  const json submitted = body(c.Post("/api/v1/sweeps", sweep("retry", {2.0, 2.2}).dump(), "application/json"));
+  const std::string sweep_path = "/api/v1/sweeps/" + std::to_string(submitted["sweep_id"].get<std::int64_t>());
+  ASSERT_EQ(c.Post(sweep_path + "/cancel", "", "application/json")->status, 200);
+  ASSERT_TRUE(waitFor([&] { return body(c.Get(sweep_path))["counts"]["cancelled"] == 2; }, 30)) << d.log();
+  const auto bad = c.Post(sweep_path + "/retry", R"({"fresh": 1})", "application/json");
+  EXPECT_EQ(bad->status, 400);
+  EXPECT_EQ(body(bad)["field"], "fresh");
+  EXPECT_EQ(c.Post("/api/v1/sweeps/999/retry", "", "application/json")->status, 404);
+  EXPECT_EQ(body(c.Post(sweep_path + "/retry", "", "application/json"))["retried"], 2);
+  ASSERT_TRUE(waitFor([&] { return body(c.Get(sweep_path))["counts"]["done"] == 2; }, 120)) << d.log();
+  EXPECT_EQ(body(c.Post(sweep_path + "/retry", "", "application/json"))["retried"], 0) << "nothing left to retry";
+
+  const json plan = body(c.Post("/api/v1/sweeps", dry.dump(), "application/json"));
+  store::Database db((data / "poreflow.sqlite").string(), store::Database::Mode::ReadOnly);
+  auto q = db.prepare("SELECT SUM(planned_particle_steps) FROM jobs WHERE state = 'done'");
+  q.step();
+  const double steps = q.getDouble(0);
+  q.run();
+  auto w = db.prepare("SELECT SUM(ended_at - started_at) FROM attempts WHERE ended_at IS NOT NULL AND job_id IN "
+                      "(SELECT id FROM jobs WHERE state = 'done')");
+  w.step();
+  const double speed = steps / w.getDouble(0);
+  w.run();
+  ASSERT_TRUE(plan["job_particle_steps_per_s"].is_number());
+  EXPECT_NEAR(plan["job_particle_steps_per_s"].get<double>(), speed, 1e-9 * speed);
+  // one worker: the three jobs one after another
+  EXPECT_NEAR(plan["estimated_wall_s"].get<double>(), plan["planned_particle_steps"].get<double>() / speed, 1e-6);
+  EXPECT_EQ(d.kill(SIGTERM), 0);
+  fs::remove_all(data.parent_path());
+}
