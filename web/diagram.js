@@ -45,7 +45,7 @@ function draw(d, show) {
   const xs = distinct(x), ys = distinct(y);
   const legend = Object.values(look).map((l) => ({name: l.label, points: [], mode: 'markers', shape: l.shape, fill: l.fill === 'none' ? '#fff' : l.fill, stroke: l.stroke}));
   const fixed = Object.entries(d.fixed).map(([k, v]) => `${axes[k]} ${num(v)}`).join(', ');
-  const el = plot({title: `Phase diagram (${fixed})`, width: 700, height: 420, legend: 'outside',
+  const el = plot({title: `Phase diagram (${fixed})`, width: 700, height: 420, legend: 'outside', role: 'group',
     x: {label: axes[x], ticks: xs.length && xs.length <= 12 ? xs : undefined, pad: 0.12},
     y: {label: axes[y], ticks: ys.length && ys.length <= 12 ? ys : undefined, pad: 0.12},
     series: [{points: cells.map((c) => [c[x], c[y]]), mode: 'none'}, ...legend]});
@@ -59,6 +59,8 @@ function draw(d, show) {
       {fill: l.fill, stroke: l.stroke, 'stroke-width': 1.5, 'stroke-dasharray': l.dash, 'fill-opacity': c.state_certain === false && c.alpha !== null ? 0.45 : 1}, g);
     const open = () => show(c);
     g.addEventListener('click', open);
+    g.addEventListener('mouseenter', open);
+    g.addEventListener('focus', open);
     g.addEventListener('keydown', (ev) => { if (ev.key === 'Enter' || ev.key === ' ') { ev.preventDefault(); open(); } });
   }
   return el;
@@ -94,7 +96,8 @@ export async function diagramView(main, query) {
   const params = new URLSearchParams(query);
   await sweepFixed(params);
   const {sweeps} = await get('/sweeps');
-  const holder = h('div'), side = h('aside', {class: 'details', 'aria-live': 'polite'}, h('p', {class: 'muted'}, 'Hover, focus or click a cell for its figures.'));
+  const hint = () => h('p', {class: 'muted'}, 'Hover, focus or click a cell for its figures.');
+  const holder = h('div'), side = h('aside', {class: 'details', 'aria-live': 'polite'}, hint());
   const status = h('p', {role: 'status'});
   main.append(h('h1', {}, 'Phase diagram'));
   let form = null, data = null;
@@ -108,6 +111,7 @@ export async function diagramView(main, query) {
     const fresh = controls(params, apply, sweeps);
     form.replaceWith(fresh);
     form = fresh;
+    side.replaceChildren(hint());  // the cell shown belonged to the old axes
     render();
   };
   form = controls(params, apply, sweeps);

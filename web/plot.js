@@ -103,7 +103,8 @@ export function plot(spec) {
   const width = spec.width ?? 560, height = spec.height ?? 340;
   const outside = spec.legend === 'outside';  // a column right of the axes, clear of the data
   const m = {left: 64, right: outside ? 132 : 16, top: spec.title ? 30 : 12, bottom: 46};
-  const root = svg('svg', {xmlns: NS, viewBox: `0 0 ${width} ${height}`, width, height, role: 'img',
+  // role img hides the children from assistive technology: a plot with focusable parts is a group
+  const root = svg('svg', {xmlns: NS, viewBox: `0 0 ${width} ${height}`, width, height, role: spec.role ?? 'img', 'aria-label': spec.title,
     'font-family': 'DejaVu Sans, Arial, sans-serif', 'font-size': 12, class: 'plot'});
   svg('title', {}, root).textContent = spec.title ?? '';
   svg('rect', {x: 0, y: 0, width, height, fill: '#fff'}, root);

@@ -101,12 +101,19 @@ export async function sweepView(main, id) {
     h('table', {class: 'jobs'},
       h('thead', {}, h('tr', {}, ...['Job', 'D/dp', 'μs', 'e', 'Lx [mm]', 'seed', 'State', 'Progress', 'α', 'clogs'].map((t) => h('th', {scope: 'col'}, t)))),
       body));
-  let jobs = new Map();
+  const pageSize = 200;
+  let jobs = new Map(), offset = 0;
+  const pager = h('p', {class: 'pager'});
+  main.append(pager);
   const render = async () => {
     const s = await get(`/sweeps/${id}`);
-    const list = [];
-    for (let offset = 0; offset < s.jobs; offset += 1000) list.push(...(await get(`/jobs?sweep=${id}&limit=1000&offset=${offset}`)).jobs);
+    offset = Math.min(offset, Math.max(0, (Math.ceil(s.jobs / pageSize) - 1) * pageSize));
+    const list = (await get(`/jobs?sweep=${id}&limit=${pageSize}&offset=${offset}`)).jobs;
     jobs = new Map(list.map((j) => [j.id, j]));
+    const turn = (by) => () => { offset += by; render(); };
+    pager.replaceChildren(...(s.jobs > pageSize ? [`Jobs ${offset + 1}–${offset + list.length} of ${s.jobs} `,
+      h('button', {type: 'button', disabled: offset === 0, onclick: turn(-pageSize)}, 'Previous'),
+      h('button', {type: 'button', disabled: offset + pageSize >= s.jobs, onclick: turn(pageSize)}, 'Next')] : []));
     head.replaceChildren(h('table', {class: 'sweeps'}, h('thead', {}, header()), h('tbody', {}, sweepRow({...s}, refresh, status))),
       h('p', {class: 'muted'}, `${s.name}: ${s.jobs} jobs, ${num(s.planned_particle_steps)} particle-steps planned, ${num(s.done_particle_steps)} done`));
     body.replaceChildren(...list.map(jobRow));

@@ -27,6 +27,8 @@ export async function startDaemon({token = '', workers = 1} = {}) {
           url,
           data,
           api: async (path) => (await fetch(`${url}/api/v1${path}`)).json(),
+          post: async (path, body) => (await fetch(`${url}/api/v1${path}`, {method: 'POST', body: JSON.stringify(body),
+            headers: {'Content-Type': 'application/json', ...(token ? {Authorization: `Bearer ${token}`} : {})}})).json(),
           async stop() {
             child.kill('SIGTERM');
             const status = await exited;

@@ -173,10 +173,16 @@ test('the phase diagram draws each cell as the API answers it', async () => {
       if (a.c.mu_s < b.c.mu_s) assert.ok(a.y > b.y, 'mu_s grows upwards');
     }
   // a cell's figures on click, and by keyboard
-  const c = api.cells[0];
-  await page.locator(`g.cell[data-x="${c.D_over_dp}"][data-y="${c.mu_s}"]`).focus();
+  // the keyboard reaches the cells: Tab from the last control lands on the first cell
+  await page.focus('select[name="sweep"]');
+  await page.keyboard.press('Tab');
+  const focused = await page.evaluate(() => ({x: document.activeElement.dataset.x, y: document.activeElement.dataset.y}));
+  const c = api.cells.find((cell) => String(cell.D_over_dp) === focused.x && String(cell.mu_s) === focused.y);
+  assert.ok(c, `Tab reached a cell (focused ${JSON.stringify(focused)})`);
   await page.keyboard.press('Enter');
   await page.waitForSelector('.cell-details');
+  assert.equal(await page.getByRole('button', {name: new RegExp(`^D/dp ${c.D_over_dp}, μs ${c.mu_s}: ${c.state}`)}).count(), 1,
+    'each cell is a labelled button');
   const details = await page.textContent('.cell-details');
   assert.match(details, new RegExp(`Clogs${c.n_clogs}`));
   assert.match(details, new RegExp(`Replicas done${c.replicas} of ${c.jobs}`));
@@ -187,6 +193,7 @@ test('the phase diagram draws each cell as the API answers it', async () => {
   await page.selectOption('select[name="x"]', 'mu_s');
   await page.selectOption('select[name="y"]', 'e');
   await page.waitForFunction(() => document.querySelector('[data-error-for="D_over_dp"]')?.textContent.includes('required'));
+  assert.equal(await page.locator('.cell-details').count(), 0, 'the cell shown before belonged to the old axes');
   await page.fill('input[name="D_over_dp"]', '3');
   await page.locator('input[name="D_over_dp"]').press('Enter');
   await page.waitForFunction(() => document.querySelectorAll('g.cell').length === 2);
@@ -198,6 +205,27 @@ test('the phase diagram draws each cell as the API answers it', async () => {
   assert.match(await page.textContent('table.fit'), new RegExp(String(froude.paper.Theta)));
   assert.match(await page.textContent('main [role="status"]'), new RegExp(`^${froude.points.length} continuous-flow results`));
   await shot(page, 'froude');
+  await page.close();
+});
+
+test("a sweep of more jobs than a page holds is paged, and cancelled from the job's page", async () => {
+  const grid = {D_over_dp: Array.from({length: 11}, (_, k) => 2 + k / 100), mu_s: Array.from({length: 20}, (_, k) => k / 100)};
+  const base = {Lx_mm: 3, Ly_mm: 3, Lz_mm: 3, bed_height_mm: 2, window: {t_max_s: 0.1}};
+  const {sweep_id: id, job_ids: ids} = await daemon.post('/sweeps', {name: 'paged', base, grid, priority: -1000});
+  assert.equal(ids.length, 220);
+  const page = await newPage();
+  await page.goto(`${daemon.url}/#/jobs/${ids[219]}`);
+  await page.getByRole('button', {name: 'Cancel', exact: true}).click();
+  await page.waitForFunction(() => document.querySelector('[data-role="state"]')?.textContent === 'cancelled');
+  await daemon.post(`/sweeps/${id}/cancel`, {});
+  await page.goto(`${daemon.url}/#/sweeps/${id}`);
+  await page.waitForFunction(() => /Jobs 1–200 of 220/.test(document.querySelector('.pager').textContent));
+  assert.equal(await page.locator('tr[data-job]').count(), 200);
+  await page.getByRole('button', {name: 'Next'}).click();
+  await page.waitForFunction(() => /Jobs 201–220 of 220/.test(document.querySelector('.pager').textContent));
+  assert.equal(await page.locator('tr[data-job]').count(), 20);
+  assert.equal(await page.locator(`tr[data-job="${ids[219]}"][data-state="cancelled"]`).count(), 1);
+  await shot(page, 'sweep-paged');
   await page.close();
 });
 
@@ -220,7 +248,7 @@ test('a bad field gets its error next to it, from the page and from the daemon',
   assert.match(await seedError.textContent(), /seeds\.packing/);
   assert.equal(await dError.textContent(), '');
   await shot(page, 'submit-errors');
-  assert.equal((await daemon.api('/sweeps')).sweeps.length, 1, 'nothing new was stored');
+  assert.equal((await daemon.api('/sweeps')).sweeps.length, 2, 'nothing new was stored');
   await page.close();
 });
 
