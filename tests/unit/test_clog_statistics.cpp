@@ -478,3 +478,106 @@ TEST(ClogStatistics, BadInputIsNamed) {
   EXPECT_NE(errorOf([&] { fitPowerLawTail({1.0, -2.0}, std::nullopt, 2); }).find("durations[1] = -2"),
             std::string::npos);
 }
+
+// The goodness-of-fit p-value (CSN's semi-parametric bootstrap) must also reject, not only accept:
+// 10 sets of 400 clog lifetimes uniform on [1, 2] s (a hard upper end no power law has) against
+// 10 sets of 400 true Pareto lifetimes (alpha 1.5), with tails of at least 100 lifetimes
+// (min_tail 100). Under a true power law p is uniform, so the number of sets with p < 0.1 is
+// Binomial(10, 0.1): at most 4 (P(>= 5) = 1.6e-3). Every uniform set must be rejected at
+// p < 0.01. With shorter tails allowed the test loses its power: the x_min search retreats to the
+// top lifetimes, where a steep power law (alpha 30-200) fits the last few percent of [1, 2] and
+// the synthetic sets, whose body is resampled from the data, look as bad (measured on these sets:
+// p < 0.1 for 10 of 10 with min_tail 100, 8 with 50, 3 with the default 10; docs/experiment.md).
+TEST(ClogStatistics, GoodnessOfFitRejectsLifetimesThatAreNoPowerLaw) {
+  constexpr int kMinTail = 100;
+  int rejected_uniform = 0, rejected_pareto = 0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    for (const bool uniform : {true, false}) {
+      Rng rng(4242 + seed);
+      std::vector<double> clogs = paretoSample(rng, 400, 1.0, 1.5);
+      if (uniform)
+        for (double& c : clogs) c = 1.0 + rng.uniform();
+      ClogStatsOptions o;
+      o.t_c_s = 0.05;
+      o.bootstrap = 0;
+      o.seed = seed;
+      o.min_tail = kMinTail;
+      const ClogStats r = analyseExits(exitsWithClogs(clogs, rng), o);
+      ASSERT_TRUE(r.fit && r.gof_p_value) << "seed " << seed;
+      std::printf("%s lifetimes, seed %llu: alpha %.2f (x_min %.3f s, n_tail %d), KS %.4f, gof p %.3f\n",
+                  uniform ? "uniform" : "Pareto ", static_cast<unsigned long long>(seed), r.fit->alpha,
+                  r.fit->x_min_s, r.fit->n_tail, r.fit->ks_distance, *r.gof_p_value);
+      if (uniform) {
+        EXPECT_LT(*r.gof_p_value, 0.01) << "seed " << seed;
+      }
+      (uniform ? rejected_uniform : rejected_pareto) += *r.gof_p_value < 0.1;
+    }
+  }
+  std::printf("p < 0.1: %d of 10 uniform sets, %d of 10 Pareto sets\n", rejected_uniform, rejected_pareto);
+  EXPECT_LE(rejected_pareto, 4);
+}
+
+// p_alpha_gt_1, the share of bootstrap alphas above 1, against an independent reference: the
+// MLE is asymptotically normal with standard error alpha / sqrt(n_tail), so the share is about
+// Phi((alpha_hat - 1) sqrt(n_tail) / alpha_hat). 150 clogs at true alpha 0.9, 1.0, 1.1 and 1.3
+// (p from ~0.1 to ~1): agreement to 0.12 (the bootstrap's own noise with 1000 resamples is
+// 0.016; the rest is the skew of alpha_hat's distribution at this n_tail, ~(k-1)/S being a
+// scaled inverse gamma). Far from 1 (300 clogs, alpha 0.7 or 2.5) every resample falls on one
+// side: exactly 0 and 1. The share is also consistent with the percentile CI: a lower end above
+// 1 means fewer than 2.5% of the resamples at or below 1.
+TEST(ClogStatistics, ShareOfBootstrapAlphasAboveOneMatchesTheNormalApproximation) {
+  for (const double alpha : {0.9, 1.0, 1.1, 1.3}) {
+    Rng rng(777 + static_cast<std::uint64_t>(alpha * 100));
+    ClogStatsOptions o;
+    o.t_c_s = 0.05;
+    o.gof_sets = 0;
+    const ClogStats r = analyseExits(exitsWithClogs(paretoSample(rng, 150, 0.1, alpha), rng), o);
+    ASSERT_TRUE(r.fit && r.p_alpha_gt_1 && r.alpha_ci);
+    const double a = r.fit->alpha;
+    const double normal = 0.5 * std::erfc(-(a - 1.0) * std::sqrt(r.fit->n_tail) / a / std::sqrt(2.0));
+    std::printf("alpha true %.2f: fit %.3f (n_tail %d), P(alpha>1) %.3f, normal approximation %.3f, CI [%.3f, %.3f]\n",
+                alpha, a, r.fit->n_tail, *r.p_alpha_gt_1, normal, (*r.alpha_ci)[0], (*r.alpha_ci)[1]);
+    EXPECT_NEAR(*r.p_alpha_gt_1, normal, 0.12);
+    if ((*r.alpha_ci)[0] > 1) {
+      EXPECT_GT(*r.p_alpha_gt_1, 0.975);
+    }
+    if ((*r.alpha_ci)[1] <= 1) {
+      EXPECT_LT(*r.p_alpha_gt_1, 0.025);
+    }
+  }
+  for (const double alpha : {0.7, 2.5}) {
+    Rng rng(1000 + static_cast<std::uint64_t>(alpha * 10));
+    ClogStatsOptions o;
+    o.t_c_s = 0.05;
+    o.gof_sets = 0;
+    const ClogStats r = analyseExits(exitsWithClogs(paretoSample(rng, 300, 0.1, alpha), rng), o);
+    ASSERT_TRUE(r.p_alpha_gt_1);
+    EXPECT_EQ(*r.p_alpha_gt_1, alpha > 1 ? 1.0 : 0.0);
+  }
+}
+
+// A fitted state is certain only when the whole CI lies on its side of 1. 40 clogs at alpha = 1
+// put the CI across 1 for most seeds (alpha_hat +- 2 alpha_hat / sqrt(40) spans 1 for any alpha_hat
+// in about [0.76, 1.46]) and not for some: over 20 seeds, each is certain exactly when its CI is on
+// the side of its state, in the JSON too, and both kinds occur.
+TEST(ClogStatistics, AFitIsCertainExactlyWhenItsIntervalLiesOnOneSideOfOne) {
+  int straddling = 0, clear = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    Rng rng(31 * seed);
+    ClogStatsOptions o;
+    o.t_c_s = 0.05;
+    o.gof_sets = 0;
+    o.bootstrap = 400;
+    o.seed = seed;
+    const ClogStats r = analyseExits(exitsWithClogs(paretoSample(rng, 40, 0.1, 1.0), rng), o);
+    ASSERT_TRUE(r.fit && r.alpha_ci) << "seed " << seed;
+    const auto [lo, hi] = *r.alpha_ci;
+    EXPECT_EQ(r.state, r.fit->alpha > 1 ? FlowState::Intermittent : FlowState::Clogged) << "seed " << seed;
+    EXPECT_EQ(r.state_certain, r.state == FlowState::Clogged ? hi <= 1 : lo > 1) << "seed " << seed;
+    EXPECT_EQ(toJson(r)["state_certain"], r.state_certain);
+    (lo < 1 && hi > 1 ? straddling : clear) += 1;
+  }
+  std::printf("alpha 1, 40 clogs, 20 seeds: %d CIs straddle 1, %d do not\n", straddling, clear);
+  EXPECT_GE(straddling, 5);
+  EXPECT_GE(clear, 1);
+}
