@@ -296,3 +296,122 @@ TEST(FrameContact, RandomInsertionKeepsClearOfTheFrame) {
     blind += overlapsAny(Vec3(rng.uniform(kR, 6e-3 - kR), rng.uniform(0, 3e-3), rng.uniform(kR, 4e-3 - kR)));
   EXPECT_GT(blind, 30);  // the check above could fail
 }
+
+// A periodic frame (y, Ly = 3 mm): a ridge of two struts along y, [0, 1.5] and [1.5, 3] mm,
+// nodes at y = 0 and 1.5 mm, and the images VoronoiFrame.cpp would add within reach of a y face
+// (strut 0 at +Ly, strut 1 at -Ly, node 0 at +Ly). A sphere rolling along the ridge crosses the
+// joint at y = 1.5 mm inside the box, or the one at y = 3 mm = 0 across the periodic face, where
+// it touches image parts before its centre wraps and the frame's own parts after it (the part
+// index changes, so the 30-degree rule carries the tangential history). The two joints are the
+// same geometry, so the two runs, started 0.4 mm before their joint, must agree to rounding: the
+// speed to 1e-9 and the spin to 1e-9 over the crossing. A history reset at the wrap leaves the
+// contact without its spring for a step and shows as a jump of ~1e-3 in the rolling speed.
+TEST(FrameContact, RollingAcrossThePeriodicFaceMatchesRollingAcrossAnInnerJoint) {
+  constexpr double kLy = 3e-3, kX = 2e-3, kZ = 1e-3;
+  auto frame = std::make_shared<Frame>();
+  frame->hi_m = Vec3(4e-3, kLy, 3e-3);
+  frame->periodic_y = true;
+  const Vec3 a(kX, 0, kZ), m(kX, 1.5e-3, kZ), b(kX, kLy, kZ), ly(0, kLy, 0);
+  frame->struts = {{a, m, kRho, kRho}, {m, b, kRho, kRho}, {a + ly, m + ly, kRho, kRho}, {m - ly, b - ly, kRho, kRho}};
+  frame->nodes = {{a, kRho}, {m, kRho}, {a + ly, kRho}};
+  frame->frame_struts = 2;
+  frame->frame_nodes = 2;
+  // The reference: one plain strut along y, no joint, no periodic face.
+  auto plain = std::make_shared<Frame>();
+  plain->hi_m = frame->hi_m;
+  plain->struts = {{Vec3(kX, 0.2e-3, kZ), Vec3(kX, 2.9e-3, kZ), kRho, kRho}};
+  auto roll = [&](std::shared_ptr<Frame> on, double y0) {
+    ThreadPool pool(1);
+    SimulationConfig config = openBox();
+    config.box.hi_m = on->hi_m;
+    config.box.boundary = {Boundary::Open, on->periodic_y ? Boundary::Periodic : Boundary::Open, Boundary::Open};
+    config.materials[0].rolling_friction = 0.1;
+    config.gravity_m_per_s2 = Vec3(0.0, 3.0, -9.81);  // pulls it along the ridge, towards +y
+    Simulation sim(config, pool);
+    sim.setFrame(on, 0);
+    sim.addParticle(Vec3(kX, y0, kZ + kRho + kR - 1e-7), Vec3::Zero(), Vec3::Zero(), kR, 0);
+    std::vector<double> vy, wx, travelled;
+    double y_prev = y0, path = 0;
+    for (int s = 0; s < 30000 && path < 0.7e-3; ++s) {
+      sim.step();
+      const auto& p = sim.particles();
+      double dy = p.y[0] - y_prev;
+      if (dy < -0.5 * kLy) dy += kLy;  // the centre wrapped
+      path += dy;
+      y_prev = p.y[0];
+      vy.push_back(p.vy[0]);
+      wx.push_back(p.wx[0]);
+      travelled.push_back(path);
+    }
+    return std::make_tuple(vy, wx, travelled);
+  };
+  const auto [vy_wrap, wx_wrap, path_wrap] = roll(frame, 2.6e-3);    // crosses y = 3 mm = 0
+  const auto [vy_inner, wx_inner, path_inner] = roll(frame, 1.1e-3);  // crosses y = 1.5 mm
+  const auto [vy_plain, wx_plain, path_plain] = roll(plain, 1.1e-3);  // no joint at all
+  ASSERT_EQ(vy_wrap.size(), vy_inner.size());
+  ASSERT_EQ(vy_wrap.size(), vy_plain.size());
+  ASSERT_GT(path_wrap.back(), 0.65e-3) << "the sphere must have rolled over its joint";
+  auto largest = [](const std::vector<double>& u, const std::vector<double>& w) {
+    double d = 0;
+    for (std::size_t k = 0; k < u.size(); ++k) d = std::max(d, std::abs(u[k] - w[k]));
+    return d;
+  };
+  const double v_end = std::abs(vy_plain.back()), w_end = std::abs(wx_plain.back());
+  std::printf("over %zu steps: speed %.3e m/s, spin %.3e rad/s at the end; largest difference from the inner joint "
+              "%.2e m/s, %.2e rad/s, from the plain strut %.2e m/s, %.2e rad/s\n",
+              vy_wrap.size(), v_end, w_end, largest(vy_wrap, vy_inner), largest(wx_wrap, wx_inner),
+              largest(vy_wrap, vy_plain), largest(wx_wrap, wx_plain));
+  ASSERT_GT(v_end, 0.0);
+  EXPECT_LT(largest(vy_wrap, vy_inner), 1e-9 * v_end);
+  EXPECT_LT(largest(wx_wrap, wx_inner), 1e-9 * w_end);
+  EXPECT_LT(largest(vy_wrap, vy_plain), 1e-6 * v_end);
+  EXPECT_LT(largest(wx_wrap, wx_plain), 1e-6 * w_end);
+}
+
+// A sphere near the y = 0 face meets the periodic image of a strut that lies just inside the
+// y = Ly face: dropped off-centre onto it (0.05 mm aside), it lands, rolls off its side and keeps
+// going. The same strut and drop in the middle of an open box give the same motion, to rounding
+// (positions differ by Ly in y): largest differences 1e-9 of the speed. Without the image the
+// sphere would fall through.
+TEST(FrameContact, ASphereAtOneFaceMeetsTheImageOfAStrutAtTheOther) {
+  constexpr double kLy = 3e-3, kZ = 1e-3;
+  auto drop = [&](bool periodic) {
+    const double y_strut = periodic ? kLy - 0.03e-3 : 1.47e-3, y_sphere = periodic ? 0.02e-3 : 1.52e-3;
+    auto f = std::make_shared<Frame>();
+    f->hi_m = Vec3(4e-3, kLy, 3e-3);
+    f->periodic_y = periodic;
+    const Vec3 a(0.5e-3, y_strut, kZ), b(3.5e-3, y_strut, kZ);
+    f->struts = {{a, b, kRho, kRho}};
+    if (periodic) {  // as VoronoiFrame.cpp adds it: within reach of the y = Ly face, an image at -Ly
+      f->struts.push_back({a - Vec3(0, kLy, 0), b - Vec3(0, kLy, 0), kRho, kRho});
+      f->frame_struts = 1;
+    }
+    ThreadPool pool(1);
+    SimulationConfig config = openBox();
+    config.box.hi_m = f->hi_m;
+    config.box.boundary = {Boundary::Open, periodic ? Boundary::Periodic : Boundary::Open, Boundary::Open};
+    Simulation sim(config, pool);
+    sim.setFrame(f, 0);
+    sim.addParticle(Vec3(2e-3, y_sphere, kZ + kRho + kR + 5e-6), Vec3::Zero(), Vec3::Zero(), kR, 0);
+    std::vector<double> vy, vz, y;
+    for (int s = 0; s < 8000; ++s) {
+      sim.step();
+      const auto& p = sim.particles();
+      vy.push_back(p.vy[0]);
+      vz.push_back(p.vz[0]);
+      y.push_back(p.y[0] - y_sphere);
+    }
+    return std::make_tuple(vy, vz, y);
+  };
+  const auto [vy_p, vz_p, y_p] = drop(true);
+  const auto [vy_o, vz_o, y_o] = drop(false);
+  double dv = 0, v_max = 0;
+  for (std::size_t k = 0; k < vy_p.size(); ++k) {
+    dv = std::max({dv, std::abs(vy_p[k] - vy_o[k]), std::abs(vz_p[k] - vz_o[k])});
+    v_max = std::max(v_max, std::hypot(vy_o[k], vz_o[k]));
+  }
+  std::printf("moved %.3e m along y after the touch (open box %.3e m), largest velocity difference %.2e of %.2e m/s\n",
+              y_p.back(), y_o.back(), dv, v_max);
+  EXPECT_GT(vy_o.back(), 0.01) << "the strut pushed the sphere off towards +y";
+  EXPECT_LT(dv, 1e-9 * v_max);
+}
