@@ -1,0 +1,27 @@
+// Validation, opt-in (ctest -L long, ~100 s): the packing fraction of poured beds
+// (PouredBed.hpp) over 4 insertion seeds, with and without rolling resistance: the source of
+// test_packing.cpp's bands. Each mean lies in its band, and the means differ by more than 4
+// standard errors of their difference (measured 2026-12-18: 0.5714 sd 0.0031 and 0.5978 sd
+// 0.0024, 13 standard errors apart).
+#include "PouredBed.hpp"
+
+using namespace poreflow::validation;
+
+TEST(PackingLong, SeveralSeedsWithAndWithoutRollingResistance) {
+  std::pair<double, double> resisting, free;  // mean, squared standard error
+  for (const double mu_r : {0.3, 0.0}) {
+    std::vector<double> phi;
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) phi.push_back(pour(mu_r, seed).phi);
+    double mean = 0, var = 0;
+    for (const double f : phi) mean += f / phi.size();
+    for (const double f : phi) var += (f - mean) * (f - mean) / (phi.size() - 1);
+    std::printf("mu_r %.1f: phi %.4f %.4f %.4f %.4f, mean %.4f, sd %.4f\n", mu_r, phi[0], phi[1], phi[2], phi[3], mean,
+                std::sqrt(var));
+    (mu_r > 0 ? resisting : free) = {mean, var / phi.size()};
+  }
+  EXPECT_GT(resisting.first, 0.559);
+  EXPECT_LT(resisting.first, 0.584);
+  EXPECT_GT(free.first, 0.588);
+  EXPECT_LT(free.first, 0.607);
+  EXPECT_GT(free.first - resisting.first, 4 * std::sqrt(free.second + resisting.second));
+}
