@@ -20,13 +20,14 @@
 
 #include "engine/core/Insertion.hpp"
 #include "engine/core/Simulation.hpp"
+#include "ImpactHarness.hpp"
 
 namespace poreflow::validation {
 
 using namespace poreflow::engine;
 
 
-inline constexpr double kRadius = 1.5e-4;  // dp = 0.3 mm
+// kRadius (0.15 mm, dp = 0.3 mm) is the impact harness's paper sphere.
 inline constexpr double kDp = 2 * kRadius;
 inline constexpr double kDt = 2.32e-6;     // 0.2 Rayleigh time
 inline constexpr double kLx = 3e-3, kLy = 3e-3;
@@ -79,15 +80,7 @@ inline PouredBed pour(double mu_r, std::uint64_t seed) {
   const double fill_height = v_solid / (0.25 * kLx * kLy);
 
   SimulationConfig c;
-  Material m;
-  m.name = "paper";
-  m.youngs_modulus_Pa = 1e7;
-  m.poisson_ratio = 0.3;
-  m.density_kg_m3 = 2000;
-  m.restitution = 0.6;
-  m.sliding_friction = 0.3;
-  m.rolling_friction = mu_r;
-  c.materials = {m};
+  c.materials = {paperMaterial(0.6, 0.3, mu_r)};
   c.box.lo_m = Vec3::Zero();
   c.box.hi_m = Vec3(kLx, kLy, fill_height + 2 * kDp);
   c.box.boundary = {Boundary::Walls, Boundary::Periodic, Boundary::Walls};  // z: floor (+ lid)

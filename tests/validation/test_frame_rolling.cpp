@@ -32,6 +32,7 @@
 #include "engine/core/Simulation.hpp"
 #include "engine/core/ThreadPool.hpp"
 #include "engine/core/frame/Frame.hpp"
+#include "ImpactHarness.hpp"
 
 using namespace poreflow::engine;
 
@@ -45,16 +46,8 @@ struct Trace {
 };
 
 Trace launch(double mu_s, double mu_r) {
-  Material m;
-  m.name = "paper";
-  m.youngs_modulus_Pa = 1e7;
-  m.poisson_ratio = 0.3;
-  m.density_kg_m3 = 2000;
-  m.restitution = 0.6;
-  m.sliding_friction = mu_s;
-  m.rolling_friction = mu_r;
   SimulationConfig c;
-  c.materials = {m};
+  c.materials = {poreflow::validation::paperMaterial(0.6, mu_s, mu_r)};
   c.box.hi_m = Vec3(4e-3, 3e-3, 3e-3);
   c.box.boundary = {Boundary::Open, Boundary::Open, Boundary::Open};
   c.dt_s = kDt;
