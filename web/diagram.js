@@ -2,8 +2,8 @@
 // draws its state (grey squares clogged, orange triangles intermittent, green diamonds
 // continuous), undecided, pending and failed cells marked apart; a cell's figures on hover,
 // focus or click; it fills in as jobs finish.
-import {ApiError, coalesce, get, onEvent} from './api.js';
-import {axes, h, num} from './format.js';
+import {coalesce, get, onEvent} from './api.js';
+import {axes, clearFieldErrors, errorBox, h, num, showFieldError} from './format.js';
 import {figure} from './export.js';
 import {marker, plot, svg} from './plot.js';
 
@@ -73,11 +73,11 @@ function controls(params, apply, sweeps) {
   const x = params.get('x') ?? 'D_over_dp', y = params.get('y') ?? 'mu_s';
   const fixed = axisNames.filter((a) => a !== x && a !== y).map((a) => h('label', {}, `${axes[a]} fixed at`,
     h('input', {name: a, type: 'text', inputmode: 'decimal', size: 6, value: params.get(a) ?? '', placeholder: defaults[a] ?? 'required', onchange: apply}),
-    h('span', {class: 'field-error', role: 'alert', 'data-error-for': a})));
+    errorBox(a)));
   return h('form', {class: 'diagram-controls', 'aria-label': 'Diagram axes', onsubmit: (e) => { e.preventDefault(); apply(); }},
     select('x', 'x axis', axisOptions, x), select('y', 'y axis', axisOptions, y), ...fixed,
     select('sweep', 'sweep', [['', 'all jobs'], ...sweeps.map((s) => [s.id, `#${s.id} ${s.name}`])], params.get('sweep') ?? ''),
-    h('span', {class: 'field-error', role: 'alert', 'data-error-for': 'x'}), h('span', {class: 'field-error', role: 'alert', 'data-error-for': 'y'}));
+    errorBox('x'), errorBox('y'));
 }
 
 /// The fixed axes a sweep ran at, where the URL gives none: its base, or a grid of one value.
@@ -118,12 +118,11 @@ export async function diagramView(main, query) {
   main.append(form, status, h('div', {class: 'columns'}, holder, side));
   const show = (c) => side.replaceChildren(details(c, data.x, data.y));
   const render = async () => {
-    form.querySelectorAll('.field-error').forEach((e) => { e.textContent = ''; });
+    clearFieldErrors(form);
     try {
       data = await get(`/phase-diagram?${params}`);
     } catch (e) {
-      const box = e instanceof ApiError ? form.querySelector(`[data-error-for="${e.field}"]`) : null;
-      if (box) box.textContent = e.message;
+      showFieldError(form, e);
       status.textContent = e.message;
       holder.replaceChildren();
       return;

@@ -17,7 +17,6 @@ export function duration(s) {
 }
 
 export const states = ['queued', 'running', 'done', 'failed', 'lost', 'cancelled'];
-export const flowStates = ['clogged', 'intermittent', 'continuous', 'undecided'];
 
 export const axes = {
   D_over_dp: 'D/dp',
@@ -25,10 +24,6 @@ export const axes = {
   e: 'e',
   Lx_mm: 'Lx [mm]',
 };
-
-export function escape(text) {
-  return String(text).replace(/[&<>"']/g, (c) => ({'&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;', "'": '&#39;'})[c]);
-}
 
 /// A DOM element: h('td', {class: 'x'}, 'text', child, ...).
 export function h(name, attrs = {}, ...children) {
@@ -40,4 +35,16 @@ export function h(name, attrs = {}, ...children) {
   }
   for (const c of children.flat()) if (c !== null && c !== undefined) e.append(c instanceof Node ? c : String(c));
   return e;
+}
+
+/// The place next to a field where the API's error naming it is shown.
+export const errorBox = (field, attrs = {}) => h('span', {class: 'field-error', role: 'alert', 'data-error-for': field, ...attrs});
+export function clearFieldErrors(form) {
+  form.querySelectorAll('.field-error').forEach((e) => { e.textContent = ''; });
+}
+/// Shows an ApiError next to the field it names; returns that box, or null.
+export function showFieldError(form, error) {
+  const box = error.field ? form.querySelector(`[data-error-for="${error.field}"]`) : null;
+  if (box) box.textContent = error.message;
+  return box;
 }

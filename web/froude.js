@@ -1,7 +1,7 @@
 // Fr_m against D/dp, one colour per mu_s: the continuous-flow results, the least-squares fit of
 // Eq. 2 and the paper's line beside it.
-import {ApiError, coalesce, get, onEvent} from './api.js';
-import {h, num} from './format.js';
+import {coalesce, get, onEvent} from './api.js';
+import {clearFieldErrors, errorBox, h, num, showFieldError} from './format.js';
 import {figure} from './export.js';
 import {colours, plot} from './plot.js';
 
@@ -41,7 +41,7 @@ function draw(d, query) {
 /// The filters of GET /froude: mu_s, e, Lx_mm (empty: every value) and the sweep.
 function controls(params, sweeps, apply) {
   const input = (name, label) => h('label', {}, label, h('input', {name, type: 'text', inputmode: 'decimal', size: 6, value: params.get(name) ?? '', placeholder: 'any', onchange: apply}),
-    h('span', {class: 'field-error', role: 'alert', 'data-error-for': name}));
+    errorBox(name));
   return h('form', {class: 'diagram-controls', 'aria-label': 'Filters', onsubmit: (e) => { e.preventDefault(); apply(); }},
     input('mu_s', 'μs'), input('e', 'e'), input('Lx_mm', 'Lx [mm]'),
     h('label', {}, 'sweep', h('select', {name: 'sweep', onchange: apply}, h('option', {value: ''}, 'all jobs'),
@@ -59,13 +59,12 @@ export async function froudeView(main, query) {
   });
   main.append(h('h1', {}, 'Maximum flow rate Fr', h('sub', {}, 'm'), ' against D/dp'), form, status, h('div', {class: 'columns'}, holder, table));
   const render = async () => {
-    form.querySelectorAll('.field-error').forEach((e) => { e.textContent = ''; });
+    clearFieldErrors(form);
     let d;
     try {
       d = await get(`/froude?${params}`);
     } catch (e) {
-      const box = e instanceof ApiError ? form.querySelector(`[data-error-for="${e.field}"]`) : null;
-      if (box) box.textContent = e.message;
+      showFieldError(form, e);
       status.textContent = e.message;
       return;
     }

@@ -25,7 +25,7 @@ function progressRows(j) {
 }
 
 /// The CCDF of the clog lifetimes: P(T > tau) at each complete lifetime.
-export function ccdf(durations) {
+function ccdf(durations) {
   const t = [...durations].sort((a, b) => a - b);
   return t.map((v, k) => [v, (t.length - k) / t.length]);
 }
@@ -39,7 +39,7 @@ function tailLine(c) {
 }
 
 /// The avalanche sizes over their mean, as a normalised histogram (probability density).
-export function avalancheHistogram(sizes) {
+function avalancheHistogram(sizes) {
   if (!sizes.length) return [];
   const mean = sizes.reduce((a, b) => a + b, 0) / sizes.length;
   if (!(mean > 0)) return [];

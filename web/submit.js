@@ -3,7 +3,7 @@
 // then, after a pause, by the daemon's own dry run, whose error lands next to the field it
 // names and whose plan (jobs, particle-steps, wall time) shows before anything is submitted.
 import {ApiError, get, post, token} from './api.js';
-import {axes, duration, h, num} from './format.js';
+import {axes, clearFieldErrors, duration, errorBox, h, num} from './format.js';
 
 const axisNames = Object.keys(axes);
 const runFields = ['window.t_max_s', 'window.target_clogs'];
@@ -68,11 +68,14 @@ function fieldBox(field, label, s, {required = false, list = false} = {}) {
     h('label', {for: id}, label),
     control,
     h('small', {id: `${id}-hint`, class: 'hint'}, hint),
-    h('span', {id: `${id}-error`, class: 'field-error', role: 'alert', 'data-error-for': field}));
+    errorBox(field, {id: `${id}-error`}));
 }
 
 export async function submitView(main) {
-  const schema = await get('/schemas/job');
+  // The form's bounds and defaults are the daemon's: the job schema, and the sweep's own fields.
+  const [schema, sweepSchema] = await Promise.all([get('/schemas/job'), get('/schemas/sweep')]);
+  const sweepFields = ['replicas', 'priority'];
+  const fieldSchema = (field) => (sweepFields.includes(field) ? sweepSchema.properties[field] : schemaAt(schema, field));
   const form = h('form', {class: 'submit', novalidate: true, 'aria-label': 'Submit a sweep'});
   const plan = h('div', {class: 'plan', role: 'status', 'aria-live': 'polite'}, 'Fill in D/dp to see the plan.');
   const outcome = h('p', {role: 'status', 'aria-live': 'polite'});
@@ -84,12 +87,12 @@ export async function submitView(main) {
   form.append(
     h('div', {class: 'field'}, h('label', {for: 'f-name'}, 'Name'),
       h('input', {id: 'f-name', 'data-field': 'name', type: 'text', required: true, maxlength: 200, 'aria-describedby': 'f-name-error'}),
-      h('span', {id: 'f-name-error', class: 'field-error', role: 'alert', 'data-error-for': 'name'})),
+      errorBox('name', {id: 'f-name-error'})),
     h('fieldset', {}, h('legend', {}, 'Grid: a list (2, 3, 4) or a range (start:stop:step) per axis; empty keeps the default'),
       ...axisNames.map((a) => fieldBox(a, axes[a], schema.properties[a], {required: a === 'D_over_dp', list: true}))),
     h('fieldset', {}, h('legend', {}, 'Replicas and run length'),
-      fieldBox('replicas', 'Replicas (packing seeds per point)', {type: 'integer', minimum: 1, maximum: 100, default: 1}),
-      fieldBox('priority', 'Priority', {type: 'integer', minimum: -1000, maximum: 1000, default: 0}),
+      fieldBox('replicas', 'Replicas (packing seeds per point)', fieldSchema('replicas')),
+      fieldBox('priority', 'Priority', fieldSchema('priority')),
       fieldBox(runFields[0], 'Run length t_max_s [s]', schemaAt(schema, runFields[0])),
       fieldBox(runFields[1], 'Stop after clogs (target_clogs)', schemaAt(schema, runFields[1]))),
     h('details', {}, h('summary', {}, 'Advanced parameters (the job schema)'),
@@ -98,7 +101,6 @@ export async function submitView(main) {
   main.append(h('h1', {}, 'Submit a sweep'), form);
 
   const errorFor = (field) => form.querySelector(`[data-error-for="${field}"]`);
-  const clearErrors = () => form.querySelectorAll('.field-error').forEach((e) => { e.textContent = ''; });
   /// The input an API field names: "grid.mu_s[2]", "base.D_over_dp" or "base.window.t_max_s".
   const inputFor = (field) => {
     const f = field.replace(/\[\d+\]$/, '').replace(/^(grid|base)\./, '');
@@ -125,9 +127,8 @@ export async function submitView(main) {
           }
           body.grid[field] = values;
         } else if (text) {
-          const s = field === 'replicas' || field === 'priority' ? {type: 'integer', minimum: field === 'replicas' ? 1 : -1000, maximum: field === 'replicas' ? 100 : 1000} : schemaAt(schema, field);
-          const v = fieldValue(text, s);
-          if (field === 'replicas' || field === 'priority') body[field] = v;
+          const v = fieldValue(text, fieldSchema(field));
+          if (sweepFields.includes(field)) body[field] = v;
           else {
             const [k, sub] = field.split('.');
             if (sub) (body.base[k] ??= {})[sub] = v;
@@ -145,14 +146,14 @@ export async function submitView(main) {
   const check = () => {
     // A change event repeats the last input event (on blur, as the submit button takes the
     // click): only a different form, or token, is checked again.
-    const key = JSON.stringify([build(), token()]);
+    const {body, errors} = build();
+    const key = JSON.stringify([body, errors, token()]);
     if (key === checked) return;
     checked = key;
     clearTimeout(timer);
-    clearErrors();
+    clearFieldErrors(form);
     submit.disabled = true;
     good = null;
-    const {body, errors} = build();
     for (const [field, message] of errors) errorFor(field).textContent = message;
     if (errors.length) {
       plan.textContent = `${errors.length} field${errors.length > 1 ? 's' : ''} to correct`;

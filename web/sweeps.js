@@ -114,7 +114,7 @@ export async function sweepView(main, id) {
     pager.replaceChildren(...(s.jobs > pageSize ? [`Jobs ${offset + 1}–${offset + list.length} of ${s.jobs} `,
       h('button', {type: 'button', disabled: offset === 0, onclick: turn(-pageSize)}, 'Previous'),
       h('button', {type: 'button', disabled: offset + pageSize >= s.jobs, onclick: turn(pageSize)}, 'Next')] : []));
-    head.replaceChildren(h('table', {class: 'sweeps'}, h('thead', {}, header()), h('tbody', {}, sweepRow({...s}, refresh, status))),
+    head.replaceChildren(h('table', {class: 'sweeps'}, h('thead', {}, header()), h('tbody', {}, sweepRow(s, refresh, status))),
       h('p', {class: 'muted'}, `${s.name}: ${s.jobs} jobs, ${num(s.planned_particle_steps)} particle-steps planned, ${num(s.done_particle_steps)} done`));
     body.replaceChildren(...list.map(jobRow));
   };

@@ -45,12 +45,12 @@ struct PairOutcome {
 
 /// Spheres a (left, +x at v/2) and b (right, -x at v/2) with spins about y; the velocities and
 /// spins after they part. The tangential dashpot is the paper's (on).
-PairOutcome collide(double v, double w_a, double w_b, double mu_s, double mu_r = 0.0) {
+PairOutcome collide(double v, double w_a, double w_b, double mu_s) {
   const HertzTheory th = hertzTheory(effectiveModulus(), 0.5 * kRadius, 0.5 * sphereMass(), v);
   const double dt = th.duration_s / 400;
   // F_N clamped at 0 (no tensile end of contact), so that the cap mu_s |F_N| integrates to
   // mu_s J with J the momentum exchanged along the normal.
-  eng::SimulationConfig cfg = impactConfig(paperMaterial(0.6, mu_s, mu_r), dt, false);
+  eng::SimulationConfig cfg = impactConfig(paperMaterial(0.6, mu_s), dt, false);
   eng::ThreadPool pool(1);
   eng::Simulation sim(cfg, pool);
   const double gap = 2.5 * v * dt, x0 = 1e-3;
