@@ -88,3 +88,13 @@ export function coalesce(fn, interval_ms = 1000) {
     timer = setTimeout(run, Math.max(0, interval_ms - (Date.now() - last)));
   };
 }
+
+/// For a view's refetches: each call starts a new one and returns whether it is still the
+/// newest, so that a slow answer cannot overwrite what a later one drew.
+export function newest() {
+  let generation = 0;
+  return () => {
+    const mine = ++generation;
+    return () => mine === generation;
+  };
+}

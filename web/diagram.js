@@ -2,7 +2,7 @@
 // draws its state (grey squares clogged, orange triangles intermittent, green diamonds
 // continuous), undecided, pending and failed cells marked apart; a cell's figures on hover,
 // focus or click; it fills in as jobs finish.
-import {coalesce, get, onEvent} from './api.js';
+import {coalesce, get, newest, onEvent} from './api.js';
 import {axes, clearFieldErrors, errorBox, h, num, showFieldError} from './format.js';
 import {figure} from './export.js';
 import {marker, plot, svg} from './plot.js';
@@ -117,16 +117,23 @@ export async function diagramView(main, query) {
   form = controls(params, apply, sweeps);
   main.append(form, status, h('div', {class: 'columns'}, holder, side));
   const show = (c) => side.replaceChildren(details(c, data.x, data.y));
+  const start = newest();
   const render = async () => {
-    clearFieldErrors(form);
+    const current = start();
+    let answer;
     try {
-      data = await get(`/phase-diagram?${params}`);
+      answer = await get(`/phase-diagram?${params}`);
     } catch (e) {
+      if (!current()) return;
+      clearFieldErrors(form);
       showFieldError(form, e);
       status.textContent = e.message;
       holder.replaceChildren();
       return;
     }
+    if (!current()) return;
+    clearFieldErrors(form);
+    data = answer;
     const counts = Object.keys(look).map((s) => [s, data.cells.filter((c) => c.state === s).length]).filter(([, n]) => n);
     status.textContent = data.cells.length ? `${data.cells.length} cells: ${counts.map(([s, n]) => `${n} ${s}`).join(', ')}` : 'No job at these fixed values yet.';
     const cols = [data.x, data.y, 'state', 'alpha', 'alpha_lo', 'alpha_hi', 'p_alpha_gt_1', 'state_certain', 'n_clogs', 'replicas', 'jobs', 'pending', 'failed', 'mean_avalanche_size', 'Fr_m', 'job_ids'];

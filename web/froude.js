@@ -1,6 +1,6 @@
 // Fr_m against D/dp, one colour per mu_s: the continuous-flow results, the least-squares fit of
 // Eq. 2 and the paper's line beside it.
-import {coalesce, get, onEvent} from './api.js';
+import {coalesce, get, newest, onEvent} from './api.js';
 import {clearFieldErrors, errorBox, h, num, showFieldError} from './format.js';
 import {figure} from './export.js';
 import {colours, plot} from './plot.js';
@@ -58,16 +58,21 @@ export async function froudeView(main, query) {
     refresh();
   });
   main.append(h('h1', {}, 'Maximum flow rate Fr', h('sub', {}, 'm'), ' against D/dp'), form, status, h('div', {class: 'columns'}, holder, table));
+  const start = newest();
   const render = async () => {
-    clearFieldErrors(form);
+    const current = start();
     let d;
     try {
       d = await get(`/froude?${params}`);
     } catch (e) {
+      if (!current()) return;
+      clearFieldErrors(form);
       showFieldError(form, e);
       status.textContent = e.message;
       return;
     }
+    if (!current()) return;
+    clearFieldErrors(form);
     status.textContent = `${d.points.length} continuous-flow results${params.toString() ? ` (${params})` : ''}`;
     const rows = d.points.map((p) => [p.job_id, p.D_over_dp, p.mu_s, p.e, p.Lx_mm, p.Fr_m]);
     holder.replaceChildren(figure('froude', 'Points: continuous-flow jobs; solid: the fit of Eq. 2; dashed: the paper’s Θ, χ, ξ.', draw(d, {mu_s: params.has('mu_s') ? Number(params.get('mu_s')) : undefined}),

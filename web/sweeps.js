@@ -1,6 +1,6 @@
 // The sweeps: a list with per-state counts, progress, throughput and ETA, and one sweep's jobs.
 // Both follow the event stream, refetching at most once a second.
-import {coalesce, get, onEvent, post} from './api.js';
+import {coalesce, get, newest, onEvent, post} from './api.js';
 import {duration, h, num, states} from './format.js';
 
 function progressBar(s) {
@@ -59,8 +59,11 @@ export async function sweepsView(main) {
     h('table', {class: 'sweeps'},
       h('thead', {}, header()),
       body));
+  const start = newest();
   const render = async () => {
+    const current = start();
     const {sweeps} = await get('/sweeps');
+    if (!current()) return;
     body.replaceChildren(...sweeps.slice().reverse().map((s) => sweepRow(s, refresh, status)));
     if (!sweeps.length) body.append(h('tr', {}, h('td', {colspan: 6}, 'No sweep yet: submit one.')));
   };
@@ -105,10 +108,14 @@ export async function sweepView(main, id) {
   let jobs = new Map(), offset = 0;
   const pager = h('p', {class: 'pager'});
   main.append(pager);
+  const start = newest();
   const render = async () => {
+    const current = start();
     const s = await get(`/sweeps/${id}`);
+    if (!current()) return;
     offset = Math.min(offset, Math.max(0, (Math.ceil(s.jobs / pageSize) - 1) * pageSize));
     const list = (await get(`/jobs?sweep=${id}&limit=${pageSize}&offset=${offset}`)).jobs;
+    if (!current()) return;
     jobs = new Map(list.map((j) => [j.id, j]));
     const turn = (by) => () => { offset += by; render(); };
     pager.replaceChildren(...(s.jobs > pageSize ? [`Jobs ${offset + 1}–${offset + list.length} of ${s.jobs} `,
