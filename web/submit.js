@@ -40,9 +40,10 @@ function checkBounds(v, s) {
   return null;
 }
 
-/// A text of one field -> its JSON value under its schema s (numbers, or a oneOf's constant).
+/// A text of one field -> its JSON value under its schema s (numbers, a choice, or a oneOf's constant).
 function fieldValue(text, s) {
   if (s.enum) return text;
+  if (s.type === 'boolean') return text === 'true';
   const consts = (s.oneOf ?? []).filter((o) => o.const !== undefined).map((o) => o.const);
   if (consts.includes(text)) return text;
   const v = Number(text);
@@ -60,8 +61,9 @@ function schemaAt(schema, path) {
 function fieldBox(field, label, s, {required = false, list = false} = {}) {
   const id = `f-${field.replace(/\W/g, '-')}`;
   const hint = [s.description ?? '', s.default !== undefined ? `default ${JSON.stringify(s.default)}` : ''].filter(Boolean).join('; ');
-  const control = s.enum
-    ? h('select', {id, 'data-field': field, 'aria-describedby': `${id}-hint ${id}-error`}, h('option', {value: ''}, `default (${s.default})`), ...s.enum.map((v) => h('option', {value: v}, v)))
+  const choices = s.enum ?? (s.type === 'boolean' ? ['true', 'false'] : null);
+  const control = choices
+    ? h('select', {id, 'data-field': field, 'aria-describedby': `${id}-hint ${id}-error`}, h('option', {value: ''}, `default (${s.default})`), ...choices.map((v) => h('option', {value: v}, v)))
     : h('input', {id, 'data-field': field, type: 'text', inputmode: list ? 'text' : 'decimal', autocomplete: 'off', required,
         placeholder: list ? 'e.g. 2, 3, 4 or 2:5:0.5' : s.default !== undefined ? String(s.default) : '', 'aria-describedby': `${id}-hint ${id}-error`});
   return h('div', {class: 'field'},

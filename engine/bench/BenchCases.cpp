@@ -149,28 +149,6 @@ BenchResult timeSteps(Simulation& sim, const std::string& case_name, std::uint64
   return r;
 }
 
-void writeLiggghtsData(const Simulation& sim, const std::string& path, const std::string& case_name) {
-  std::ofstream out(path);
-  if (!out) throw InputError("cannot write " + path);
-  out.precision(17);
-  const ParticleStore& p = sim.particles();
-  const Box& b = sim.config().box;
-  out << "LIGGGHTS data file written by poreflow bench (case " << case_name << ")\n\n"
-      << p.size() << " atoms\n1 atom types\n\n"
-      << b.lo_m.x() << ' ' << b.hi_m.x() << " xlo xhi\n"
-      << b.lo_m.y() << ' ' << b.hi_m.y() << " ylo yhi\n"
-      << b.lo_m.z() << ' ' << b.hi_m.z() << " zlo zhi\n\nAtoms\n\n";
-  const double rho = sim.config().materials[0].density_kg_m3;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    out << i + 1 << " 1 " << 2.0 * p.radius[i] << ' ' << rho << ' ' << p.x[i] << ' ' << p.y[i]
-        << ' ' << p.z[i] << '\n';
-  out << "\nVelocities\n\n";
-  for (std::size_t i = 0; i < p.size(); ++i)
-    out << i + 1 << ' ' << p.vx[i] << ' ' << p.vy[i] << ' ' << p.vz[i] << ' ' << p.wx[i] << ' '
-        << p.wy[i] << ' ' << p.wz[i] << '\n';
-  if (!out) throw InputError("error writing " + path);
-}
-
 std::string defaultCacheDir() {
   if (const char* c = std::getenv("POREFLOW_CACHE"); c && *c) return c;
   if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/poreflow";

@@ -57,8 +57,6 @@ struct BenchResult {
 BenchResult timeSteps(Simulation& sim, const std::string& case_name, std::uint64_t steps,
                       std::optional<double> remove_below_m = std::nullopt);
 
-/// Writes the current particles as a LIGGGHTS data file (atom_style granular).
-void writeLiggghtsData(const Simulation& sim, const std::string& path, const std::string& case_name);
 
 /// Default cache directory: $POREFLOW_CACHE, else $XDG_CACHE_HOME/poreflow, else ~/.cache/poreflow.
 std::string defaultCacheDir();

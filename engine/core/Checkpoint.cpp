@@ -129,12 +129,19 @@ void writeConfig(Writer& w, const SimulationConfig& c) {
   w.pod(c.dt_s);
   w.pod(static_cast<std::uint8_t>(c.model.tensile_normal_force));
   w.pod(static_cast<std::uint8_t>(c.model.tangential_dashpot));
+  // Version 3: the switches for LIGGGHTS's choices.
+  w.pod(static_cast<std::uint8_t>(c.model.coulomb_cap));
+  w.pod(static_cast<std::uint8_t>(c.model.rolling_normal_force));
+  w.pod(static_cast<std::uint8_t>(c.model.rolling_guard));
+  w.pod(static_cast<std::uint8_t>(c.model.rolling_resists_twist));
+  w.pod(static_cast<std::uint8_t>(c.model.frame_contact_radius));
+  w.pod(static_cast<std::uint8_t>(c.model.frame_nodes));
   w.pod(c.skin_m);
   w.pod(c.max_overlap_fraction);
   w.pod(c.seed);
 }
 
-SimulationConfig readConfig(Reader& r) {
+SimulationConfig readConfig(Reader& r, std::uint32_t version) {
   SimulationConfig c;
   const auto nm = r.pod<std::uint64_t>("materials");
   if (nm > 65535) r.fail("implausible material count");
@@ -172,6 +179,20 @@ SimulationConfig readConfig(Reader& r) {
   c.dt_s = r.pod<double>("dt");
   c.model.tensile_normal_force = r.pod<std::uint8_t>("model") != 0;
   c.model.tangential_dashpot = r.pod<std::uint8_t>("model") != 0;
+  if (version >= 3) {
+    using Sw = contact::ModelSwitches;
+    auto choice = [&r](std::uint8_t last) {
+      const auto v = r.pod<std::uint8_t>("model");
+      if (v > last) r.fail("bad model switch");
+      return v;
+    };
+    c.model.coulomb_cap = static_cast<Sw::CoulombCap>(choice(1));
+    c.model.rolling_normal_force = static_cast<Sw::RollingNormalForce>(choice(1));
+    c.model.rolling_guard = choice(1) != 0;
+    c.model.rolling_resists_twist = choice(1) != 0;
+    c.model.frame_contact_radius = static_cast<Sw::FrameContactRadius>(choice(1));
+    c.model.frame_nodes = choice(1) != 0;
+  }
   c.skin_m = r.pod<double>("skin");
   c.max_overlap_fraction = r.pod<double>("max_overlap_fraction");
   c.seed = r.pod<std::uint64_t>("seed");
@@ -310,13 +331,13 @@ std::unique_ptr<Simulation> restoreFromBytes(const std::string& bytes, ThreadPoo
                                              const std::string& source) {
   const Container c = unpackContainer(bytes, kMagic, source);
   const std::uint32_t version = c.version;
-  if (version != kCheckpointVersion && version != 1)
+  if (version < 1 || version > kCheckpointVersion)
     throw CheckpointError(source + ": unsupported checkpoint version " + std::to_string(version) +
-                          " (this build reads versions 1 and " + std::to_string(kCheckpointVersion) + ")");
+                          " (this build reads versions 1 to " + std::to_string(kCheckpointVersion) + ")");
   const char* payload = c.payload.data();
   const std::size_t len = c.payload.size();
   Reader r(payload, len, source);
-  SimulationConfig config = readConfig(r);
+  SimulationConfig config = readConfig(r, version);
   std::unique_ptr<Simulation> sim;
   try {
     sim = std::make_unique<Simulation>(config, pool);

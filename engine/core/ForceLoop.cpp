@@ -215,7 +215,7 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     out.force_i = res.force_i;
     out.torque_i = res.torque_i;
     out.torque_j = res.torque_j;
-    out.capacity = pp.rolling_friction * std::abs(res.normal_force_N) * c.reduced_radius_m;
+    out.capacity = pp.rolling_friction * res.rolling_normal_force_N * c.reduced_radius_m;
     m_pair_rolling_capacity[k] = out.capacity;
     m_pair_contact[k] = Touched::Yes;
   };
@@ -241,7 +241,7 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     const auto res = contact::evaluateContact(pp, model, c, dt, history);
     f += res.force_i;
     tq += res.torque_i;
-    const double cap = pp.rolling_friction * std::abs(res.normal_force_N) * reduced_radius;
+    const double cap = pp.rolling_friction * res.rolling_normal_force_N * reduced_radius;
     capacity += cap;
     return cap;
   };
@@ -287,6 +287,8 @@ void Simulation::computeForces(bool update_history, bool close_step) {
   //    that, of a previous touch within 30 degrees of it: sliding from a strut over a node onto
   //    the next strut keeps its tangential spring.
   const double kSameContactCos = std::cos(30.0 * kPi / 180.0);
+  const bool frame_nodes = model.frame_nodes;
+  const bool sphere_radius_on_frame = model.frame_contact_radius == contact::ModelSwitches::FrameContactRadius::Sphere;
   const bool has_frame = m_frame != nullptr;
   // Called only with a frame: the call itself (this lambda is not inlined, it is large) would
   // cost ~25 instructions per particle and step without one.
@@ -304,6 +306,7 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     const auto strut_count = static_cast<std::uint32_t>(fr.struts.size());
     for (std::uint32_t q = m_frame_near_start[i], e = m_frame_near_start[i + 1]; q < e; ++q) {
       const std::uint32_t k = m_frame_near[q];
+      if (k >= strut_count && !frame_nodes) continue;
       auto t = k < strut_count ? frame::touchStrut(fr.struts[k], c, ri) : frame::touchNode(fr.nodes[k - strut_count], c, ri);
       if (t && count < 16) found[count++] = {k, *t};
     }
@@ -344,7 +347,8 @@ void Simulation::computeForces(bool update_history, bool close_step) {
       if (t.overlap_m > frac * ri) bad.record(static_cast<ParticleIndex>(i), n + nw + found[q].part, t.overlap_m, ri);
       const Vec3 h_before = h;
       FrameContactSlot& slot = after[accepted++];
-      slot.rolling_capacity = surfaceLaw(i, t.normal, t.overlap_m, t.reduced_radius_m, Vec3::Zero(),
+      const double radius = sphere_radius_on_frame ? ri : t.reduced_radius_m;
+      slot.rolling_capacity = surfaceLaw(i, t.normal, t.overlap_m, radius, Vec3::Zero(),
                                          m_frame_material, h, f, tq, capacity);
       slot.part = found[q].part;
       slot.normal = t.normal;
@@ -506,13 +510,29 @@ void Simulation::applyRollingTorques(bool close_step) {
   const std::size_t nw = m_walls.size();
   const auto& state = m_rolling_state;
 
+  // The spin the torque opposes: with the guard the predicted one (RollingCdt.hpp), without it
+  // the present one (LIGGGHTS); less its twist about the normal unless twisting is resisted.
+  const bool guard = m_config.model.rolling_guard;
+  const bool twist = m_config.model.rolling_resists_twist;
+  const Box& box = m_config.box;
+  auto spin = [&](std::size_t i) { return Vec3(p.wx[i], p.wy[i], p.wz[i]); };
+  auto rolledPart = [&](const Vec3& w, const Vec3& normal) { return twist ? w : Vec3(w - w.dot(normal) * normal); };
+  auto pairNormal = [&](std::size_t i, ParticleIndex j) {
+    Vec3 d(p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
+    for (int a = 0; a < 3; ++a)
+      if (box.periodic(a)) d[a] = minimumImage(d[a], box.length(a));
+    return d.normalized();
+  };
   auto pairTorque = [&](double cap, std::size_t i, ParticleIndex j)
                         __attribute__((always_inline)) {
     const RollingState& si = state[i];
     const RollingState& sj = state[j];
+    Vec3 w = guard ? Vec3(si.predicted_omega - sj.predicted_omega) : Vec3(spin(i) - spin(j));
+    if (!twist) w = rolledPart(w, pairNormal(i, j));
+    if (!guard) return contact::rollingTorqueCdt(cap, w, contact::kNoGuard);
     const double share = cap * std::min(m_inv_rolling_capacity[i], m_inv_rolling_capacity[j]);
     const double stop_gain = share / ((si.inv_inertia + sj.inv_inertia) * dt);
-    return contact::rollingTorqueCdt(cap, si.predicted_omega - sj.predicted_omega, stop_gain);
+    return contact::rollingTorqueCdt(cap, w, stop_gain);
   };
 
   if (m_pool.threads() > 1)
@@ -552,8 +572,9 @@ void Simulation::applyRollingTorques(bool close_step) {
         continue;
       }
       // A fixed surface's rolling torque: its share of the stopping torque, from i's spin alone.
-      auto surfaceTorque = [&](double cap) {
-        return contact::rollingTorqueCdt(cap, si.predicted_omega, cap * inv_capacity / (si.inv_inertia * dt));
+      auto surfaceTorque = [&](double cap, const Vec3& normal) {
+        const Vec3 w = rolledPart(guard ? si.predicted_omega : spin(i), normal);
+        return contact::rollingTorqueCdt(cap, w, guard ? cap * inv_capacity / (si.inv_inertia * dt) : contact::kNoGuard);
       };
       Vec3 m = m_rolling_acc[i];
       m_rolling_acc[i].setZero();  // zero for the next sweep
@@ -562,11 +583,11 @@ void Simulation::applyRollingTorques(bool close_step) {
       for (std::uint32_t mask = m_wall_contacts[i]; mask != 0; mask &= mask - 1) {
         const std::size_t w = static_cast<std::size_t>(__builtin_ctz(mask));
         const double cap = m_wall_rolling_capacity[i * nw + w];
-        if (cap != 0.0) m += surfaceTorque(cap);
+        if (cap != 0.0) m += surfaceTorque(cap, m_walls[w].normal);
       }
       if (m_frame)
         for (const FrameContactSlot& slot : m_frame_slots[i])
-          if (slot.part != kNoFramePart && slot.rolling_capacity != 0.0) m += surfaceTorque(slot.rolling_capacity);
+          if (slot.part != kNoFramePart && slot.rolling_capacity != 0.0) m += surfaceTorque(slot.rolling_capacity, slot.normal);
       p.tx[i] += m.x(); p.ty[i] += m.y(); p.tz[i] += m.z();
       if (close_step) closeStep(i, t);
     }

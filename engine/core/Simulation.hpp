@@ -99,6 +99,9 @@ class Simulation {
 
   /// Sets a wall's prescribed velocity (e.g. releasing the plate).
   void setWallVelocity(std::size_t wall, const Vec3& velocity_m_per_s);
+  /// Changes the contact law's switches from the next force evaluation on (a job's, at the
+  /// release; the forces of this step stay those of the old law).
+  void setModelSwitches(const contact::ModelSwitches& model) { m_config.model = model; }
 
   double time() const { return m_time_s; }
   std::uint64_t stepCount() const { return m_step; }

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "engine/experiment/JobSpec.hpp"
+namespace poreflow::engine { class Simulation; }
 
 namespace poreflow::engine::experiment {
 
@@ -69,6 +70,9 @@ struct JobHooks {
   /// run goes on (the last good checkpoint stays the one to resume from).
   std::function<void(const std::string&)> checkpoint;
   std::function<void(const std::string&)> warning;   ///< a problem the run survived
+  /// Called once at the release, with the settled bed and the frame as they flow from (`poreflow
+  /// run --write-liggghts-at-release`); not called when a run resumes after it.
+  std::function<void(const Simulation&)> released;
 };
 
 struct JobRun {

@@ -166,6 +166,8 @@ void JobRunner::release() {
   for (double z : m_sim->particles().z) m.bed_top_m = std::max(m.bed_top_m, z);
   const double U0 = m_spec.U0_m_per_s.value_or(kOpenPlateSpeed_m_per_s);
   m_sim->setWallVelocity(m_sim->configWall(m_setup.plate_wall), Vec3(0.0, 0.0, -U0));
+  m_sim->setModelSwitches(m_spec.model);
+  if (m_hooks.released) m_hooks.released(*m_sim);
   checkpoint();
   m_last_checkpoint = Clock::now();
 }

@@ -6,6 +6,7 @@
 #include "engine/core/Error.hpp"
 #include "engine/core/Fnv1a.hpp"
 #include "engine/experiment/JsonSchema.hpp"
+#include "engine/io/ModelSwitchesJson.hpp"
 
 namespace poreflow::engine::experiment {
 
@@ -83,6 +84,10 @@ JobSpec parseJobSpec(const json& spec) {
   s.frame_seed = c["seeds"]["frame"].get<std::uint64_t>();
   s.packing_seed = c["seeds"]["packing"].get<std::uint64_t>();
   s.dt_fraction = c["dt_fraction"];
+  s.model = io::modelSwitchesFrom(c["model"], "model");
+  // The paper's law is no field at all: the points stored before the switches existed keep
+  // their hashes.
+  if (s.model == contact::ModelSwitches{}) c.erase("model");
   s.canonical = c;
   s.hash = fnv1a64Hex(c.dump());
   json setup = c;

@@ -11,6 +11,8 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/core/contact/ModelSwitches.hpp"
+
 namespace poreflow::engine::experiment {
 
 const std::string& jobSchemaText();
@@ -37,9 +39,11 @@ struct JobSpec {
   double arrest_s = 0.5, arrest_ke_ratio = 1e-6;
   std::uint64_t frame_seed = 1, packing_seed = 1;
   double dt_fraction = 0.2;
+  /// The contact-law switches, from the release on (the paper's law by default).
+  contact::ModelSwitches model;
 
   /// Every field, defaults filled, keys ordered (nlohmann's objects are sorted): dump() of it is
-  /// the canonical text.
+  /// the canonical text. `model` is left out when it is the paper's law.
   nlohmann::json canonical;
   /// FNV-1a 64 of the canonical text, as 16 hex digits: the point's identity.
   std::string hash;

@@ -4,6 +4,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 
 add_library(poreflow_io STATIC
   JsonInput.cpp
+  ModelSwitchesJson.cpp
   Scene.cpp
   SceneRunner.cpp
   VtkWriter.cpp

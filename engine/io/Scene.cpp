@@ -6,11 +6,23 @@
 
 #include "engine/core/Error.hpp"
 #include "engine/io/JsonInput.hpp"
+#include "engine/io/ModelSwitchesJson.hpp"
 #include "engine/core/TimeStep.hpp"
 
 namespace poreflow::engine {
 
 using nlohmann::json;
+
+namespace {
+
+std::set<std::string> switchNames() {
+  std::set<std::string> names;
+  const json all = io::modelSwitchesJson(contact::ModelSwitches{});
+  for (const auto& [name, v] : all.items()) names.insert(name);
+  return names;
+}
+
+}  // namespace
 
 const std::map<std::string, std::set<std::string>>& sceneFieldNames() {
   static const std::map<std::string, std::set<std::string>> fields = {
@@ -25,7 +37,7 @@ const std::map<std::string, std::set<std::string>>& sceneFieldNames() {
        {"position_m", "velocity_m_per_s", "omega_rad_per_s", "radius_m", "material"}},
       {"scene.insert",
        {"count", "radius_m", "material", "region_lo_m", "region_hi_m", "gap_fraction"}},
-      {"scene.model", {"tensile_normal_force", "tangential_dashpot"}},
+      {"scene.model", switchNames()},
       {"scene.output", {"every", "particles", "format"}},
       {"scene.vtk", {"every", "prefix"}},
   };
@@ -73,10 +85,6 @@ Vec3 vec3(const json& j, const std::string& path) {
   return {number(j[0], path + "[0]"), number(j[1], path + "[1]"), number(j[2], path + "[2]")};
 }
 
-bool boolean(const json& j, const std::string& path) {
-  if (!j.is_boolean()) fail(path, "expected true or false");
-  return j.get<bool>();
-}
 
 std::string text(const json& j, const std::string& path) {
   if (!j.is_string()) fail(path, "expected a string");
@@ -238,8 +246,7 @@ Scene parseScene(const json& j) {
   if (j.contains("model")) {
     const json& m = j["model"];
     checkFields(m, "scene.model", "scene.model");
-    if (m.contains("tensile_normal_force")) c.model.tensile_normal_force = boolean(m["tensile_normal_force"], "scene.model.tensile_normal_force");
-    if (m.contains("tangential_dashpot")) c.model.tangential_dashpot = boolean(m["tangential_dashpot"], "scene.model.tangential_dashpot");
+    c.model = io::modelSwitchesFrom(m, "scene.model");
   }
 
   if (j.contains("dt_s")) {

@@ -6,7 +6,7 @@
 #include "engine/bench/BenchCases.hpp"
 #include "engine/core/Error.hpp"
 #include "engine/bench/FrameBench.hpp"
-#include "engine/frame/FrameMesh.hpp"
+#include "engine/bench/LiggghtsExport.hpp"
 #include "orchestrator/cli/Commands.hpp"
 #include "orchestrator/cli/Options.hpp"
 
@@ -81,17 +81,8 @@ int benchCommand(const Args& args) {
                                     : case_name == "orifice" ? makeOrificeStart(pool, cache_dir, log)
                                     : case_name == "frame"   ? frame::makeFrameStart(pool, cache_dir, log)
                                                              : makePourStart(pool);
-  if (!liggghts_data.empty()) writeLiggghtsData(*sim, liggghts_data, case_name);
-  // LIGGGHTS sees the frame as triangles: 6 per strut half and an octahedron per node keep its
-  // mesh (~70,000 triangles) from dominating its cost; poreflow's parts are exact.
-  // LIGGGHTS assigns each triangle by its centroid and drops those outside the box: struts that
-  // cross the periodic y faces are wrapped, and its deck widens the box in x beyond the walls
-  // for the face struts lying on them.
-  if (!liggghts_mesh.empty()) {
-    frame::TriangleMesh mesh = frame::frameSurface(*sim->frame(), 6, 0);
-    frame::wrapPeriodicY(mesh, sim->config().box.lo_m.y(), sim->config().box.hi_m.y());
-    frame::writeStl(mesh, liggghts_mesh, case_name);
-  }
+  if (!liggghts_data.empty()) writeLiggghtsData(*sim, liggghts_data, "bench case " + case_name);
+  if (!liggghts_mesh.empty()) writeLiggghtsFrameMesh(*sim, liggghts_mesh, case_name);
   const std::optional<double> remove_below = has_mesh ? std::optional<double>(-2e-3) : std::nullopt;
   BenchResult r = timeSteps(*sim, case_name, static_cast<std::uint64_t>(steps), remove_below);
   r.threads = threads;

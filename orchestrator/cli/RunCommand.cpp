@@ -3,12 +3,15 @@
 // document, the series and checkpoints; SIGINT / SIGTERM write a checkpoint and exit 75.
 #include <atomic>
 #include <csignal>
+#include <fstream>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <unistd.h>  // isatty
 
+#include "engine/bench/LiggghtsExport.hpp"
 #include "engine/core/Error.hpp"
+#include "engine/core/Simulation.hpp"
 #include "engine/io/JsonInput.hpp"
 #include "engine/experiment/Experiment.hpp"
 #include "engine/experiment/JobState.hpp"
@@ -29,6 +32,7 @@ extern "C" void onStopSignal(int) { g_stop.store(true); }
 constexpr const char* kUsage =
     "usage: poreflow run JOB.json [--out DIR] [--resume] [--threads T] [--checkpoint-every S]\n"
     "                    [--progress-every S] [--vtk-every S] [--quiet] [--plan]\n"
+    "                    [--write-liggghts-at-release PREFIX]\n"
     "Runs one job (schema/job.schema.json; lengths in mm) in the job directory DIR (default .):\n"
     "job.json, checkpoint.pfjob, series.json, result.json, progress.log, vtk/. SIGINT and SIGTERM\n"
     "write a checkpoint and stop.\n"
@@ -40,6 +44,10 @@ constexpr const char* kUsage =
     "  --progress-every S    wall-clock seconds between progress lines (default 1 on a terminal, 10)\n"
     "  --vtk-every S         particle snapshots every S simulated seconds into DIR/vtk (metres)\n"
     "  --quiet               no progress lines\n"
+    "  --write-liggghts-at-release PREFIX\n"
+    "                        at the release, write the settled bed as PREFIX.data (LIGGGHTS\n"
+    "                        atom_style granular), the frame as PREFIX.stl and the run's settings\n"
+    "                        (dt, skin, box, material) as PREFIX.json\n"
     "  --plan                print the job's size (cells, D, dp, particles, dt, particle-steps)\n"
     "                        estimated from the lattice, at once, and run nothing\n"
     "Exit status: 0 completed; 75 stopped, resumable with --resume (a batch system requeues);\n"
@@ -86,7 +94,7 @@ std::string progressLine(const JobProgress& p) {
 }
 
 struct RunArgs {
-  std::string job_path, out_dir = ".";
+  std::string job_path, out_dir = ".", liggghts_prefix;
   bool resume = false, quiet = false, plan = false;
   RunOptions options;
   std::optional<double> progress_every;
@@ -107,6 +115,7 @@ RunArgs parseArgs(const Args& args) {
     else if (a == "--resume") r.resume = true;
     else if (a == "--quiet") r.quiet = true;
     else if (a == "--plan") r.plan = true;
+    else if (a == "--write-liggghts-at-release") r.liggghts_prefix = value();
     else if (a == "--progress-every") r.progress_every = secondsOption(a, value(), 0.0);
     else if (a == "--checkpoint-every") r.options.checkpoint_every_s = secondsOption(a, value(), 1.0);
     else if (a == "--vtk-every") r.options.vtk_every_s = secondsOption(a, value(), 1e-9);
@@ -135,6 +144,25 @@ std::optional<std::string> checkedResume(const jobdir::JobDirectory& dir, const 
   }
   continuesFrom(spec, unpackJobCheckpoint(*bytes, dir.checkpointFile().string()));
   return bytes;
+}
+
+/// The released bed for LIGGGHTS (tests/validation/liggghts/compare_discharge.sh): the
+/// particles, the frame, and what its deck must set to match.
+void writeReleasedState(const Simulation& sim, const std::string& prefix) {
+  writeLiggghtsData(sim, prefix + ".data", "a job's settled bed at the release");
+  if (sim.frame()) writeLiggghtsFrameMesh(sim, prefix + ".stl", "frame");
+  const SimulationConfig& c = sim.config();
+  const Material& m = c.materials.at(0);
+  const nlohmann::json settings = {
+      {"time_s", sim.time()}, {"dt_s", c.dt_s}, {"skin_m", c.skin_m},
+      {"box_lo_m", {c.box.lo_m.x(), c.box.lo_m.y(), c.box.lo_m.z()}},
+      {"box_hi_m", {c.box.hi_m.x(), c.box.hi_m.y(), c.box.hi_m.z()}},
+      {"particles", sim.particles().size()},
+      {"E_Pa", m.youngs_modulus_Pa}, {"nu", m.poisson_ratio}, {"e", m.restitution},
+      {"mu_s", m.sliding_friction}, {"mu_r", m.rolling_friction}, {"rho_kg_m3", m.density_kg_m3}};
+  std::ofstream out(prefix + ".json");
+  out << settings.dump(2) << '\n';
+  if (!out) throw IoError("cannot write " + prefix + ".json");
 }
 
 int runInDirectory(const RunArgs& a, const JobSpec& spec) {
@@ -167,6 +195,8 @@ int runInDirectory(const RunArgs& a, const JobSpec& spec) {
     std::fflush(stderr);
   };
   hooks.checkpoint = [&](const std::string& bytes) { dir.writeCheckpoint(bytes); };
+  if (!a.liggghts_prefix.empty())
+    hooks.released = [&](const Simulation& sim) { writeReleasedState(sim, a.liggghts_prefix); };
   hooks.warning = [&](const std::string& w) { std::fprintf(stderr, "\nporeflow run: warning: %s\n", w.c_str()); };
 
   const JobRun run = runJob(spec, options, hooks, from);

@@ -30,8 +30,8 @@ SimulationConfig config() {
   return c;
 }
 
-std::unique_ptr<Simulation> pour(ThreadPool& pool) {
-  auto sim = std::make_unique<Simulation>(config(), pool);
+std::unique_ptr<Simulation> pour(ThreadPool& pool, const SimulationConfig& c = config()) {
+  auto sim = std::make_unique<Simulation>(c, pool);
   InsertionSpec spec;
   spec.count = 500;
   spec.radius_m = 1.5e-4;
@@ -94,6 +94,20 @@ TEST_P(CheckpointThreads, CheckpointOfOtherThreadCountContinuesBitwise) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Threads, CheckpointThreads, ::testing::Values(1, 2, 3));
+
+// Format 3 keeps the model switches: a restored run goes on with the law it ran under.
+TEST(Checkpoint, TheModelSwitchesAreRestored) {
+  ThreadPool pool(1);
+  SimulationConfig c = config();
+  c.model.coulomb_cap = contact::ModelSwitches::CoulombCap::Spring;
+  c.model.rolling_normal_force = contact::ModelSwitches::RollingNormalForce::Elastic;
+  c.model.rolling_guard = false;
+  c.model.rolling_resists_twist = false;
+  c.model.frame_contact_radius = contact::ModelSwitches::FrameContactRadius::Sphere;
+  c.model.frame_nodes = false;
+  EXPECT_EQ(restoreFromBytes(checkpointBytes(*pour(pool, c)), pool, "memory")->config().model, c.model);
+  EXPECT_EQ(restoreFromBytes(checkpointBytes(*pour(pool)), pool, "memory")->config().model, contact::ModelSwitches{});
+}
 
 TEST(Checkpoint, DamagedFilesAreRefusedWithAClearError) {
   ThreadPool pool(1);

@@ -49,7 +49,7 @@ TEST(MindlinTangential, ElasticBelowCoulombLimit) {
   const Vec3 n = Vec3::UnitZ();
   const Vec3 vt(1e-3, 0, 0);
   const double dt = 1e-6, g = 3e6, srd = 1e-5;
-  const Vec3 f = mindlinTangential(g, srd, 0.0, vt, n, dt, 1.0, h);
+  const Vec3 f = mindlinTangential(g, srd, 0.0, vt, n, dt, 1.0, true, h);
   EXPECT_NEAR(h.x(), 1e-9, 1e-24);
   EXPECT_NEAR(f.x(), -8 * g * srd * 1e-9, 1e-18);
   EXPECT_EQ(f.y(), 0.0);
@@ -61,7 +61,7 @@ TEST(MindlinTangential, CoulombCapResetsSpring) {
   const Vec3 vt(1e-2, 0, 0);
   const double g = 3e6, srd = 1e-5, beta = dampingRatioFromRestitution(0.6), cap = 1e-6;
   const double eta = -2 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(8 * g * srd * kM);
-  const Vec3 f = mindlinTangential(g, srd, eta, vt, n, 1e-7, cap, h);
+  const Vec3 f = mindlinTangential(g, srd, eta, vt, n, 1e-7, cap, true, h);
   EXPECT_NEAR(f.norm(), cap, 1e-18);
   EXPECT_LT(f.x(), 0.0);
   // The spring alone exceeded the cap: it is scaled back to carry exactly the cap.
@@ -80,15 +80,38 @@ TEST(MindlinTangential, DashpotAloneAboveCapDoesNotResetSpring) {
   const double kt = 8 * g * srd;
   const double eta = -2 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(kt * kM);
   const double cap = 0.5 * std::abs(eta) * 0.1;
-  const Vec3 f = mindlinTangential(g, srd, eta, vt, n, dt, cap, h);
+  const Vec3 f = mindlinTangential(g, srd, eta, vt, n, dt, cap, true, h);
   EXPECT_NEAR(f.norm(), cap, 1e-15 * cap);
   EXPECT_NEAR(h.x(), 0.1 * dt, 1e-22);
+}
+
+// model.coulomb_cap = "spring" (LIGGGHTS): a sliding contact's force is the spring scaled to the
+// cap with no dashpot; a sticking one keeps spring plus dashpot even above the cap.
+TEST(MindlinTangential, SpringCapSlidesWithoutTheDashpotAndSticksUncapped) {
+  const Vec3 n = Vec3::UnitZ();
+  const double g = 3e6, srd = 1e-5, beta = dampingRatioFromRestitution(0.6);
+  const double kt = 8 * g * srd;
+  const double eta = -2 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(kt * kM);
+  {  // sliding: the force is exactly -cap along the spring, whatever the dashpot would add
+    Vec3 h(1e-6, 0, 0);
+    const double cap = 1e-6;
+    const Vec3 f = mindlinTangential(g, srd, eta, Vec3(1e-2, 0, 0), n, 1e-7, cap, false, h);
+    EXPECT_NEAR(f.x(), -cap, 1e-18);
+    EXPECT_NEAR((kt * h).norm(), cap, 1e-18);
+  }
+  {  // sticking with a dashpot above the cap: not capped, -k_T delta_T + eta_T v_t exactly
+    Vec3 h = Vec3::Zero();
+    const double dt = 1e-8, v = 0.1, cap = 0.5 * std::abs(eta) * v;
+    const Vec3 f = mindlinTangential(g, 1e-5, eta, Vec3(v, 0, 0), n, dt, cap, false, h);
+    EXPECT_NEAR(f.x(), -kt * v * dt + eta * v, 1e-12 * std::abs(eta * v));
+    EXPECT_GT(f.norm(), 1.9 * cap);  // the paper's law would give exactly cap
+  }
 }
 
 TEST(MindlinTangential, HistoryIsProjectedOntoTangentPlane) {
   Vec3 h(1e-8, 0, 0);
   const Vec3 n = Vec3(1, 0, 1).normalized();  // the normal has turned by 45 degrees
-  mindlinTangential(3e6, 1e-5, 0.0, Vec3::Zero(), n, 1e-6, 1.0, h);
+  mindlinTangential(3e6, 1e-5, 0.0, Vec3::Zero(), n, 1e-6, 1.0, true, h);
   EXPECT_NEAR(h.dot(n), 0.0, 1e-22);
   EXPECT_NEAR(h.norm(), 1e-8 * std::sqrt(0.5), 1e-20);  // the projection of (1e-8, 0, 0)
 }
@@ -148,4 +171,31 @@ TEST(ContactLaw, ActionEqualsReactionAndTorqueBalance) {
   const Vec3 total = (d * c.normal).cross(r.force_i) + r.torque_i + r.torque_j;
   EXPECT_NEAR(total.norm(), 0.0, 1e-12 * r.force_i.norm() * d);
   EXPECT_GT(r.force_i.dot(c.normal), 0.0);  // approaching: repulsive
+}
+
+// model.rolling_normal_force: the |F_N| the rolling torque multiplies. While the spheres approach
+// the dashpot adds to the elastic force, and "elastic" (LIGGGHTS's cdt) leaves it out.
+TEST(EvaluateContact, TheRollingTorquesNormalForceIsTheTotalOrTheElasticPart) {
+  Material m;
+  m.restitution = 0.6;
+  const PairProperties pp = mixMaterials(m, m);
+  ContactPoint c;
+  c.normal = Vec3::UnitZ();
+  c.overlap_m = 1e-6;
+  c.reduced_radius_m = kR;
+  c.effective_mass_kg = kM;
+  c.lever_i_m = c.lever_j_m = 1.5e-4;
+  c.velocity_i = Vec3(0, 0, -0.1);  // approaching
+  c.velocity_j = Vec3::Zero();
+  c.omega_i = c.omega_j = Vec3::Zero();
+  const NormalForce fn = hertzNormal(pp.effective_modulus_Pa, pp.damping_ratio, kR, kM, 1e-6, -0.1, true);
+  ASSERT_GT(fn.damping, 0.1 * fn.elastic);
+  for (const auto choice : {ModelSwitches::RollingNormalForce::Total, ModelSwitches::RollingNormalForce::Elastic}) {
+    ModelSwitches sw;
+    sw.rolling_normal_force = choice;
+    Vec3 h = Vec3::Zero();
+    const ContactResult r = evaluateContact(pp, sw, c, 1e-7, h);
+    EXPECT_EQ(r.normal_force_N, fn.total);
+    EXPECT_EQ(r.rolling_normal_force_N, choice == ModelSwitches::RollingNormalForce::Total ? fn.total : fn.elastic);
+  }
 }

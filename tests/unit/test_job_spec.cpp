@@ -2,6 +2,8 @@
 // form and hash; the schema subset validator (JsonSchema.hpp) on its own.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "engine/core/Error.hpp"
@@ -110,6 +112,31 @@ TEST(JobSpec, BadSpecsNameTheField) {
   const std::string many = errorOf({{"D_over_dp", 0}, {"mu_s", -1}});
   EXPECT_NE(many.find("D_over_dp"), std::string::npos);
   EXPECT_NE(many.find("mu_s"), std::string::npos);
+}
+
+// The contact-law switches (docs/engine.md): the paper's law is no field, so that the points
+// stored before the switches existed keep their hashes; any other setting is another point and
+// another setup, named in the differences.
+TEST(JobSpec, ModelSwitchesAreOptionalAndOnlyANonDefaultOneChangesThePoint) {
+  const JobSpec plain = parseJobSpec({{"D_over_dp", 4.0}});
+  const JobSpec spelled = parseJobSpec({{"D_over_dp", 4.0}, {"model", {{"coulomb_cap", "total"}, {"frame_nodes", true}}}});
+  const JobSpec liggghts = parseJobSpec({{"D_over_dp", 4.0}, {"model", {{"rolling_normal_force", "elastic"}, {"rolling_guard", false}}}});
+  EXPECT_FALSE(plain.canonical.contains("model"));
+  EXPECT_EQ(plain.model, contact::ModelSwitches{});
+  EXPECT_EQ(spelled.hash, plain.hash);
+  EXPECT_NE(liggghts.setup_hash, plain.setup_hash);
+  EXPECT_EQ(liggghts.model.rolling_normal_force, contact::ModelSwitches::RollingNormalForce::Elastic);
+  EXPECT_FALSE(liggghts.model.rolling_guard);
+  EXPECT_TRUE(liggghts.model.rolling_resists_twist);  // the rest keep the paper's
+  EXPECT_EQ(liggghts.canonical["model"]["rolling_resists_twist"], true);
+  EXPECT_EQ(parseJobSpec(liggghts.canonical).hash, liggghts.hash);
+  const auto diff = specDifferences(plain.canonical, liggghts.canonical);
+  EXPECT_NE(std::find(diff.begin(), diff.end(), "model"), diff.end());
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"model", {{"coulomb_cap", "both"}}}}).find("model.coulomb_cap: must be one of"),
+            std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"model", {{"guard", false}}}}).find("model.guard: unknown field"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"model", {{"frame_nodes", 1}}}}).find("model.frame_nodes: must be boolean"),
+            std::string::npos);
 }
 
 TEST(JsonSchema, TheSubsetItChecks) {

@@ -84,6 +84,13 @@ TEST(Scene, BadFieldsAreNamed) {
   j = minimalScene();
   j["model"] = {{"tensile_normal_force", "yes"}};
   EXPECT_NE(errorOf(j).find("scene.model.tensile_normal_force"), std::string::npos);
+  j["model"] = {{"coulomb_cap", "spring!"}};
+  EXPECT_NE(errorOf(j).find("scene.model.coulomb_cap: must be \"total\" or \"spring\""), std::string::npos);
+  j["model"] = {{"frame_contact_radius", "sphere"}, {"rolling_guard", false}};
+  const Scene switched = parseScene(j);
+  EXPECT_EQ(switched.config.model.frame_contact_radius, contact::ModelSwitches::FrameContactRadius::Sphere);
+  EXPECT_FALSE(switched.config.model.rolling_guard);
+  EXPECT_TRUE(switched.config.model.frame_nodes);
   EXPECT_THROW(parseSceneText("{\"materials\": ["), InputError);
 }
 

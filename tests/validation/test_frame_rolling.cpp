@@ -45,8 +45,9 @@ struct Trace {
   std::vector<double> t, v, spin_r, y;
 };
 
-Trace launch(double mu_s, double mu_r) {
+Trace launch(double mu_s, double mu_r, const contact::ModelSwitches& model = {}) {
   SimulationConfig c;
+  c.model = model;
   c.materials = {poreflow::validation::paperMaterial(0.6, mu_s, mu_r)};
   c.box.hi_m = Vec3(4e-3, 3e-3, 3e-3);
   c.box.boundary = {Boundary::Open, Boundary::Open, Boundary::Open};
@@ -60,7 +61,8 @@ Trace launch(double mu_s, double mu_r) {
   f->nodes = {{a, kStrut}, {b, kStrut}};
   sim.setFrame(f, 0);
   // Start at the equilibrium overlap of the strut's Hertz radius, so the sphere does not bounce.
-  const double r_e = std::sqrt(kR * kR * kStrut / (kR + kStrut));
+  const bool flat = model.frame_contact_radius == contact::ModelSwitches::FrameContactRadius::Sphere;
+  const double r_e = flat ? kR : std::sqrt(kR * kR * kStrut / (kR + kStrut));
   const PairProperties pp = PairTable(c.materials)(0, 0);
   const double mass = 2000 * 4.0 / 3.0 * std::numbers::pi * kR * kR * kR;
   const double delta = std::pow(3.0 * mass * kG / (4.0 * pp.effective_modulus_Pa * std::sqrt(r_e)), 2.0 / 3.0);
@@ -84,17 +86,19 @@ double rate(const Trace& r, const std::vector<double>& y, double t0, double t1) 
 
 }  // namespace
 
-TEST(FrameRolling, ASphereOnAStrutSlidesSpinsUpAndRollsToAStopWithTheStrutsHertzRadius) {
+namespace {
+
+/// The strut test's closed forms and checks, with the rolling lever R = R_over_r r.
+void expectSlideSpinUpAndRoll(const contact::ModelSwitches& model, double R_over_r) {
   for (const double mu_r : {0.1, 0.2}) {
     const double mu_s = 0.3;
-    const double R_over_r = std::sqrt(kStrut / (kR + kStrut));  // sqrt(R_across R_along) / r
     const double spin_up = 2.5 * kG * (mu_s - mu_r * R_over_r);
     const double t_s = kV0 / (mu_s * kG + spin_up);
     const double v_s = kV0 - mu_s * kG * t_s;
     const double a_roll = -5.0 / 7.0 * mu_r * kG * R_over_r;
     const double t_stop = t_s + v_s / -a_roll;
     ASSERT_LT(t_stop, 60000 * kDt * 0.95);
-    const Trace r = launch(mu_s, mu_r);
+    const Trace r = launch(mu_s, mu_r, model);
     const double slide = rate(r, r.v, 0.2 * t_s, 0.8 * t_s), spin = rate(r, r.spin_r, 0.2 * t_s, 0.8 * t_s);
     const double roll = rate(r, r.v, t_s + 0.1 * (t_stop - t_s), t_stop - 0.1 * (t_stop - t_s));
     std::printf("mu_r %.1f: sliding %.5f (closed form %.5f) m/s^2, spin-up %.5f (%.5f), rolling %.5f (%.5f); "
@@ -107,5 +111,62 @@ TEST(FrameRolling, ASphereOnAStrutSlidesSpinsUpAndRollsToAStopWithTheStrutsHertz
     // at rest after the stop, held by the rolling resistance; still on the top line
     EXPECT_LT(std::abs(r.v[static_cast<std::size_t>(std::llround(1.05 * t_stop / kDt))]), 1e-3 * kV0);
     for (const double y : r.y) ASSERT_EQ(y, kAxisY);
+  }
+}
+
+}  // namespace
+
+TEST(FrameRolling, ASphereOnAStrutSlidesSpinsUpAndRollsToAStopWithTheStrutsHertzRadius) {
+  expectSlideSpinUpAndRoll({}, std::sqrt(kStrut / (kR + kStrut)));  // sqrt(R_across R_along) / r
+}
+
+// model.frame_contact_radius = "sphere" (LIGGGHTS's flat facets): the strut's touch takes the
+// sphere's radius as its Hertz radius, so the same motion follows the floor's closed forms
+// (R = r): the rolling deceleration is 1.87x the strut's.
+TEST(FrameRolling, WithTheSphereRadiusSwitchAStrutRollsLikeAFlatFacet) {
+  contact::ModelSwitches model;
+  model.frame_contact_radius = contact::ModelSwitches::FrameContactRadius::Sphere;
+  expectSlideSpinUpAndRoll(model, 1.0);
+}
+
+// model.frame_nodes = false: the joints' spheres are no contact surface. A sphere placed on a
+// node beyond the strut's end (where only the node reaches it) rests there, with the node
+// pushing m g; without the node it falls freely, z = z0 - g t^2 / 2 to rounding.
+TEST(FrameRolling, WithoutNodeSpheresASphereOnAJointFallsThrough) {
+  for (const bool nodes : {true, false}) {
+    contact::ModelSwitches model;
+    model.frame_nodes = nodes;
+    SimulationConfig c;
+    c.model = model;
+    c.materials = {poreflow::validation::paperMaterial(0.6, 0.3, 0.3)};
+    c.box.hi_m = Vec3(4e-3, 3e-3, 3e-3);
+    c.box.boundary = {Boundary::Open, Boundary::Open, Boundary::Open};
+    c.dt_s = kDt;
+    ThreadPool pool(1);
+    Simulation sim(c, pool);
+    auto f = std::make_shared<frame::Frame>();
+    f->hi_m = c.box.hi_m;
+    const Vec3 a(1.0e-3, kAxisY, kAxisZ), b(3.8e-3, kAxisY, kAxisZ);
+    f->struts = {{a, b, kStrut, kStrut}};
+    f->nodes = {{a, 2.0 * kStrut}, {b, kStrut}};  // a joint's node is wider than its struts
+    sim.setFrame(f, 0);
+    // Straight above the node's centre at the equilibrium overlap of the node's Hertz radius;
+    // the strut's top lies a strut radius lower, out of reach for the 26 um it falls.
+    const double r_e = kR * 2.0 * kStrut / (kR + 2.0 * kStrut);
+    const double mass = 2000 * 4.0 / 3.0 * std::numbers::pi * kR * kR * kR;
+    const PairProperties pp = PairTable(c.materials)(0, 0);
+    const double delta = std::pow(3.0 * mass * kG / (4.0 * pp.effective_modulus_Pa * std::sqrt(r_e)), 2.0 / 3.0);
+    const double z0 = kAxisZ + 2.0 * kStrut + kR - delta;
+    sim.addParticle(Vec3(a.x(), kAxisY, z0), Vec3::Zero(), Vec3::Zero(), kR, 0);
+    const int steps = 1000;
+    for (int k = 0; k < steps; ++k) sim.step();
+    const double t = sim.time(), z = sim.particles().z[0];
+    std::printf("frame_nodes %d: z fell by %.4g um in %.4g s (free fall %.4g um)\n", nodes, 1e6 * (z0 - z), t,
+                1e6 * 0.5 * kG * t * t);
+    if (nodes) {
+      EXPECT_LT(std::abs(z - z0), 1e-3 * delta);  // held at its equilibrium
+    } else {
+      EXPECT_NEAR(z0 - z, 0.5 * kG * t * t, 1e-9 * 0.5 * kG * t * t);
+    }
   }
 }

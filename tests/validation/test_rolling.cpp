@@ -55,6 +55,7 @@
 #include <cstdio>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <ostream>
 #include <vector>
 
@@ -98,8 +99,10 @@ struct SphereOnFloor {
   std::unique_ptr<Simulation> sim;
   double delta_eq = 0.0;
 
-  SphereOnFloor(double mu_s, double mu_r, double tilt_rad, double vx0, double spin_ratio) {
+  SphereOnFloor(double mu_s, double mu_r, double tilt_rad, double vx0, double spin_ratio,
+                const contact::ModelSwitches& model = {}, std::optional<Vec3> omega = std::nullopt) {
     SimulationConfig c;
+    c.model = model;
     c.materials = {paperMaterial(mu_s, mu_r)};
     c.box.lo_m = Vec3(-2e-3, -1e-3, -1e-3);
     c.box.hi_m = Vec3(1.2e-2, 1e-3, 2e-3);
@@ -115,8 +118,8 @@ struct SphereOnFloor {
     delta_eq = equilibriumOverlap(c.materials[0], kG * std::cos(tilt_rad));
     // spin_ratio 1: rolling without slip at the contact point, v = omega (r - delta).
     const double wy0 = spin_ratio * vx0 / (kRadius - delta_eq);
-    sim->addParticle(Vec3(0.0, 0.0, kRadius - delta_eq), Vec3(vx0, 0.0, 0.0), Vec3(0.0, wy0, 0.0),
-                     kRadius, 0);
+    sim->addParticle(Vec3(0.0, 0.0, kRadius - delta_eq), Vec3(vx0, 0.0, 0.0),
+                     omega.value_or(Vec3(0.0, wy0, 0.0)), kRadius, 0);
   }
 };
 
@@ -451,5 +454,82 @@ TEST(RollDownIncline, AcceleratesAsTheClosedFormWhenTanThetaExceedsMuR) {
     std::printf("  theta 5 deg, mu_r %.2f: a = %.5f m/s^2 (closed form %.5f, rel %.2e), worst "
                 "slip/v %.1e\n",
                 mu_r, a_fit, a, a_fit / a - 1, worst_slip);
+  }
+}
+
+// The rolling switches that reproduce LIGGGHTS's cdt (docs/engine.md, Model switches), on a sphere
+// resting at its equilibrium overlap (N = m g exactly, so the elastic and the total normal force
+// agree) on the floor.
+namespace {
+
+constexpr double kTwistRate = 2.5 * 0.3 * kG / kRadius;  // mu_r m g r / (2/5 m r^2), mu_r 0.3
+
+}  // namespace
+
+// Spinning about the floor's normal at w0: the paper's xi_R is the whole relative spin, so the
+// torque mu_r m g r brakes the twist at the constant rate 5/2 mu_r g / r (49,050 rad/s^2) and the
+// guard holds it at rest after t = w0 / rate; LIGGGHTS removes the normal part, and a pure twist
+// then feels no torque at all (the contact point does not slip: omega x n = 0), so w_z stays w0
+// exactly. Tolerance 0.2% on the rate: the contact is static (no slip, no tangential force), so
+// the only departure is the Hertz lever's 1e-4.
+TEST(RollingSwitches, TwistIsBrakedAtTheClosedFormRateUnlessOnlyRollingIsResisted) {
+  const double w0 = 20.0, t_stop = w0 / kTwistRate;
+  for (const bool resists_twist : {true, false}) {
+    contact::ModelSwitches model;
+    model.rolling_resists_twist = resists_twist;
+    SphereOnFloor s(0.3, 0.3, 0.0, 0.0, 0.0, model, Vec3(0.0, 0.0, w0));
+    Trace tr;
+    tr.record(*s.sim);
+    for (int k = 0; k < static_cast<int>(2.0 * t_stop / kDt); ++k) {
+      s.sim->step();
+      tr.record(*s.sim);
+    }
+    const std::size_t k_half = static_cast<std::size_t>(0.5 * t_stop / kDt);
+    const double rate = (tr.wz[0] - tr.wz[k_half]) / tr.t[k_half];
+    std::printf("rolling_resists_twist %d: twist rate %.6g rad/s^2 (closed form %.6g or 0), w_z at 2 t_stop %.3g\n",
+                resists_twist, rate, kTwistRate, tr.wz.back());
+    if (resists_twist) {
+      EXPECT_NEAR(rate, kTwistRate, 2e-3 * kTwistRate);
+      EXPECT_LT(std::abs(tr.wz.back()), 1e-9 * w0);  // held at rest by the guard
+    } else {
+      for (const double wz : tr.wz) ASSERT_EQ(wz, w0);
+    }
+  }
+}
+
+// Without the guard the constant torque acts at full strength whenever the spin is not zero. A
+// resting sphere given a tiny spin (1e-3 rad/s, far below one step's braking) then carries the
+// whole mu_r F_N r every step, the tangential spring fighting it, and never comes to rest; with
+// the guard the rolling torque is only what stops the spin, and the sphere rests. The rolling
+// torque is read off the particle's torque less the tangential force's, -(r - delta) n x F_t
+// (n = +z, F_t the force's horizontal part): exact to rounding.
+TEST(RollingSwitches, WithoutTheGuardARestingSphereCarriesTheFullRollingTorqueEveryStep) {
+  for (const bool guard : {true, false}) {
+    contact::ModelSwitches model;
+    model.rolling_guard = guard;
+    SphereOnFloor s(0.3, 0.3, 0.0, 0.0, 0.0, model, Vec3(0.0, 1e-3, 0.0));
+    double least = 1e300, most = 0.0, spin = 0.0;
+    for (int k = 0; k < 200; ++k) {
+      s.sim->step();
+      const auto& p = s.sim->particles();
+      const double lever = p.z[0];  // r - delta
+      const Vec3 rolling(p.tx[0] - lever * p.fy[0], p.ty[0] + lever * p.fx[0], p.tz[0]);
+      const double ratio = rolling.norm() / (0.3 * p.fz[0] * kRadius);
+      if (k >= 100) {
+        least = std::min(least, ratio);
+        most = std::max(most, ratio);
+        spin = std::max(spin, Vec3(p.wx[0], p.wy[0], p.wz[0]).norm());
+      }
+    }
+    std::printf("rolling_guard %d: |M_R| / (mu_r F_N r) in [%.3g, %.3g] over steps 100-200, |w| up to %.3g rad/s\n",
+                guard, least, most, spin);
+    if (guard) {  // it holds only the tangential spring's remnant of the first steps (measured 2e-5)
+      EXPECT_LT(most, 1e-3);
+      EXPECT_LT(spin, 1e-15);
+    } else {
+      EXPECT_NEAR(least, 1.0, 1e-9);
+      EXPECT_NEAR(most, 1.0, 1e-9);
+      EXPECT_GT(spin, 1e-5);
+    }
   }
 }

@@ -5,20 +5,12 @@
 /// particle-particle and particle-wall contacts.
 #include "engine/core/Material.hpp"
 #include "engine/core/Types.hpp"
+#include "engine/core/contact/ModelSwitches.hpp"
 #include "engine/core/contact/NormalHertz.hpp"
 #include "engine/core/contact/RollingCdt.hpp"
 #include "engine/core/contact/TangentialMindlin.hpp"
 
 namespace poreflow::engine::contact {
-
-/// Documented model switches (README "Model switches").
-struct ModelSwitches {
-  /// Whether F_N = F_NE + F_ND may become negative (tensile) near the end of a contact. Default
-  /// true: the formula as it stands, as in LIGGGHTS; the realised restitution then matches e.
-  bool tensile_normal_force = true;
-  /// Whether the tangential dashpot eta_T acts (default true, as in the paper).
-  bool tangential_dashpot = true;
-};
 
 /// Geometry and kinematics of one contact of i with j (j a particle or a wall).
 struct ContactPoint {
@@ -41,6 +33,7 @@ struct ContactResult {
   Vec3 torque_i;
   Vec3 torque_j;
   double normal_force_N;  ///< F_N (signed)
+  double rolling_normal_force_N;  ///< the |F| of the rolling torque mu_r |F| R (ModelSwitches)
 };
 
 // Forced inline: it sits in the hot pair loop, and inlining lets the compiler drop the
@@ -60,12 +53,15 @@ struct ContactResult {
   // eta_T from eta_N: sqrt(k_T m*) = sqrt(k_n m*) sqrt(k_T/k_n), one square root less.
   const double eta_t = sw.tangential_dashpot ? fn.eta_n * pp.tangential_damping_factor : 0.0;
   const Vec3 ft = mindlinTangential(pp.effective_shear_Pa, fn.sqrt_r_delta, eta_t, vt, n, dt_s,
-                                    pp.sliding_friction * fn_abs, history);
+                                    pp.sliding_friction * fn_abs, sw.coulomb_cap == ModelSwitches::CoulombCap::Total,
+                                    history);
   const Vec3 n_cross_ft = n.cross(ft);
 
   ContactResult r;
   r.force_i = fn.total * n + ft;
   r.normal_force_N = fn.total;
+  r.rolling_normal_force_N =
+      sw.rolling_normal_force == ModelSwitches::RollingNormalForce::Total ? fn_abs : std::abs(fn.elastic);
   r.torque_i = -c.lever_i_m * n_cross_ft;
   r.torque_j = -c.lever_j_m * n_cross_ft;
   return r;

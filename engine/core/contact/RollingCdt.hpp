@@ -2,10 +2,15 @@
 /// @file RollingCdt.hpp
 /// Constant directional torque rolling resistance, M_R = -mu_r |F_N| R xi_R (Eq. B2d).
 #include <cmath>
+#include <limits>
 
 #include "engine/core/Types.hpp"
 
 namespace poreflow::engine::contact {
+
+/// The stop gain that switches the guard off (model.rolling_guard = false): the full torque
+/// whenever the spin is not zero.
+inline constexpr double kNoGuard = std::numeric_limits<double>::infinity();
 
 /// Rolling torque on i (j receives the opposite), M_R = -mu_r |F_N| R xi_R.
 ///

@@ -29,10 +29,12 @@ namespace poreflow::engine::contact {
 /// @param tangential_velocity v_t [m/s], the contact-point relative velocity less its normal part
 /// @param normal unit normal n_ij (from j to i)
 /// @param coulomb_limit_N mu_s |F_N|
+/// @param cap_total whether the cap bounds spring plus dashpot (the paper); false (LIGGGHTS): a
+///        sliding contact's force is the capped spring alone, a sticking one's is not capped
 /// @param history delta_T [m], in and out
 inline Vec3 mindlinTangential(double effective_shear_Pa, double sqrt_r_delta_m, double eta_t,
                               const Vec3& tangential_velocity, const Vec3& normal, double dt_s,
-                              double coulomb_limit_N, Vec3& history) {
+                              double coulomb_limit_N, bool cap_total, Vec3& history) {
   history -= history.dot(normal) * normal;
   history += tangential_velocity * dt_s;
 
@@ -44,10 +46,11 @@ inline Vec3 mindlinTangential(double effective_shear_Pa, double sqrt_r_delta_m, 
     const double scale = coulomb_limit_N / std::sqrt(s2);
     history *= scale;
     spring *= scale;
+    if (!cap_total) return spring;
   }
   Vec3 force = spring + eta_t * tangential_velocity;
   const double f2 = force.squaredNorm();
-  if (f2 > cap2) force *= coulomb_limit_N / std::sqrt(f2);
+  if (cap_total && f2 > cap2) force *= coulomb_limit_N / std::sqrt(f2);
   return force;
 }
 
