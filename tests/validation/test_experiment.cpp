@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "engine/core/Error.hpp"
+#include "engine/core/Simulation.hpp"
 #include "engine/core/ThreadPool.hpp"
 #include "engine/experiment/Experiment.hpp"
 #include "engine/experiment/JsonSchema.hpp"
@@ -37,7 +38,12 @@ struct Unbroken {
   JobRun run;
   std::vector<std::string> checkpoints;  ///< the first is the release's
   JobProgress last;                      ///< the last progress report
+  std::vector<double> released_z;        ///< the bed at the release (the `released` hook)
 };
+
+std::vector<double> heights(const Simulation& sim) {
+  return {sim.particles().z.begin(), sim.particles().z.end()};
+}
 
 /// The unbroken run, once for all tests.
 const Unbroken& unbroken() {
@@ -46,6 +52,7 @@ const Unbroken& unbroken() {
     JobHooks hooks;
     hooks.checkpoint = [&](const std::string& b) { r.checkpoints.push_back(b); };
     hooks.progress = [&](const JobProgress& p) { r.last = p; };
+    hooks.released = [&](const Simulation& sim) { r.released_z = heights(sim); };
     r.run = runJob(parseJobSpec(kJob), RunOptions{}, hooks);
     return r;
   }();
@@ -327,6 +334,60 @@ TEST(Experiment, TwoThreadsGiveTheOneThreadResult) {
   EXPECT_EQ(r.result["provenance"]["threads"], 2);
   EXPECT_EQ(withoutProvenance(r.result), withoutProvenance(unbroken().run.result));
   EXPECT_EQ(r.series, unbroken().run.series);
+}
+
+// A job's model switches act from the release: the fill and the settling run the paper's law,
+// so the variants of one point start from the very same bed (bitwise), and only the flow
+// differs. The unguarded, untwisting rolling torque of LIGGGHTS changes every exit after it.
+TEST(Experiment, ModelSwitchesActFromTheReleaseOnTheSameSettledBed) {
+  json spec = kJob;
+  spec["model"] = {{"rolling_guard", false}, {"rolling_resists_twist", false}, {"rolling_normal_force", "elastic"}};
+  std::vector<double> released_z;
+  JobHooks hooks;
+  hooks.released = [&](const Simulation& sim) {
+    released_z = heights(sim);
+    EXPECT_FALSE(sim.config().model.rolling_guard);  // switched at the release
+  };
+  const JobRun r = runJob(parseJobSpec(spec), RunOptions{}, hooks);
+  ASSERT_TRUE(r.completed);
+  ASSERT_FALSE(unbroken().released_z.empty());
+  EXPECT_EQ(released_z, unbroken().released_z);
+  EXPECT_NE(r.series["exit_times_s"], unbroken().run.series["exit_times_s"]);
+  EXPECT_EQ(r.result["spec"]["model"]["rolling_guard"], false);
+}
+
+// `poreflow run --write-liggghts-at-release P` writes the released bed as LIGGGHTS reads it
+// (tests/validation/liggghts/discharge.in): P.data with every sphere at its released height,
+// P.stl with the frame, P.json with the settings the deck takes.
+TEST(Experiment, PoreflowRunWritesTheReleasedBedForLiggghts) {
+  const Unbroken& u = unbroken();
+  const fs::path dir = fs::temp_directory_path() / ("poreflow-release-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "job.json") << kJob.dump();
+  const std::string prefix = (dir / "release").string();
+  const std::string cmd = std::string(POREFLOW_BINARY) + " run " + (dir / "job.json").string() + " --out " +
+                          (dir / "run").string() + " --quiet --write-liggghts-at-release " + prefix + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const json settings = json::parse(slurp(prefix + ".json"));
+  EXPECT_EQ(settings["particles"], u.released_z.size());
+  EXPECT_GT(settings["dt_s"].get<double>(), 0.0);
+  EXPECT_EQ(settings["mu_r"], 0.3);
+  // The Atoms section: "id type diameter density x y z", in the released order.
+  std::istringstream data(slurp(prefix + ".data"));
+  std::string line;
+  while (std::getline(data, line) && line != "Atoms") {}
+  std::vector<double> z;
+  while (std::getline(data, line) && line != "Velocities") {
+    std::istringstream row(line);
+    double id, type, d, rho, x, y, zi;
+    if (row >> id >> type >> d >> rho >> x >> y >> zi) z.push_back(zi);
+  }
+  EXPECT_EQ(z, u.released_z);
+  const std::string stl = slurp(prefix + ".stl");
+  EXPECT_EQ(stl.rfind("solid frame", 0), 0u);
+  EXPECT_GT(std::count(stl.begin(), stl.end(), '\n'), 1000);
+  fs::remove_all(dir);
 }
 
 // The same frame and bed under a plate that descends at U0 = 10 mm/s: the plate limits the
