@@ -22,8 +22,10 @@ NeighbourList::Grid NeighbourList::makeGrid(const Box& box, double cell_size_m) 
   g.lo_m = box.lo_m;
   for (int a = 0; a < 3; ++a) {
     const double len = box.length(a);
-    // Cap the grid so that a tiny cell size in a huge box cannot exhaust memory.
-    const int n = static_cast<int>(std::clamp(std::floor(len / cell_size_m), 1.0, 1024.0));
+    // Cap the grid so that a tiny cell size in a huge box cannot exhaust memory; without
+    // particles (cell size 0) one cell will do.
+    const double fit = cell_size_m > 0.0 ? std::floor(len / cell_size_m) : 1.0;
+    const int n = static_cast<int>(std::clamp(fit, 1.0, 1024.0));
     g.cells[static_cast<std::size_t>(a)] = n;
     g.inv_cell_m[a] = n / len;
   }

@@ -109,6 +109,15 @@ TEST(Checkpoint, TheModelSwitchesAreRestored) {
   EXPECT_EQ(restoreFromBytes(checkpointBytes(*pour(pool)), pool, "memory")->config().model, contact::ModelSwitches{});
 }
 
+// A simulation without particles restores too (its neighbour grid once asked for 1024^3 cells
+// of size 0, and the restore hung clearing them).
+TEST(Checkpoint, AnEmptySimulationRestores) {
+  ThreadPool pool(1);
+  const Simulation empty(config(), pool);
+  const auto restored = restoreFromBytes(checkpointBytes(empty), pool, "memory");
+  EXPECT_EQ(restored->particles().size(), 0u);
+}
+
 TEST(Checkpoint, DamagedFilesAreRefusedWithAClearError) {
   ThreadPool pool(1);
   auto sim = pour(pool);
