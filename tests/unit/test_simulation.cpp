@@ -252,10 +252,11 @@ namespace {
 // Thread-count independence: the same body run at any thread count gives bitwise equal states.
 // Three and five threads put chunk borders inside the bed, where pairs cross between threads
 // (ForceLoop.cpp).
-std::vector<double> pourState(int threads, double mu_r) {
+std::vector<double> pourState(int threads, double mu_r, const contact::ModelSwitches& model = {}) {
   ThreadPool pool(threads);
   SimulationConfig config = paperBox();
   config.materials[0].rolling_friction = mu_r;
+  config.model = model;
   Simulation sim(config, pool);
   InsertionSpec spec;
   spec.count = 400;
@@ -291,6 +292,25 @@ TEST(Simulation, BitwiseIdenticalAtAnyThreadCount) {
       ASSERT_EQ(a.size(), b.size());
       EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
     }
+  }
+}
+
+// LIGGGHTS's rolling choices (unguarded, untwisting: they read the present spins and the
+// pairs' normals in the rolling sweep) and its Coulomb cap keep the trajectory independent of the
+// thread count too.
+TEST(Simulation, BitwiseIdenticalAtAnyThreadCountUnderTheLiggghtsSwitches) {
+  contact::ModelSwitches model;
+  model.coulomb_cap = contact::ModelSwitches::CoulombCap::Spring;
+  model.rolling_normal_force = contact::ModelSwitches::RollingNormalForce::Elastic;
+  model.rolling_guard = false;
+  model.rolling_resists_twist = false;
+  const auto a = pourState(1, 0.3, model);
+  EXPECT_NE(a, pourState(1, 0.3));  // the switches act
+  for (int threads : {2, 3}) {
+    SCOPED_TRACE("threads = " + std::to_string(threads));
+    const auto b = pourState(threads, 0.3, model);
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
   }
 }
 
