@@ -23,10 +23,14 @@ constexpr const char* kUsage =
     "usage: poreflow frame [--lx-mm 6] [--ly-mm 3] [--lz-mm 20] [--spacing-mm 1]\n"
     "                      [--spacing-x-mm S --spacing-y-mm S --spacing-z-mm S] [--seed N]\n"
     "                      [--section-mm2 0.0104] [--taper 0.6] [--periodic-y] [--samples N]\n"
-    "                      [--vtk FILE] [--stl FILE] [--json]\n"
+    "                      [--vtk FILE] [--stl FILE] [--mesh-segments 8] [--node-levels 2]\n"
+    "                      [--wrap-y] [--json]\n"
     "Builds the paper's Voronoi frame (Appendix A; lengths in mm) and prints its cells N_D, struts,\n"
     "solid volume V_F, mean pore size D and the pores' volumes V_p (Monte Carlo with N samples,\n"
-    "default 2,000,000). --vtk and --stl write its surface (metres); --json prints one object.\n"
+    "default 2,000,000). --vtk and --stl write its surface (metres): each strut half as a prism of\n"
+    "--mesh-segments sides, each node as an octahedron subdivided --node-levels times (0: the\n"
+    "octahedron); --wrap-y moves each triangle into the periodic box by its centroid, as LIGGGHTS's\n"
+    "mesh walls need. --json prints one object.\n"
     "Exit status: 0 done; 2 bad usage or a frame too large to build.\n";
 }  // namespace
 
@@ -40,6 +44,8 @@ int frameCommand(const Args& args) {
   long long samples = 2000000;
   bool json = false;
   std::string vtk_path, stl_path;
+  long long segments = 8, node_levels = 2;
+  bool wrap_y = false;
   try {
     for (std::size_t k = 0; k < args.size(); ++k) {
       const std::string& a = args[k];
@@ -61,9 +67,14 @@ int frameCommand(const Args& args) {
       else if (a == "--vtk") vtk_path = value();
       else if (a == "--stl") stl_path = value();
       else if (a == "--json") json = true;
+      else if (a == "--mesh-segments") segments = integerOption(a, value());
+      else if (a == "--node-levels") node_levels = integerOption(a, value());
+      else if (a == "--wrap-y") wrap_y = true;
       else if (a == "--periodic-y") spec.periodic_y = true;
       else throw InputError("unknown option '" + a + "'");
     }
+    if (segments < 3 || segments > 64) throw InputError("--mesh-segments must lie in [3, 64]");
+    if (node_levels < 0 || node_levels > 4) throw InputError("--node-levels must lie in [0, 4]");
     if (spacing_mm) spec.spacing_x_m = spec.spacing_y_m = spec.spacing_z_m = 1e-3 * *spacing_mm;
     if (spacing_mm_axis[0]) spec.spacing_x_m = 1e-3 * *spacing_mm_axis[0];
     if (spacing_mm_axis[1]) spec.spacing_y_m = 1e-3 * *spacing_mm_axis[1];
@@ -110,7 +121,8 @@ int frameCommand(const Args& args) {
 
   try {
     if (!vtk_path.empty() || !stl_path.empty()) {
-      const frame::TriangleMesh mesh = frame::frameSurface(f);
+      frame::TriangleMesh mesh = frame::frameSurface(f, static_cast<int>(segments), static_cast<int>(node_levels));
+      if (wrap_y) frame::wrapPeriodicY(mesh, 0.0, spec.box_m.y());
       if (!vtk_path.empty()) frame::writeVtk(mesh, vtk_path);
       if (!stl_path.empty()) frame::writeStl(mesh, stl_path);
       out["triangles"] = mesh.triangles.size();

@@ -370,3 +370,33 @@ TEST(Cli, EveryCommandHasHelp) {
   EXPECT_NE(run("sim --help").out.find("metres"), std::string::npos);
   EXPECT_NE(run("frame --help").out.find("mm"), std::string::npos);
 }
+
+// The mesh for LIGGGHTS: --mesh-segments sides per strut half, octahedral nodes subdivided
+// --node-levels times, and --wrap-y moving every triangle's centroid into [0, Ly).
+TEST(Cli, FrameWritesTheMeshLiggghtsReads) {
+  const fs::path dir = fs::temp_directory_path() / ("poreflow_cli_mesh_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const Result r = run("frame --lz-mm 5 --periodic-y --samples 1000 --json --mesh-segments 6 --node-levels 0 --wrap-y --stl " +
+                       (dir / "f.stl").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_EQ(j["triangles"], 2 * 2 * 6 * j["struts"].get<int>() + 8 * j["nodes"].get<int>());
+  std::istringstream stl(slurp(dir / "f.stl"));
+  std::string word;
+  std::vector<double> y;
+  std::size_t outside = 0;
+  while (stl >> word)
+    if (word == "vertex") {
+      double vx, vy, vz;
+      stl >> vx >> vy >> vz;
+      y.push_back(vy);
+      if (y.size() == 3) {
+        const double c = (y[0] + y[1] + y[2]) / 3.0;
+        outside += c < 0.0 || c >= 3e-3;
+        y.clear();
+      }
+    }
+  EXPECT_EQ(outside, 0u);
+  EXPECT_NE(run("frame --mesh-segments 2").out.find("--mesh-segments must lie in [3, 64]"), std::string::npos);
+  fs::remove_all(dir);
+}

@@ -252,6 +252,21 @@ test('a bad field gets its error next to it, from the page and from the daemon',
   await page.close();
 });
 
+test("the model switches are choices in the form, and the daemon's dry run takes them", async () => {
+  const page = await newPage();
+  await page.goto(`${daemon.url}/#/submit`);
+  await fillSmallSweep(page, 'switched', '2');
+  const dry = page.waitForRequest((r) => r.method() === 'POST' && r.url().endsWith('/api/v1/sweeps') && r.postDataJSON()?.dry_run &&
+    r.postDataJSON().base?.model?.coulomb_cap === 'spring');
+  await page.selectOption('[data-field="model.rolling_guard"]', 'false');
+  await page.selectOption('[data-field="model.coulomb_cap"]', 'spring');
+  const body = (await dry).postDataJSON();
+  assert.deepEqual(body.base.model, {rolling_guard: false, coulomb_cap: 'spring'});
+  await page.waitForFunction(() => !document.querySelector('button[type="submit"]').disabled);
+  assert.equal(await page.locator('[data-error-for="model.coulomb_cap"]').textContent(), '');
+  await page.close();
+});
+
 test('with a token set, a POST without it is refused (401) until the token is entered; cancel and retry', async () => {
   const guarded = await startDaemon({token: 'sesame'});
   try {

@@ -6,7 +6,7 @@
 #
 # Usage: tests/validation/liggghts/compare_discharge.sh [--D-over-dp X] [--t-max S]
 #          [--seeds 1,2,3] [--variants default,all_switches,...] [--liggghts-seeds 1] [--jobs N]
-#          [--workdir DIR] [--report-only]
+#          [--fine-mesh] [--workdir DIR] [--report-only]
 #
 #   --D-over-dp       the point's D/dp (default 4.5); the frame is 6 x 3 x 5 mm under a 6 mm bed
 #   --t-max           simulated seconds after the release (default 0.3)
@@ -14,6 +14,10 @@
 #   --variants        which poreflow variants (default all; see below)
 #   --liggghts-seeds  seeds whose released bed LIGGGHTS also drains (default: the first seed;
 #                     "none" for none)
+#   --fine-mesh       LIGGGHTS also drains each of those beds through a finer mesh of the same
+#                     frame (12-sided strut prisms, nodes as twice-subdivided octahedra, from
+#                     `poreflow frame`) as liggghts_fine-<seed>: the released bed's mesh (6
+#                     sides, octahedral nodes, what the bench uses) is thinner than the frame
 #   --jobs            runs at a time, each on one thread (default 2: this machine's cores)
 #   --workdir         where runs and logs go (default a new folder under /tmp); a run whose
 #                     result is there already is not run again, so an interrupted study resumes
@@ -37,7 +41,7 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../../.." && pwd)"
 die() { echo "compare_discharge: $*" >&2; exit 1; }
 
-D=4.5 t_max=0.3 seeds=1 variants=all lg_seeds="" jobs=2 workdir="" report_only=0
+D=4.5 t_max=0.3 seeds=1 variants=all lg_seeds="" jobs=2 workdir="" report_only=0 fine_mesh=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --D-over-dp) D="${2:?}"; shift 2 ;;
@@ -48,6 +52,7 @@ while [ $# -gt 0 ]; do
     --jobs) jobs="${2:?}"; shift 2 ;;
     --workdir) workdir="${2:?}"; shift 2 ;;
     --report-only) report_only=1; shift ;;
+    --fine-mesh) fine_mesh=1; shift ;;
     -h|--help) sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     *) echo "compare_discharge: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
@@ -96,9 +101,15 @@ run_poreflow() {
   echo "compare_discharge: poreflow $variant-$seed done" >&2
 }
 
-# LIGGGHTS from the released bed of `seed`, for the same window, exits every 1 ms.
+# LIGGGHTS from the released bed of `seed`, for the same window, exits every 1 ms; with "fine",
+# through the finer mesh of the same frame (the job's: 6 x 3 x 5 mm, frame seed 1, periodic y).
 run_liggghts() {
-  local seed="$1" rel="$workdir/release-$1" out="$workdir/liggghts-$1"
+  local seed="$1" rel="$workdir/release-$1" out="$workdir/liggghts-$1" mesh="$workdir/release-$1.stl"
+  if [ "${2:-}" = fine ]; then
+    out="$workdir/liggghts_fine-$1" mesh="$workdir/release-$1-fine.stl"
+    "$poreflow" frame --lx-mm 6 --ly-mm 3 --lz-mm 5 --seed 1 --periodic-y --samples 1000 \
+      --mesh-segments 12 --node-levels 2 --wrap-y --stl "$mesh" > /dev/null || die "poreflow frame failed"
+  fi
   [ -f "$out.exits" ] && grep -q . "$out.done" 2>/dev/null && return 0
   local liggghts="${LIGGGHTS:-$(command -v liggghts || true)}"
   [ -n "$liggghts" ] || die "liggghts not found: deploy/install-deps.sh --with-liggghts, or set LIGGGHTS"
@@ -117,10 +128,10 @@ PY
   command -v stdbuf >/dev/null && linebuf=(stdbuf -oL -eL)
   # shellcheck disable=SC2086
   (cd "$workdir" && "${linebuf[@]}" "$liggghts" -nocite -echo none -log "$out.log" -in "$here/discharge.in" \
-      -var datafile "$rel.data" -var meshfile "$rel.stl" -var exits "$out.exits" -var zremove "$zremove" $vars \
+      -var datafile "$rel.data" -var meshfile "$mesh" -var exits "$out.exits" -var zremove "$zremove" $vars \
       > "$out.screen" 2>&1) || { grep -E "ERROR" "$out.screen" >&2 || tail -n 5 "$out.screen" >&2; die "LIGGGHTS failed (see $out.screen)"; }
   echo done > "$out.done"
-  echo "compare_discharge: LIGGGHTS seed $seed done" >&2
+  echo "compare_discharge: $(basename "$out") done" >&2
 }
 
 if [ "$report_only" = 0 ]; then
@@ -130,7 +141,10 @@ if [ "$report_only" = 0 ]; then
   tasks=()
   # The default runs first: LIGGGHTS starts from their released beds.
   for s in "${seed_list[@]}"; do write_job default "$s"; tasks+=("poreflow default $s"); done
-  for s in "${lg_list[@]}"; do tasks+=("liggghts $s"); done
+  for s in "${lg_list[@]}"; do
+    tasks+=("liggghts $s coarse")
+    [ "$fine_mesh" = 1 ] && tasks+=("liggghts $s fine")
+  done
   for v in "${variant_list[@]}"; do
     [ "$v" = default ] && continue
     for s in "${seed_list[@]}"; do write_job "$v" "$s"; tasks+=("poreflow $v $s"); done
@@ -145,7 +159,7 @@ if [ "$report_only" = 0 ]; then
         [ -f "$workdir/default-$a.log" ] && grep -q "failed\|error" "$workdir/default-$a.log" && exit 1
         sleep 5
       done
-      run_liggghts "$a"
+      run_liggghts "$a" "$b"
     else run_poreflow "$a" "$b"; fi'
 fi
 

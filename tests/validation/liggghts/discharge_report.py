@@ -4,7 +4,7 @@
 Usage: discharge_report.py WORKDIR
 
 poreflow's runs are WORKDIR/<variant>-<seed>/ (series.json: exit_times_s since the release;
-result.json: clogs, state); LIGGGHTS's are WORKDIR/liggghts-<seed>.exits (lines "t_s exits",
+result.json: clogs, state); LIGGGHTS's are WORKDIR/liggghts[_fine]-<seed>.exits (lines "t_s exits",
 cumulative, every ~1 ms). Prints a Markdown table, then one JSON line per run.
 """
 import bisect
@@ -28,7 +28,7 @@ def poreflow_runs(workdir):
 
 
 def liggghts_runs(workdir):
-    for path in sorted(glob.glob(os.path.join(workdir, "liggghts-*.exits"))):
+    for path in sorted(glob.glob(os.path.join(workdir, "liggghts*-*.exits"))):
         rows = [tuple(map(float, l.split())) for l in open(path) if l.strip() and not l.startswith("#")]
         if not rows:
             continue
