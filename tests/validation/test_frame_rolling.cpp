@@ -45,21 +45,32 @@ struct Trace {
   std::vector<double> t, v, spin_r, y;
 };
 
-Trace launch(double mu_s, double mu_r, const contact::ModelSwitches& model = {}) {
+/// An open box with gravity -z and the paper's material.
+SimulationConfig openBox(double mu_s, double mu_r, const contact::ModelSwitches& model) {
   SimulationConfig c;
   c.model = model;
   c.materials = {poreflow::validation::paperMaterial(0.6, mu_s, mu_r)};
   c.box.hi_m = Vec3(4e-3, 3e-3, 3e-3);
   c.box.boundary = {Boundary::Open, Boundary::Open, Boundary::Open};
   c.dt_s = kDt;
-  ThreadPool pool(1);
-  Simulation sim(c, pool);
+  return c;
+}
+
+/// One straight strut along x at (kAxisY, kAxisZ) from x_a to 3.8 mm, its node at a of radius r_a.
+std::shared_ptr<frame::Frame> oneStrut(const SimulationConfig& c, double x_a, double r_a) {
   auto f = std::make_shared<frame::Frame>();
   f->hi_m = c.box.hi_m;
-  const Vec3 a(0.2e-3, kAxisY, kAxisZ), b(3.8e-3, kAxisY, kAxisZ);
+  const Vec3 a(x_a, kAxisY, kAxisZ), b(3.8e-3, kAxisY, kAxisZ);
   f->struts = {{a, b, kStrut, kStrut}};
-  f->nodes = {{a, kStrut}, {b, kStrut}};
-  sim.setFrame(f, 0);
+  f->nodes = {{a, r_a}, {b, kStrut}};
+  return f;
+}
+
+Trace launch(double mu_s, double mu_r, const contact::ModelSwitches& model = {}) {
+  const SimulationConfig c = openBox(mu_s, mu_r, model);
+  ThreadPool pool(1);
+  Simulation sim(c, pool);
+  sim.setFrame(oneStrut(c, 0.2e-3, kStrut), 0);
   // Start at the equilibrium overlap of the strut's Hertz radius, so the sphere does not bounce.
   const bool flat = model.frame_contact_radius == contact::ModelSwitches::FrameContactRadius::Sphere;
   const double r_e = flat ? kR : std::sqrt(kR * kR * kStrut / (kR + kStrut));
@@ -136,20 +147,11 @@ TEST(FrameRolling, WithoutNodeSpheresASphereOnAJointFallsThrough) {
   for (const bool nodes : {true, false}) {
     contact::ModelSwitches model;
     model.frame_nodes = nodes;
-    SimulationConfig c;
-    c.model = model;
-    c.materials = {poreflow::validation::paperMaterial(0.6, 0.3, 0.3)};
-    c.box.hi_m = Vec3(4e-3, 3e-3, 3e-3);
-    c.box.boundary = {Boundary::Open, Boundary::Open, Boundary::Open};
-    c.dt_s = kDt;
+    const SimulationConfig c = openBox(0.3, 0.3, model);
     ThreadPool pool(1);
     Simulation sim(c, pool);
-    auto f = std::make_shared<frame::Frame>();
-    f->hi_m = c.box.hi_m;
-    const Vec3 a(1.0e-3, kAxisY, kAxisZ), b(3.8e-3, kAxisY, kAxisZ);
-    f->struts = {{a, b, kStrut, kStrut}};
-    f->nodes = {{a, 2.0 * kStrut}, {b, kStrut}};  // a joint's node is wider than its struts
-    sim.setFrame(f, 0);
+    const Vec3 a(1.0e-3, kAxisY, kAxisZ);
+    sim.setFrame(oneStrut(c, a.x(), 2.0 * kStrut), 0);  // a joint's node is wider than its struts
     // Straight above the node's centre at the equilibrium overlap of the node's Hertz radius;
     // the strut's top lies a strut radius lower, out of reach for the 26 um it falls.
     const double r_e = kR * 2.0 * kStrut / (kR + 2.0 * kStrut);
