@@ -152,7 +152,7 @@ paths:
       responses: {'200': {description: queued}, '400': {$ref: '#/components/responses/Error'}, '404': {$ref: '#/components/responses/Error'}, '409': {$ref: '#/components/responses/Error'}}
   /phase-diagram:
     get:
-      summary: the phase diagram in the plane of two axes, the others fixed (replicas pooled and refitted)
+      summary: the phase diagram in the plane of two axes, the others fixed (replicas pooled and refitted; the paper's law only, unless sweep= names a sweep)
       parameters:
         - {name: x, in: query, schema: {type: string, enum: [D_over_dp, mu_s, e, Lx_mm], default: D_over_dp}}
         - {name: y, in: query, schema: {type: string, enum: [D_over_dp, mu_s, e, Lx_mm], default: mu_s}}

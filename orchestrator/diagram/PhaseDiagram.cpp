@@ -74,6 +74,18 @@ std::string PhaseDiagram::diagram(store::Database& db, const DiagramQuery& q, st
   return answer;
 }
 
+namespace {
+
+/// Which jobs a query pools: a sweep's, when one is named (?param binds its id); else the jobs
+/// under the paper's law, so that a sweep of model switches (a job spec with `model`) never
+/// mixes into the study's diagram.
+std::string jobSetFilter(const std::optional<std::int64_t>& sweep_id, int param) {
+  if (sweep_id) return " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?" + std::to_string(param) + ")";
+  return " AND json_extract(j.spec, '$.model') IS NULL";
+}
+
+}  // namespace
+
 json PhaseDiagram::assemble(store::Database& db, const DiagramQuery& q) {
   std::string sql = "SELECT j.id, j." + q.x + ", j." + q.y + ", j.state, r.result_path, r.Fr_m FROM jobs j "
                     "LEFT JOIN results r ON r.job_id = j.id WHERE 1";
@@ -82,7 +94,7 @@ json PhaseDiagram::assemble(store::Database& db, const DiagramQuery& q) {
     sql += axisFilter(axis, param);
     param += 2;
   }
-  if (q.sweep_id) sql += " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?" + std::to_string(param) + ")";
+  sql += jobSetFilter(q.sweep_id, param);
   sql += " ORDER BY j." + q.x + ", j." + q.y + ", j.id";
   auto stmt = db.prepare(sql);
   param = 1;
@@ -156,7 +168,7 @@ json PhaseDiagram::froude(store::Database& db, const FroudeQuery& q) {
     sql += axisFilter(axis, param);
     param += 2;
   }
-  if (q.sweep_id) sql += " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?" + std::to_string(param) + ")";
+  sql += jobSetFilter(q.sweep_id, param);
   sql += " ORDER BY j.mu_s, j.D_over_dp, j.id";
   auto stmt = db.prepare(sql);
   param = 1;

@@ -147,6 +147,21 @@ TEST(Daemon, ASweepRunsToResultsWithProgressOnTheWay) {
   EXPECT_EQ(body(r)["reused"], 2);
   EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM jobs"), 2);
   EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM results"), 2);
+
+  // A sweep of model switches at the same points is other jobs, kept out of the study's diagram
+  // and Froude plot (the paper's law) unless it is asked for by name.
+  json switched = sweep("switched", {2.0});
+  switched["base"]["model"] = {{"rolling_guard", false}};
+  r = c.Post("/api/v1/sweeps", switched.dump(), "application/json");
+  ASSERT_EQ(r->status, 201) << r->body;
+  const std::int64_t switched_sweep = body(r)["sweep_id"], switched_job = body(r)["job_ids"][0];
+  EXPECT_EQ(body(r)["reused"], 0);
+  EXPECT_EQ(body(c.Get("/api/v1/phase-diagram?x=D_over_dp&y=mu_s")), diagram);
+  const json own = body(c.Get("/api/v1/phase-diagram?x=D_over_dp&y=mu_s&sweep=" + std::to_string(switched_sweep)));
+  ASSERT_EQ(own["cells"].size(), 1u);
+  EXPECT_EQ(own["cells"][0]["job_ids"], json::array({switched_job}));
+  EXPECT_EQ(body(c.Get("/api/v1/froude")), body(c.Get("/api/v1/froude?sweep=" + std::to_string(sweep_id))));
+  EXPECT_EQ(c.Post("/api/v1/sweeps/" + std::to_string(switched_sweep) + "/cancel", "", "application/json")->status, 200);
   EXPECT_EQ(d.kill(SIGTERM), 0);
   EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM jobs WHERE state = 'done'"), 2);
   // The store holds each file's path and the hash of its bytes.
