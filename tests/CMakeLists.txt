@@ -72,6 +72,9 @@ target_link_libraries(test_queue PRIVATE poreflow_queue)
 # The phase diagram's pooled clog statistics and the Eq. 2 fit (engine/stats).
 poreflow_test(test_diagram_stats unit unit/test_diagram_stats.cpp)
 target_link_libraries(test_diagram_stats PRIVATE poreflow_stats)
+# Which jobs the diagram and the Froude plot pool, on a real SQLite file.
+poreflow_test(test_phase_diagram unit unit/test_phase_diagram.cpp)
+target_link_libraries(test_phase_diagram PRIVATE poreflow_diagram poreflow_queue)
 
 # The daemon's threads in one process (queue, workers, HTTP server), for the sanitizer builds.
 poreflow_test(test_service_threads unit unit/test_service_threads.cpp)

@@ -28,6 +28,15 @@ void bindAxis(store::Statement& stmt, int param, double value) {
   const double tolerance = kSame * std::max(1.0, std::abs(value));
   stmt.bind(param, value - tolerance).bind(param + 1, value + tolerance);
 }
+
+/// Which jobs a query pools: a sweep's, when one is named (?param binds its id); else the jobs
+/// under the paper's law, so that a sweep of model switches (a job spec with `model`) never
+/// mixes into the study's diagram.
+std::string jobSetFilter(const std::optional<std::int64_t>& sweep_id, int param) {
+  if (sweep_id) return " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?" + std::to_string(param) + ")";
+  return " AND json_extract(j.spec, '$.model') IS NULL";
+}
+
 }  // namespace
 
 bool isAxis(const std::string& name) { return std::find(std::begin(kAxes), std::end(kAxes), name) != std::end(kAxes); }
@@ -73,18 +82,6 @@ std::string PhaseDiagram::diagram(store::Database& db, const DiagramQuery& q, st
   m_answers[key] = {version, answer};
   return answer;
 }
-
-namespace {
-
-/// Which jobs a query pools: a sweep's, when one is named (?param binds its id); else the jobs
-/// under the paper's law, so that a sweep of model switches (a job spec with `model`) never
-/// mixes into the study's diagram.
-std::string jobSetFilter(const std::optional<std::int64_t>& sweep_id, int param) {
-  if (sweep_id) return " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?" + std::to_string(param) + ")";
-  return " AND json_extract(j.spec, '$.model') IS NULL";
-}
-
-}  // namespace
 
 json PhaseDiagram::assemble(store::Database& db, const DiagramQuery& q) {
   std::string sql = "SELECT j.id, j." + q.x + ", j." + q.y + ", j.state, r.result_path, r.Fr_m FROM jobs j "

@@ -160,7 +160,8 @@ TEST(Daemon, ASweepRunsToResultsWithProgressOnTheWay) {
   const json own = body(c.Get("/api/v1/phase-diagram?x=D_over_dp&y=mu_s&sweep=" + std::to_string(switched_sweep)));
   ASSERT_EQ(own["cells"].size(), 1u);
   EXPECT_EQ(own["cells"][0]["job_ids"], json::array({switched_job}));
-  EXPECT_EQ(body(c.Get("/api/v1/froude")), body(c.Get("/api/v1/froude?sweep=" + std::to_string(sweep_id))));
+  // (The switched job never finishes here: tests/unit/test_phase_diagram.cpp checks the Froude
+  // plot's filter on finished results.)
   EXPECT_EQ(c.Post("/api/v1/sweeps/" + std::to_string(switched_sweep) + "/cancel", "", "application/json")->status, 200);
   EXPECT_EQ(d.kill(SIGTERM), 0);
   EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM jobs WHERE state = 'done'"), 2);
