@@ -73,6 +73,15 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
+/// A fresh scratch folder holding kJob as job.json, for the tests that run the CLI.
+fs::path jobFolder(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "job.json") << kJob.dump();
+  return dir;
+}
+
 }  // namespace
 
 TEST(Experiment, ResultValidatesAndItsNumbersAgree) {
@@ -220,10 +229,7 @@ TEST(Experiment, ACancelDuringTheFillEndsItWithoutACheckpoint) {
 
 TEST(Experiment, PoreflowRunStopsOnSigtermAndResumes) {
   const Unbroken& u = unbroken();
-  const fs::path dir = fs::temp_directory_path() / ("poreflow-run-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  std::ofstream(dir / "job.json") << kJob.dump();
+  const fs::path dir = jobFolder("poreflow-run");
   // Start from the release (as if a first run had got there), to keep the test short.
   std::ofstream(dir / "checkpoint.pfjob", std::ios::binary) << u.checkpoints.front();
   const std::string err = (dir / "stderr.txt").string();
@@ -361,10 +367,7 @@ TEST(Experiment, ModelSwitchesActFromTheReleaseOnTheSameSettledBed) {
 // P.stl with the frame, P.json with the settings the deck takes.
 TEST(Experiment, PoreflowRunWritesTheReleasedBedForLiggghts) {
   const Unbroken& u = unbroken();
-  const fs::path dir = fs::temp_directory_path() / ("poreflow-release-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  std::ofstream(dir / "job.json") << kJob.dump();
+  const fs::path dir = jobFolder("poreflow-release");
   const std::string prefix = (dir / "release").string();
   const std::string cmd = std::string(POREFLOW_BINARY) + " run " + (dir / "job.json").string() + " --out " +
                           (dir / "run").string() + " --quiet --write-liggghts-at-release " + prefix + " 2>&1";

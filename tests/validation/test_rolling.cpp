@@ -523,8 +523,8 @@ TEST(RollingSwitches, WithoutTheGuardARestingSphereCarriesTheFullRollingTorqueEv
     }
     std::printf("rolling_guard %d: |M_R| / (mu_r F_N r) in [%.3g, %.3g] over steps 100-200, |w| up to %.3g rad/s\n",
                 guard, least, most, spin);
-    if (guard) {  // it holds only the tangential spring's remnant of the first steps (measured 2e-5)
-      EXPECT_LT(most, 1e-3);
+    if (guard) {  // it holds only the tangential spring's remnant of the first steps (measured 1.7e-5)
+      EXPECT_LT(most, 1e-4);
       EXPECT_LT(spin, 1e-15);
     } else {
       EXPECT_NEAR(least, 1.0, 1e-9);
