@@ -146,10 +146,17 @@ inline void Simulation::closeStep(std::size_t i, int thread) {
 }
 
 void Simulation::computeForces(bool update_history, bool close_step) {
+  if (m_config.model == contact::kPaperLaw) computeForcesUnder<true>(update_history, close_step);
+  else computeForcesUnder<false>(update_history, close_step);
+}
+
+template <bool kPaper>
+void Simulation::computeForcesUnder(bool update_history, bool close_step) {
   auto& p = m_particles;
   const std::size_t n = p.size();
   const double dt = m_config.dt_s;
-  const auto& model = m_config.model;
+  // Read inside the loops' bodies through lawOf<kPaper>, so that the paper's law tests no switch.
+  const auto& configured = m_config.model;
   const double frac = m_config.max_overlap_fraction;
   const Box& box = m_config.box;
   const bool per[3] = {box.periodic(0), box.periodic(1), box.periodic(2)};
@@ -210,7 +217,7 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     c.omega_j = Vec3(p.wx[j], p.wy[j], p.wz[j]);
     Vec3 h = hist[k];
     const PairProperties& pp = m_pair_table(p.material[i], p.material[j]);
-    const auto res = contact::evaluateContact(pp, model, c, dt, h);
+    const auto res = contact::evaluateContact(pp, contact::lawOf<kPaper>(configured), c, dt, h);
     if (update_history) hist[k] = h;
     out.force_i = res.force_i;
     out.torque_i = res.torque_i;
@@ -238,7 +245,7 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
     c.omega_j.setZero();
     const PairProperties& pp = m_pair_table(p.material[i], surface_material);
-    const auto res = contact::evaluateContact(pp, model, c, dt, history);
+    const auto res = contact::evaluateContact(pp, contact::lawOf<kPaper>(configured), c, dt, history);
     f += res.force_i;
     tq += res.torque_i;
     const double cap = pp.rolling_friction * res.rolling_normal_force_N * reduced_radius;
@@ -287,8 +294,6 @@ void Simulation::computeForces(bool update_history, bool close_step) {
   //    that, of a previous touch within 30 degrees of it: sliding from a strut over a node onto
   //    the next strut keeps its tangential spring.
   const double kSameContactCos = std::cos(30.0 * kPi / 180.0);
-  const bool frame_nodes = model.frame_nodes;
-  const bool sphere_radius_on_frame = model.frame_contact_radius == contact::ModelSwitches::FrameContactRadius::Sphere;
   const bool has_frame = m_frame != nullptr;
   // Called only with a frame: the call itself (this lambda is not inlined, it is large) would
   // cost ~25 instructions per particle and step without one.
@@ -306,7 +311,7 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     const auto strut_count = static_cast<std::uint32_t>(fr.struts.size());
     for (std::uint32_t q = m_frame_near_start[i], e = m_frame_near_start[i + 1]; q < e; ++q) {
       const std::uint32_t k = m_frame_near[q];
-      if (k >= strut_count && !frame_nodes) continue;
+      if (k >= strut_count && !contact::lawOf<kPaper>(configured).frame_nodes) continue;
       auto t = k < strut_count ? frame::touchStrut(fr.struts[k], c, ri) : frame::touchNode(fr.nodes[k - strut_count], c, ri);
       if (t && count < 16) found[count++] = {k, *t};
     }
@@ -347,7 +352,9 @@ void Simulation::computeForces(bool update_history, bool close_step) {
       if (t.overlap_m > frac * ri) bad.record(static_cast<ParticleIndex>(i), n + nw + found[q].part, t.overlap_m, ri);
       const Vec3 h_before = h;
       FrameContactSlot& slot = after[accepted++];
-      const double radius = sphere_radius_on_frame ? ri : t.reduced_radius_m;
+      const bool sphere_radius =
+          contact::lawOf<kPaper>(configured).frame_contact_radius == contact::ModelSwitches::FrameContactRadius::Sphere;
+      const double radius = sphere_radius ? ri : t.reduced_radius_m;
       slot.rolling_capacity = surfaceLaw(i, t.normal, t.overlap_m, radius, Vec3::Zero(),
                                          m_frame_material, h, f, tq, capacity);
       slot.part = found[q].part;
@@ -469,7 +476,7 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     m_touching_count[static_cast<std::size_t>(t)] = touching_count;
   });
 
-  if (rolling) applyRollingTorques(close_step);
+  if (rolling) applyRollingTorques<kPaper>(close_step);
 
   const OverlapViolation* worst = nullptr;
   for (const auto& v : violation)
@@ -499,6 +506,7 @@ void Simulation::computeForces(bool update_history, bool close_step) {
     if (b != n) reportNonFinite(b);
 }
 
+template <bool kPaper>
 void Simulation::applyRollingTorques(bool close_step) {
   // The rolling torque of every contact from the spins the particles would reach this step under
   // all their other torques (RollingCdt.hpp), in the same order and chunking as the forces.
@@ -512,11 +520,13 @@ void Simulation::applyRollingTorques(bool close_step) {
 
   // The spin the torque opposes: with the guard the predicted one (RollingCdt.hpp), without it
   // the present one (LIGGGHTS); less its twist about the normal unless twisting is resisted.
-  const bool guard = m_config.model.rolling_guard;
-  const bool twist = m_config.model.rolling_resists_twist;
+  // Tested through lawOf<kPaper> where used: constants under the paper's law.
+  const auto& configured = m_config.model;
+  auto guarded = [&] { return contact::lawOf<kPaper>(configured).rolling_guard; };
+  auto twists = [&] { return contact::lawOf<kPaper>(configured).rolling_resists_twist; };
   const Box& box = m_config.box;
   auto spin = [&](std::size_t i) { return Vec3(p.wx[i], p.wy[i], p.wz[i]); };
-  auto rolledPart = [&](const Vec3& w, const Vec3& normal) { return twist ? w : Vec3(w - w.dot(normal) * normal); };
+  auto rolledPart = [&](const Vec3& w, const Vec3& normal) { return twists() ? w : Vec3(w - w.dot(normal) * normal); };
   auto pairNormal = [&](std::size_t i, ParticleIndex j) {
     Vec3 d(p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
     for (int a = 0; a < 3; ++a)
@@ -527,9 +537,9 @@ void Simulation::applyRollingTorques(bool close_step) {
                         __attribute__((always_inline)) {
     const RollingState& si = state[i];
     const RollingState& sj = state[j];
-    Vec3 w = guard ? Vec3(si.predicted_omega - sj.predicted_omega) : Vec3(spin(i) - spin(j));
-    if (!twist) w = rolledPart(w, pairNormal(i, j));
-    if (!guard) return contact::rollingTorqueCdt(cap, w, contact::kNoGuard);
+    Vec3 w = guarded() ? Vec3(si.predicted_omega - sj.predicted_omega) : Vec3(spin(i) - spin(j));
+    if (!twists()) w = rolledPart(w, pairNormal(i, j));
+    if (!guarded()) return contact::rollingTorqueCdt(cap, w, contact::kNoGuard);
     const double share = cap * std::min(m_inv_rolling_capacity[i], m_inv_rolling_capacity[j]);
     const double stop_gain = share / ((si.inv_inertia + sj.inv_inertia) * dt);
     return contact::rollingTorqueCdt(cap, w, stop_gain);
@@ -573,8 +583,8 @@ void Simulation::applyRollingTorques(bool close_step) {
       }
       // A fixed surface's rolling torque: its share of the stopping torque, from i's spin alone.
       auto surfaceTorque = [&](double cap, const Vec3& normal) {
-        const Vec3 w = rolledPart(guard ? si.predicted_omega : spin(i), normal);
-        return contact::rollingTorqueCdt(cap, w, guard ? cap * inv_capacity / (si.inv_inertia * dt) : contact::kNoGuard);
+        const Vec3 w = rolledPart(guarded() ? si.predicted_omega : spin(i), normal);
+        return contact::rollingTorqueCdt(cap, w, guarded() ? cap * inv_capacity / (si.inv_inertia * dt) : contact::kNoGuard);
       };
       Vec3 m = m_rolling_acc[i];
       m_rolling_acc[i].setZero();  // zero for the next sweep

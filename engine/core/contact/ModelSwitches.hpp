@@ -41,4 +41,15 @@ struct ModelSwitches {
   bool operator==(const ModelSwitches&) const = default;
 };
 
+/// The paper's law, as a constant the force loop's paper-law instantiation reads: its switch
+/// tests then fold away at compile time.
+inline constexpr ModelSwitches kPaperLaw{};
+
+/// The law a loop compiled for `kPaper` runs: the constant, or the simulation's switches.
+template <bool kPaper>
+constexpr const ModelSwitches& lawOf(const ModelSwitches& configured) {
+  if constexpr (kPaper) return kPaperLaw;
+  else return configured;
+}
+
 }  // namespace poreflow::engine::contact
