@@ -4,8 +4,10 @@
 // "Validation of the experiment").
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 #include <vector>
 
 #include "engine/experiment/Experiment.hpp"
@@ -70,46 +72,106 @@ static void expectEq1(double U0_m_per_s, double layers, int threads) {
 TEST(ExperimentLong, PlateControlledFlowFollowsEq1AtOneMmPerS) { expectEq1(0.001, 12.0, 2); }
 TEST(ExperimentLong, PlateControlledFlowFollowsEq1AtTwoMmPerS) { expectEq1(0.002, 6.0, 1); }
 
-// Beverloo: W = C rho_b sqrt(g) (D_o - k dp)^(5/2), so W^(2/5) is linear in D_o; the usual
-// ranges are C 0.55-0.65 and k 1-3 (Nedderman). rho_b = rho_p phi with the bed's phi. Holes of
-// 5-8 dp (a single orifice clogs below ~5 dp); dp = 0.49 mm (D/dp 2.5), so that the 12 x 6 mm
-// box keeps the largest hole (3.9 mm) 1 mm from the walls; bed 7 mm, ~4,700 spheres.
-TEST(ExperimentLong, OrificeDischargeFollowsBeverloo) {
-  std::vector<double> Do, w25;
-  double dp = 0.0, rho_b = 0.0;
-  for (double ratio : {5.0, 6.0, 7.0, 8.0}) {
-    const json r = run(with(json::parse(R"({"D_over_dp": 2.5, "Lx_mm": 12, "Lz_mm": 3, "bed_height_mm": 4,
-                                            "geometry": "orifice", "window": {"t_max_s": 0.15}})"),
-                            {{"Do_over_dp", ratio}}));
-    dp = 1e-3 * r["dp_mm"].get<double>();
+// Beverloo: W = C rho_b sqrt(g) (D_o - k dp)^(5/2); the usual ranges are C 0.55-0.65 and k 1-3
+// (Nedderman). rho_b = rho_p phi with the bed's phi. The exponent is the law's content, and over a
+// narrow range of holes W^(2/5) is as straight for W ~ D_o^3 with another k (5-8 dp: r^2 > 0.99,
+// k 1.1), so the exponent is also fitted with k free: in w = W / (rho_b sqrt(g) dp^(5/2)) =
+// C (D_o/dp - k)^n, by least squares in ln w, each k on a grid with ln C and n solved exactly.
+// Holes of 6-16 dp, where a single orifice rarely clogs. Each hole has its own box, 2.5 D_o (at
+// least 20 dp) square, bed 1.5 D_o + 4 dp above the plate, so the walls and the periodic images
+// stand at the same distance in units of D_o; the frame built for D makes dp differ by ~3%
+// between the boxes, which the dp^(5/2) in w takes out. Windows long enough for ~3,000-13,000
+// exits after the warm-up (0.2 of the window, at least 40 ms: the release's transient).
+// What this can tell (docs/validation.md): the points scatter by ~3.5% about the fit, more than
+// their counting noise (1-2%), and the free fit's standard error in n is then ~0.26, so it cannot
+// tell 5/2 from 3 (that needs ~1% per point and holes to ~20 dp). The test asserts what it can:
+// n within two of its standard errors of 5/2, and the classical fit at n = 5/2.
+namespace {
+
+struct BeverlooPoint {
+  double Do_over_dp, w;
+};
+
+/// The free-exponent fit of ln w = ln C + n ln(x - k): {n, k, C, standard error of n}.
+std::array<double, 4> fitBeverloo(const std::vector<BeverlooPoint>& pts) {
+  std::array<double, 4> best{0, 0, 0, 0};
+  double best_rss = 1e300;
+  const auto lineFit = [&](double k, double& lnC, double& n) {
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    const double m = static_cast<double>(pts.size());
+    for (const auto& p : pts) {
+      const double x = std::log(p.Do_over_dp - k), y = std::log(p.w);
+      sx += x, sy += y, sxx += x * x, sxy += x * y;
+    }
+    n = (m * sxy - sx * sy) / (m * sxx - sx * sx);
+    lnC = (sy - n * sx) / m;
+    double rss = 0;
+    for (const auto& p : pts) rss += std::pow(std::log(p.w) - lnC - n * std::log(p.Do_over_dp - k), 2);
+    return rss;
+  };
+  for (double k = 0.0; k < pts.front().Do_over_dp - 0.5; k += 1e-3) {
+    double lnC = 0, n = 0;
+    const double rss = lineFit(k, lnC, n);
+    if (rss < best_rss) best_rss = rss, best = {n, k, std::exp(lnC), 0.0};
+  }
+  // The standard error of n from the Jacobian of (ln C, n, k) at the fit, s^2 = RSS / (m - 3).
+  const double n = best[0], k = best[1];
+  double J[3][3] = {};
+  for (const auto& p : pts) {
+    const double g[3] = {1.0, std::log(p.Do_over_dp - k), -n / (p.Do_over_dp - k)};
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) J[a][b] += g[a] * g[b];
+  }
+  const double det = J[0][0] * (J[1][1] * J[2][2] - J[1][2] * J[2][1]) - J[0][1] * (J[1][0] * J[2][2] - J[1][2] * J[2][0]) +
+                     J[0][2] * (J[1][0] * J[2][1] - J[1][1] * J[2][0]);
+  const double inv_nn = (J[0][0] * J[2][2] - J[0][2] * J[2][0]) / det;
+  best[3] = std::sqrt(best_rss / static_cast<double>(pts.size() - 3) * inv_nn);
+  return best;
+}
+
+}  // namespace
+
+TEST(ExperimentLong, OrificeDischargeFollowsBeverloosExponent) {
+  std::vector<BeverlooPoint> pts;
+  for (const auto& [x, t_max_s] : std::vector<std::pair<double, double>>{{6, 0.8}, {8, 0.4}, {10, 0.25}, {13, 0.2}, {16, 0.2}}) {
+    const double dp_mm = 0.489;  // the default frame's D over 2.5, to size the box
+    const double L_mm = std::round(10.0 * std::max(2.5 * x, 20.0) * dp_mm) / 10.0;
+    const double bed_mm = std::round(10.0 * ((1.5 * x + 4.0) * dp_mm - 3.0)) / 10.0;
+    const json r = run({{"D_over_dp", 2.5}, {"geometry", "orifice"}, {"Do_over_dp", x}, {"Lx_mm", L_mm}, {"Ly_mm", L_mm},
+                        {"Lz_mm", 3}, {"bed_height_mm", bed_mm}, {"window", {{"t_max_s", t_max_s}}}});
+    const double dp = 1e-3 * r["dp_mm"].get<double>();
     const double W = r["flow_rate"]["Q_mean_kg_per_s"];
-    rho_b = 2000.0 * r["flow_rate"]["bed_phi"].get<double>();
-    Do.push_back(ratio * dp);
-    w25.push_back(std::pow(W, 0.4));
-    std::fprintf(stderr, "Beverloo: D_o = %.2f dp = %.3f mm: %zu exits, W %.4g kg/s, state %s\n", ratio,
-                 1e3 * ratio * dp, r["exits"]["count"].get<std::size_t>(), W, r["state"].get<std::string>().c_str());
+    const double phi = r["flow_rate"]["bed_phi"];
+    pts.push_back({x, W / (2000.0 * phi * std::sqrt(9.81) * std::pow(dp, 2.5))});
+    std::fprintf(stderr, "Beverloo: D_o = %g dp = %.3f mm in %.1f mm: %zu exits, %zu clogs, W %.4g kg/s, phi %.4f, "
+                 "w %.4g, re-insertions pending %zu\n", x, 1e3 * x * dp, L_mm, r["exits"]["count"].get<std::size_t>(),
+                 r["clogs"]["n_clogs"].get<std::size_t>(), W, phi, pts.back().w,
+                 r["exits"]["reinsert_pending"].get<std::size_t>());
   }
-  // Least squares of W^(2/5) = a (D_o - k dp): slope a = (C rho_b sqrt(g))^(2/5).
-  const double n = static_cast<double>(Do.size());
+  const auto [n, k, C, n_se] = fitBeverloo(pts);
+  std::fprintf(stderr, "Beverloo, exponent free: n %.3f +- %.3f, k %.2f, C %.3f\n", n, n_se, k, C);
+  const double n_local = std::log(pts[4].w / pts[3].w) / std::log(16.0 / 13.0);
+  std::fprintf(stderr, "  local exponent d ln W / d ln D_o between 13 and 16 dp: %.3f\n", n_local);
+  std::fprintf(stderr, "  n = 3 lies %.1f standard errors from the fit\n", std::abs(3.0 - n) / n_se);
+  EXPECT_LT(std::abs(n - 2.5), 2.0 * n_se);
+  EXPECT_LT(n_se, 0.5);  // a fit that constrains the exponent at all
+  // The classical check at n = 5/2: w^(2/5) against D_o/dp is a line, slope C^(2/5), zero at k.
+  const double m = static_cast<double>(pts.size());
   double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
-  for (std::size_t i = 0; i < Do.size(); ++i) {
-    sx += Do[i];
-    sy += w25[i];
-    sxx += Do[i] * Do[i];
-    sxy += Do[i] * w25[i];
-    syy += w25[i] * w25[i];
+  for (const auto& p : pts) {
+    const double x = p.Do_over_dp, y = std::pow(p.w, 0.4);
+    sx += x, sy += y, sxx += x * x, sxy += x * y, syy += y * y;
   }
-  const double a = (n * sxy - sx * sy) / (n * sxx - sx * sx);
-  const double b = (sy - a * sx) / n;
-  const double r2 = std::pow(n * sxy - sx * sy, 2) / ((n * sxx - sx * sx) * (n * syy - sy * sy));
-  const double C = std::pow(a, 2.5) / (rho_b * std::sqrt(9.81));
-  const double k = -b / a / dp;
-  std::fprintf(stderr, "Beverloo fit: r^2 %.4f, C %.3f, k %.2f (rho_b %.0f kg/m^3)\n", r2, C, k, rho_b);
-  EXPECT_GT(r2, 0.98);
-  EXPECT_GT(C, 0.45);
-  EXPECT_LT(C, 0.75);
-  EXPECT_GT(k, 0.5);
-  EXPECT_LT(k, 3.5);
+  const double a = (m * sxy - sx * sy) / (m * sxx - sx * sx);
+  const double b = (sy - a * sx) / m;
+  const double r2 = std::pow(m * sxy - sx * sy, 2) / ((m * sxx - sx * sx) * (m * syy - sy * sy));
+  const double C52 = std::pow(a, 2.5), k52 = -b / a;
+  std::fprintf(stderr, "Beverloo at n = 5/2: r^2 %.4f, C %.3f, k %.2f\n", r2, C52, k52);
+  EXPECT_GT(r2, 0.99);
+  EXPECT_GT(C52, 0.45);
+  EXPECT_LT(C52, 0.75);
+  EXPECT_GT(k52, 0.5);
+  EXPECT_LT(k52, 3.5);
 }
 
 // The two ends of the phase diagram at reduced scale: pores of 2 dp arrest the bed; pores of 7 dp
