@@ -92,27 +92,34 @@ struct BeverlooPoint {
   double Do_over_dp, w;
 };
 
+/// The least-squares line y = slope x + intercept through (x, y), with its r^2 and residual.
+struct LineFit {
+  double slope, intercept, r2, rss;
+};
+LineFit fitLine(const std::vector<std::pair<double, double>>& xy) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+  const double m = static_cast<double>(xy.size());
+  for (const auto& [x, y] : xy) sx += x, sy += y, sxx += x * x, sxy += x * y, syy += y * y;
+  const double slope = (m * sxy - sx * sy) / (m * sxx - sx * sx);
+  const double intercept = (sy - slope * sx) / m;
+  double rss = 0;
+  for (const auto& [x, y] : xy) rss += std::pow(y - intercept - slope * x, 2);
+  const double r2 = std::pow(m * sxy - sx * sy, 2) / ((m * sxx - sx * sx) * (m * syy - sy * sy));
+  return {slope, intercept, r2, rss};
+}
+
 /// The free-exponent fit of ln w = ln C + n ln(x - k): {n, k, C, standard error of n}.
 std::array<double, 4> fitBeverloo(const std::vector<BeverlooPoint>& pts) {
   std::array<double, 4> best{0, 0, 0, 0};
   double best_rss = 1e300;
-  const auto lineFit = [&](double k, double& lnC, double& n) {
-    double sx = 0, sy = 0, sxx = 0, sxy = 0;
-    const double m = static_cast<double>(pts.size());
-    for (const auto& p : pts) {
-      const double x = std::log(p.Do_over_dp - k), y = std::log(p.w);
-      sx += x, sy += y, sxx += x * x, sxy += x * y;
-    }
-    n = (m * sxy - sx * sy) / (m * sxx - sx * sx);
-    lnC = (sy - n * sx) / m;
-    double rss = 0;
-    for (const auto& p : pts) rss += std::pow(std::log(p.w) - lnC - n * std::log(p.Do_over_dp - k), 2);
-    return rss;
+  const auto logLogAt = [&](double k) {
+    std::vector<std::pair<double, double>> xy;
+    for (const auto& p : pts) xy.emplace_back(std::log(p.Do_over_dp - k), std::log(p.w));
+    return fitLine(xy);
   };
   for (double k = 0.0; k < pts.front().Do_over_dp - 0.5; k += 1e-3) {
-    double lnC = 0, n = 0;
-    const double rss = lineFit(k, lnC, n);
-    if (rss < best_rss) best_rss = rss, best = {n, k, std::exp(lnC), 0.0};
+    const LineFit f = logLogAt(k);
+    if (f.rss < best_rss) best_rss = f.rss, best = {f.slope, k, std::exp(f.intercept), 0.0};
   }
   // The standard error of n from the Jacobian of (ln C, n, k) at the fit, s^2 = RSS / (m - 3).
   const double n = best[0], k = best[1];
@@ -156,16 +163,10 @@ TEST(ExperimentLong, OrificeDischargeFollowsBeverloosExponent) {
   EXPECT_LT(std::abs(n - 2.5), 2.0 * n_se);
   EXPECT_LT(n_se, 0.5);  // a fit that constrains the exponent at all
   // The classical check at n = 5/2: w^(2/5) against D_o/dp is a line, slope C^(2/5), zero at k.
-  const double m = static_cast<double>(pts.size());
-  double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
-  for (const auto& p : pts) {
-    const double x = p.Do_over_dp, y = std::pow(p.w, 0.4);
-    sx += x, sy += y, sxx += x * x, sxy += x * y, syy += y * y;
-  }
-  const double a = (m * sxy - sx * sy) / (m * sxx - sx * sx);
-  const double b = (sy - a * sx) / m;
-  const double r2 = std::pow(m * sxy - sx * sy, 2) / ((m * sxx - sx * sx) * (m * syy - sy * sy));
-  const double C52 = std::pow(a, 2.5), k52 = -b / a;
+  std::vector<std::pair<double, double>> xy;
+  for (const auto& p : pts) xy.emplace_back(p.Do_over_dp, std::pow(p.w, 0.4));
+  const LineFit f = fitLine(xy);
+  const double r2 = f.r2, C52 = std::pow(f.slope, 2.5), k52 = -f.intercept / f.slope;
   std::fprintf(stderr, "Beverloo at n = 5/2: r^2 %.4f, C %.3f, k %.2f\n", r2, C52, k52);
   EXPECT_GT(r2, 0.99);
   EXPECT_GT(C52, 0.45);
