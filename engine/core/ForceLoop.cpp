@@ -311,8 +311,12 @@ void Simulation::computeForcesUnder(bool update_history, bool close_step) {
     const auto strut_count = static_cast<std::uint32_t>(fr.struts.size());
     for (std::uint32_t q = m_frame_near_start[i], e = m_frame_near_start[i + 1]; q < e; ++q) {
       const std::uint32_t k = m_frame_near[q];
-      if (k >= strut_count && !contact::lawOf<kPaper>(configured).frame_nodes) continue;
-      auto t = k < strut_count ? frame::touchStrut(fr.struts[k], c, ri) : frame::touchNode(fr.nodes[k - strut_count], c, ri);
+      const bool nodes = contact::lawOf<kPaper>(configured).frame_nodes;
+      if (k >= strut_count && !nodes) continue;
+      // Without node spheres nothing else closes a strut's ends.
+      auto t = k >= strut_count ? frame::touchNode(fr.nodes[k - strut_count], c, ri)
+               : nodes          ? frame::touchStrut(fr.struts[k], c, ri)
+                                : frame::touchClosedStrut(fr.struts[k], c, ri);
       if (t && count < 16) found[count++] = {k, *t};
     }
     const auto node_count = static_cast<std::uint32_t>(fr.nodes.size());

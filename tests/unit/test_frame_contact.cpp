@@ -89,6 +89,71 @@ TEST(FrameContact, TouchGeometryMatchesClosedForms) {
   EXPECT_NEAR(node->reduced_radius_m, kR * kRho / (kR + kRho), 1e-18);
 }
 
+// Without node spheres (frame_nodes false) a strut is closed by flat discs in its end planes:
+// beyond an end, the face (distance along the axis) or the rim (distance to the circle of
+// radius r_end), with the sphere's radius as the Hertz radius; between the end planes, the
+// lateral surface as before, except for a centre inside the strut nearer an end plane than the
+// side, which is pushed out through that end.
+TEST(FrameContact, ClosedStrutEndsMatchClosedForms) {
+  const Strut s{Vec3::Zero(), Vec3(1e-3, 0, 0), kRho, kRho};
+  const double gap = 0.01e-3;
+  const auto face = touchClosedStrut(s, Vec3(-(kR - gap), 0.3 * kRho, 0), kR);
+  ASSERT_TRUE(face.has_value());
+  EXPECT_FALSE(touchStrut(s, Vec3(-(kR - gap), 0.3 * kRho, 0), kR).has_value());  // the open end
+  EXPECT_NEAR(face->overlap_m, gap, 1e-15);
+  EXPECT_NEAR(face->normal.x(), -1.0, 1e-12);
+  EXPECT_EQ(face->reduced_radius_m, kR);
+  const auto far_face = touchClosedStrut(s, Vec3(1e-3 + kR - gap, 0, -0.2 * kRho), kR);
+  ASSERT_TRUE(far_face.has_value());
+  EXPECT_NEAR(far_face->overlap_m, gap, 1e-15);
+  EXPECT_NEAR(far_face->normal.x(), 1.0, 1e-12);
+  const double d = (kR - gap) / std::sqrt(2.0);  // as far beyond the plane as outside the rim
+  const auto rim = touchClosedStrut(s, Vec3(-d, 0, kRho + d), kR);
+  ASSERT_TRUE(rim.has_value());
+  EXPECT_NEAR(rim->overlap_m, gap, 1e-15);
+  EXPECT_NEAR(rim->normal.x(), -std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(rim->normal.z(), std::sqrt(0.5), 1e-12);
+  EXPECT_EQ(rim->reduced_radius_m, kR);
+  EXPECT_FALSE(touchClosedStrut(s, Vec3(-(kR + gap), 0, 0), kR).has_value());
+  EXPECT_FALSE(touchClosedStrut(s, Vec3(-d - gap, 0, kRho + d + gap), kR).has_value());
+  const Vec3 beside(0.4e-3, 0, kRho + kR - gap);
+  const auto side = touchClosedStrut(s, beside, kR), open = touchStrut(s, beside, kR);
+  ASSERT_TRUE(side.has_value() && open.has_value());
+  EXPECT_EQ(side->overlap_m, open->overlap_m);
+  EXPECT_EQ(side->normal, open->normal);
+  // 0.01 mm inside the end plane, 0.7 r_end below the side: out through the end.
+  const auto in = touchClosedStrut(s, Vec3(0.01e-3, 0.3 * kRho, 0), kR);
+  ASSERT_TRUE(in.has_value());
+  EXPECT_NEAR(in->overlap_m, kR + 0.01e-3, 1e-15);
+  EXPECT_NEAR(in->normal.x(), -1.0, 1e-12);
+}
+
+// A sphere dropped on the axis of an upright strut's top end, with the nodes switched off: the
+// end's disc holds it at the flat face's Hertz overlap (R = r), to 0.5% as on a strut's side
+// below. With the ends open (before the discs) it fell through: on the axis no part touched it.
+TEST(FrameContact, WithoutNodesASphereRestsOnAStrutsEndDisc) {
+  ThreadPool pool(1);
+  SimulationConfig config = openBox();
+  config.materials[0].restitution = 0.3;
+  config.model.frame_nodes = false;
+  Simulation sim(config, pool);
+  auto upright = std::make_shared<Frame>();
+  upright->hi_m = config.box.hi_m;
+  const Vec3 a(2e-3, 1.5e-3, 0.5e-3), b(2e-3, 1.5e-3, 1e-3);
+  upright->struts = {{a, b, kRho, kRho}};
+  upright->nodes = {{a, kRho}, {b, kRho}};
+  sim.setFrame(upright, 0);
+  sim.addParticle(Vec3(b.x(), b.y(), b.z() + kR + 1e-6), Vec3::Zero(), Vec3::Zero(), kR, 0);
+  sim.run(40000);
+  const auto& p = sim.particles();
+  ASSERT_EQ(sim.frameContactCount(0), 1);
+  EXPECT_LT(std::abs(p.vz[0]), 1e-6);
+  const double overlap = b.z() + kR - p.z[0];
+  const PairProperties pp = PairTable(config.materials)(0, 0);
+  const double expected = std::pow(3.0 * p.mass[0] * 9.81 / (4.0 * pp.effective_modulus_Pa * std::sqrt(kR)), 2.0 / 3.0);
+  EXPECT_NEAR(overlap, expected, 0.005 * expected);
+}
+
 // At rest on a strut the sphere's weight m g balances 4/3 E* sqrt(R_e) delta^(3/2): delta
 // within 0.5% of (3 m g / (4 E* sqrt(R_e)))^(2/3) once the bounce has died out (e = 0.3).
 TEST(FrameContact, SphereRestingOnAStrutHasTheHertzOverlapOfItsRadius) {

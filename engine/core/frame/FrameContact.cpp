@@ -53,6 +53,32 @@ std::optional<FrameTouch> touchStrut(const Strut& s, const Vec3& c, double r) {
   return best;
 }
 
+std::optional<FrameTouch> touchClosedStrut(const Strut& s, const Vec3& c, double r) {
+  const Vec3 axis = s.b_m - s.a_m;
+  const double length = axis.norm();
+  if (length <= 0.0) return std::nullopt;
+  const Vec3 u = axis / length;
+  const double t = (c - s.a_m).dot(u);
+  if (t > 0.0 && t < length) {
+    std::optional<FrameTouch> side = touchStrut(s, c, r);
+    const double to_end = std::min(t, length - t);
+    if (side && side->overlap_m - r > to_end)  // deeper below the side than below the end's face
+      return FrameTouch{r + to_end, t < 0.5 * length ? Vec3(-u) : u, r};
+    return side;
+  }
+  const bool beyond_a = t <= 0.0;
+  const double beyond = beyond_a ? -t : t - length;  // distance from the end plane, >= 0
+  if (beyond >= r) return std::nullopt;
+  const Vec3 out = beyond_a ? Vec3(-u) : u;
+  const Vec3 from_end = c - (beyond_a ? s.a_m : s.b_m);
+  const Vec3 radial = from_end - from_end.dot(u) * u;
+  const double rho = radial.norm();
+  if (rho <= s.end_radius_m) return FrameTouch{r - beyond, out, r};  // over the disc's face
+  const double d_rho = rho - s.end_radius_m, dist = std::hypot(d_rho, beyond);  // to the rim
+  if (dist >= r) return std::nullopt;
+  return FrameTouch{r - dist, (d_rho / dist) * (radial / rho) + (beyond / dist) * out, r};
+}
+
 std::optional<FrameTouch> touchNode(const FrameNode& n, const Vec3& c, double r) {
   const Vec3 d = c - n.centre_m;
   const double dist = d.norm();

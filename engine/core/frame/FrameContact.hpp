@@ -26,6 +26,12 @@ struct FrameTouch {
 /// to middle). Only points strictly between the strut's end planes count: beyond them the node
 /// sphere at the vertex is the surface.
 std::optional<FrameTouch> touchStrut(const Strut& s, const Vec3& c, double r);
+/// The same strut closed by flat discs (radius r_end) in its end planes, for a frame without
+/// node spheres (ModelSwitches::frame_nodes false), where nothing else closes the ends. Beyond
+/// an end plane the nearest point is on the disc's face or its rim; a centre inside the strut
+/// nearer an end plane than the lateral surface is pushed out through that end. The cap's Hertz
+/// radius is the sphere's, as on a triangle mesh's facets and edges.
+std::optional<FrameTouch> touchClosedStrut(const Strut& s, const Vec3& c, double r);
 std::optional<FrameTouch> touchNode(const FrameNode& n, const Vec3& c, double r);
 /// The sphere against an orifice plate: a face (Hertz radius r) away from the hole, the rim's
 /// torus near it. On the rim the surface is convex across the tube (radius t/2) and concave
