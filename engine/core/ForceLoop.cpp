@@ -145,467 +145,577 @@ inline void Simulation::closeStep(std::size_t i, int thread) {
   if (!std::isfinite(s) && bad == p.size()) bad = i;
 }
 
-void Simulation::computeForces(bool update_history, bool close_step) {
-  if (m_config.model == contact::kPaperLaw) computeForcesUnder<true>(update_history, close_step);
-  else computeForcesUnder<false>(update_history, close_step);
+/// One force evaluation: the contact laws and the phases that run them, compiled once for the
+/// paper's law (kPaper: every switch read through lawOf<true>, a constant) and once for any law.
+/// What the phases share lives here instead of in one long function's locals.
+template <bool kPaper>
+class Simulation::ForcePass {
+ public:
+  ForcePass(Simulation& sim, bool update_history, bool close_step);
+  /// Phase 0 (the crossing pairs), phase 1 (every row), the rolling sweep, then the checks.
+  void run();
+
+ private:
+  struct FrameCandidate {
+    std::uint32_t part;
+    frame::FrameTouch touch;
+  };
+
+  void separate(PairIndex k);
+  double separation(std::size_t i, ParticleIndex j, double d[3]) const;
+  void pairLaw(std::size_t i, PairIndex k, ParticleIndex j, const double d[3], double d2, OverlapViolation& bad,
+               PairOutcome& out);
+  double surfaceLaw(std::size_t i, const Vec3& normal, double overlap, double reduced_radius,
+                    const Vec3& surface_velocity, MaterialIndex surface_material, Vec3& history, Vec3& f, Vec3& tq,
+                    double& capacity) const;
+  void addWalls(std::size_t i, Vec3& f, Vec3& tq, double& capacity, OverlapViolation& bad);
+  std::size_t frameTouches(std::size_t i, FrameCandidate (&found)[16]) const;
+  void addFrame(std::size_t i, Vec3& f, Vec3& tq, double& capacity, OverlapViolation& bad);
+  void crossingPairs(int t);
+  void ownRows(std::size_t b, std::size_t e, int t);
+  std::size_t blockPairs(std::size_t i0, std::size_t i1, std::size_t e, PairIndex* touching, std::size_t count,
+                         OverlapViolation& bad);
+  void closeRow(std::size_t i, std::size_t e, std::size_t& cross, int t, OverlapViolation& bad);
+  void reportViolations() const;
+  // The rolling sweep (RollingCdt.hpp), after phase 1: every contact's rolling torque from the
+  // spins the particles would reach this step under all their other torques, in the same order
+  // and chunking as the forces. The switches are read through lawOf<kPaper>, as in the laws.
+  void rollingCrossings(int t);
+  void rollingRows(std::size_t b, std::size_t e, int t);
+  bool guarded() const { return contact::lawOf<kPaper>(configured).rolling_guard; }
+  bool twists() const { return contact::lawOf<kPaper>(configured).rolling_resists_twist; }
+  Vec3 spin(std::size_t i) const { return Vec3(p.wx[i], p.wy[i], p.wz[i]); }
+  Vec3 rolledPart(const Vec3& w, const Vec3& normal) const;
+  Vec3 pairNormal(std::size_t i, ParticleIndex j) const;
+  Vec3 pairTorque(double cap, std::size_t i, ParticleIndex j) const;
+  Vec3 surfaceTorque(double cap, const Vec3& normal, std::size_t i, double inv_capacity) const;
+
+  Simulation& s;
+  ParticleStore& p;
+  const bool update_history, close_step;
+  const std::size_t n;
+  const double dt;
+  // Read inside the laws through lawOf<kPaper>, so that the paper's law tests no switch.
+  const contact::ModelSwitches& configured;
+  const double frac;
+  const bool per[3];
+  const double len[3];
+  const std::vector<PairIndex>& row;
+  const std::vector<ParticleIndex>& nbr;
+  std::vector<Vec3>& hist;
+  const std::size_t nw;
+  const bool rolling;
+  const bool has_frame;
+  const double same_contact_cos = std::cos(30.0 * kPi / 180.0);
+  std::vector<OverlapViolation> violation;
+  const std::uint32_t all_walls;
+  std::uint32_t moved_walls = 0;  // walls away from where they were at the list's build
+};
+
+template <bool kPaper>
+Simulation::ForcePass<kPaper>::ForcePass(Simulation& sim, bool update_history_, bool close_step_)
+    : s(sim),
+      p(sim.m_particles),
+      update_history(update_history_),
+      close_step(close_step_),
+      n(p.size()),
+      dt(sim.m_config.dt_s),
+      configured(sim.m_config.model),
+      frac(sim.m_config.max_overlap_fraction),
+      per{sim.m_config.box.periodic(0), sim.m_config.box.periodic(1), sim.m_config.box.periodic(2)},
+      len{sim.m_config.box.length(0), sim.m_config.box.length(1), sim.m_config.box.length(2)},
+      row(sim.m_list.rowStart()),
+      nbr(sim.m_list.neighbours()),
+      hist(sim.m_list.history()),
+      nw(sim.m_walls.size()),
+      rolling(sim.m_any_rolling_friction),
+      has_frame(sim.m_frame != nullptr),
+      violation(static_cast<std::size_t>(sim.m_pool.threads())),
+      all_walls(nw == 32 ? ~0u : (1u << nw) - 1u) {
+  s.m_nonfinite.assign(static_cast<std::size_t>(s.m_pool.threads()), n);
+  for (std::size_t w = 0; w < nw; ++w)
+    if (s.m_walls[w].point_m != s.m_wall_ref_points[w]) moved_walls |= 1u << w;
+}
+
+// Pair k = (i, j) stops touching: its history can only be non-zero if it touched at the last
+// evaluation.
+template <bool kPaper>
+__attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::separate(PairIndex k) {
+  s.m_pair_rolling_capacity[k] = 0.0;
+  if (update_history) {
+    hist[k].setZero();
+    s.m_pair_contact[k] = Touched::No;
+  }  // else the flag is kept: the history is still to clear
+}
+
+// x_i - x_j (minimum image) and its square.
+template <bool kPaper>
+__attribute__((always_inline)) inline double Simulation::ForcePass<kPaper>::separation(std::size_t i, ParticleIndex j,
+                                                                                     double d[3]) const {
+  d[0] = p.x[i] - p.x[j];
+  d[1] = p.y[i] - p.y[j];
+  d[2] = p.z[i] - p.z[j];
+  for (int a = 0; a < 3; ++a)
+    if (per[a]) d[a] = minimumImage(d[a], len[a]);
+  return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+}
+
+// The normal and tangential laws of a touching pair k = (i, j), at squared distance d2 < (r_i +
+// r_j)^2; updates its history and flags. Every phase evaluates a pair through this one function,
+// so its result does not depend on which phase did.
+template <bool kPaper>
+__attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::pairLaw(std::size_t i, PairIndex k,
+                                                                                ParticleIndex j, const double d[3],
+                                                                                double d2, OverlapViolation& bad,
+                                                                                PairOutcome& out) {
+  const double ri = p.radius[i], rj = p.radius[j];
+  const double sum_r = ri + rj;
+  const double dist = std::sqrt(d2);
+  const double overlap = sum_r - dist;
+  if (overlap > frac * std::min(ri, rj)) bad.record(static_cast<ParticleIndex>(i), j, overlap, std::min(ri, rj));
+  const double inv_dist = 1.0 / dist;
+  const double mi = p.mass[i], mj = p.mass[j];
+  contact::ContactPoint c;
+  c.normal = Vec3(d[0] * inv_dist, d[1] * inv_dist, d[2] * inv_dist);
+  c.overlap_m = overlap;
+  c.reduced_radius_m = ri * rj / sum_r;
+  c.effective_mass_kg = mi * mj / (mi + mj);
+  c.lever_i_m = ri - 0.5 * overlap;
+  c.lever_j_m = rj - 0.5 * overlap;
+  c.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
+  c.velocity_j = Vec3(p.vx[j], p.vy[j], p.vz[j]);
+  c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
+  c.omega_j = Vec3(p.wx[j], p.wy[j], p.wz[j]);
+  Vec3 h = hist[k];
+  const PairProperties& pp = s.m_pair_table(p.material[i], p.material[j]);
+  const auto res = contact::evaluateContact(pp, contact::lawOf<kPaper>(configured), c, dt, h);
+  if (update_history) hist[k] = h;
+  out.force_i = res.force_i;
+  out.torque_i = res.torque_i;
+  out.torque_j = res.torque_j;
+  out.capacity = pp.rolling_friction * res.rolling_normal_force_N * c.reduced_radius_m;
+  s.m_pair_rolling_capacity[k] = out.capacity;
+  s.m_pair_contact[k] = Touched::Yes;
+}
+
+// The law of particle i against a fixed surface (a wall, a part of the frame): infinite mass, no
+// spin, moving at surface_velocity. Adds the force, torque and rolling capacity to i's sums and
+// returns that capacity, mu_r |F_N| R.
+template <bool kPaper>
+__attribute__((always_inline)) inline double Simulation::ForcePass<kPaper>::surfaceLaw(
+    std::size_t i, const Vec3& normal, double overlap, double reduced_radius, const Vec3& surface_velocity,
+    MaterialIndex surface_material, Vec3& history, Vec3& f, Vec3& tq, double& capacity) const {
+  contact::ContactPoint c;
+  c.normal = normal;
+  c.overlap_m = overlap;
+  c.reduced_radius_m = reduced_radius;
+  c.effective_mass_kg = p.mass[i];
+  c.lever_i_m = p.radius[i] - overlap;
+  c.lever_j_m = 0.0;
+  c.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
+  c.velocity_j = surface_velocity;
+  c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
+  c.omega_j.setZero();
+  const PairProperties& pp = s.m_pair_table(p.material[i], surface_material);
+  const auto res = contact::evaluateContact(pp, contact::lawOf<kPaper>(configured), c, dt, history);
+  f += res.force_i;
+  tq += res.torque_i;
+  const double cap = pp.rolling_friction * res.rolling_normal_force_N * reduced_radius;
+  capacity += cap;
+  return cap;
+}
+
+// Particle i against every wall, added to its sums.
+template <bool kPaper>
+__attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::addWalls(std::size_t i, Vec3& f, Vec3& tq,
+                                                                                 double& capacity,
+                                                                                 OverlapViolation& bad) {
+  const double ri = p.radius[i];
+  const Vec3 xi(p.x[i], p.y[i], p.z[i]);
+  const std::uint32_t touched_before = s.m_wall_contacts[i];
+  std::uint32_t wall_contacts = 0;
+  for (std::uint32_t mask = s.m_wall_candidates[i] | moved_walls | (touched_before & all_walls); mask != 0;
+       mask &= mask - 1) {
+    const std::size_t w = static_cast<std::size_t>(__builtin_ctz(mask));
+    const Wall& wall = s.m_walls[w];
+    const double overlap = ri - (xi - wall.point_m).dot(wall.normal);
+    if (overlap <= 0.0) {
+      // The history can only be non-zero if the particle touched this wall last time.
+      if (touched_before >> w & 1u) {
+        s.m_wall_rolling_capacity[i * nw + w] = 0.0;
+        if (update_history) s.m_wall_history[i * nw + w].setZero();
+        else wall_contacts |= 1u << w;  // bit kept: the history is still to clear
+      }
+      continue;
+    }
+    Vec3& wh = s.m_wall_history[i * nw + w];
+    wall_contacts |= 1u << w;
+    if (overlap > frac * ri) bad.record(static_cast<ParticleIndex>(i), n + w, overlap, ri);
+    Vec3 h = wh;
+    s.m_wall_rolling_capacity[i * nw + w] =
+        surfaceLaw(i, wall.normal, overlap, ri, wall.velocity_m_per_s, wall.material, h, f, tq, capacity);
+    if (update_history) wh = h;
+  }
+  s.m_wall_contacts[i] = wall_contacts;
+}
+
+// The frame's parts that particle i overlaps, deepest first: those listed near it at the build
+// (struts, then nodes), as the grid gives them, then the plates.
+template <bool kPaper>
+std::size_t Simulation::ForcePass<kPaper>::frameTouches(std::size_t i, FrameCandidate (&found)[16]) const {
+  const frame::Frame& fr = *s.m_frame;
+  const Vec3 c(p.x[i], p.y[i], p.z[i]);
+  const double ri = p.radius[i];
+  std::size_t count = 0;
+  const auto strut_count = static_cast<std::uint32_t>(fr.struts.size());
+  for (std::uint32_t q = s.m_frame_near_start[i], e = s.m_frame_near_start[i + 1]; q < e; ++q) {
+    const std::uint32_t k = s.m_frame_near[q];
+    const bool nodes = contact::lawOf<kPaper>(configured).frame_nodes;
+    if (k >= strut_count && !nodes) continue;
+    // Without node spheres nothing else closes a strut's ends.
+    auto t = k >= strut_count ? frame::touchNode(fr.nodes[k - strut_count], c, ri)
+             : nodes          ? frame::touchStrut(fr.struts[k], c, ri)
+                              : frame::touchClosedStrut(fr.struts[k], c, ri);
+    if (t && count < 16) found[count++] = {k, *t};
+  }
+  const auto node_count = static_cast<std::uint32_t>(fr.nodes.size());
+  for (std::uint32_t k = 0; k < fr.plates.size(); ++k)
+    if (auto t = frame::touchPlate(fr.plates[k], c, ri); t && count < 16) found[count++] = {strut_count + node_count + k, *t};
+  std::sort(found, found + count, [](const FrameCandidate& a, const FrameCandidate& b) {
+    return a.touch.overlap_m != b.touch.overlap_m ? a.touch.overlap_m > b.touch.overlap_m : a.part < b.part;
+  });
+  return count;
+}
+
+// Particle i against the frame: every strut surface and node it overlaps (FrameContact.hpp),
+// with the law of walls (infinite mass, no spin) and the Hertz radius of the touch.
+//  - Where struts meet, a sphere can overlap a strut and a node (or two struts) at nearly the
+//    same point: touches whose normals lie within 30 degrees of a deeper one are the same
+//    contact and are dropped, so a joint is as stiff as a plain strut.
+//  - A touch keeps the history of the particle's previous touch of the same part or, failing
+//    that, of a previous touch within 30 degrees of it: sliding from a strut over a node onto the
+//    next strut keeps its tangential spring.
+// Not inlined (it is large): called only with a frame, since the call alone would cost ~25
+// instructions per particle and step without one.
+template <bool kPaper>
+void Simulation::ForcePass<kPaper>::addFrame(std::size_t i, Vec3& f, Vec3& tq, double& capacity, OverlapViolation& bad) {
+  FrameCandidate found[16];
+  const std::size_t count = frameTouches(i, found);
+  // Most particles touch no part now and touched none before: nothing to do or to store.
+  if (count == 0 && s.m_frame_slots[i][0].part == kNoFramePart) return;
+  const double ri = p.radius[i];
+  const FrameSlots before = s.m_frame_slots[i];
+  FrameSlots after{};
+  bool inherited[kMaxFrameContacts] = {};
+  std::size_t accepted = 0;
+  for (std::size_t q = 0; q < count && accepted < kMaxFrameContacts; ++q) {
+    const frame::FrameTouch& t = found[q].touch;
+    bool same = false;
+    for (std::size_t a = 0; a < accepted && !same; ++a) same = t.normal.dot(after[a].normal) > same_contact_cos;
+    if (same) continue;
+    // History: the same part's, else the closest previous touch within 30 degrees.
+    Vec3 h = Vec3::Zero();
+    int from = -1;
+    for (std::size_t b = 0; b < kMaxFrameContacts; ++b)
+      if (before[b].part == found[q].part) from = static_cast<int>(b);
+    if (from < 0) {
+      double best = same_contact_cos;
+      for (std::size_t b = 0; b < kMaxFrameContacts; ++b)
+        if (before[b].part != kNoFramePart && !inherited[b] && before[b].normal.dot(t.normal) > best) {
+          best = before[b].normal.dot(t.normal);
+          from = static_cast<int>(b);
+        }
+    }
+    if (from >= 0) {
+      h = before[static_cast<std::size_t>(from)].history;
+      inherited[from] = true;
+    }
+    if (t.overlap_m > frac * ri) bad.record(static_cast<ParticleIndex>(i), n + nw + found[q].part, t.overlap_m, ri);
+    const Vec3 h_before = h;
+    FrameContactSlot& slot = after[accepted++];
+    const bool sphere_radius =
+        contact::lawOf<kPaper>(configured).frame_contact_radius == contact::ModelSwitches::FrameContactRadius::Sphere;
+    const double radius = sphere_radius ? ri : t.reduced_radius_m;
+    slot.rolling_capacity = surfaceLaw(i, t.normal, t.overlap_m, radius, Vec3::Zero(), s.m_frame_material, h, f, tq, capacity);
+    slot.part = found[q].part;
+    slot.normal = t.normal;
+    slot.history = update_history ? h : h_before;
+  }
+  s.m_frame_slots[i] = after;
+}
+
+// Phase 0: the crossing pairs of chunk t, into their buffer (the owner of each row adds them).
+template <bool kPaper>
+void Simulation::ForcePass<kPaper>::crossingPairs(int t) {
+  OverlapViolation& bad = violation[static_cast<std::size_t>(t)];
+  PairOutcome out;
+  double d[3];
+  for (std::size_t c = s.m_cross_start[static_cast<std::size_t>(t)]; c < s.m_cross_start[static_cast<std::size_t>(t) + 1]; ++c) {
+    const PairIndex k = s.m_cross_pair[c];
+    const std::size_t i = s.m_pair_row[k];
+    const ParticleIndex j = nbr[k];
+    const double d2 = separation(i, j, d);
+    const double sum_r = p.radius[i] + p.radius[j];
+    CrossResult& r = s.m_cross_result[c];
+    r.contact = d2 < sum_r * sum_r;
+    if (!r.contact) {
+      if (s.m_pair_contact[k] == Touched::Yes) separate(k);
+      continue;
+    }
+    pairLaw(i, k, j, d, d2, bad, out);
+    r.force_i = out.force_i;
+    r.torque_i = out.torque_i;
+    r.torque_j = out.torque_j;
+    r.capacity = out.capacity;
+  }
+}
+
+// Phase 1 for chunk [b, e), a block of rows at a time: (1) the touching pairs of the block are
+// listed without a branch (touching or not is unpredictable from one pair to the next, and a
+// mispredicted branch also stops the square roots of consecutive pairs from overlapping in the
+// pipeline); (2) their laws run in pair order, both sides added to the particles' sums as they
+// go; (3) the rows are closed: crossing pairs, walls, the closing half kick. The sums see the
+// same additions in the same order as a single thread going row by row.
+template <bool kPaper>
+void Simulation::ForcePass<kPaper>::ownRows(std::size_t b, std::size_t e, int t) {
+  OverlapViolation& bad = violation[static_cast<std::size_t>(t)];
+  for (std::size_t q = s.m_incoming_start[static_cast<std::size_t>(t)]; q < s.m_incoming_start[static_cast<std::size_t>(t) + 1]; ++q) {
+    const std::uint32_t c = s.m_incoming[q];
+    const CrossResult& r = s.m_cross_result[c];
+    if (!r.contact) continue;
+    Accumulator& a = s.m_acc[nbr[s.m_cross_pair[c]]];
+    a.force -= r.force_i;
+    a.torque += r.torque_j;
+    a.capacity += r.capacity;
+  }
+  PairIndex* const touching = s.m_touching[static_cast<std::size_t>(t)].data();
+  std::size_t touching_count = 0;
+  std::size_t cross = s.m_cross_start[static_cast<std::size_t>(t)];
+  for (std::size_t i0 = b; i0 < e;) {
+    std::size_t i1 = i0 + 1;
+    while (i1 < e && row[i1 + 1] - row[i0] <= kBlockPairs) ++i1;
+    touching_count = blockPairs(i0, i1, e, touching, touching_count, bad);
+    for (std::size_t i = i0; i < i1; ++i) closeRow(i, e, cross, t, bad);
+    i0 = i1;
+  }
+  s.m_touching_count[static_cast<std::size_t>(t)] = touching_count;
+}
+
+// Steps (1) and (2) of phase 1 for rows [i0, i1): lists their touching pairs after the `count`
+// already in `touching` and runs their laws; returns the new count.
+template <bool kPaper>
+__attribute__((always_inline)) inline std::size_t Simulation::ForcePass<kPaper>::blockPairs(
+    std::size_t i0, std::size_t i1, std::size_t e, PairIndex* touching, std::size_t count, OverlapViolation& bad) {
+  PairOutcome out;
+  double d[3];
+  const std::size_t block_first = count;
+  for (PairIndex k = row[i0]; k < row[i1]; ++k) {
+    const ParticleIndex j = nbr[k];
+    const double d2 = separation(s.m_pair_row[k], j, d);
+    const double sum_r = p.radius[s.m_pair_row[k]] + p.radius[j];
+    const bool in_chunk = j < e;  // crossing pairs belong to phase 0
+    const bool touches = d2 < sum_r * sum_r;
+    if (!touches && in_chunk && s.m_pair_contact[k] == Touched::Yes) separate(k);  // rare
+    touching[count] = k;
+    count += touches & in_chunk;
+  }
+  for (std::size_t q = block_first; q < count; ++q) {
+    const PairIndex k = touching[q];
+    const std::size_t i = s.m_pair_row[k];
+    const ParticleIndex j = nbr[k];
+    const double d2 = separation(i, j, d);
+    pairLaw(i, k, j, d, d2, bad, out);
+    Accumulator& ai = s.m_acc[i];
+    ai.force += out.force_i;
+    ai.torque += out.torque_i;
+    ai.capacity += out.capacity;
+    Accumulator& aj = s.m_acc[j];
+    aj.force -= out.force_i;
+    aj.torque += out.torque_j;
+    aj.capacity += out.capacity;
+  }
+  return count;
+}
+
+// Step (3) of phase 1 for row i: its crossing pairs (`cross` walks the chunk's), walls and frame,
+// then its force and torque stored and, unless a rolling torque is still to come, its closing
+// half kick.
+template <bool kPaper>
+__attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::closeRow(std::size_t i, std::size_t e,
+                                                                                 std::size_t& cross, int t,
+                                                                                 OverlapViolation& bad) {
+  Vec3 f = s.m_acc[i].force, tq = s.m_acc[i].torque;
+  double capacity = s.m_acc[i].capacity;  // summed rolling capacity mu_r |F_N| R of i's contacts
+  s.m_acc[i] = Accumulator{};  // zero for the next evaluation, while the line is in cache
+  // The crossing pairs close the row (rows are sorted by j).
+  for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k, ++cross) {
+    const CrossResult& r = s.m_cross_result[cross];
+    if (!r.contact) continue;
+    f += r.force_i;
+    tq += r.torque_i;
+    capacity += r.capacity;
+  }
+  addWalls(i, f, tq, capacity, bad);
+  if (has_frame) addFrame(i, f, tq, capacity, bad);
+  p.fx[i] = f.x(); p.fy[i] = f.y(); p.fz[i] = f.z();
+  p.tx[i] = tq.x(); p.ty[i] = tq.y(); p.tz[i] = tq.z();
+  if (rolling) {
+    // The rolling sweep reads these only for particles with a rolling contact.
+    s.m_inv_rolling_capacity[i] = capacity > 0.0 ? 1.0 / capacity : 0.0;
+    if (capacity > 0.0) {
+      RollingState& rs = s.m_rolling_state[i];
+      rs.inv_inertia = p.inv_inertia[i];
+      rs.predicted_omega = Vec3(p.wx[i], p.wy[i], p.wz[i]) + (dt * rs.inv_inertia) * tq;
+    } else if (close_step) {  // no rolling torque will come
+      s.closeStep(i, t);
+    }
+  } else if (close_step) {
+    s.closeStep(i, t);
+  }
+}
+
+// The spin a rolling torque opposes: with the guard the predicted one (RollingCdt.hpp), without
+// it the present one (LIGGGHTS); less its twist about the normal unless twisting is resisted.
+template <bool kPaper>
+__attribute__((always_inline)) inline Vec3 Simulation::ForcePass<kPaper>::rolledPart(const Vec3& w,
+                                                                                   const Vec3& normal) const {
+  return twists() ? w : Vec3(w - w.dot(normal) * normal);
 }
 
 template <bool kPaper>
-void Simulation::computeForcesUnder(bool update_history, bool close_step) {
-  auto& p = m_particles;
-  const std::size_t n = p.size();
-  const double dt = m_config.dt_s;
-  // Read inside the loops' bodies through lawOf<kPaper>, so that the paper's law tests no switch.
-  const auto& configured = m_config.model;
-  const double frac = m_config.max_overlap_fraction;
-  const Box& box = m_config.box;
-  const bool per[3] = {box.periodic(0), box.periodic(1), box.periodic(2)};
-  const double len[3] = {box.length(0), box.length(1), box.length(2)};
-  const auto& row = m_list.rowStart();
-  const auto& nbr = m_list.neighbours();
-  auto& hist = m_list.history();
-  const std::size_t nw = m_walls.size();
-  const bool rolling = m_any_rolling_friction;
-  const int threads = m_pool.threads();
-  std::vector<OverlapViolation> violation(static_cast<std::size_t>(threads));
-  m_nonfinite.assign(static_cast<std::size_t>(threads), n);
-  const std::uint32_t all_walls = nw == 32 ? ~0u : (1u << nw) - 1u;
-  std::uint32_t moved_walls = 0;  // walls away from where they were at the list's build
-  for (std::size_t w = 0; w < nw; ++w)
-    if (m_walls[w].point_m != m_wall_ref_points[w]) moved_walls |= 1u << w;
+Vec3 Simulation::ForcePass<kPaper>::pairNormal(std::size_t i, ParticleIndex j) const {
+  Vec3 d(p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
+  for (int a = 0; a < 3; ++a)
+    if (per[a]) d[a] = minimumImage(d[a], len[a]);
+  return d.normalized();
+}
 
-  // Pair k = (i, j) stops touching: its history can only be non-zero if it touched at the last
-  // evaluation.
-  auto separate = [&](PairIndex k) __attribute__((always_inline)) {
-    m_pair_rolling_capacity[k] = 0.0;
-    if (update_history) {
-      hist[k].setZero();
-      m_pair_contact[k] = Touched::No;
-    }  // else the flag is kept: the history is still to clear
-  };
-  // x_i - x_j (minimum image) and its square.
-  auto separation = [&](std::size_t i, ParticleIndex j, double d[3]) __attribute__((always_inline)) {
-    d[0] = p.x[i] - p.x[j];
-    d[1] = p.y[i] - p.y[j];
-    d[2] = p.z[i] - p.z[j];
-    for (int a = 0; a < 3; ++a)
-      if (per[a]) d[a] = minimumImage(d[a], len[a]);
-    return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-  };
-  // The normal and tangential laws of a touching pair k = (i, j), at squared distance d2 < (r_i +
-  // r_j)^2; updates its history and flags. Every phase evaluates a pair through this one
-  // function, so its result does not depend on which phase did.
-  auto pairLaw = [&](std::size_t i, PairIndex k, ParticleIndex j, const double d[3], double d2,
-                     OverlapViolation& bad, PairOutcome& out) __attribute__((always_inline)) {
-    const double ri = p.radius[i], rj = p.radius[j];
-    const double sum_r = ri + rj;
-    const double dist = std::sqrt(d2);
-    const double overlap = sum_r - dist;
-    if (overlap > frac * std::min(ri, rj)) bad.record(static_cast<ParticleIndex>(i), j, overlap, std::min(ri, rj));
-    const double inv_dist = 1.0 / dist;
-    const double mi = p.mass[i], mj = p.mass[j];
-    contact::ContactPoint c;
-    c.normal = Vec3(d[0] * inv_dist, d[1] * inv_dist, d[2] * inv_dist);
-    c.overlap_m = overlap;
-    c.reduced_radius_m = ri * rj / sum_r;
-    c.effective_mass_kg = mi * mj / (mi + mj);
-    c.lever_i_m = ri - 0.5 * overlap;
-    c.lever_j_m = rj - 0.5 * overlap;
-    c.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
-    c.velocity_j = Vec3(p.vx[j], p.vy[j], p.vz[j]);
-    c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
-    c.omega_j = Vec3(p.wx[j], p.wy[j], p.wz[j]);
-    Vec3 h = hist[k];
-    const PairProperties& pp = m_pair_table(p.material[i], p.material[j]);
-    const auto res = contact::evaluateContact(pp, contact::lawOf<kPaper>(configured), c, dt, h);
-    if (update_history) hist[k] = h;
-    out.force_i = res.force_i;
-    out.torque_i = res.torque_i;
-    out.torque_j = res.torque_j;
-    out.capacity = pp.rolling_friction * res.rolling_normal_force_N * c.reduced_radius_m;
-    m_pair_rolling_capacity[k] = out.capacity;
-    m_pair_contact[k] = Touched::Yes;
-  };
+// The rolling torque of pair (i, j) of capacity cap: its share of the stopping torque.
+template <bool kPaper>
+__attribute__((always_inline)) inline Vec3 Simulation::ForcePass<kPaper>::pairTorque(double cap, std::size_t i,
+                                                                                   ParticleIndex j) const {
+  const RollingState& si = s.m_rolling_state[i];
+  const RollingState& sj = s.m_rolling_state[j];
+  Vec3 w = guarded() ? Vec3(si.predicted_omega - sj.predicted_omega) : Vec3(spin(i) - spin(j));
+  if (!twists()) w = rolledPart(w, pairNormal(i, j));
+  if (!guarded()) return contact::rollingTorqueCdt(cap, w, contact::kNoGuard);
+  const double share = cap * std::min(s.m_inv_rolling_capacity[i], s.m_inv_rolling_capacity[j]);
+  const double stop_gain = share / ((si.inv_inertia + sj.inv_inertia) * dt);
+  return contact::rollingTorqueCdt(cap, w, stop_gain);
+}
 
-  // The law of particle i against a fixed surface (a wall, a part of the frame): infinite mass,
-  // no spin, moving at surface_velocity. Adds the force, torque and rolling capacity to i's sums
-  // and returns that capacity, mu_r |F_N| R.
-  auto surfaceLaw = [&](std::size_t i, const Vec3& normal, double overlap, double reduced_radius,
-                        const Vec3& surface_velocity, MaterialIndex surface_material, Vec3& history,
-                        Vec3& f, Vec3& tq, double& capacity) __attribute__((always_inline)) {
-    contact::ContactPoint c;
-    c.normal = normal;
-    c.overlap_m = overlap;
-    c.reduced_radius_m = reduced_radius;
-    c.effective_mass_kg = p.mass[i];
-    c.lever_i_m = p.radius[i] - overlap;
-    c.lever_j_m = 0.0;
-    c.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
-    c.velocity_j = surface_velocity;
-    c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
-    c.omega_j.setZero();
-    const PairProperties& pp = m_pair_table(p.material[i], surface_material);
-    const auto res = contact::evaluateContact(pp, contact::lawOf<kPaper>(configured), c, dt, history);
-    f += res.force_i;
-    tq += res.torque_i;
-    const double cap = pp.rolling_friction * res.rolling_normal_force_N * reduced_radius;
-    capacity += cap;
-    return cap;
-  };
+// A fixed surface's rolling torque on i: its share of the stopping torque, from i's spin alone.
+template <bool kPaper>
+__attribute__((always_inline)) inline Vec3 Simulation::ForcePass<kPaper>::surfaceTorque(double cap, const Vec3& normal,
+                                                                                      std::size_t i,
+                                                                                      double inv_capacity) const {
+  const RollingState& si = s.m_rolling_state[i];
+  const Vec3 w = rolledPart(guarded() ? si.predicted_omega : spin(i), normal);
+  return contact::rollingTorqueCdt(cap, w, guarded() ? cap * inv_capacity / (si.inv_inertia * dt) : contact::kNoGuard);
+}
 
-  // Particle i against every wall, added to its sums.
-  auto addWalls = [&](std::size_t i, Vec3& f, Vec3& tq, double& capacity, OverlapViolation& bad)
-                      __attribute__((always_inline)) {
-    const double ri = p.radius[i];
-    const Vec3 xi(p.x[i], p.y[i], p.z[i]);
-    const std::uint32_t touched_before = m_wall_contacts[i];
-    std::uint32_t wall_contacts = 0;
-    for (std::uint32_t mask = m_wall_candidates[i] | moved_walls | (touched_before & all_walls);
-         mask != 0; mask &= mask - 1) {
+// The rolling sweep's phase 0: the crossing pairs of chunk t, into their buffer.
+template <bool kPaper>
+void Simulation::ForcePass<kPaper>::rollingCrossings(int t) {
+  for (std::size_t c = s.m_cross_start[static_cast<std::size_t>(t)]; c < s.m_cross_start[static_cast<std::size_t>(t) + 1]; ++c) {
+    const PairIndex k = s.m_cross_pair[c];
+    const double cap = s.m_pair_rolling_capacity[k];
+    if (cap > 0.0) s.m_cross_rolling[c] = pairTorque(cap, s.m_pair_row[k], nbr[k]);
+  }
+}
+
+// The rolling sweep's phase 1 for chunk [b, e): the touching pairs of phase 1 in pair order,
+// then each row closed (its crossing pairs, walls and frame, the closing half kick).
+template <bool kPaper>
+void Simulation::ForcePass<kPaper>::rollingRows(std::size_t b, std::size_t e, int t) {
+  for (std::size_t q = s.m_incoming_start[static_cast<std::size_t>(t)]; q < s.m_incoming_start[static_cast<std::size_t>(t) + 1]; ++q) {
+    const std::uint32_t c = s.m_incoming[q];
+    const PairIndex k = s.m_cross_pair[c];
+    if (s.m_pair_rolling_capacity[k] > 0.0) s.m_rolling_acc[nbr[k]] -= s.m_cross_rolling[c];
+  }
+  const PairIndex* const touching = s.m_touching[static_cast<std::size_t>(t)].data();
+  const std::size_t touching_count = s.m_touching_count[static_cast<std::size_t>(t)];
+  for (std::size_t q = 0; q < touching_count; ++q) {
+    const PairIndex k = touching[q];
+    const double cap = s.m_pair_rolling_capacity[k];
+    if (cap == 0.0) continue;  // mu_r = 0, or F_N = 0
+    const std::size_t i = s.m_pair_row[k];
+    const ParticleIndex j = nbr[k];
+    const Vec3 mk = pairTorque(cap, i, j);
+    s.m_rolling_acc[i] += mk;
+    s.m_rolling_acc[j] -= mk;
+  }
+  std::size_t cross = s.m_cross_start[static_cast<std::size_t>(t)];
+  for (std::size_t i = b; i < e; ++i) {
+    const double inv_capacity = s.m_inv_rolling_capacity[i];
+    if (inv_capacity == 0.0) {  // no contact with rolling friction: closed in phase 1
+      for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k) ++cross;
+      continue;
+    }
+    Vec3 m = s.m_rolling_acc[i];
+    s.m_rolling_acc[i].setZero();  // zero for the next sweep
+    for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k, ++cross)
+      if (s.m_pair_rolling_capacity[s.m_cross_pair[cross]] > 0.0) m += s.m_cross_rolling[cross];
+    for (std::uint32_t mask = s.m_wall_contacts[i]; mask != 0; mask &= mask - 1) {
       const std::size_t w = static_cast<std::size_t>(__builtin_ctz(mask));
-      const Wall& wall = m_walls[w];
-      const double overlap = ri - (xi - wall.point_m).dot(wall.normal);
-      if (overlap <= 0.0) {
-        // The history can only be non-zero if the particle touched this wall last time.
-        if (touched_before >> w & 1u) {
-          m_wall_rolling_capacity[i * nw + w] = 0.0;
-          if (update_history) m_wall_history[i * nw + w].setZero();
-          else wall_contacts |= 1u << w;  // bit kept: the history is still to clear
-        }
-        continue;
-      }
-      Vec3& wh = m_wall_history[i * nw + w];
-      wall_contacts |= 1u << w;
-      if (overlap > frac * ri) bad.record(static_cast<ParticleIndex>(i), n + w, overlap, ri);
-      Vec3 h = wh;
-      m_wall_rolling_capacity[i * nw + w] = surfaceLaw(i, wall.normal, overlap, ri, wall.velocity_m_per_s,
-                                                       wall.material, h, f, tq, capacity);
-      if (update_history) wh = h;
+      const double cap = s.m_wall_rolling_capacity[i * nw + w];
+      if (cap != 0.0) m += surfaceTorque(cap, s.m_walls[w].normal, i, inv_capacity);
     }
-    m_wall_contacts[i] = wall_contacts;
-  };
+    if (has_frame)
+      for (const FrameContactSlot& slot : s.m_frame_slots[i])
+        if (slot.part != kNoFramePart && slot.rolling_capacity != 0.0)
+          m += surfaceTorque(slot.rolling_capacity, slot.normal, i, inv_capacity);
+    p.tx[i] += m.x(); p.ty[i] += m.y(); p.tz[i] += m.z();
+    if (close_step) s.closeStep(i, t);
+  }
+}
 
-  // Particle i against the frame: every strut surface and node it overlaps (FrameContact.hpp),
-  // with the law of walls (infinite mass, no spin) and the Hertz radius of the touch.
-  //  - Where struts meet, a sphere can overlap a strut and a node (or two struts) at nearly the
-  //    same point: touches whose normals lie within 30 degrees of a deeper one are the same
-  //    contact and are dropped, so a joint is as stiff as a plain strut.
-  //  - A touch keeps the history of the particle's previous touch of the same part or, failing
-  //    that, of a previous touch within 30 degrees of it: sliding from a strut over a node onto
-  //    the next strut keeps its tangential spring.
-  const double kSameContactCos = std::cos(30.0 * kPi / 180.0);
-  const bool has_frame = m_frame != nullptr;
-  // Called only with a frame: the call itself (this lambda is not inlined, it is large) would
-  // cost ~25 instructions per particle and step without one.
-  auto addFrame = [&](std::size_t i, Vec3& f, Vec3& tq, double& capacity, OverlapViolation& bad) {
-    const frame::Frame& fr = *m_frame;
-    const Vec3 c(p.x[i], p.y[i], p.z[i]);
-    const double ri = p.radius[i];
-    struct Candidate {
-      std::uint32_t part;
-      frame::FrameTouch touch;
-    };
-    Candidate found[16];
-    std::size_t count = 0;
-    // The parts listed near i at the build (struts, then nodes), as the grid gives them.
-    const auto strut_count = static_cast<std::uint32_t>(fr.struts.size());
-    for (std::uint32_t q = m_frame_near_start[i], e = m_frame_near_start[i + 1]; q < e; ++q) {
-      const std::uint32_t k = m_frame_near[q];
-      const bool nodes = contact::lawOf<kPaper>(configured).frame_nodes;
-      if (k >= strut_count && !nodes) continue;
-      // Without node spheres nothing else closes a strut's ends.
-      auto t = k >= strut_count ? frame::touchNode(fr.nodes[k - strut_count], c, ri)
-               : nodes          ? frame::touchStrut(fr.struts[k], c, ri)
-                                : frame::touchClosedStrut(fr.struts[k], c, ri);
-      if (t && count < 16) found[count++] = {k, *t};
-    }
-    const auto node_count = static_cast<std::uint32_t>(fr.nodes.size());
-    for (std::uint32_t k = 0; k < fr.plates.size(); ++k)
-      if (auto t = frame::touchPlate(fr.plates[k], c, ri); t && count < 16) found[count++] = {strut_count + node_count + k, *t};
-    // Most particles touch no part now and touched none before: nothing to do or to store.
-    if (count == 0 && m_frame_slots[i][0].part == kNoFramePart) return;
-    std::sort(found, found + count, [](const Candidate& a, const Candidate& b) {
-      return a.touch.overlap_m != b.touch.overlap_m ? a.touch.overlap_m > b.touch.overlap_m : a.part < b.part;
-    });
-    const FrameSlots before = m_frame_slots[i];
-    FrameSlots after{};
-    bool inherited[kMaxFrameContacts] = {};
-    std::size_t accepted = 0;
-    for (std::size_t q = 0; q < count && accepted < kMaxFrameContacts; ++q) {
-      const frame::FrameTouch& t = found[q].touch;
-      bool same = false;
-      for (std::size_t a = 0; a < accepted && !same; ++a) same = t.normal.dot(after[a].normal) > kSameContactCos;
-      if (same) continue;
-      // History: the same part's, else the closest previous touch within 30 degrees.
-      Vec3 h = Vec3::Zero();
-      int from = -1;
-      for (std::size_t b = 0; b < kMaxFrameContacts; ++b)
-        if (before[b].part == found[q].part) from = static_cast<int>(b);
-      if (from < 0) {
-        double best = kSameContactCos;
-        for (std::size_t b = 0; b < kMaxFrameContacts; ++b)
-          if (before[b].part != kNoFramePart && !inherited[b] && before[b].normal.dot(t.normal) > best) {
-            best = before[b].normal.dot(t.normal);
-            from = static_cast<int>(b);
-          }
-      }
-      if (from >= 0) {
-        h = before[static_cast<std::size_t>(from)].history;
-        inherited[from] = true;
-      }
-      if (t.overlap_m > frac * ri) bad.record(static_cast<ParticleIndex>(i), n + nw + found[q].part, t.overlap_m, ri);
-      const Vec3 h_before = h;
-      FrameContactSlot& slot = after[accepted++];
-      const bool sphere_radius =
-          contact::lawOf<kPaper>(configured).frame_contact_radius == contact::ModelSwitches::FrameContactRadius::Sphere;
-      const double radius = sphere_radius ? ri : t.reduced_radius_m;
-      slot.rolling_capacity = surfaceLaw(i, t.normal, t.overlap_m, radius, Vec3::Zero(),
-                                         m_frame_material, h, f, tq, capacity);
-      slot.part = found[q].part;
-      slot.normal = t.normal;
-      slot.history = update_history ? h : h_before;
-    }
-    m_frame_slots[i] = after;
-  };
+template <bool kPaper>
+void Simulation::ForcePass<kPaper>::run() {
+  if (s.m_pool.threads() > 1) s.m_pool.parallelFor(n, [this](std::size_t, std::size_t, int t) { crossingPairs(t); });
+  s.m_pool.parallelFor(n, [this](std::size_t b, std::size_t e, int t) { ownRows(b, e, t); });
+  if (rolling) {
+    if (s.m_pool.threads() > 1) s.m_pool.parallelFor(n, [this](std::size_t, std::size_t, int t) { rollingCrossings(t); });
+    s.m_pool.parallelFor(n, [this](std::size_t b, std::size_t e, int t) { rollingRows(b, e, t); });
+  }
+  reportViolations();
+  for (std::size_t b : s.m_nonfinite)
+    if (b != n) s.reportNonFinite(b);
+}
 
-  // Phase 0: the crossing pairs, by the owner of their row.
-  if (threads > 1)
-    m_pool.parallelFor(n, [&](std::size_t, std::size_t, int t) {
-      OverlapViolation& bad = violation[static_cast<std::size_t>(t)];
-      PairOutcome out;
-      double d[3];
-      for (std::size_t c = m_cross_start[static_cast<std::size_t>(t)]; c < m_cross_start[static_cast<std::size_t>(t) + 1]; ++c) {
-        const PairIndex k = m_cross_pair[c];
-        const std::size_t i = m_pair_row[k];
-        const ParticleIndex j = nbr[k];
-        const double d2 = separation(i, j, d);
-        const double sum_r = p.radius[i] + p.radius[j];
-        CrossResult& r = m_cross_result[c];
-        r.contact = d2 < sum_r * sum_r;
-        if (!r.contact) {
-          if (m_pair_contact[k] == Touched::Yes) separate(k);
-          continue;
-        }
-        pairLaw(i, k, j, d, d2, bad, out);
-        r.force_i = out.force_i;
-        r.torque_i = out.torque_i;
-        r.torque_j = out.torque_j;
-        r.capacity = out.capacity;
-      }
-    });
-
-  // Phase 1, a block of rows at a time: (1) the touching pairs of the block are listed without a
-  // branch (touching or not is unpredictable from one pair to the next, and a mispredicted branch
-  // also stops the square roots of consecutive pairs from overlapping in the pipeline); (2) their
-  // laws run in pair order, both sides added to the particles' sums as they go; (3) the rows are
-  // closed: crossing pairs, walls, the closing half kick. The sums see the same additions in the
-  // same order as a single thread going row by row.
-  m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int t) {
-    OverlapViolation& bad = violation[static_cast<std::size_t>(t)];
-    for (std::size_t q = m_incoming_start[static_cast<std::size_t>(t)]; q < m_incoming_start[static_cast<std::size_t>(t) + 1]; ++q) {
-      const std::uint32_t c = m_incoming[q];
-      const CrossResult& r = m_cross_result[c];
-      if (!r.contact) continue;
-      Accumulator& a = m_acc[nbr[m_cross_pair[c]]];
-      a.force -= r.force_i;
-      a.torque += r.torque_j;
-      a.capacity += r.capacity;
-    }
-    PairIndex* const touching = m_touching[static_cast<std::size_t>(t)].data();
-    std::size_t touching_count = 0;
-    std::size_t cross = m_cross_start[static_cast<std::size_t>(t)];
-    PairOutcome out;
-    double d[3];
-    for (std::size_t i0 = b; i0 < e;) {
-      std::size_t i1 = i0 + 1;
-      while (i1 < e && row[i1 + 1] - row[i0] <= kBlockPairs) ++i1;
-      const std::size_t block_first = touching_count;
-      for (PairIndex k = row[i0]; k < row[i1]; ++k) {
-        const ParticleIndex j = nbr[k];
-        const double d2 = separation(m_pair_row[k], j, d);
-        const double sum_r = p.radius[m_pair_row[k]] + p.radius[j];
-        const bool in_chunk = j < e;  // crossing pairs belong to phase 0
-        const bool touches = d2 < sum_r * sum_r;
-        if (!touches && in_chunk && m_pair_contact[k] == Touched::Yes) separate(k);  // rare
-        touching[touching_count] = k;
-        touching_count += touches & in_chunk;
-      }
-      for (std::size_t q = block_first; q < touching_count; ++q) {
-        const PairIndex k = touching[q];
-        const std::size_t i = m_pair_row[k];
-        const ParticleIndex j = nbr[k];
-        const double d2 = separation(i, j, d);
-        pairLaw(i, k, j, d, d2, bad, out);
-        Accumulator& ai = m_acc[i];
-        ai.force += out.force_i;
-        ai.torque += out.torque_i;
-        ai.capacity += out.capacity;
-        Accumulator& aj = m_acc[j];
-        aj.force -= out.force_i;
-        aj.torque += out.torque_j;
-        aj.capacity += out.capacity;
-      }
-      for (std::size_t i = i0; i < i1; ++i) {
-        Vec3 f = m_acc[i].force, tq = m_acc[i].torque;
-        double capacity = m_acc[i].capacity;  // summed rolling capacity mu_r |F_N| R of i's contacts
-        m_acc[i] = Accumulator{};  // zero for the next evaluation, while the line is in cache
-        // The crossing pairs close the row (rows are sorted by j).
-        for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k, ++cross) {
-          const CrossResult& r = m_cross_result[cross];
-          if (!r.contact) continue;
-          f += r.force_i;
-          tq += r.torque_i;
-          capacity += r.capacity;
-        }
-        addWalls(i, f, tq, capacity, bad);
-        if (has_frame) addFrame(i, f, tq, capacity, bad);
-        p.fx[i] = f.x(); p.fy[i] = f.y(); p.fz[i] = f.z();
-        p.tx[i] = tq.x(); p.ty[i] = tq.y(); p.tz[i] = tq.z();
-        if (rolling) {
-          // The rolling sweep reads these only for particles with a rolling contact.
-          m_inv_rolling_capacity[i] = capacity > 0.0 ? 1.0 / capacity : 0.0;
-          if (capacity > 0.0) {
-            RollingState& s = m_rolling_state[i];
-            s.inv_inertia = p.inv_inertia[i];
-            s.predicted_omega = Vec3(p.wx[i], p.wy[i], p.wz[i]) + (dt * s.inv_inertia) * tq;
-          } else if (close_step) {  // no rolling torque will come
-            closeStep(i, t);
-          }
-        } else if (close_step) {
-          closeStep(i, t);
-        }
-      }
-      i0 = i1;
-    }
-    m_touching_count[static_cast<std::size_t>(t)] = touching_count;
-  });
-
-  if (rolling) applyRollingTorques<kPaper>(close_step);
-
+// The first offending contact of all threads' (the smallest key), as a blow-up or a bad
+// initial state.
+template <bool kPaper>
+void Simulation::ForcePass<kPaper>::reportViolations() const {
   const OverlapViolation* worst = nullptr;
   for (const auto& v : violation)
     if (v.found && (!worst || v.i < worst->i || (v.i == worst->i && v.other < worst->other))) worst = &v;
-  if (worst) {
-    std::ostringstream os;
-    // Before the first step nothing has moved: the state was placed so, the time step is innocent.
-    const bool initial = m_step == 0;
-    if (initial) os << "bad initial state: particle id " << p.id[worst->i] << " overlaps ";
-    else os << "blow-up at step " << m_step << " (t = " << m_time_s << " s): particle id " << p.id[worst->i] << " overlaps ";
-    if (worst->other < n) os << "particle id " << p.id[worst->other];
-    else if (worst->other < n + nw) os << "wall '" << m_walls[worst->other - n].name << "'";
-    else if (worst->other - n - nw < m_frame->struts.size()) os << "frame strut " << worst->other - n - nw;
-    else if (worst->other - n - nw - m_frame->struts.size() < m_frame->nodes.size())
-      os << "frame node " << worst->other - n - nw - m_frame->struts.size();
-    else os << "the orifice plate";
-    os << " by " << worst->overlap_m << " m, " << 100.0 * worst->overlap_m / worst->radius_m
-       << "% of its radius (limit " << 100.0 * frac << "%)";
-    if (initial) {
-      os << "; particles were placed overlapping, at one point, or through a wall";
-      throw InitialStateError(os.str());
-    }
-    os << "; likely cause: the time step dt = " << dt << " s is too large for the impact speeds";
-    throw BlowUpError(os.str());
+  if (!worst) return;
+  std::ostringstream os;
+  // Before the first step nothing has moved: the state was placed so, the time step is innocent.
+  const bool initial = s.m_step == 0;
+  if (initial) os << "bad initial state: particle id " << p.id[worst->i] << " overlaps ";
+  else os << "blow-up at step " << s.m_step << " (t = " << s.m_time_s << " s): particle id " << p.id[worst->i] << " overlaps ";
+  const std::size_t other = worst->other;
+  if (other < n) os << "particle id " << p.id[other];
+  else if (other < n + nw) os << "wall '" << s.m_walls[other - n].name << "'";
+  else if (other - n - nw < s.m_frame->struts.size()) os << "frame strut " << other - n - nw;
+  else if (other - n - nw - s.m_frame->struts.size() < s.m_frame->nodes.size())
+    os << "frame node " << other - n - nw - s.m_frame->struts.size();
+  else os << "the orifice plate";
+  os << " by " << worst->overlap_m << " m, " << 100.0 * worst->overlap_m / worst->radius_m << "% of its radius (limit "
+     << 100.0 * frac << "%)";
+  if (initial) {
+    os << "; particles were placed overlapping, at one point, or through a wall";
+    throw InitialStateError(os.str());
   }
-  for (std::size_t b : m_nonfinite)
-    if (b != n) reportNonFinite(b);
+  os << "; likely cause: the time step dt = " << dt << " s is too large for the impact speeds";
+  throw BlowUpError(os.str());
 }
 
-template <bool kPaper>
-void Simulation::applyRollingTorques(bool close_step) {
-  // The rolling torque of every contact from the spins the particles would reach this step under
-  // all their other torques (RollingCdt.hpp), in the same order and chunking as the forces.
-  auto& p = m_particles;
-  const std::size_t n = p.size();
-  const double dt = m_config.dt_s;
-  const auto& row = m_list.rowStart();
-  const auto& nbr = m_list.neighbours();
-  const std::size_t nw = m_walls.size();
-  const auto& state = m_rolling_state;
-
-  // The spin the torque opposes: with the guard the predicted one (RollingCdt.hpp), without it
-  // the present one (LIGGGHTS); less its twist about the normal unless twisting is resisted.
-  // Tested through lawOf<kPaper> where used: constants under the paper's law.
-  const auto& configured = m_config.model;
-  auto guarded = [&] { return contact::lawOf<kPaper>(configured).rolling_guard; };
-  auto twists = [&] { return contact::lawOf<kPaper>(configured).rolling_resists_twist; };
-  const Box& box = m_config.box;
-  auto spin = [&](std::size_t i) { return Vec3(p.wx[i], p.wy[i], p.wz[i]); };
-  auto rolledPart = [&](const Vec3& w, const Vec3& normal) { return twists() ? w : Vec3(w - w.dot(normal) * normal); };
-  auto pairNormal = [&](std::size_t i, ParticleIndex j) {
-    Vec3 d(p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
-    for (int a = 0; a < 3; ++a)
-      if (box.periodic(a)) d[a] = minimumImage(d[a], box.length(a));
-    return d.normalized();
-  };
-  auto pairTorque = [&](double cap, std::size_t i, ParticleIndex j)
-                        __attribute__((always_inline)) {
-    const RollingState& si = state[i];
-    const RollingState& sj = state[j];
-    Vec3 w = guarded() ? Vec3(si.predicted_omega - sj.predicted_omega) : Vec3(spin(i) - spin(j));
-    if (!twists()) w = rolledPart(w, pairNormal(i, j));
-    if (!guarded()) return contact::rollingTorqueCdt(cap, w, contact::kNoGuard);
-    const double share = cap * std::min(m_inv_rolling_capacity[i], m_inv_rolling_capacity[j]);
-    const double stop_gain = share / ((si.inv_inertia + sj.inv_inertia) * dt);
-    return contact::rollingTorqueCdt(cap, w, stop_gain);
-  };
-
-  if (m_pool.threads() > 1)
-    m_pool.parallelFor(n, [&](std::size_t, std::size_t, int t) {
-      for (std::size_t c = m_cross_start[static_cast<std::size_t>(t)]; c < m_cross_start[static_cast<std::size_t>(t) + 1]; ++c) {
-        const PairIndex k = m_cross_pair[c];
-        const double cap = m_pair_rolling_capacity[k];
-        if (cap > 0.0) m_cross_rolling[c] = pairTorque(cap, m_pair_row[k], nbr[k]);
-      }
-    });
-
-  // The touching pairs of phase 1 in pair order, then each row closed.
-  m_pool.parallelFor(n, [&](std::size_t b, std::size_t e, int t) {
-    for (std::size_t q = m_incoming_start[static_cast<std::size_t>(t)]; q < m_incoming_start[static_cast<std::size_t>(t) + 1]; ++q) {
-      const std::uint32_t c = m_incoming[q];
-      const PairIndex k = m_cross_pair[c];
-      if (m_pair_rolling_capacity[k] > 0.0) m_rolling_acc[nbr[k]] -= m_cross_rolling[c];
-    }
-    const PairIndex* const touching = m_touching[static_cast<std::size_t>(t)].data();
-    const std::size_t touching_count = m_touching_count[static_cast<std::size_t>(t)];
-    for (std::size_t q = 0; q < touching_count; ++q) {
-      const PairIndex k = touching[q];
-      const double cap = m_pair_rolling_capacity[k];
-      if (cap == 0.0) continue;  // mu_r = 0, or F_N = 0
-      const std::size_t i = m_pair_row[k];
-      const ParticleIndex j = nbr[k];
-      const Vec3 mk = pairTorque(cap, i, j);
-      m_rolling_acc[i] += mk;
-      m_rolling_acc[j] -= mk;
-    }
-    std::size_t cross = m_cross_start[static_cast<std::size_t>(t)];
-    for (std::size_t i = b; i < e; ++i) {
-      const RollingState& si = state[i];
-      const double inv_capacity = m_inv_rolling_capacity[i];
-      if (inv_capacity == 0.0) {  // no contact with rolling friction: closed in phase 1
-        for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k) ++cross;
-        continue;
-      }
-      // A fixed surface's rolling torque: its share of the stopping torque, from i's spin alone.
-      auto surfaceTorque = [&](double cap, const Vec3& normal) {
-        const Vec3 w = rolledPart(guarded() ? si.predicted_omega : spin(i), normal);
-        return contact::rollingTorqueCdt(cap, w, guarded() ? cap * inv_capacity / (si.inv_inertia * dt) : contact::kNoGuard);
-      };
-      Vec3 m = m_rolling_acc[i];
-      m_rolling_acc[i].setZero();  // zero for the next sweep
-      for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k, ++cross)
-        if (m_pair_rolling_capacity[m_cross_pair[cross]] > 0.0) m += m_cross_rolling[cross];
-      for (std::uint32_t mask = m_wall_contacts[i]; mask != 0; mask &= mask - 1) {
-        const std::size_t w = static_cast<std::size_t>(__builtin_ctz(mask));
-        const double cap = m_wall_rolling_capacity[i * nw + w];
-        if (cap != 0.0) m += surfaceTorque(cap, m_walls[w].normal);
-      }
-      if (m_frame)
-        for (const FrameContactSlot& slot : m_frame_slots[i])
-          if (slot.part != kNoFramePart && slot.rolling_capacity != 0.0) m += surfaceTorque(slot.rolling_capacity, slot.normal);
-      p.tx[i] += m.x(); p.ty[i] += m.y(); p.tz[i] += m.z();
-      if (close_step) closeStep(i, t);
-    }
-  });
+void Simulation::computeForces(bool update_history, bool close_step) {
+  if (m_config.model == contact::kPaperLaw) ForcePass<true>(*this, update_history, close_step).run();
+  else ForcePass<false>(*this, update_history, close_step).run();
 }
 
 }  // namespace poreflow::engine

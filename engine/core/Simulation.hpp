@@ -175,12 +175,11 @@ class Simulation {
   /// All contact forces and torques of the current state (ForceLoop.cpp). With close_step, each
   /// particle's closing half kick (and its NaN check) follows as soon as its force is complete,
   /// which saves a pass over the particles.
-  /// The force loop, compiled once for the paper's law (switches folded) and once for any law.
   void computeForces(bool update_history, bool close_step);
+  /// One evaluation's phases and laws, compiled once for the paper's law (switches folded) and
+  /// once for any law (ForceLoop.cpp).
   template <bool kPaper>
-  void computeForcesUnder(bool update_history, bool close_step);
-  template <bool kPaper>
-  void applyRollingTorques(bool close_step);
+  class ForcePass;
   void closeStep(std::size_t i, int thread);
   void resizeContactArrays();
   /// The crossing pairs of the current list and thread count (ForceLoop.cpp).
