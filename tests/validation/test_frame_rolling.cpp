@@ -142,7 +142,8 @@ TEST(FrameRolling, WithTheSphereRadiusSwitchAStrutRollsLikeAFlatFacet) {
 
 // model.frame_nodes = false: the joints' spheres are no contact surface. A sphere placed on a
 // node beyond the strut's end (where only the node reaches it) rests there, with the node
-// pushing m g; without the node it falls freely, z = z0 - g t^2 / 2 to rounding.
+// pushing m g; without the node it falls freely, z = z0 - g t^2 / 2 to rounding (the disc that
+// then closes the strut's end has the strut's radius, half the node's, and stays out of reach).
 TEST(FrameRolling, WithoutNodeSpheresASphereOnAJointFallsThrough) {
   for (const bool nodes : {true, false}) {
     contact::ModelSwitches model;
