@@ -126,6 +126,12 @@ TEST(FrameContact, ClosedStrutEndsMatchClosedForms) {
   ASSERT_TRUE(in.has_value());
   EXPECT_NEAR(in->overlap_m, kR + 0.01e-3, 1e-15);
   EXPECT_NEAR(in->normal.x(), -1.0, 1e-12);
+  // On the axis the side has no normal (touchStrut gives none), the end's face does.
+  const auto on_axis = touchClosedStrut(s, Vec3(1e-3 - 0.01e-3, 0, 0), kR);
+  ASSERT_TRUE(on_axis.has_value());
+  EXPECT_NEAR(on_axis->overlap_m, kR + 0.01e-3, 1e-15);
+  EXPECT_NEAR(on_axis->normal.x(), 1.0, 1e-12);
+  EXPECT_FALSE(touchClosedStrut(s, Vec3(0.5e-3, 0, 0), kR).has_value());  // mid-strut: none
 }
 
 // A sphere dropped on the axis of an upright strut's top end, with the nodes switched off: the

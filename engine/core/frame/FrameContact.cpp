@@ -62,8 +62,11 @@ std::optional<FrameTouch> touchClosedStrut(const Strut& s, const Vec3& c, double
   if (t > 0.0 && t < length) {
     std::optional<FrameTouch> side = touchStrut(s, c, r);
     const double to_end = std::min(t, length - t);
-    if (side && side->overlap_m - r > to_end)  // deeper below the side than below the end's face
-      return FrameTouch{r + to_end, t < 0.5 * length ? Vec3(-u) : u, r};
+    // Out through the end's face if the centre lies deeper below the side than below the face;
+    // on the axis the side has no normal, but the face has one.
+    const bool out_through_end = side ? side->overlap_m - r > to_end
+                                      : (c - s.a_m - t * u).squaredNorm() == 0.0 && to_end < s.radiusAt(t, length);
+    if (out_through_end) return FrameTouch{r + to_end, t < 0.5 * length ? Vec3(-u) : u, r};
     return side;
   }
   const bool beyond_a = t <= 0.0;
