@@ -574,8 +574,8 @@ __attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::closeR
   }
 }
 
-// The spin a rolling torque opposes: with the guard the predicted one (RollingCdt.hpp), without
-// it the present one (LIGGGHTS); less its twist about the normal unless twisting is resisted.
+// The part of a relative spin that a rolling torque opposes: all of it, or without the twisting
+// resistance (LIGGGHTS) its part in the tangent plane.
 template <bool kPaper>
 __attribute__((always_inline)) inline Vec3 Simulation::ForcePass<kPaper>::rolledPart(const Vec3& w,
                                                                                    const Vec3& normal) const {
@@ -584,13 +584,13 @@ __attribute__((always_inline)) inline Vec3 Simulation::ForcePass<kPaper>::rolled
 
 template <bool kPaper>
 Vec3 Simulation::ForcePass<kPaper>::pairNormal(std::size_t i, ParticleIndex j) const {
-  Vec3 d(p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
-  for (int a = 0; a < 3; ++a)
-    if (per[a]) d[a] = minimumImage(d[a], len[a]);
-  return d.normalized();
+  double d[3];
+  separation(i, j, d);
+  return Vec3(d[0], d[1], d[2]).normalized();
 }
 
-// The rolling torque of pair (i, j) of capacity cap: its share of the stopping torque.
+// The rolling torque of pair (i, j) of capacity cap: its share of the stopping torque, against
+// the predicted relative spin with the guard (RollingCdt.hpp), the present one without it.
 template <bool kPaper>
 __attribute__((always_inline)) inline Vec3 Simulation::ForcePass<kPaper>::pairTorque(double cap, std::size_t i,
                                                                                    ParticleIndex j) const {
