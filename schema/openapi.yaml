@@ -137,7 +137,7 @@ paths:
   /jobs/{id}/series:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
-      summary: the series (exit times and ids, Q(t), KE(t))
+      summary: the series (exit times and ids, for the orifice each exit's v_z and radius, Q(t), KE(t))
       responses: {'200': {description: the series}, '404': {$ref: '#/components/responses/Error'}}
   /jobs/{id}/cancel:
     parameters: [{$ref: '#/components/parameters/id'}]

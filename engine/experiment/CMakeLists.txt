@@ -15,6 +15,7 @@ add_library(poreflow_experiment STATIC
   JobState.cpp
   JsonSchema.cpp
   Measurements.cpp
+  OrificeProfile.cpp
   ResultDocument.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/ExperimentSchemas.cpp
 )

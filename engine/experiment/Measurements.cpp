@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "engine/core/Constants.hpp"
+#include "engine/core/frame/Frame.hpp"
 
 namespace poreflow::engine::experiment {
 
@@ -18,6 +19,8 @@ json Measurements::toJson() const {
           {"bed_top_m", bed_top_m},
           {"exit_times_s", exit_times_s},
           {"exit_ids", exit_ids},
+          {"exit_vz_m_per_s", exit_vz_m_per_s},
+          {"exit_r_m", exit_r_m},
           {"exited", ids},
           {"reinserted", reinserted},
           {"pending_reinsert", pending_reinsert},
@@ -42,6 +45,9 @@ Measurements Measurements::fromJson(const json& j) {
   m.bed_top_m = j.at("bed_top_m");
   m.exit_times_s = j.at("exit_times_s").get<std::vector<double>>();
   m.exit_ids = j.at("exit_ids").get<std::vector<ParticleId>>();
+  // Absent from checkpoints of 0.5.0 and before.
+  m.exit_vz_m_per_s = j.value("exit_vz_m_per_s", std::vector<double>{});
+  m.exit_r_m = j.value("exit_r_m", std::vector<double>{});
   for (ParticleId id : j.at("exited").get<std::vector<ParticleId>>()) m.exited.insert(id);
   m.reinserted = j.at("reinserted");
   m.pending_reinsert = j.at("pending_reinsert");
@@ -64,34 +70,53 @@ Measurements Measurements::fromJson(const json& j) {
   return m;
 }
 
+namespace {
+
+/// Puts the entries of v from `first` on in the given order (indices into v).
+template <class T>
+void reorderTail(std::vector<T>& v, std::size_t first, const std::vector<std::size_t>& order) {
+  if (v.size() < first + order.size()) return;
+  std::vector<T> tail;
+  tail.reserve(order.size());
+  for (std::size_t k : order) tail.push_back(v[k]);
+  std::copy(tail.begin(), tail.end(), v.begin() + static_cast<std::ptrdiff_t>(first));
+}
+
+}  // namespace
+
 void recordExits(const Simulation& sim, std::vector<double>& z_before, double t_before_s,
                  Measurements& m) {
   const ParticleStore& p = sim.particles();
   const double t_now = sim.time();
   const std::size_t first_new = m.exit_times_s.size();
+  const frame::Frame* f = sim.frame();
+  const frame::OrificePlate* plate = f && !f->plates.empty() ? &f->plates.front() : nullptr;
+  // A job resumed from a checkpoint without the lists keeps them empty (they would not align).
+  if (m.exit_vz_m_per_s.size() != first_new || m.exit_r_m.size() != first_new) plate = nullptr;
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double z0 = i < z_before.size() ? z_before[i] : p.z[i];
     const double z1 = p.z[i];
     if (z0 >= 0.0 && z1 < 0.0 && m.exited.insert(p.id[i]).second) {
-      const double f = z0 / (z0 - z1);  // in (0, 1]
-      m.exit_times_s.push_back(t_before_s + f * (t_now - t_before_s) - m.release_time_s);
+      const double f_step = z0 / (z0 - z1);  // in (0, 1]
+      m.exit_times_s.push_back(t_before_s + f_step * (t_now - t_before_s) - m.release_time_s);
       m.exit_ids.push_back(p.id[i]);
+      if (!plate) continue;
+      // The speed at the step's end: over the kObserveEvery steps since the crossing gravity
+      // adds ~1e-4 m/s to speeds of ~0.1 m/s.
+      m.exit_vz_m_per_s.push_back(-p.vz[i]);
+      m.exit_r_m.push_back(std::hypot(p.x[i] - plate->centre_m.x(), p.y[i] - plate->centre_m.y()));
     }
   }
-  // Keep the list sorted by time (several exits in one interval come in index order).
+  // Keep the lists sorted by time (several exits in one interval come in index order).
   if (m.exit_times_s.size() - first_new > 1) {
     std::vector<std::size_t> order(m.exit_times_s.size() - first_new);
     std::iota(order.begin(), order.end(), first_new);
     std::stable_sort(order.begin(), order.end(),
                      [&](std::size_t a, std::size_t b) { return m.exit_times_s[a] < m.exit_times_s[b]; });
-    std::vector<double> t;
-    std::vector<ParticleId> id;
-    for (std::size_t k : order) {
-      t.push_back(m.exit_times_s[k]);
-      id.push_back(m.exit_ids[k]);
-    }
-    std::copy(t.begin(), t.end(), m.exit_times_s.begin() + static_cast<std::ptrdiff_t>(first_new));
-    std::copy(id.begin(), id.end(), m.exit_ids.begin() + static_cast<std::ptrdiff_t>(first_new));
+    reorderTail(m.exit_times_s, first_new, order);
+    reorderTail(m.exit_ids, first_new, order);
+    reorderTail(m.exit_vz_m_per_s, first_new, order);
+    reorderTail(m.exit_r_m, first_new, order);
   }
   z_before.assign(p.z.begin(), p.z.end());
 }

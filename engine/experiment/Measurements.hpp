@@ -28,6 +28,10 @@ struct Measurements {
   double bed_top_m = 0.0;        ///< highest sphere centre at the release: re-insertion goes above it
   std::vector<double> exit_times_s;        ///< sorted
   std::vector<ParticleId> exit_ids;
+  /// Orifice jobs only (else empty), one per exit: the downward speed at the crossing and the
+  /// distance from the hole's axis, for the velocity and density profiles across the hole.
+  std::vector<double> exit_vz_m_per_s;
+  std::vector<double> exit_r_m;
   std::unordered_set<ParticleId> exited;   ///< each particle exits once
   std::uint64_t reinserted = 0;
   /// Removed spheres not yet re-inserted: the layer above the bed had no room for them (the
@@ -52,7 +56,8 @@ struct Measurements {
 
 /// Records the particles that crossed z = 0 downwards since the last call (positions then in
 /// `z_before`, by index), with the crossing time interpolated linearly in the interval
-/// (t_before, t_now]; a particle counts once. Then z_before becomes the current z.
+/// (t_before, t_now]; a particle counts once. Then z_before becomes the current z. With an
+/// orifice plate it also records each exit's speed and distance from the first plate's axis.
 void recordExits(const Simulation& sim, std::vector<double>& z_before, double t_before_s,
                  Measurements& m);
 

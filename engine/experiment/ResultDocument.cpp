@@ -3,8 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "engine/stats/ClogStatistics.hpp"
 #include "engine/core/Constants.hpp"
+#include "engine/experiment/OrificeProfile.hpp"
+#include "engine/stats/ClogStatistics.hpp"
 
 namespace poreflow::engine::experiment {
 
@@ -29,6 +30,32 @@ std::vector<double> binnedFlow(const std::vector<double>& t, double window, doub
   std::vector<double> q(std::max<std::size_t>(n, 1), 0.0);
   for (double x : t) q[std::min(q.size() - 1, static_cast<std::size_t>(x / w))] += mass / w;
   return q;
+}
+
+/// Orifice jobs: the profiles across the hole over the window after the warm-up, in four annuli
+/// (the innermost, r < R_o / 4, gives the centre's v0 and phi0); null without the per-exit lists.
+json orificeProfileJson(const ResultInputs& in, double warmup_s) {
+  const Measurements& m = *in.measurements;
+  const std::size_t n = m.exit_times_s.size();
+  if (in.spec->geometry != Geometry::Orifice || m.exit_vz_m_per_s.size() != n || m.exit_r_m.size() != n)
+    return nullptr;
+  const double R_o = 0.5 * in.spec->Do_over_dp * in.dp_m;
+  const double V_p = in.particle_mass_kg / in.spec->rho_p_kg_m3;
+  const OrificeProfileResult p = orificeProfile(m.exit_times_s, m.exit_vz_m_per_s, m.exit_r_m, warmup_s,
+                                                std::max(0.0, in.window_s - warmup_s), R_o, V_p, 4);
+  json bins = json::array();
+  for (const OrificeBin& b : p.bins)
+    bins.push_back({{"r_over_R_o", {b.r_lo_over_R, b.r_hi_over_R}},
+                    {"exits", b.exits},
+                    {"v_z_m_per_s", b.v_z_m_per_s ? json(*b.v_z_m_per_s) : json(nullptr)},
+                    {"phi", b.phi}});
+  const std::optional<double> v0 = p.bins.front().v_z_m_per_s;
+  return {{"R_o_mm", 1e3 * R_o},
+          {"exits_not_downward", p.exits_not_downward},
+          {"bins", bins},
+          {"v0_m_per_s", v0 ? json(*v0) : json(nullptr)},
+          {"v0_over_sqrt_g_Do", v0 ? json(*v0 / std::sqrt(kG_m_per_s2 * 2.0 * R_o)) : json(nullptr)},
+          {"phi0", p.bins.front().phi}};
 }
 
 }  // namespace
@@ -142,6 +169,7 @@ json buildResultDocument(const ResultInputs& in) {
   doc["state"] = toString(cs.state);
   doc["flow_rate"] = flow;
   doc["near_outlet"] = near;
+  if (json profile = orificeProfileJson(in, warmup); !profile.is_null()) doc["orifice_profile"] = profile;
   doc["ke_after_clog"] = decay;
   doc["provenance"] = {{"poreflow_version", in.version},
                        {"threads", in.threads},
@@ -167,6 +195,10 @@ json buildSeries(const ResultInputs& in) {
           {"ke_times_s", m.ke_times_s},
           {"ke_mean_J", m.ke_mean_J}};
   if (in.spec->t_c_s) series["t_c"] = *in.spec->t_c_s;
+  if (!m.exit_r_m.empty()) {  // orifice jobs: what orifice_profile is built from, per exit
+    series["exit_vz_m_per_s"] = m.exit_vz_m_per_s;
+    series["exit_r_m"] = m.exit_r_m;
+  }
   return series;
 }
 

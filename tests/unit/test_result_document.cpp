@@ -1,7 +1,7 @@
 // The result document (engine/experiment/ResultDocument.hpp) from synthetic measurements, where
 // the answers are known by construction: the flow-rate block with a plate speed (Eq. 1, the
 // warm-up that skips the layer ordered against the plate, the plate column's phi) and open
-// (Q_m, Fr_m), and the schema.
+// (Q_m, Fr_m), the orifice's profiles, and the schema.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +11,7 @@
 
 #include "engine/experiment/JobSpec.hpp"
 #include "engine/experiment/JsonSchema.hpp"
+#include "engine/experiment/OrificeProfile.hpp"
 #include "engine/experiment/ResultDocument.hpp"
 
 using namespace poreflow::engine::experiment;
@@ -175,4 +176,83 @@ TEST(ResultDocument, KineticEnergyAfterAClogIsTheMeanDecayOverTheClogsStillBlock
     ++checked;
   }
   EXPECT_EQ(checked, 9u);  // lags 0 to 0.2 s
+}
+
+// The orifice's profiles from the exits, on a hole of R_o = 1 cm crossed for T = 0.5 s by spheres
+// of V_p = 1e-10 m^3 whose number density n and speed are set per annulus (four of width R_o/4).
+// An annulus of area A holding n spheres per m^3 at speed v sees n v A T crossings, so the profile
+// must give back phi = V_p n, and with two populations in one annulus (n1 at v1, n2 at v2) the
+// density-weighted speed (n1 v1 + n2 v2) / (n1 + n2), not the crossing-weighted mean. Exits before
+// the window and a crossing that moves up are left out of v_z and phi.
+TEST(ResultDocument, OrificeProfileGivesBackTheDensityAndSpeedOfEachAnnulus) {
+  const double R = 1e-2, T = 0.5, V_p = 1e-10, t0 = 0.1;
+  std::vector<double> t, vz, r;
+  const auto crossings = [&](double r_lo, double r_hi, double n_per_m3, double v) {
+    const double A = kPi * (r_hi * r_hi - r_lo * r_lo);
+    const long count = std::lround(n_per_m3 * v * A * T);
+    for (long k = 0; k < count; ++k) {
+      t.push_back(t0 + T * (k + 0.5) / count);
+      vz.push_back(v);
+      r.push_back(r_lo + (r_hi - r_lo) * (k + 0.5) / count);
+    }
+  };
+  crossings(0.0, 0.25 * R, 5e9, 0.2);   // phi 0.5
+  crossings(0.0, 0.25 * R, 1e9, 0.05);  // and a slow population: phi 0.6 in all
+  crossings(0.25 * R, 0.5 * R, 4e9, 0.15);
+  crossings(0.75 * R, R, 2e9, 0.1);
+  t.push_back(0.05), vz.push_back(0.3), r.push_back(0.1 * R);  // before the window
+  t.push_back(0.3), vz.push_back(-0.01), r.push_back(0.6 * R); // moving up at the step's end
+  const OrificeProfileResult p = orificeProfile(t, vz, r, t0, T, R, V_p, 4);
+  ASSERT_EQ(p.bins.size(), 4u);
+  EXPECT_EQ(p.exits_not_downward, 1u);
+  // Whole-number counts: each population's count is rounded, ~0.1% here.
+  EXPECT_NEAR(p.bins[0].phi, 0.6, 2e-3);
+  ASSERT_TRUE(p.bins[0].v_z_m_per_s);
+  EXPECT_NEAR(*p.bins[0].v_z_m_per_s, (5e9 * 0.2 + 1e9 * 0.05) / 6e9, 1e-3);
+  EXPECT_NEAR(p.bins[1].phi, 0.4, 2e-3);
+  EXPECT_NEAR(*p.bins[1].v_z_m_per_s, 0.15, 1e-12);
+  EXPECT_EQ(p.bins[2].exits, 1u);
+  EXPECT_FALSE(p.bins[2].v_z_m_per_s);
+  EXPECT_EQ(p.bins[2].phi, 0.0);
+  EXPECT_NEAR(p.bins[3].phi, 0.2, 2e-3);
+  EXPECT_DOUBLE_EQ(p.bins[3].r_lo_over_R, 0.75);
+  // A centre on the rim itself (r = R_o) belongs to the outermost annulus.
+  const OrificeProfileResult rim = orificeProfile({0.2}, {0.1}, {R}, t0, T, R, V_p, 4);
+  EXPECT_EQ(rim.bins[3].exits, 1u);
+}
+
+// In the document: present for an orifice job with the per-exit lists (v0 and phi0 from the
+// innermost annulus, v0 / sqrt(g D_o)), valid under the schema, its lists in the series; absent for a frame job and when
+// the lists do not match the exits (a job resumed from an older checkpoint).
+TEST(ResultDocument, OrificeJobsCarryTheirProfile) {
+  const JobSpec spec = parseJobSpec({{"D_over_dp", 2.5}, {"Lz_mm", 3}, {"geometry", "orifice"}, {"Do_over_dp", 6},
+                                     {"Lx_mm", 10}, {"Ly_mm", 10}, {"window", {{"t_max_s", 0.3}}}});
+  const double T = 0.3;
+  Measurements m = steadyExits(4000.0, 0.0, T);
+  ResultInputs in = inputsFor(spec, m, T);
+  const double R_o = 3.0 * in.dp_m;
+  for (std::size_t k = 0; k < m.exit_times_s.size(); ++k) {
+    m.exit_vz_m_per_s.push_back(0.12);
+    m.exit_r_m.push_back(R_o * std::sqrt((k % 97 + 0.5) / 97.0));  // uniform over the area
+  }
+  const json r = buildResultDocument(in);
+  EXPECT_TRUE(schemaViolations(json::parse(resultSchemaText()), r).empty()) << r.dump(1);
+  ASSERT_TRUE(r.contains("orifice_profile"));
+  const json& o = r["orifice_profile"];
+  EXPECT_NEAR(o["R_o_mm"].get<double>(), 1e3 * R_o, 1e-12);
+  EXPECT_NEAR(o["v0_m_per_s"].get<double>(), 0.12, 1e-12);
+  EXPECT_NEAR(o["v0_over_sqrt_g_Do"].get<double>(), 0.12 / std::sqrt(9.81 * 2.0 * R_o), 1e-9);
+  // Uniform: phi = V_p rate / (pi R_o^2 v) in every annulus, to 2% (the 97-point sampling).
+  const double V_p = kPi / 6.0 * std::pow(in.dp_m, 3);
+  const double phi = V_p * 4000.0 / (kPi * R_o * R_o * 0.12);
+  EXPECT_NEAR(o["phi0"].get<double>(), phi, phi / 50.0);
+  EXPECT_NEAR(o["bins"][3]["phi"].get<double>(), phi, phi / 50.0);
+  // The series carries the lists, for profiles of other annuli.
+  EXPECT_EQ(buildSeries(in)["exit_r_m"].get<std::vector<double>>(), m.exit_r_m);
+  EXPECT_EQ(buildSeries(in)["exit_vz_m_per_s"].size(), m.exit_times_s.size());
+  m.exit_r_m.pop_back();
+  EXPECT_FALSE(buildResultDocument(in).contains("orifice_profile"));
+  const JobSpec frame = parseJobSpec({{"D_over_dp", 5.0}, {"Lz_mm", 3}, {"window", {{"t_max_s", 0.3}}}});
+  m.exit_r_m.push_back(0.0);
+  EXPECT_FALSE(buildResultDocument(inputsFor(frame, m, T)).contains("orifice_profile"));
 }

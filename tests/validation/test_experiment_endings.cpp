@@ -1,10 +1,13 @@
 // The two endings of a window other than t_max, each on a small real job: an arrest (pores too
 // small for the spheres, D/dp = 2) and a target number of clogs (a single orifice of 6 dp, which
-// clogs within tens of milliseconds), the orifice's discharge against Beverloo's law.
+// clogs within tens of milliseconds), the orifice's discharge against Beverloo's law and its
+// profile across the hole, which a resumed run keeps.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "engine/experiment/Experiment.hpp"
@@ -78,4 +81,57 @@ TEST(ExperimentEndings, AnOrificeJobEndsAtItsTargetClogsAndDischargesAsBeverloo)
                first, W, beverloo, W / beverloo);
   EXPECT_GT(W / beverloo, 0.3);
   EXPECT_LT(W / beverloo, 1.4);
+
+  // The profile across the hole counts every exit after the warm-up in one of its annuli. Free fall
+  // from an arch between D_o/10 and D_o above the outlet gives v0 / sqrt(g D_o) between 0.45 and
+  // 1.41 (a bed at rest gives 0; free fall from the bed's top, 4 mm, gives 2); the flow dilates
+  // through the hole, so phi0 lies below the bed's phi.
+  const json& o = res["orifice_profile"];
+  const double warmup = res["flow_rate"]["warmup_s"];
+  const auto after = static_cast<std::size_t>(times.end() - std::lower_bound(times.begin(), times.end(), warmup));
+  std::size_t binned = 0;
+  for (const json& b : o["bins"]) binned += b["exits"].get<std::size_t>();
+  EXPECT_EQ(binned, after);
+  const double v0_ratio = o["v0_over_sqrt_g_Do"], phi0 = o["phi0"];
+  std::fprintf(stderr, "  at the hole's centre: v0 %.3f sqrt(g D_o), phi0 %.3f (bed %.3f); %zu exits not downward\n",
+               v0_ratio, phi0, res["flow_rate"]["bed_phi"].get<double>(), o["exits_not_downward"].get<std::size_t>());
+  EXPECT_GT(v0_ratio, 0.45);
+  EXPECT_LT(v0_ratio, 1.41);
+  EXPECT_GT(phi0, 0.1);
+  EXPECT_LT(phi0, res["flow_rate"]["bed_phi"].get<double>());
+  EXPECT_LE(o["exits_not_downward"].get<std::size_t>(), after / 20);
+}
+
+// The per-exit speeds and radii that the orifice's profile is built from travel in the
+// checkpoint: an orifice job stopped during its flow and resumed ends with the unbroken run's
+// profile, to the bit.
+TEST(ExperimentEndings, AResumedOrificeJobKeepsItsProfile) {
+  const JobSpec spec = parseJobSpec(json::parse(R"({"D_over_dp": 3.5, "Lz_mm": 3, "bed_height_mm": 2,
+                                                    "geometry": "orifice", "Do_over_dp": 7,
+                                                    "window": {"t_max_s": 0.025}})"));
+  std::vector<std::string> release;
+  JobHooks keep;
+  keep.checkpoint = [&](const std::string& b) { release.push_back(b); };
+  const JobRun unbroken = runJob(spec, RunOptions{}, keep);
+  ASSERT_TRUE(unbroken.completed);
+  ASSERT_TRUE(unbroken.result.contains("orifice_profile"));
+  ASSERT_GT(unbroken.result["exits"]["count"].get<std::size_t>(), 50u);
+
+  std::atomic<bool> stop{false};
+  std::vector<std::string> saved;
+  JobHooks hooks;
+  RunOptions now;
+  now.progress_every_s = 0.0;
+  hooks.progress = [&](const JobProgress& p) {
+    if (p.phase == JobPhase::Flowing && p.exits > 20) stop = true;
+  };
+  hooks.cancel = &stop;
+  hooks.checkpoint = [&](const std::string& b) { saved.push_back(b); };
+  const JobRun first = runJob(spec, now, hooks, release.front());
+  ASSERT_FALSE(first.completed);
+  ASSERT_FALSE(saved.empty());
+  const JobRun resumed = runJob(spec, RunOptions{}, JobHooks{}, saved.back());
+  ASSERT_TRUE(resumed.completed);
+  EXPECT_EQ(resumed.result["orifice_profile"], unbroken.result["orifice_profile"]);
+  EXPECT_EQ(resumed.series, unbroken.series);
 }

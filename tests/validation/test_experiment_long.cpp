@@ -82,14 +82,20 @@ TEST(ExperimentLong, PlateControlledFlowFollowsEq1AtTwoMmPerS) { expectEq1(0.002
 // stand at the same distance in units of D_o; the frame built for D makes dp differ by ~3%
 // between the boxes, which the dp^(5/2) in w takes out. Windows long enough for ~3,000-13,000
 // exits after the warm-up (0.2 of the window, at least 40 ms: the release's transient).
-// What this can tell (docs/validation.md): the points scatter by ~3.5% about the fit, more than
-// their counting noise (1-2%), and the free fit's standard error in n is then ~0.26, so it cannot
-// tell 5/2 from 3 (that needs ~1% per point and holes to ~20 dp). The test asserts what it can:
+// What the fit of W alone can tell (docs/validation.md): the points scatter by ~3.5% about the
+// fit, more than their counting noise (1-2%), and the free fit's standard error in n is then
+// ~0.26, so it cannot tell 5/2 from 3 (that needs ~1% per point and holes to ~20 dp). It asserts
 // n within two of its standard errors of 5/2, and the classical fit at n = 5/2.
+// What tells them apart is the speed through the hole (orifice_profile, from the exits): the 5/2
+// is the area's 2 and the free-fall arch's 1/2, v0 ~ sqrt(g D_o) at the hole's centre, with no k
+// to trade against it (Janda, Zuriguel and Maza, PRL 108, 248001, 2012; in 3-D, Rubio-Largo et
+// al., PRL 114, 238002, 2015). A D_o^3 law with self-similar profiles needs v0 ~ D_o. So the test
+// fits v0 ~ D_o^m without an offset and asserts m within 0.1 of 1/2 (a fifth of the way to 1).
 namespace {
 
 struct BeverlooPoint {
   double Do_over_dp, w;
+  double v0_m_per_s, Do_m;  ///< the speed at the hole's centre (r < D_o / 8), the hole
 };
 
 /// The least-squares line y = slope x + intercept through (x, y), with its r^2 and residual.
@@ -149,11 +155,20 @@ TEST(ExperimentLong, OrificeDischargeFollowsBeverloosExponent) {
     const double dp = 1e-3 * r["dp_mm"].get<double>();
     const double W = r["flow_rate"]["Q_mean_kg_per_s"];
     const double phi = r["flow_rate"]["bed_phi"];
-    pts.push_back({x, W / (2000.0 * phi * std::sqrt(9.81) * std::pow(dp, 2.5))});
+    const json& o = r["orifice_profile"];
+    pts.push_back({x, W / (2000.0 * phi * std::sqrt(9.81) * std::pow(dp, 2.5)), o["v0_m_per_s"], x * dp});
     std::fprintf(stderr, "Beverloo: D_o = %g dp = %.3f mm in %.1f mm: %zu exits, %zu clogs, W %.4g kg/s, phi %.4f, "
                  "w %.4g, re-insertions pending %zu\n", x, 1e3 * x * dp, L_mm, r["exits"]["count"].get<std::size_t>(),
                  r["clogs"]["n_clogs"].get<std::size_t>(), W, phi, pts.back().w,
                  r["exits"]["reinsert_pending"].get<std::size_t>());
+    std::fprintf(stderr, "  at the hole: v0 %.4f m/s = %.3f sqrt(g D_o), phi0 %.4f; W / (rho_p v0 pi R_o^2) %.4f;"
+                 " %zu exits not downward\n", pts.back().v0_m_per_s, o["v0_over_sqrt_g_Do"].get<double>(),
+                 o["phi0"].get<double>(), W / (2000.0 * pts.back().v0_m_per_s * M_PI / 4.0 * std::pow(x * dp, 2)),
+                 o["exits_not_downward"].get<std::size_t>());
+    for (const json& b : o["bins"])
+      std::fprintf(stderr, "    r/R_o %.2f-%.2f: %zu exits, v_z %.4f m/s, phi %.4f\n", b["r_over_R_o"][0].get<double>(),
+                   b["r_over_R_o"][1].get<double>(), b["exits"].get<std::size_t>(),
+                   b["v_z_m_per_s"].is_number() ? b["v_z_m_per_s"].get<double>() : 0.0, b["phi"].get<double>());
   }
   const auto [n, k, C, n_se] = fitBeverloo(pts);
   std::fprintf(stderr, "Beverloo, exponent free: n %.3f +- %.3f, k %.2f, C %.3f\n", n, n_se, k, C);
@@ -173,6 +188,18 @@ TEST(ExperimentLong, OrificeDischargeFollowsBeverloosExponent) {
   EXPECT_LT(C52, 0.75);
   EXPECT_GT(k52, 0.5);
   EXPECT_LT(k52, 3.5);
+  // The speed at the centre: ln v0 = m ln D_o + ln(gamma^(1/2) g^(1/2)), least squares.
+  std::vector<std::pair<double, double>> lv;
+  for (const auto& p : pts) lv.emplace_back(std::log(p.Do_m), std::log(p.v0_m_per_s));
+  const LineFit fv = fitLine(lv);
+  double mean_x = 0.0, sxx = 0.0, gamma = 0.0;
+  for (const auto& xy : lv) mean_x += xy.first / static_cast<double>(lv.size());
+  for (const auto& xy : lv) sxx += (xy.first - mean_x) * (xy.first - mean_x);
+  for (const auto& p : pts) gamma += p.v0_m_per_s * p.v0_m_per_s / (9.81 * p.Do_m) / static_cast<double>(pts.size());
+  const double m_se = std::sqrt(fv.rss / static_cast<double>(lv.size() - 2) / sxx);
+  std::fprintf(stderr, "Speed at the hole's centre: v0 ~ D_o^m, m %.3f +- %.3f (r^2 %.4f); mean v0^2 / (g D_o) %.3f\n",
+               fv.slope, m_se, fv.r2, gamma);
+  EXPECT_NEAR(fv.slope, 0.5, 0.1);
 }
 
 // The two ends of the phase diagram at reduced scale: pores of 2 dp arrest the bed; pores of 7 dp
