@@ -211,7 +211,8 @@ void JobRunner::flowStep() {
 
 void JobRunner::reinsert() {
   Measurements& m = m_state.m;
-  // Re-insert on top of the bed what fell past the removal plane: same count, same size.
+  // Re-insert on top of the bed what fell past the removal plane: same count, same size (unless
+  // the job lets the bed drain).
   const ParticleStore& p = m_sim->particles();
   std::vector<char> gone(p.size(), 0);
   std::size_t n_gone = 0;
@@ -220,6 +221,10 @@ void JobRunner::reinsert() {
     n_gone += gone[i];
   }
   if (n_gone > 0) m_sim->removeParticles(gone);
+  if (!m_spec.reinsert) {  // the bed drains
+    if (n_gone > 0) m_z_before.assign(m_sim->particles().z.begin(), m_sim->particles().z.end());
+    return;
+  }
   std::uint64_t want = n_gone + m.pending_reinsert;
   if (m_spec.U0_m_per_s) {  // plate-controlled: as many as exited, to keep the bed's height
     want += m.exit_times_s.size() - m.exits_reinserted;

@@ -73,6 +73,7 @@ JobSpec parseJobSpec(const json& spec) {
   s.rho_p_kg_m3 = c["rho_p_kg_m3"];
   s.bed_height_m = 1e-3 * c["bed_height_mm"].get<double>();
   if (c["U0_m_per_s"].is_number()) s.U0_m_per_s = c["U0_m_per_s"].get<double>();
+  s.reinsert = c["reinsert"];
   s.geometry = c["geometry"] == "orifice" ? Geometry::Orifice : Geometry::Frame;
   if (s.geometry == Geometry::Orifice) s.Do_over_dp = c["Do_over_dp"];
   if (c["t_c_s"].is_number()) s.t_c_s = c["t_c_s"].get<double>();
@@ -85,9 +86,10 @@ JobSpec parseJobSpec(const json& spec) {
   s.packing_seed = c["seeds"]["packing"].get<std::uint64_t>();
   s.dt_fraction = c["dt_fraction"];
   s.model = io::modelSwitchesFrom(c["model"], "model");
-  // The paper's law is no field at all: the points stored before the switches existed keep
-  // their hashes.
+  // The paper's law and protocol are no fields at all: the points stored before the switches
+  // existed keep their hashes.
   if (s.model == contact::ModelSwitches{}) c.erase("model");
+  if (s.reinsert) c.erase("reinsert");
   s.canonical = c;
   s.hash = fnv1a64Hex(c.dump());
   json setup = c;

@@ -31,6 +31,7 @@ struct JobSpec {
   double E_Pa = 1e7, nu = 0.3, rho_p_kg_m3 = 2000.0;
   double bed_height_m = 20e-3;
   std::optional<double> U0_m_per_s;  ///< nullopt: "open"
+  bool reinsert = true;              ///< removed spheres go back on top; false: the bed drains
   Geometry geometry = Geometry::Frame;
   double Do_over_dp = 5.0;
   std::optional<double> t_c_s;       ///< nullopt: automatic
@@ -43,7 +44,7 @@ struct JobSpec {
   contact::ModelSwitches model;
 
   /// Every field, defaults filled, keys ordered (nlohmann's objects are sorted): dump() of it is
-  /// the canonical text. `model` is left out when it is the paper's law.
+  /// the canonical text. `model` is left out when it is the paper's law, `reinsert` when true.
   nlohmann::json canonical;
   /// FNV-1a 64 of the canonical text, as 16 hex digits: the point's identity.
   std::string hash;

@@ -139,6 +139,22 @@ TEST(JobSpec, ModelSwitchesAreOptionalAndOnlyANonDefaultOneChangesThePoint) {
             std::string::npos);
 }
 
+// The paper's protocol re-inserts the removed spheres on top; `reinsert: false` lets the bed drain
+// (as LIGGGHTS's runs without insertion do). Like the switches, the default is no field.
+TEST(JobSpec, ReinsertIsOptionalAndOnlyDrainingChangesThePoint) {
+  const JobSpec plain = parseJobSpec({{"D_over_dp", 4.0}});
+  const JobSpec spelled = parseJobSpec({{"D_over_dp", 4.0}, {"reinsert", true}});
+  const JobSpec drain = parseJobSpec({{"D_over_dp", 4.0}, {"reinsert", false}});
+  EXPECT_TRUE(plain.reinsert);
+  EXPECT_FALSE(plain.canonical.contains("reinsert"));
+  EXPECT_EQ(spelled.hash, plain.hash);
+  EXPECT_FALSE(drain.reinsert);
+  EXPECT_NE(drain.hash, plain.hash);
+  EXPECT_NE(drain.setup_hash, plain.setup_hash);
+  EXPECT_EQ(parseJobSpec(drain.canonical).hash, drain.hash);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"reinsert", "no"}}).find("reinsert: must be boolean"), std::string::npos);
+}
+
 TEST(JsonSchema, TheSubsetItChecks) {
   const json schema = json::parse(R"({
     "type": "object", "additionalProperties": false, "required": ["n"],

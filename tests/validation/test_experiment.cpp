@@ -362,6 +362,33 @@ TEST(Experiment, ModelSwitchesActFromTheReleaseOnTheSameSettledBed) {
   EXPECT_EQ(r.result["spec"]["model"]["rolling_guard"], false);
 }
 
+// With `reinsert: false` the bed drains: from the same released bed, nothing is re-inserted and the
+// spheres removed below the outlet (each exited first) are gone at the end, where the paper's
+// protocol puts them back on top.
+TEST(Experiment, ADrainingJobReinsertsNothing) {
+  json spec = kJob;
+  spec["reinsert"] = false;
+  std::vector<double> released_z;
+  JobProgress last;
+  JobHooks hooks;
+  hooks.released = [&](const Simulation& sim) { released_z = heights(sim); };
+  hooks.progress = [&](const JobProgress& p) { last = p; };
+  const JobRun r = runJob(parseJobSpec(spec), RunOptions{}, hooks);
+  ASSERT_TRUE(r.completed);
+  EXPECT_EQ(released_z, unbroken().released_z);
+  const std::size_t n = released_z.size(), exits = r.result["exits"]["count"];
+  EXPECT_EQ(r.result["exits"]["reinserted"], 0);
+  EXPECT_EQ(r.result["exits"]["reinsert_pending"], 0);
+  EXPECT_EQ(r.result["particles"], last.particles);  // the count at the end
+  EXPECT_LT(last.particles, n);
+  EXPECT_GE(last.particles, n - exits);
+  EXPECT_TRUE(schemaViolations(json::parse(resultSchemaText()), r.result).empty());
+  // The unbroken run re-inserted what it removed (or holds it pending).
+  const json& ux = unbroken().run.result["exits"];
+  EXPECT_EQ(unbroken().last.particles + ux["reinsert_pending"].get<std::size_t>(), unbroken().released_z.size());
+  EXPECT_GT(ux["reinserted"].get<std::size_t>(), 0u);
+}
+
 // `poreflow run --write-liggghts-at-release P` writes the released bed as LIGGGHTS reads it
 // (tests/validation/liggghts/discharge.in): P.data with every sphere at its released height,
 // P.stl with the frame, P.json with the settings the deck takes.

@@ -30,6 +30,9 @@
 #                   elastic, rolling_guard false, rolling_resists_twist false,
 #                   frame_contact_radius sphere; LIGGGHTS's mesh has nodes, so frame_nodes stays)
 #   coulomb_spring, rolling_elastic, no_guard, no_twist, sphere_radius, no_nodes: one each
+#   drain, all_switches_drain: default and all_switches with `reinsert: false`, the bed draining
+#                   and sinking as LIGGGHTS's does (it inserts nothing), so that the re-insertion's
+#                   share of a difference is measured, not inferred (not in "all")
 #
 # Output: per run, exits in each 20 ms window after the release and the rate over [0.12 s,
 # t-max]; then one JSON line per run (lines starting with '{'). Environment: POREFLOW (the
@@ -81,11 +84,14 @@ models = {"default": {}, "all_switches": liggghts,
           "coulomb_spring": {"coulomb_cap": "spring"}, "rolling_elastic": {"rolling_normal_force": "elastic"},
           "no_guard": {"rolling_guard": False}, "no_twist": {"rolling_resists_twist": False},
           "sphere_radius": {"frame_contact_radius": "sphere"}, "no_nodes": {"frame_nodes": False}}
+models["drain"], models["all_switches_drain"] = models["default"], liggghts
 if variant not in models:
     sys.exit("compare_discharge: unknown variant '%s' (known: %s)" % (variant, ", ".join(models)))
 job = {"D_over_dp": D, "Lz_mm": 5, "bed_height_mm": 6, "window": {"t_max_s": t_max}, "seeds": {"packing": seed}}
 if models[variant]:
     job["model"] = models[variant]
+if variant.endswith("drain"):
+    job["reinsert"] = False
 json.dump(job, open(out, "w"), indent=1)
 PY
 }
