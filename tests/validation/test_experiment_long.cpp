@@ -90,7 +90,8 @@ TEST(ExperimentLong, PlateControlledFlowFollowsEq1AtTwoMmPerS) { expectEq1(0.002
 // is the area's 2 and the free-fall arch's 1/2, v0 ~ sqrt(g D_o) at the hole's centre, with no k
 // to trade against it (Janda, Zuriguel and Maza, PRL 108, 248001, 2012; in 3-D, Rubio-Largo et
 // al., PRL 114, 238002, 2015). A D_o^3 law with self-similar profiles needs v0 ~ D_o. So the test
-// fits v0 ~ D_o^m without an offset and asserts m within 0.1 of 1/2 (a fifth of the way to 1).
+// fits v0 ~ D_o^m without an offset and asserts m within 0.1 of 1/2 (a fifth of the way to 1),
+// with a standard error below 0.05.
 namespace {
 
 struct BeverlooPoint {
@@ -200,6 +201,7 @@ TEST(ExperimentLong, OrificeDischargeFollowsBeverloosExponent) {
   std::fprintf(stderr, "Speed at the hole's centre: v0 ~ D_o^m, m %.3f +- %.3f (r^2 %.4f); mean v0^2 / (g D_o) %.3f\n",
                fv.slope, m_se, fv.r2, gamma);
   EXPECT_NEAR(fv.slope, 0.5, 0.1);
+  EXPECT_LT(m_se, 0.05);  // a fit that tells 1/2 from 1 by ten standard errors
 }
 
 // The two ends of the phase diagram at reduced scale: pores of 2 dp arrest the bed; pores of 7 dp
