@@ -45,7 +45,7 @@ Measurements Measurements::fromJson(const json& j) {
   m.bed_top_m = j.at("bed_top_m");
   m.exit_times_s = j.at("exit_times_s").get<std::vector<double>>();
   m.exit_ids = j.at("exit_ids").get<std::vector<ParticleId>>();
-  // Absent from checkpoints of 0.5.0 and before.
+  // Absent from older checkpoints: an orifice job resumed from one has no profile.
   m.exit_vz_m_per_s = j.value("exit_vz_m_per_s", std::vector<double>{});
   m.exit_r_m = j.value("exit_r_m", std::vector<double>{});
   for (ParticleId id : j.at("exited").get<std::vector<ParticleId>>()) m.exited.insert(id);

@@ -7,6 +7,7 @@
 /// phi = V_p sum(1/v_z) / (A T) and the density-weighted mean speed is N / sum(1/v_z). These are
 /// the profiles whose self-similarity underlies Beverloo's law: v0 ~ sqrt(g D_o) at the centre,
 /// phi saturating with D_o (Janda, Zuriguel and Maza, PRL 108, 248001, 2012).
+#include <cstddef>
 #include <optional>
 #include <vector>
 
