@@ -2,7 +2,7 @@
 // 6 x 3 x 3 mm frame (54 cells) under a 2 mm bed, D/dp = 3.5 (~2300 spheres), 0.04 s of flow.
 // The result validates against schema/result.schema.json, its numbers agree with each other,
 // and a run stopped and resumed (through the library, and through `poreflow run` killed with
-// SIGTERM) ends with the same document as an unbroken one.
+// SIGTERM) ends with the same document as an unbroken one, an orifice job with its profile.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +12,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <numeric>
 #include <sstream>
 #include <sys/wait.h>
@@ -57,6 +58,26 @@ const Unbroken& unbroken() {
     return r;
   }();
   return u;
+}
+
+/// The checkpoint written when a run of `spec` from the checkpoint `from`, reporting progress at
+/// every sample, is cancelled at the first report for which `stop_when` holds; empty if none.
+std::string checkpointWhen(const JobSpec& spec, const std::string& from,
+                           const std::function<bool(const JobProgress&)>& stop_when) {
+  std::atomic<bool> stop{false};
+  std::vector<std::string> saved;
+  JobHooks hooks;
+  RunOptions now;
+  now.progress_every_s = 0.0;
+  hooks.progress = [&](const JobProgress& p) {
+    if (stop_when(p)) stop = true;
+  };
+  hooks.cancel = &stop;
+  hooks.checkpoint = [&](const std::string& b) { saved.push_back(b); };
+  const JobRun first = runJob(spec, now, hooks, from);
+  EXPECT_FALSE(first.completed);
+  EXPECT_TRUE(first.checkpointed);
+  return saved.empty() ? std::string() : saved.back();
 }
 
 /// The document without what differs from run to run (wall time, threads).
@@ -166,33 +187,23 @@ TEST(Experiment, AStoppedAndResumedRunEndsWithTheSameResult) {
   ASSERT_FALSE(u.checkpoints.empty());
   const JobSpec spec = parseJobSpec(kJob);
   // From the release, stopped a third of the way through the window...
-  std::atomic<bool> stop{false};
-  std::vector<std::string> saved;
-  JobHooks hooks;
-  RunOptions now;
-  now.progress_every_s = 0.0;
-  hooks.progress = [&](const JobProgress& p) {
-    if (p.phase == JobPhase::Flowing && p.sim_time_s > 0.013) stop = true;
-  };
-  hooks.cancel = &stop;
-  hooks.checkpoint = [&](const std::string& b) { saved.push_back(b); };
-  const JobRun first = runJob(spec, now, hooks, u.checkpoints.front());
-  EXPECT_FALSE(first.completed);
-  EXPECT_TRUE(first.checkpointed);
+  const std::string saved = checkpointWhen(spec, u.checkpoints.front(), [](const JobProgress& p) {
+    return p.phase == JobPhase::Flowing && p.sim_time_s > 0.013;
+  });
   ASSERT_FALSE(saved.empty());
   // ... then resumed to the end, on two threads: the same document (the engine's results do not
   // depend on the thread count).
   RunOptions two;
   two.threads = 2;
-  const JobRun second = runJob(spec, two, JobHooks{}, saved.back());
+  const JobRun second = runJob(spec, two, JobHooks{}, saved);
   ASSERT_TRUE(second.completed);
   EXPECT_EQ(withoutProvenance(second.result), withoutProvenance(u.run.result));
   EXPECT_EQ(second.series, u.run.series);
   // A checkpoint of another job, or a damaged one, is refused by name.
   json other = kJob;
   other["mu_s"] = 0.4;
-  EXPECT_THROW(runJob(parseJobSpec(other), RunOptions{}, JobHooks{}, saved.back()), InputError);
-  std::string bad = saved.back();
+  EXPECT_THROW(runJob(parseJobSpec(other), RunOptions{}, JobHooks{}, saved), InputError);
+  std::string bad = saved;
   bad[bad.size() / 2] ^= 0x10;
   try {
     runJob(spec, RunOptions{}, JobHooks{}, bad);
@@ -200,6 +211,30 @@ TEST(Experiment, AStoppedAndResumedRunEndsWithTheSameResult) {
   } catch (const CheckpointError& e) {
     EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
   }
+}
+
+// The per-exit speeds and radii that an orifice's profile is built from travel in the checkpoint:
+// an orifice job stopped during its flow and resumed ends with the unbroken run's profile, to the
+// bit.
+TEST(Experiment, AResumedOrificeJobKeepsItsProfile) {
+  const JobSpec spec = parseJobSpec(json::parse(R"({"D_over_dp": 3.5, "Lz_mm": 3, "bed_height_mm": 2,
+                                                    "geometry": "orifice", "Do_over_dp": 7,
+                                                    "window": {"t_max_s": 0.025}})"));
+  std::vector<std::string> release;
+  JobHooks keep;
+  keep.checkpoint = [&](const std::string& b) { release.push_back(b); };
+  const JobRun unbroken = runJob(spec, RunOptions{}, keep);
+  ASSERT_TRUE(unbroken.completed);
+  ASSERT_TRUE(unbroken.result.contains("orifice_profile"));
+  ASSERT_GT(unbroken.result["exits"]["count"].get<std::size_t>(), 50u);
+  const std::string saved = checkpointWhen(spec, release.front(), [](const JobProgress& p) {
+    return p.phase == JobPhase::Flowing && p.exits > 20;
+  });
+  ASSERT_FALSE(saved.empty());
+  const JobRun resumed = runJob(spec, RunOptions{}, JobHooks{}, saved);
+  ASSERT_TRUE(resumed.completed);
+  EXPECT_EQ(resumed.result["orifice_profile"], unbroken.result["orifice_profile"]);
+  EXPECT_EQ(resumed.series, unbroken.series);
 }
 
 // A cancel during the fill ends the job there: nothing to checkpoint (a half-filled box), and

@@ -1,13 +1,11 @@
 // The two endings of a window other than t_max, each on a small real job: an arrest (pores too
 // small for the spheres, D/dp = 2) and a target number of clogs (a single orifice of 6 dp, which
 // clogs within tens of milliseconds), the orifice's discharge against Beverloo's law and its
-// profile across the hole, which a resumed run keeps.
+// profile across the hole.
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <string>
 #include <vector>
 
 #include "engine/experiment/Experiment.hpp"
@@ -102,36 +100,3 @@ TEST(ExperimentEndings, AnOrificeJobEndsAtItsTargetClogsAndDischargesAsBeverloo)
   EXPECT_LE(o["exits_not_downward"].get<std::size_t>(), after / 20);
 }
 
-// The per-exit speeds and radii that the orifice's profile is built from travel in the
-// checkpoint: an orifice job stopped during its flow and resumed ends with the unbroken run's
-// profile, to the bit.
-TEST(ExperimentEndings, AResumedOrificeJobKeepsItsProfile) {
-  const JobSpec spec = parseJobSpec(json::parse(R"({"D_over_dp": 3.5, "Lz_mm": 3, "bed_height_mm": 2,
-                                                    "geometry": "orifice", "Do_over_dp": 7,
-                                                    "window": {"t_max_s": 0.025}})"));
-  std::vector<std::string> release;
-  JobHooks keep;
-  keep.checkpoint = [&](const std::string& b) { release.push_back(b); };
-  const JobRun unbroken = runJob(spec, RunOptions{}, keep);
-  ASSERT_TRUE(unbroken.completed);
-  ASSERT_TRUE(unbroken.result.contains("orifice_profile"));
-  ASSERT_GT(unbroken.result["exits"]["count"].get<std::size_t>(), 50u);
-
-  std::atomic<bool> stop{false};
-  std::vector<std::string> saved;
-  JobHooks hooks;
-  RunOptions now;
-  now.progress_every_s = 0.0;
-  hooks.progress = [&](const JobProgress& p) {
-    if (p.phase == JobPhase::Flowing && p.exits > 20) stop = true;
-  };
-  hooks.cancel = &stop;
-  hooks.checkpoint = [&](const std::string& b) { saved.push_back(b); };
-  const JobRun first = runJob(spec, now, hooks, release.front());
-  ASSERT_FALSE(first.completed);
-  ASSERT_FALSE(saved.empty());
-  const JobRun resumed = runJob(spec, RunOptions{}, JobHooks{}, saved.back());
-  ASSERT_TRUE(resumed.completed);
-  EXPECT_EQ(resumed.result["orifice_profile"], unbroken.result["orifice_profile"]);
-  EXPECT_EQ(resumed.series, unbroken.series);
-}
