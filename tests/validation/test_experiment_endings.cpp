@@ -99,4 +99,3 @@ TEST(ExperimentEndings, AnOrificeJobEndsAtItsTargetClogsAndDischargesAsBeverloo)
   EXPECT_LT(phi0, res["flow_rate"]["bed_phi"].get<double>());
   EXPECT_LE(o["exits_not_downward"].get<std::size_t>(), after / 20);
 }
-
