@@ -34,7 +34,8 @@ void bindAxis(store::Statement& stmt, int param, double value) {
 /// mixes into the study's diagram.
 std::string jobSetFilter(const std::optional<std::int64_t>& sweep_id, int param) {
   if (sweep_id) return " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?" + std::to_string(param) + ")";
-  return " AND json_extract(j.spec, '$.model') IS NULL";
+  // The study's answers are the paper's law and protocol: no model switch, the bed re-inserted.
+  return " AND json_extract(j.spec, '$.model') IS NULL AND json_extract(j.spec, '$.reinsert') IS NULL";
 }
 
 }  // namespace

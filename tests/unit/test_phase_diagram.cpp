@@ -1,6 +1,6 @@
 // Which jobs the phase diagram and the Froude plot pool (orchestrator/diagram/PhaseDiagram.hpp),
-// on a real SQLite file: the study's answers hold the paper's law only, and a sweep of model
-// switches at the same points is seen through its own sweep id. Every job here is continuous
+// on a real SQLite file: the study's answers hold the paper's law and protocol only, and a sweep
+// of model switches or of draining beds at the same points is seen through its own sweep id. Every job here is continuous
 // with an Fr_m, so a missing filter shows in both answers.
 #include <gtest/gtest.h>
 
@@ -18,10 +18,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-queue::NewJob point(double D_over_dp, const json& model) {
+queue::NewJob point(double D_over_dp, const json& extra) {
   queue::NewJob j;
   j.spec = {{"D_over_dp", D_over_dp}};
-  if (!model.empty()) j.spec["model"] = model;
+  j.spec.update(extra);
   j.spec_hash = j.spec.dump();
   j.D_over_dp = D_over_dp;
   j.mu_s = 0.3;
@@ -59,15 +59,16 @@ struct Study {
   }
   ~Study() { fs::remove_all(data); }
 
-  /// A sweep of `points`, each run to a continuous result with Fr_m = 0.01 D/dp (+ 0.5 switched).
-  std::int64_t finishedSweep(const std::vector<double>& points, const json& model) {
+  /// A sweep of `points` (with the spec fields `extra`), each run to a continuous result with
+  /// Fr_m = 0.01 D/dp + Fr_offset.
+  std::int64_t finishedSweep(const std::vector<double>& points, const json& extra, double Fr_offset) {
     queue::Submission s;
-    s.name = model.empty() ? "paper" : "switched";
+    s.name = extra.empty() ? "paper" : extra.dump();
     s.request = json::object();
-    for (double D : points) s.jobs.push_back(point(D, model));
+    for (double D : points) s.jobs.push_back(point(D, extra));
     const std::int64_t id = q->submit(s).sweep_id;
     while (const auto lease = q->claim("w0", 10.0)) {
-      const double Fr_m = 0.01 * lease->spec["D_over_dp"].get<double>() + (model.empty() ? 0.0 : 0.5);
+      const double Fr_m = 0.01 * lease->spec["D_over_dp"].get<double>() + Fr_offset;
       EXPECT_TRUE(q->complete(*lease, continuous(data, lease->job_id, Fr_m)));
     }
     return id;
@@ -88,15 +89,17 @@ std::vector<double> FrOf(const json& froude) {
 
 }  // namespace
 
-TEST(PhaseDiagram, TheStudysAnswersPoolThePapersLawAndASwitchedSweepIsSeenByName) {
+TEST(PhaseDiagram, TheStudysAnswersPoolThePapersLawAndOtherSweepsAreSeenByName) {
   Study st;
-  const std::int64_t paper = st.finishedSweep({5.0, 6.0}, json::object());
-  const std::int64_t switched = st.finishedSweep({5.0}, {{"rolling_guard", false}});
+  const std::int64_t paper = st.finishedSweep({5.0, 6.0}, json::object(), 0.0);
+  const std::int64_t switched = st.finishedSweep({5.0}, {{"model", {{"rolling_guard", false}}}}, 0.5);
+  const std::int64_t drained = st.finishedSweep({6.0}, {{"reinsert", false}}, 0.7);
   diagram::PhaseDiagram d(st.data);
 
   EXPECT_EQ(FrOf(d.froude(*st.db, {})), (std::vector<double>{0.05, 0.06}));
   EXPECT_EQ(FrOf(d.froude(*st.db, ofSweep(paper))), (std::vector<double>{0.05, 0.06}));
   EXPECT_EQ(FrOf(d.froude(*st.db, ofSweep(switched))), (std::vector<double>{0.55}));
+  EXPECT_EQ(FrOf(d.froude(*st.db, ofSweep(drained))), (std::vector<double>{0.01 * 6.0 + 0.7}));
 
   // D/dp 5 is one cell of one job under the paper's law, whatever the switched sweep holds there.
   const auto cells = [&](std::optional<std::int64_t> sweep, std::uint64_t version) {
@@ -107,6 +110,8 @@ TEST(PhaseDiagram, TheStudysAnswersPoolThePapersLawAndASwitchedSweepIsSeenByName
   ASSERT_EQ(study.size(), 2u) << study.dump();
   EXPECT_EQ(study[0]["replicas"], 1);
   EXPECT_EQ(study[0]["Fr_m"], 0.05);
+  EXPECT_EQ(study[1]["replicas"], 1);  // the drained sweep's D/dp 6 is not a replica
+  EXPECT_EQ(study[1]["Fr_m"], 0.06);
   const json own = cells(switched, 1);
   ASSERT_EQ(own.size(), 1u) << own.dump();
   EXPECT_EQ(own[0]["Fr_m"], 0.55);
