@@ -34,8 +34,10 @@ void bindAxis(store::Statement& stmt, int param, double value) {
 /// mixes into the study's diagram.
 std::string jobSetFilter(const std::optional<std::int64_t>& sweep_id, int param) {
   if (sweep_id) return " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?" + std::to_string(param) + ")";
-  // The study's answers are the paper's law and protocol: no model switch, the bed re-inserted.
-  return " AND json_extract(j.spec, '$.model') IS NULL AND json_extract(j.spec, '$.reinsert') IS NULL";
+  // The study's answers are the paper's law and protocol: the porous frame (not a single
+  // orifice), no model switch, the bed re-inserted.
+  return " AND json_extract(j.spec, '$.model') IS NULL AND json_extract(j.spec, '$.reinsert') IS NULL"
+         " AND COALESCE(json_extract(j.spec, '$.geometry'), 'frame') = 'frame'";
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Which jobs the phase diagram and the Froude plot pool (orchestrator/diagram/PhaseDiagram.hpp),
 // on a real SQLite file: the study's answers hold the paper's law and protocol only, and a sweep
-// of model switches or of draining beds at the same points is seen through its own sweep id. Every job here is continuous
+// of model switches, of draining beds or of single orifices at the same points is seen through
+// its own sweep id. Every job here is continuous
 // with an Fr_m, so a missing filter shows in both answers.
 #include <gtest/gtest.h>
 
@@ -94,14 +95,17 @@ TEST(PhaseDiagram, TheStudysAnswersPoolThePapersLawAndOtherSweepsAreSeenByName) 
   const std::int64_t paper = st.finishedSweep({5.0, 6.0}, json::object(), 0.0);
   const std::int64_t switched = st.finishedSweep({5.0}, {{"model", {{"rolling_guard", false}}}}, 0.5);
   const std::int64_t drained = st.finishedSweep({6.0}, {{"reinsert", false}}, 0.7);
+  const std::int64_t orifice = st.finishedSweep({5.0}, {{"geometry", "orifice"}, {"Do_over_dp", 6.0}}, 0.9);
   diagram::PhaseDiagram d(st.data);
 
   EXPECT_EQ(FrOf(d.froude(*st.db, {})), (std::vector<double>{0.05, 0.06}));
   EXPECT_EQ(FrOf(d.froude(*st.db, ofSweep(paper))), (std::vector<double>{0.05, 0.06}));
   EXPECT_EQ(FrOf(d.froude(*st.db, ofSweep(switched))), (std::vector<double>{0.55}));
   EXPECT_EQ(FrOf(d.froude(*st.db, ofSweep(drained))), (std::vector<double>{0.01 * 6.0 + 0.7}));
+  EXPECT_EQ(FrOf(d.froude(*st.db, ofSweep(orifice))), (std::vector<double>{0.01 * 5.0 + 0.9}));
 
-  // D/dp 5 is one cell of one job under the paper's law, whatever the switched sweep holds there.
+  // D/dp 5 is one cell of one job under the paper's law, whatever the switched and orifice sweeps
+  // hold there.
   const auto cells = [&](std::optional<std::int64_t> sweep, std::uint64_t version) {
     diagram::DiagramQuery q{"D_over_dp", "mu_s", {{"e", 0.6}, {"Lx_mm", 6.0}}, sweep};
     return json::parse(d.diagram(*st.db, q, version))["cells"];
