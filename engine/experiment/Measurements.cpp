@@ -72,7 +72,8 @@ Measurements Measurements::fromJson(const json& j) {
 
 namespace {
 
-/// Puts the entries of v from `first` on in the given order (indices into v).
+/// Puts the entries of v from `first` on in the given order (indices into v); a list without
+/// them (the orifice lists of a frame job, empty) is left alone.
 template <class T>
 void reorderTail(std::vector<T>& v, std::size_t first, const std::vector<std::size_t>& order) {
   if (v.size() < first + order.size()) return;

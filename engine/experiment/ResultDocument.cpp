@@ -40,7 +40,7 @@ json orificeProfileJson(const ResultInputs& in, double warmup_s) {
   if (in.spec->geometry != Geometry::Orifice || m.exit_vz_m_per_s.size() != n || m.exit_r_m.size() != n)
     return nullptr;
   const double R_o = 0.5 * in.spec->Do_over_dp * in.dp_m;
-  const double V_p = in.particle_mass_kg / in.spec->rho_p_kg_m3;
+  const double V_p = sphereVolume(0.5 * in.dp_m);
   const OrificeProfileResult p = orificeProfile(m.exit_times_s, m.exit_vz_m_per_s, m.exit_r_m, warmup_s,
                                                 std::max(0.0, in.window_s - warmup_s), R_o, V_p, 4);
   json bins = json::array();

@@ -99,9 +99,10 @@ struct BeverlooPoint {
   double v0_m_per_s, Do_m;  ///< the speed at the hole's centre (r < D_o / 8), the hole
 };
 
-/// The least-squares line y = slope x + intercept through (x, y), with its r^2 and residual.
+/// The least-squares line y = slope x + intercept through (x, y), with its r^2, residual and the
+/// slope's standard error.
 struct LineFit {
-  double slope, intercept, r2, rss;
+  double slope, intercept, r2, rss, slope_se;
 };
 LineFit fitLine(const std::vector<std::pair<double, double>>& xy) {
   double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
@@ -112,7 +113,8 @@ LineFit fitLine(const std::vector<std::pair<double, double>>& xy) {
   double rss = 0;
   for (const auto& [x, y] : xy) rss += std::pow(y - intercept - slope * x, 2);
   const double r2 = std::pow(m * sxy - sx * sy, 2) / ((m * sxx - sx * sx) * (m * syy - sy * sy));
-  return {slope, intercept, r2, rss};
+  const double slope_se = m > 2 ? std::sqrt(rss / (m - 2) / (sxx - sx * sx / m)) : 0.0;
+  return {slope, intercept, r2, rss, slope_se};
 }
 
 /// The free-exponent fit of ln w = ln C + n ln(x - k): {n, k, C, standard error of n}.
@@ -193,11 +195,9 @@ TEST(ExperimentLong, OrificeDischargeFollowsBeverloosExponent) {
   std::vector<std::pair<double, double>> lv;
   for (const auto& p : pts) lv.emplace_back(std::log(p.Do_m), std::log(p.v0_m_per_s));
   const LineFit fv = fitLine(lv);
-  double mean_x = 0.0, sxx = 0.0, gamma = 0.0;
-  for (const auto& xy : lv) mean_x += xy.first / static_cast<double>(lv.size());
-  for (const auto& xy : lv) sxx += (xy.first - mean_x) * (xy.first - mean_x);
+  const double m_se = fv.slope_se;
+  double gamma = 0.0;
   for (const auto& p : pts) gamma += p.v0_m_per_s * p.v0_m_per_s / (9.81 * p.Do_m) / static_cast<double>(pts.size());
-  const double m_se = std::sqrt(fv.rss / static_cast<double>(lv.size() - 2) / sxx);
   std::fprintf(stderr, "Speed at the hole's centre: v0 ~ D_o^m, m %.3f +- %.3f (r^2 %.4f); mean v0^2 / (g D_o) %.3f\n",
                fv.slope, m_se, fv.r2, gamma);
   EXPECT_NEAR(fv.slope, 0.5, 0.1);
