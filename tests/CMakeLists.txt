@@ -65,9 +65,22 @@ add_test(NAME Layering.EngineIncludesFollowTheLayers
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/test_layers.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(Layering.EngineIncludesFollowTheLayers PROPERTIES LABELS unit TIMEOUT 60)
 
+# schema/openapi.yaml is valid OpenAPI and describes exactly the routes `poreflowd --routes`
+# prints (tests/web/openapi.check.mjs; npm ci in tests/web first, as for the page's tests).
+find_program(POREFLOW_NODE node)
+if(POREFLOW_NODE)
+  add_test(NAME Api.OpenApiMatchesRoutes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/web/openapi_check.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(Api.OpenApiMatchesRoutes PROPERTIES LABELS unit TIMEOUT 60)
+else()
+  message(WARNING "node not found: Api.OpenApiMatchesRoutes (tests/web/openapi_check.sh) is not registered")
+endif()
+
 # The orchestrator's store and queue on real SQLite files.
 poreflow_test(test_queue unit unit/test_queue.cpp)
 target_link_libraries(test_queue PRIVATE poreflow_queue)
+# Every transition belongs to its attempt: stale attempts, lease expiry, two workers.
+poreflow_test(test_queue_attempts unit unit/test_queue_attempts.cpp)
+target_link_libraries(test_queue_attempts PRIVATE poreflow_workers)
 
 # The phase diagram's pooled clog statistics and the Eq. 2 fit (engine/stats).
 poreflow_test(test_diagram_stats unit unit/test_diagram_stats.cpp)
