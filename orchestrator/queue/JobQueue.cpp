@@ -1,6 +1,8 @@
 #include "orchestrator/queue/JobQueue.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 
 namespace poreflow::queue {
 
@@ -96,7 +98,8 @@ std::optional<Lease> JobQueue::claim(const std::string& worker, double lease_s) 
   const double now = m_clock();
   Statement take = m_db.prepare(
       "UPDATE jobs SET state = 'running', lease_owner = ?1, lease_expires_at = ?2, boot_id = ?3, heartbeat_at = ?4 "
-      "WHERE id = (SELECT id FROM jobs WHERE state IN ('queued', 'lost') ORDER BY priority DESC, id LIMIT 1) "
+      "WHERE id = (SELECT id FROM jobs WHERE state IN ('queued', 'lost') AND (not_before IS NULL OR not_before <= ?4) "
+      "ORDER BY priority DESC, id LIMIT 1) "
       "RETURNING id, spec, checkpoint_path IS NOT NULL AND fresh_requested = 0");
   take.bind(1, worker).bind(2, now + lease_s).bind(3, m_boot_id).bind(4, now);
   if (!take.step()) return std::nullopt;
@@ -108,6 +111,7 @@ std::optional<Lease> JobQueue::claim(const std::string& worker, double lease_s) 
   m_db.prepare("INSERT INTO attempts (job_id, worker, boot_id, started_at) VALUES (?, ?, ?, ?)")
       .bind(1, lease.job_id).bind(2, worker).bind(3, m_boot_id).bind(4, now).run();
   lease.attempt_id = m_db.lastInsertId();
+  m_db.prepare("UPDATE jobs SET attempt_id = ? WHERE id = ?").bind(1, lease.attempt_id).bind(2, lease.job_id).run();
   if (!lease.resume)  // a fresh start was asked for: the old checkpoint no longer counts
     m_db.prepare("UPDATE jobs SET fresh_requested = 0, checkpoint_path = NULL, checkpoint_hash = NULL, "
                  "sim_time_s = NULL WHERE id = ?")
@@ -123,9 +127,8 @@ LeaseStatus JobQueue::heartbeat(const Lease& lease, const json& progress, double
   const double now = m_clock();
   Statement beat = m_db.prepare(
       "UPDATE jobs SET heartbeat_at = ?1, lease_expires_at = ?2, progress = ?3 WHERE id = ?4 AND state = 'running' "
-      "AND boot_id = ?5 AND (SELECT MAX(id) FROM attempts WHERE job_id = ?4) = ?6 RETURNING cancel_requested");
-  beat.bind(1, now).bind(2, now + lease_s).bind(3, progress.dump()).bind(4, lease.job_id).bind(5, m_boot_id)
-      .bind(6, lease.attempt_id);
+      "AND attempt_id = ?5 RETURNING cancel_requested");
+  beat.bind(1, now).bind(2, now + lease_s).bind(3, progress.dump()).bind(4, lease.job_id).bind(5, lease.attempt_id);
   if (!beat.step()) return LeaseStatus::Lost;
   const bool cancel = beat.getInt(0) != 0;
   beat.run();
@@ -134,13 +137,24 @@ LeaseStatus JobQueue::heartbeat(const Lease& lease, const json& progress, double
   return cancel ? LeaseStatus::CancelRequested : LeaseStatus::Held;
 }
 
-void JobQueue::recordCheckpoint(const Lease& lease, const std::string& path, double sim_time_s,
+bool JobQueue::holds(const Lease& lease) {
+  Statement q = m_db.prepare("SELECT 1 FROM jobs WHERE id = ? AND state = 'running' AND attempt_id = ?");
+  q.bind(1, lease.job_id).bind(2, lease.attempt_id);
+  const bool held = q.step();
+  q.run();
+  return held;
+}
+
+bool JobQueue::recordCheckpoint(const Lease& lease, const std::string& path, double sim_time_s,
                                 const std::string& hash) {
   std::lock_guard lock(m_mutex);
   Transaction tx(m_db);
-  m_db.prepare("UPDATE jobs SET checkpoint_path = ?, sim_time_s = ?, checkpoint_hash = ? WHERE id = ?")
-      .bind(1, path).bind(2, sim_time_s).bind(3, hash).bind(4, lease.job_id).run();
+  m_db.prepare("UPDATE jobs SET checkpoint_path = ?, sim_time_s = ?, checkpoint_hash = ? WHERE id = ? "
+               "AND state = 'running' AND attempt_id = ?")
+      .bind(1, path).bind(2, sim_time_s).bind(3, hash).bind(4, lease.job_id).bind(5, lease.attempt_id).run();
+  const bool held = m_db.changes() > 0;
   tx.commit();
+  return held;
 }
 
 void JobQueue::endAttempt(const Lease& lease, const char* outcome, std::optional<double> sim_time_s,
@@ -152,6 +166,7 @@ void JobQueue::endAttempt(const Lease& lease, const char* outcome, std::optional
 bool JobQueue::complete(const Lease& lease, const ResultRow& r) {
   std::lock_guard lock(m_mutex);
   Transaction tx(m_db);
+  if (!holds(lease)) return false;
   const double now = m_clock();
   m_db.prepare(
           "INSERT OR IGNORE INTO results (job_id, state, alpha, alpha_lo, alpha_hi, n_clogs, n_exits, mean_avalanche, "
@@ -161,109 +176,167 @@ bool JobQueue::complete(const Lease& lease, const ResultRow& r) {
       .bind(6, r.n_clogs).bind(7, r.n_exits).bind(8, r.mean_avalanche).bind(9, r.Fr_m).bind(10, r.Q_mean_kg_per_s)
       .bind(11, r.t_end_s).bind(12, r.result_path).bind(13, r.result_hash).bind(14, r.series_path)
       .bind(15, r.series_hash).bind(16, now).run();
-  const bool stored = m_db.changes() == 1;
+  if (m_db.changes() != 1) return false;  // a result is stored once: a job done is never running again
   endAttempt(lease, "done", r.t_end_s, std::nullopt);
-  if (stored)
-    m_db.prepare("UPDATE jobs SET state = 'done', lease_owner = NULL, lease_expires_at = NULL, error = NULL, "
-                 "finished_at = ? WHERE id = ?")
-        .bind(1, now).bind(2, lease.job_id).run();
+  m_db.prepare("UPDATE jobs SET state = 'done', lease_owner = NULL, lease_expires_at = NULL, error = NULL, "
+               "deferrals = 0, not_before = NULL, finished_at = ? WHERE id = ?")
+      .bind(1, now).bind(2, lease.job_id).run();
   tx.commit();
-  if (stored) publishState(lease.job_id, "done");
-  return stored;
+  publishState(lease.job_id, "done");
+  return true;
 }
 
-void JobQueue::fail(const Lease& lease, const std::string& error) {
+bool JobQueue::fail(const Lease& lease, const std::string& error) {
   std::lock_guard lock(m_mutex);
   Transaction tx(m_db);
+  if (!holds(lease)) return false;
   endAttempt(lease, "failed", std::nullopt, error);
   m_db.prepare("UPDATE jobs SET state = 'failed', error = ?, lease_owner = NULL, lease_expires_at = NULL, "
-               "finished_at = ? WHERE id = ? AND state = 'running'")
+               "finished_at = ? WHERE id = ?")
       .bind(1, error).bind(2, m_clock()).bind(3, lease.job_id).run();
-  const bool changed = m_db.changes() > 0;
   tx.commit();
-  if (changed) publishState(lease.job_id, "failed");
+  publishState(lease.job_id, "failed");
+  return true;
 }
 
-void JobQueue::stopped(const Lease& lease, std::optional<double> sim_time_s) {
+bool JobQueue::stopped(const Lease& lease, std::optional<double> sim_time_s) {
   std::lock_guard lock(m_mutex);
   Transaction tx(m_db);
-  Statement state = m_db.prepare("SELECT cancel_requested FROM jobs WHERE id = ? AND state = 'running'");
+  if (!holds(lease)) return false;
+  Statement state = m_db.prepare("SELECT cancel_requested FROM jobs WHERE id = ?");
   state.bind(1, lease.job_id);
-  const bool running = state.step();
-  const bool cancelled = running && state.getInt(0) != 0;
+  state.step();
+  const bool cancelled = state.getInt(0) != 0;
   state.run();
+  const char* next = cancelled ? "cancelled" : "queued";
   endAttempt(lease, cancelled ? "cancelled" : "stopped", sim_time_s, std::nullopt);
-  if (running)
-    m_db.prepare("UPDATE jobs SET state = ?, lease_owner = NULL, lease_expires_at = NULL WHERE id = ?")
-        .bind(1, cancelled ? "cancelled" : "queued").bind(2, lease.job_id).run();
+  m_db.prepare("UPDATE jobs SET state = ?, lease_owner = NULL, lease_expires_at = NULL WHERE id = ?")
+      .bind(1, next).bind(2, lease.job_id).run();
   tx.commit();
-  if (running) publishState(lease.job_id, cancelled ? "cancelled" : "queued");
+  publishState(lease.job_id, next);
+  return true;
+}
+
+std::optional<double> JobQueue::defer(const Lease& lease, const std::string& reason, double base_s, double max_s) {
+  std::lock_guard lock(m_mutex);
+  Transaction tx(m_db);
+  if (!holds(lease)) return std::nullopt;
+  Statement q = m_db.prepare("SELECT deferrals FROM jobs WHERE id = ?");
+  q.bind(1, lease.job_id);
+  q.step();
+  const auto deferrals = q.getInt(0);
+  q.run();
+  const double wait_s = std::min(max_s, base_s * std::pow(2.0, static_cast<double>(std::min<std::int64_t>(deferrals, 30))));
+  endAttempt(lease, "stopped", std::nullopt, reason);
+  m_db.prepare("UPDATE jobs SET state = 'queued', lease_owner = NULL, lease_expires_at = NULL, not_before = ?, "
+               "deferrals = deferrals + 1 WHERE id = ?")
+      .bind(1, m_clock() + wait_s).bind(2, lease.job_id).run();
+  tx.commit();
+  publishState(lease.job_id, "queued");
+  return wait_s;
 }
 
 int JobQueue::requeueLost() {
-  std::lock_guard lock(m_mutex);
-  Transaction tx(m_db);
-  const double now = m_clock();
-  const char* lost = "state = 'running' AND (boot_id IS NOT ?1 OR lease_expires_at < ?2)";
-  m_db.prepare(std::string("UPDATE attempts SET ended_at = ?2, outcome = 'lost' WHERE ended_at IS NULL AND job_id IN "
-                           "(SELECT id FROM jobs WHERE ") + lost + ")")
-      .bind(1, m_boot_id).bind(2, now).run();
-  m_db.prepare(std::string("UPDATE jobs SET state = 'lost', lease_owner = NULL, lease_expires_at = NULL WHERE ") + lost)
-      .bind(1, m_boot_id).bind(2, now).run();
-  const int n = m_db.changes();
-  tx.commit();
-  if (n > 0) {
-    ++m_state_version;
-    m_events.publish({{"type", "lost"}, {"jobs", n}});
+  std::vector<std::int64_t> lost_ids;
+  {
+    std::lock_guard lock(m_mutex);
+    Transaction tx(m_db);
+    const double now = m_clock();
+    const char* lost = "state = 'running' AND (boot_id IS NOT ?1 OR lease_expires_at < ?2)";
+    m_db.prepare(std::string("UPDATE attempts SET ended_at = ?2, outcome = 'lost' WHERE ended_at IS NULL AND id IN "
+                             "(SELECT attempt_id FROM jobs WHERE ") + lost + ")")
+        .bind(1, m_boot_id).bind(2, now).run();
+    Statement mark = m_db.prepare(
+        std::string("UPDATE jobs SET state = 'lost', lease_owner = NULL, lease_expires_at = NULL WHERE ") + lost +
+        " RETURNING id");
+    mark.bind(1, m_boot_id).bind(2, now);
+    while (mark.step()) lost_ids.push_back(mark.getInt(0));
+    tx.commit();
+  }
+  for (const auto id : lost_ids) publishState(id, "lost");
+  if (!lost_ids.empty()) m_events.publish({{"type", "lost"}, {"jobs", lost_ids.size()}, {"job_ids", lost_ids}});
+  return static_cast<int>(lost_ids.size());
+}
+
+int JobQueue::cancelLocked(const std::vector<std::int64_t>& ids, std::vector<std::int64_t>& now_cancelled) {
+  Statement stop = m_db.prepare(
+      "UPDATE jobs SET state = 'cancelled', finished_at = ?2 WHERE id = ?1 AND state IN ('queued', 'lost')");
+  Statement request = m_db.prepare("UPDATE jobs SET cancel_requested = 1 WHERE id = ? AND state = 'running'");
+  int n = 0;
+  for (const auto id : ids) {
+    stop.reset();
+    stop.bind(1, id).bind(2, m_clock()).run();
+    if (m_db.changes() > 0) {
+      now_cancelled.push_back(id);
+      ++n;
+      continue;
+    }
+    request.reset();
+    request.bind(1, id).run();
+    n += m_db.changes();
   }
   return n;
 }
 
-bool JobQueue::cancel(std::int64_t job_id) {
-  std::lock_guard lock(m_mutex);
-  Transaction tx(m_db);
-  m_db.prepare("UPDATE jobs SET state = 'cancelled', finished_at = ?2 WHERE id = ?1 AND state IN ('queued', 'lost')")
-      .bind(1, job_id).bind(2, m_clock()).run();
-  const int now_cancelled = m_db.changes();
-  int n = now_cancelled;
-  m_db.prepare("UPDATE jobs SET cancel_requested = 1 WHERE id = ? AND state = 'running'").bind(1, job_id).run();
-  n += m_db.changes();
-  tx.commit();
-  if (now_cancelled) publishState(job_id, "cancelled");
-  return n > 0;
+int JobQueue::retryLocked(const std::vector<std::int64_t>& ids, bool fresh, std::vector<std::int64_t>& retried) {
+  Statement requeue = m_db.prepare(
+      "UPDATE jobs SET state = 'queued', error = NULL, cancel_requested = 0, finished_at = NULL, not_before = NULL, "
+      "deferrals = 0, fresh_requested = ?2 WHERE id = ?1 AND state IN ('failed', 'lost', 'cancelled')");
+  for (const auto id : ids) {
+    requeue.reset();
+    requeue.bind(1, id).bind(2, fresh ? 1 : 0).run();
+    if (m_db.changes() > 0) retried.push_back(id);
+  }
+  return static_cast<int>(retried.size());
 }
 
 std::vector<std::int64_t> JobQueue::sweepJobs(std::int64_t sweep_id) {
   std::vector<std::int64_t> ids;
-  std::lock_guard lock(m_mutex);
-  Statement q = m_db.prepare("SELECT job_id FROM sweep_jobs WHERE sweep_id = ?");
+  Statement q = m_db.prepare("SELECT job_id FROM sweep_jobs WHERE sweep_id = ? ORDER BY job_id");
   q.bind(1, sweep_id);
   while (q.step()) ids.push_back(q.getInt(0));
   return ids;
 }
 
-int JobQueue::cancelSweep(std::int64_t sweep_id) {
+int JobQueue::cancelJobs(const std::function<std::vector<std::int64_t>()>& ids) {
+  std::vector<std::int64_t> now_cancelled;
   int n = 0;
-  for (const auto id : sweepJobs(sweep_id)) n += cancel(id);
+  {
+    std::lock_guard lock(m_mutex);
+    Transaction tx(m_db);
+    n = cancelLocked(ids(), now_cancelled);
+    tx.commit();
+  }
+  for (const auto id : now_cancelled) publishState(id, "cancelled");
   return n;
 }
 
-int JobQueue::retrySweep(std::int64_t sweep_id, bool fresh) {
-  int n = 0;
-  for (const auto id : sweepJobs(sweep_id)) n += retry(id, fresh);
-  return n;
+int JobQueue::retryJobs(const std::function<std::vector<std::int64_t>()>& ids, bool fresh) {
+  std::vector<std::int64_t> retried;
+  {
+    std::lock_guard lock(m_mutex);
+    Transaction tx(m_db);
+    retryLocked(ids(), fresh, retried);
+    tx.commit();
+  }
+  for (const auto id : retried) publishState(id, "queued");
+  return static_cast<int>(retried.size());
+}
+
+bool JobQueue::cancel(std::int64_t job_id) {
+  return cancelJobs([&] { return std::vector<std::int64_t>{job_id}; }) > 0;
+}
+
+int JobQueue::cancelSweep(std::int64_t sweep_id) {
+  return cancelJobs([&] { return sweepJobs(sweep_id); });
 }
 
 bool JobQueue::retry(std::int64_t job_id, bool fresh) {
-  std::lock_guard lock(m_mutex);
-  Transaction tx(m_db);
-  m_db.prepare("UPDATE jobs SET state = 'queued', error = NULL, cancel_requested = 0, finished_at = NULL, "
-               "fresh_requested = ?2 WHERE id = ?1 AND state IN ('failed', 'lost', 'cancelled')")
-      .bind(1, job_id).bind(2, fresh ? 1 : 0).run();
-  const bool changed = m_db.changes() > 0;
-  tx.commit();
-  if (changed) publishState(job_id, "queued");
-  return changed;
+  return retryJobs([&] { return std::vector<std::int64_t>{job_id}; }, fresh) > 0;
+}
+
+int JobQueue::retrySweep(std::int64_t sweep_id, bool fresh) {
+  return retryJobs([&] { return sweepJobs(sweep_id); }, fresh);
 }
 
 }  // namespace poreflow::queue

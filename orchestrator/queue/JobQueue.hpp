@@ -1,17 +1,21 @@
 #pragma once
 /// @file JobQueue.hpp
-/// The job queue as a state machine in SQL (schema/migrations/0001_initial.sql):
+/// The job queue as a state machine in SQL (schema/migrations/):
 ///
 ///   queued --claim--> running --complete--> done
 ///     ^                 |  \--fail--> failed          (the engine raised; message kept)
 ///     |                 |---stop (shutdown)--> queued  (resumes from its checkpoint)
 ///     |                 |---stop (cancel)----> cancelled
+///     |                 |---defer (directory busy)--> queued, not claimable before not_before
 ///     |                 \---requeueLost------> lost    (its worker or the daemon died)
 ///     \---- retry: failed, lost, cancelled;  claim takes queued and lost jobs alike
 ///
 /// Every change is one IMMEDIATE transaction on the writer connection; a claim is one UPDATE
-/// ... RETURNING, so no job is ever leased twice. A result is stored once (results is keyed by
-/// job): a late result of a job already requeued and finished elsewhere is ignored.
+/// ... RETURNING, so no job is ever leased twice. A claim records its attempt on the job, and
+/// every later transition of the run (heartbeat, checkpoint, complete, fail, stop, defer) changes
+/// the job only when it comes from that attempt while the job runs: a stale worker, whose lease
+/// expired and whose job was requeued (or claimed again), changes nothing and is told so. A
+/// result is stored once (results is keyed by job).
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -102,19 +106,25 @@ class JobQueue {
   /// attempt's (requeued after an expiry, or done elsewhere).
   LeaseStatus heartbeat(const Lease& lease, const nlohmann::json& progress, double lease_s);
 
+  // Each transition below returns false (nullopt) and changes nothing when `lease` is not the
+  // attempt the job is running under (a stale attempt).
+
   /// A checkpoint written to `path` (relative to the data directory) at simulated time t, with
   /// the FNV-1a 64 of its bytes.
-  void recordCheckpoint(const Lease& lease, const std::string& path, double sim_time_s, const std::string& hash);
+  bool recordCheckpoint(const Lease& lease, const std::string& path, double sim_time_s, const std::string& hash);
 
-  /// Stores the result and marks the job done, in one transaction. False when the job's result
-  /// was stored before (a late duplicate): nothing changes.
+  /// Stores the result and marks the job done, in one transaction.
   bool complete(const Lease& lease, const ResultRow& row);
 
-  void fail(const Lease& lease, const std::string& error);
+  bool fail(const Lease& lease, const std::string& error);
 
   /// The worker stopped the job with a checkpoint (or without one, during the fill): back to
   /// the queue, or to cancelled when a cancel was requested.
-  void stopped(const Lease& lease, std::optional<double> sim_time_s);
+  bool stopped(const Lease& lease, std::optional<double> sim_time_s);
+
+  /// The job could not run now (its directory is held by an older run): back to the queue, not
+  /// claimable for base_s x 2^(deferrals so far), at most max_s. Returns that wait.
+  std::optional<double> defer(const Lease& lease, const std::string& reason, double base_s, double max_s);
 
   /// Jobs running under another daemon run, or whose lease expired, become lost (attempt
   /// outcome lost) and are claimable again. Returns how many.
@@ -123,14 +133,21 @@ class JobQueue {
   /// Cancel: a queued or lost job at once; a running one when its worker sees the request at
   /// its next heartbeat. False for an unknown job or one already finished.
   bool cancel(std::int64_t job_id);
+  /// Cancels every job of the sweep in one transaction; returns how many.
   int cancelSweep(std::int64_t sweep_id);
   /// Failed, lost or cancelled jobs go back to the queue; with `fresh`, the next run ignores
   /// the checkpoint. False when the job is in none of those states.
   bool retry(std::int64_t job_id, bool fresh);
-  /// Retries the sweep's failed, lost and cancelled jobs; returns how many.
+  /// Retries the sweep's failed, lost and cancelled jobs, in one transaction; returns how many.
   int retrySweep(std::int64_t sweep_id, bool fresh);
 
  private:
+  bool holds(const Lease& lease);
+  int cancelLocked(const std::vector<std::int64_t>& ids, std::vector<std::int64_t>& now_cancelled);
+  int retryLocked(const std::vector<std::int64_t>& ids, bool fresh, std::vector<std::int64_t>& retried);
+  /// One transaction over the jobs `ids` lists (read inside it).
+  int cancelJobs(const std::function<std::vector<std::int64_t>()>& ids);
+  int retryJobs(const std::function<std::vector<std::int64_t>()>& ids, bool fresh);
   void endAttempt(const Lease& lease, const char* outcome, std::optional<double> sim_time_s,
                   const std::optional<std::string>& error);
 

@@ -15,7 +15,12 @@
 #include <thread>
 #include <vector>
 
+#include "engine/experiment/Experiment.hpp"
 #include "orchestrator/queue/JobQueue.hpp"
+
+namespace poreflow::jobdir {
+class JobDirectory;
+}
 
 namespace poreflow::workers {
 
@@ -27,6 +32,10 @@ struct PoolConfig {
   double heartbeat_every_s = 2.0;     ///< wall clock between progress writes (heartbeats)
   double checkpoint_every_s = 60.0;   ///< wall clock between checkpoints
   double idle_poll_s = 1.0;           ///< how long an idle worker waits before asking again
+  double reap_every_s = 15.0;         ///< how often expired leases are requeued (0: never)
+  double busy_backoff_s = 5.0;        ///< first wait of a job whose directory is busy; doubles
+  double busy_backoff_max_s = 300.0;
+  int worker_nice = 10;               ///< the workers' (and their engine threads') nice value
 };
 
 /// Checks a configuration against the CPUs this process may use; throws engine::InputError
@@ -48,8 +57,14 @@ class WorkerPool {
   int running() const;
 
  private:
+  class Running;
   void loop(int index);
+  void reap();
+  /// Runs one leased job to its end; a failure is stored as the job's (throws only when the
+  /// store itself cannot record it).
   void runLease(const queue::Lease& lease);
+  engine::experiment::JobHooks hooksFor(const queue::Lease& lease, jobdir::JobDirectory& dir, Running& run);
+  void complete(const queue::Lease& lease, jobdir::JobDirectory& dir, const engine::experiment::JobRun& run);
 
   PoolConfig m_config;
   queue::JobQueue& m_queue;
@@ -57,6 +72,7 @@ class WorkerPool {
   std::atomic<bool> m_stopping{false};
   mutable std::mutex m_mutex;
   std::condition_variable m_wake;
+  std::uint64_t m_notified = 0;  ///< counts notify() calls, so that an idle worker wakes for one
   std::map<std::int64_t, std::atomic<bool>*> m_cancel;  ///< running job -> its cancel flag
 };
 

@@ -187,14 +187,15 @@ TEST(JobQueue, AResultIsStoredExactlyOnce) {
   EXPECT_FALSE(q.complete(*first, resultRow()));
   EXPECT_EQ(count(db, "SELECT COUNT(*) FROM results"), 1);
   EXPECT_EQ(stateOf(db, first->job_id), "done");
-  // A late result of a job that is only requeued (not finished elsewhere) is accepted, once.
+  // A late result of a job that is only requeued (not claimed again yet) is refused too: the
+  // attempt was declared lost, and the job runs again from its checkpoint.
   q.submit(sweepOf(2));
   const auto third = q.claim("w0", 10.0);
   now = 40.0;
   q.requeueLost();
-  EXPECT_TRUE(q.complete(*third, resultRow()));
-  EXPECT_EQ(stateOf(db, third->job_id), "done");
-  EXPECT_EQ(count(db, "SELECT COUNT(*) FROM results"), 2);
+  EXPECT_FALSE(q.complete(*third, resultRow()));
+  EXPECT_EQ(stateOf(db, third->job_id), "lost");
+  EXPECT_EQ(count(db, "SELECT COUNT(*) FROM results"), 1);
 }
 
 // A point submitted again attaches to its job (queued, running) or reuses its result (done);
