@@ -1,6 +1,6 @@
 #pragma once
 /// @file BenchCases.hpp
-/// The benchmark cases of `poreflow bench` (README "Benchmarks" defines them exactly):
+/// The benchmark cases of `poreflow bench` (docs/benchmarks.md defines them exactly):
 ///  - "bed":  20,000 spheres, dp = 0.3 mm, paper material (E 1e7 Pa, nu 0.3, rho 2000, e 0.6,
 ///            mu_s 0.3, mu_r 0.3), box 6 x 3 mm (walls in x, periodic in y, floor at z = 0),
 ///            poured and settled, then timed at dt = 2.32e-6 s;

@@ -40,7 +40,7 @@ double dampingRatioFromRestitution(double restitution);
 
 /// Mixing rules. E* and G* follow Appendix B. The paper is silent on e, mu_s and mu_r for two
 /// different materials; we take the arithmetic mean (which is the material's own value for a
-/// like pair, the only case the paper uses) and say so in the README.
+/// like pair, the only case the paper uses) and say so in docs/engine.md ("Contact law").
 PairProperties mixMaterials(const Material& a, const Material& b);
 
 /// Table of PairProperties for every ordered pair of materials, row-major.

@@ -1,11 +1,11 @@
 #pragma once
 /// @file Experiment.hpp
-/// The paper's experiment for one job (sections II-IV; DESIGN.md "the experiment"): build the
-/// frame (or the orifice plate), fill the box above the plate at z = 0 with a random packing and
-/// let it settle, release the plate (down at U0, or away), record every exit through z = 0,
-/// re-insert on top of the bed what falls past the removal plane, stop at the window's end, at
-/// the target number of clogs, or at permanent arrest; then the clog statistics and the rest of
-/// the result document (schema/result.schema.json).
+/// The paper's experiment for one job (sections II-IV; docs/experiment.md, "The experiment"):
+/// build the frame (or the orifice plate), fill the box above the plate at z = 0 with a random
+/// packing and let it settle, release the plate (down at U0, or away), record every exit through
+/// z = 0, re-insert on top of the bed what falls past the removal plane, stop at the window's
+/// end, at the target number of clogs, or at permanent arrest; then the clog statistics and the
+/// rest of the result document (schema/result.schema.json).
 ///
 /// This is the call the daemon's workers make: runJob takes the spec, the run options, a
 /// progress sink, a cancel flag and a checkpoint sink, and can resume from the bytes a

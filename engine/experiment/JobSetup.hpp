@@ -44,7 +44,7 @@ void checkParticleCap(double spheres, const std::string& what);
 /// The sizes a job will have, from the seed lattice alone (nothing built): N_D exactly; D from
 /// Eq. A2 with the frame volume estimated as V_F = kFrameVolumeFactor S a N_D (a the cell's edge,
 /// the cube root of its volume); the built frame's D lies within 1% of it
-/// (tests/unit/test_job_setup.cpp).
+/// (tests/unit/test_cli.cpp, Cli.RunPlanSizesTheJobAndRunRefusesBadJobs).
 struct JobSize {
   std::size_t cells = 0;
   double D_m = 0.0, dp_m = 0.0;

@@ -1,6 +1,6 @@
 #pragma once
 /// @file ClogStatistics.hpp
-/// Clog statistics of an outlet's exit times (DESIGN.md "Engine: the experiment" item 4; paper
+/// Clog statistics of an outlet's exit times (docs/experiment.md, "Clog statistics"; paper
 /// section III, Fig. 2): clogs and avalanches, the power-law tail exponent alpha of the clog
 /// lifetimes, P(T > tau) ~ tau^-alpha, with its bootstrap confidence interval, and the flow state.
 /// One implementation, used by the experiment run and by `poreflow clogstats`.
@@ -65,7 +65,7 @@ struct PowerLawFit {
   bool censored_in_tail = false;  ///< a censored clog >= x_min entered the fit
 };
 
-/// The flow state (DESIGN.md item 4; paper Fig. 2(c)).
+/// The flow state (docs/experiment.md, "Clog statistics"; paper Fig. 2(c)).
 enum class FlowState {
   Continuous,    ///< no clog in the window and not arrested
   Intermittent,  ///< alpha > 1: <tau> is finite, the flow always resumes
@@ -155,7 +155,7 @@ struct TailFit {
 };
 TailFit fitTailWithBootstrap(std::vector<double> complete_s, std::vector<double> censored_s, int min_tail,
                              int bootstrap, std::uint64_t seed);
-/// The stable script interface (README "Clog statistics"): n_exits, n_clogs, clog_durations_s,
+/// The stable script interface (docs/experiment.md, "Clog statistics"): n_exits, n_clogs, clog_durations_s,
 /// avalanche_sizes, censored_clog_s, alpha, alpha_ci, x_min_s, n_tail, mean_avalanche_size, state,
 /// t_c_s, t_c_automatic, first/last_avalanche_size, mean_clog_s, ks_distance, gof_p_value,
 /// p_alpha_gt_1, state_certain, alpha_at_half_t_c, alpha_at_double_t_c, lead_in_s, ...; null where

@@ -96,7 +96,7 @@ TEST(Cli, BenchRejectsBadOptions) {
 }
 
 TEST(Cli, BenchPourPrintsTheScriptInterface) {
-  // A short real run: the JSON keys other tools read (README "Benchmarks").
+  // A short real run: the JSON keys other tools read (docs/benchmarks.md).
   const Result r = run("bench --case pour --steps 20 --json");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
@@ -143,7 +143,7 @@ TEST(Cli, FrameRejectsBadOptions) {
   EXPECT_NE(d.out.find("--samples must lie in"), std::string::npos) << d.out;
 }
 
-// `poreflow clogstats` (README "Clog statistics"): the hand-made sequence of
+// `poreflow clogstats` (docs/experiment.md, "Clog statistics"): the hand-made sequence of
 // test_clog_statistics AvalancheSegmentationIsExact, through a file and through stdin.
 TEST(Cli, ClogstatsCountsAHandMadeSequence) {
   const fs::path dir = fs::temp_directory_path() / ("poreflow_cli_clog_" + std::to_string(::getpid()));

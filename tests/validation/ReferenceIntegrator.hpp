@@ -1,7 +1,7 @@
 #pragma once
 /// @file ReferenceIntegrator.hpp
 /// Independent, accurate integration of the one-contact equations of the paper's contact law
-/// (DESIGN.md "Engine: physics", Appendix B), written out here from the formulas and NOT by
+/// (docs/engine.md, "Contact law (paper Appendix B)"), written out here from the formulas and NOT by
 /// calling any engine function, so that the impact validation tests compare the engine's
 /// velocity-Verlet + discrete-history implementation against a second implementation of the
 /// same equations.

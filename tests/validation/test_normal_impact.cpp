@@ -275,7 +275,8 @@ TEST(NormalImpactDamped, TensileDefaultRealisesInputRestitution) {
   for (double e : kRestitutions)
     EXPECT_NEAR(pv::runWallImpact(pv::paperMaterial(e), true, 0.2, 0.0, kStepsPerContact).restitution(),
                 e, kRestitutionTol);
-  // Clamped at F_N >= 0 the rebound is livelier; DESIGN.md quotes about 0.40 / 0.63 / 0.90.
+  // Clamped at F_N >= 0 the rebound is livelier: about 0.40 / 0.63 / 0.90 (docs/validation.md,
+  // the table of realised restitution).
   const double quoted[] = {0.40, 0.63, 0.90};
   for (int k = 0; k < 3; ++k) {
     const double er = referenceRestitution(kRestitutions[k], false);

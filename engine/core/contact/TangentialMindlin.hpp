@@ -11,8 +11,9 @@ namespace poreflow::engine::contact {
 /// Advances the tangential spring elongation delta_T (the contact history) by one step and
 /// returns the tangential force on i.
 ///
-/// delta_T is first projected onto the current tangent plane (as DESIGN.md and LIGGGHTS do; a
-/// normal turning by theta per step shortens it by theta^2/2, a loss that vanishes as dt -> 0),
+/// delta_T is first projected onto the current tangent plane (as docs/engine.md's contact law
+/// and LIGGGHTS do; a normal turning by theta per step shortens it by theta^2/2, a loss that
+/// vanishes as dt -> 0),
 /// then integrated with the tangential contact-point velocity: delta_T += v_t dt. The force is F_S = -k_T delta_T + eta_T v_t with
 /// k_T = 8 G* sqrt(R delta_n) and eta_T = -2 sqrt(5/6) beta sqrt(k_T m*). When |F_S| exceeds
 /// Coulomb (Eq. B2c, F_S = min[k_T delta_T + eta_T v_t, mu_s F_N]): when the spring alone exceeds
