@@ -69,7 +69,7 @@ std::unique_ptr<Simulation> makeBedStart(ThreadPool& pool, const std::string& ca
                " spheres (once; cached in " + path.string() + ")");
   SettleSpec spec;
   // 1e-5 m g dp per particle (rms speed ~0.4% of sqrt(g dp)): this bed, held loose by rolling
-  // resistance, keeps compacting slowly (~1e-4 m/s at its top after 0.15 s) and reaches 1e-6
+  // resistance, keeps compacting slowly (docs/benchmarks.md, the bed case) and reaches 1e-6
   // only after a much longer time; for timing a static bed 1e-5 is at rest.
   spec.ke_ratio = 1e-5;
   spec.min_steps = 20000;

@@ -63,9 +63,9 @@ std::unique_ptr<Simulation> makeFrameBedStart(ThreadPool& pool, const std::strin
   if (log) log("frame: " + std::to_string(filled.in_frame) + " spheres in the frame, the rest above it up to z = " +
                std::to_string(1e3 * filled.top_m) + " mm");
   SettleSpec settle_spec;
-  // Looser than the bed's 1e-5 (BenchCases.cpp): the filled frame creeps on for long (4e-4 after
-  // 100,000 steps) as spheres above it settle into pores the rounds left loose; for timing a
-  // full frame, 1e-3 (rms speed ~4% of sqrt(g dp)) is at rest.
+  // Looser than the bed's 1e-5 (BenchCases.cpp): the filled frame creeps on for long
+  // (docs/benchmarks.md, the frame case) as spheres above it settle into pores the rounds left
+  // loose; for timing a full frame, 1e-3 (rms speed ~4% of sqrt(g dp)) is at rest.
   settle_spec.ke_ratio = 1e-3;
   settle_spec.min_steps = 20000;
   settle_spec.check_every = 2000;

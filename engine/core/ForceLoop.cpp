@@ -395,8 +395,8 @@ std::size_t Simulation::ForcePass<kPaper>::frameTouches(std::size_t i, FrameCand
 //  - A touch keeps the history of the particle's previous touch of the same part or, failing
 //    that, of a previous touch within 30 degrees of it: sliding from a strut over a node onto the
 //    next strut keeps its tangential spring.
-// Not inlined (it is large): called only with a frame, since the call alone would cost ~25
-// instructions per particle and step without one.
+// Not inlined (it is large), and called only with a frame: the call alone would cost a run
+// without one on every particle and step (docs/benchmarks.md, "Measured and kept").
 template <bool kPaper>
 void Simulation::ForcePass<kPaper>::addFrame(std::size_t i, Vec3& f, Vec3& tq, double& capacity, OverlapViolation& bad) {
   FrameCandidate found[16];

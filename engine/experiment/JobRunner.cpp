@@ -233,7 +233,7 @@ void JobRunner::reinsert() {
   if (want == 0) return;
   const double r = 0.5 * m_setup.dp_m;
   // At least 4 dp deep: the spheres of the last batches, inserted at rest, are still falling
-  // through it (2 dp left 5% of the spheres pending at D/dp 5, U0 0.01 m/s).
+  // through it, and a thinner layer left spheres pending (docs/experiment.md, protocol step 4).
   const double layer = std::max(8.0 * r, static_cast<double>(want) * sphereVolume(r) /
                                              (kFillPhi * m_spec.Lx_m * m_spec.Ly_m));
   InsertionSpec ins;

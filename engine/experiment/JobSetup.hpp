@@ -55,8 +55,8 @@ struct JobSize {
 JobSize estimateJobSize(const JobSpec& spec);
 
 /// V_F / (S a N_D) of the paper's jittered lattice (R_m = a/3; the lattice is self-similar, so
-/// V_F / V scales as S / a^2): 4.5-4.7 on built frames from 6 x 3 x 20 to 40 x 20 x 40 mm, walls
-/// in x and z, periodic in y (struts' length per cell 5.8 a, less their overlaps at the joints).
+/// V_F / V scales as S / a^2), as measured on built frames of many sizes (docs/experiment.md,
+/// `--plan`).
 inline constexpr double kFrameVolumeFactor = 4.6;
 
 }  // namespace poreflow::engine::experiment

@@ -45,8 +45,9 @@ struct Measurements {
   std::uint64_t bed_phi_samples = 0;
   /// With a plate speed: packing fraction of the column the plate carries, from 1.5 dp above the
   /// plate (the layer ordered against it left out) to dp below the outlet. A diagnostic: it reads
-  /// low (0.542 against the bed's 0.555 at D/dp 5, 1 mm/s), as its top takes in spheres still
-  /// settling under the outlet and early samples are of a short column. Eq. 1 uses the bed's.
+  /// low against the bed's (docs/validation.md, "Eq. 1, plate-controlled flow"), as its top takes
+  /// in spheres still settling under the outlet and early samples are of a short column. Eq. 1
+  /// uses the bed's.
   double plate_column_phi_sum = 0.0;
   std::uint64_t plate_column_phi_samples = 0;
 

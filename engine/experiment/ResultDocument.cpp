@@ -76,7 +76,7 @@ json buildResultDocument(const ResultInputs& in) {
 
   // Flow rate over the window after a warm-up (the release's transient). With a plate speed the
   // warm-up lasts until the plate has carried the layer ordered against it (denser than the bed:
-  // phi 0.64 there against 0.56 a diameter up) past the outlet, 1.5 dp of travel.
+  // docs/validation.md, "Eq. 1, plate-controlled flow") past the outlet, 1.5 dp of travel.
   double warmup = std::min(0.1, 0.2 * T);
   if (s.U0_m_per_s) warmup = std::min(std::max(warmup, 1.5 * in.dp_m / *s.U0_m_per_s), 0.5 * T);
   const auto after = std::lower_bound(m.exit_times_s.begin(), m.exit_times_s.end(), warmup);

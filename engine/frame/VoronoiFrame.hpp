@@ -51,9 +51,9 @@ Lattice latticeOf(const FrameSpec& spec);
 /// its Delaunay neighbours), a closed convex polyhedron. Struts: every edge of every cell, each
 /// once. That includes the edges the box faces cut: on each face the cells' sections form a
 /// mesh of struts, as in the paper ("edges ... modified to align with the shape of the
-/// boundary"), and the box's own edges. Without them the default frame's V_F would be 12.4
-/// instead of the paper's ~22.7 mm^3. Each strut tapers over its own length. Nodes: a sphere of
-/// radius r_end at every cell vertex.
+/// boundary"), and the box's own edges. Without them the default frame's V_F would fall far
+/// short of the paper's ~22.7 mm^3 (docs/engine.md, "Struts"). Each strut tapers over its own
+/// length. Nodes: a sphere of radius r_end at every cell vertex.
 ///
 /// Periodic in y: the seeds' images at y -+ Ly take part in the triangulation (CGAL's periodic
 /// triangulation is periodic on all three axes, this frame on one), the cells are cut by the

@@ -114,7 +114,8 @@ struct ClogStats {
 /// t_end_s both set): no exit in it, state clogged if arrested, else undecided; without a window it
 /// is an error. Throws InputError naming the bad index/value or option.
 /// Cost: a fit is O(N^2) in the N clogs (KS over every x_min candidate, as CSN), done
-/// 1 + bootstrap + gof_sets times: ~9 s for 2000 clogs with the defaults on the 2-core VM.
+/// 1 + bootstrap + gof_sets times (a time measured with the defaults: docs/benchmarks.md, "The
+/// clog statistics").
 ClogStats analyseExits(const std::vector<double>& exit_times_s, const ClogStatsOptions& options);
 
 /// The automatic clog threshold [s] from the positive gaps (zero gaps are flowing by definition

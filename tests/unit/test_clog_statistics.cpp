@@ -486,8 +486,8 @@ TEST(ClogStatistics, BadInputIsNamed) {
 // Binomial(10, 0.1): at most 4 (P(>= 5) = 1.6e-3). Every uniform set must be rejected at
 // p < 0.01. With shorter tails allowed the test loses its power: the x_min search retreats to the
 // top lifetimes, where a steep power law (alpha 30-200) fits the last few percent of [1, 2] and
-// the synthetic sets, whose body is resampled from the data, look as bad (measured on these sets:
-// p < 0.1 for 10 of 10 with min_tail 100, 8 with 50, 3 with the default 10; docs/experiment.md).
+// the synthetic sets, whose body is resampled from the data, look as bad (what these sets gave at
+// each min_tail: docs/experiment.md, "Clog statistics").
 TEST(ClogStatistics, GoodnessOfFitRejectsLifetimesThatAreNoPowerLaw) {
   constexpr int kMinTail = 100;
   int rejected_uniform = 0, rejected_pareto = 0;

@@ -184,7 +184,8 @@ TEST(FrameContact, SphereRestingOnAStrutHasTheHertzOverlapOfItsRadius) {
 // (the dashpot scales as sqrt(k_n m*)): an impact on a strut rebounds as one on a plane. Without
 // gravity, at 0.5 m/s, with dt = 0.29 us for ~120 steps per contact, where the time
 // discretisation of the two contacts (of different durations) costs under 0.3%: allowed 0.5%.
-// The law's realised restitution for e = 0.6 is 0.599 (README validation table): allowed 0.01.
+// The law's realised restitution for e = 0.6 is close to 0.6 (docs/validation.md, the table of
+// realised restitution): allowed 0.01.
 TEST(FrameContact, DropOnAStrutReboundsAsOnAPlane) {
   auto rebound = [](bool on_strut) {
     ThreadPool pool(1);

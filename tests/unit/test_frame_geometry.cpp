@@ -88,8 +88,8 @@ TEST(FrameGeometry, SeedsLieInTheirJitterCubes) {
 // and the nominal S x total strut length, which counts the halves of the face struts outside
 // the box and the overlaps at the joints. The paper's figures match the nominal one to its three
 // digits (tolerance 0.005 mm and 0.003 mm^3, rounding of the quoted values plus the seed
-// spread, ~0.001); the Monte Carlo V_F is ~7 mm^3 smaller, which raises D by 0.7% and <V_p> by
-// 2%: allowed 1.5% and 3%.
+// spread); the Monte Carlo V_F is smaller, which raises D and <V_p> (by how much over seeds 1-3:
+// docs/engine.md, the default frame's table): allowed 1.5% and 3%, about twice that.
 TEST(FrameGeometry, DefaultFrameReproducesThePapersPoreSize) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
@@ -308,7 +308,8 @@ TEST(FrameVolume, MonteCarloVolumeOfALatticeFrameMatchesTheAnalyticVolume) {
   const double without_overlaps = analytic + pairs * pair_overlap - triples * triple_overlap;
   std::printf("lattice frame: V_F Monte Carlo %.5f +- %.5f mm^3, analytic %.5f mm^3 (%.5f without the joints' overlaps)\n",
               1e9 * v.frame_m3, 1e9 * v.frame_stderr_m3, 1e9 * analytic, 1e9 * without_overlaps);
-  // Within 3 standard errors (0.16% here); leaving out the overlaps would be ~10 errors off.
+  // Within 3 standard errors; leaving out the overlaps would be several times that off (the
+  // figures: docs/engine.md, "Contact with the frame", Tests).
   EXPECT_NEAR(v.frame_m3, analytic, 3.0 * v.frame_stderr_m3);
   EXPECT_GT(std::abs(without_overlaps - analytic), 5.0 * v.frame_stderr_m3);  // the test can tell
 }

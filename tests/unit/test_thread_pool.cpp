@@ -69,9 +69,10 @@ double timeRounds(ThreadPool& pool, int rounds) {
 }  // namespace
 
 // Two threads on one CPU: a caller spinning on the worker it waits for would hold the only core
-// while the worker waits to run (30x slower than one thread, measured before the caller slept
-// on the counter). Pinned to one CPU, the 2-thread pool must stay within twice the 1-thread
-// pool's time: the failure is an order of magnitude, the machine's noise 40%.
+// while the worker waits to run (an order of magnitude slower than one thread before the caller
+// slept on the counter: docs/benchmarks.md). Pinned to one CPU, the 2-thread pool must stay
+// within twice the 1-thread pool's time: the failure is far beyond that, the machine's noise
+// well within it (docs/benchmarks.md).
 TEST(ThreadPool, TwoThreadsOnOneCpuAreNotMuchSlowerThanOne) {
   cpu_set_t before;
   ASSERT_EQ(sched_getaffinity(0, sizeof before, &before), 0);

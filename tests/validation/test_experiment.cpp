@@ -114,7 +114,7 @@ TEST(Experiment, ResultValidatesAndItsNumbersAgree) {
 
   // The spheres: dp from the frame's D; ~2300 of them; as many at the end as after the fill.
   EXPECT_NEAR(r["dp_mm"].get<double>(), r["D_mm"].get<double>() / 3.5, 1e-12);
-  EXPECT_NEAR(r["D_mm"].get<double>(), 1.22, 0.03);  // this frame's D, as the default's (1.2227)
+  EXPECT_NEAR(r["D_mm"].get<double>(), 1.22, 0.03);  // this frame's D, as the default's (docs/engine.md)
   const std::size_t n = r["particles"];
   EXPECT_GT(n, 2000u);
   EXPECT_LT(n, 2600u);
@@ -124,7 +124,8 @@ TEST(Experiment, ResultValidatesAndItsNumbersAgree) {
   // exit is in an avalanche (complete or cut by the window).
   const json& ex = r["exits"];
   const std::size_t count = ex["count"];
-  // Packing seeds 1, 2, 3 give 260, 224 and 219 exits (mean 234, sd 22): mean +- 4 sd.
+  // The mean +- 4 sd of packing seeds 1, 2, 3 (their counts: docs/validation.md, "Validation of
+  // the experiment").
   EXPECT_GT(count, 150u);
   EXPECT_LT(count, 330u);
   const auto times = u.run.series["exit_times_s"].get<std::vector<double>>();
@@ -166,14 +167,14 @@ TEST(Experiment, ResultValidatesAndItsNumbersAgree) {
   EXPECT_EQ(u.last.exits, count);
   EXPECT_EQ(u.last.clogs, c["n_clogs"].get<std::uint64_t>());
   EXPECT_EQ(u.last.Q_kg_per_s, f["Q_mean_kg_per_s"].get<double>());
-  // The bed during the flow (2 mm, six dp, under a free top): seeds 1-3 give 0.547, 0.555,
-  // 0.553 (sd 0.004), looser than a bulk random packing (~0.6) as a dilated, thin bed is.
+  // The bed during the flow (2 mm, six dp, under a free top): looser than a bulk random packing
+  // (~0.6), as a dilated, thin bed is; the band holds seeds 1-3 (docs/validation.md).
   EXPECT_GT(f["bed_phi"].get<double>(), 0.535);
   EXPECT_LT(f["bed_phi"].get<double>(), 0.57);
   // Near the outlet: looser than the bed, and agitated.
   const json& no = r["near_outlet"];
   EXPECT_NEAR(no["height_mm"].get<double>(), 2.0 * r["D_mm"].get<double>(), 1e-12);
-  // Seeds 1-3: 0.347, 0.364, 0.364.
+  // The band holds seeds 1-3 (docs/validation.md).
   EXPECT_GT(no["phi"].get<double>(), 0.30);
   EXPECT_LT(no["phi"].get<double>(), 0.42);
   EXPECT_GT(no["T_g_J"].get<double>(), 0.0);
@@ -456,10 +457,10 @@ TEST(Experiment, PoreflowRunWritesTheReleasedBedForLiggghts) {
 }
 
 // The same frame and bed under a plate that descends at U0 = 10 mm/s: the plate limits the
-// flow to at most what it sweeps, rho_p phi Lx Ly U0 (Eq. 1), 0.7 of the open flow's Q. The
+// flow to at most what it sweeps, rho_p phi Lx Ly U0 (Eq. 1), below the open flow's Q. The
 // window holds only 1.7 dp of plate travel, and the first layer crosses z = 0 after ~17 ms, so
-// the window's mean is about half of Eq. 1 (0.49 with seed 1); the long tier checks Eq. 1 to
-// 5% over many layers (test_experiment_long.cpp).
+// the window's mean is well below Eq. 1 (seed 1's: docs/validation.md); the long tier checks
+// Eq. 1 to 5% over many layers (test_experiment_long.cpp).
 TEST(Experiment, APlateJobIsLimitedByItsPlate) {
   json job = kJob;
   job["U0_m_per_s"] = 0.01;

@@ -1,6 +1,6 @@
 // Opt-in long validation of the experiment (ctest -L long; several minutes each), at reduced
 // scale: the plate-controlled flow rate against the paper's Eq. 1, the single orifice against
-// Beverloo's law, and the two ends of the phase diagram. Each prints its figures (README
+// Beverloo's law, and the two ends of the phase diagram. Each prints its figures (docs/validation.md,
 // "Validation of the experiment").
 #include <gtest/gtest.h>
 
@@ -43,15 +43,15 @@ json run(const json& job, int threads = 1) {
 // is what the bed above loses: Q = rho_p phi Lx Ly U0 (Eq. 1) with the bed's phi.
 // D/dp = 5 flows continuously (the paper's Fig. 4a is for such pores). Its U0_max: the paper's
 // Eq. 2 gives Fr_m = 0.059 at D/dp 5, mu_s 0.3, so Q_m = 1.04e-4 kg/s and U0_max = Q_m / 0.0207 =
-// 5 mm/s; this 3 mm frame gave Q = 8.5e-5 kg/s at U0 = 5 mm/s with its pores above the outlet
-// emptying (Q_m reached: U0_max ~ 4.2 mm/s). Hence U0 = 1 and 2 mm/s, a quarter and a half of it.
-// At 3.5 the flow is intermittent and its Q_m, ~3.7e-5 kg/s, is below Eq. 1's already at 2 mm/s.
-// The spheres cross z = 0 layer by layer and the flow through the pores comes in bursts: Q over
-// 0.25 s bins ranges 0.89-1.10 x Eq. 1 at 1 mm/s, so the window must hold many layers of plate
-// travel. 6 layers (1.47 s) gave 0.920, and ~0.98 in another realisation (the
-// first 6 layers of a longer run, whose box is taller); 12 layers (2.93 s) gave 1.013, so 1 mm/s runs 12 layers, on two threads (results do not depend on the count): 1 h 57 min
-// on 2026-12-16, a slow day here. 2 mm/s: 6 layers (0.73 s), 0.972, 52 min on one thread. The
-// first 1.5 layers are the warm-up. Tolerance 5%, the issue's "a few percent".
+// 5 mm/s; this 3 mm frame reaches its own Q_m below that, with its pores above the outlet
+// emptying (docs/validation.md, "Eq. 1"). Hence U0 = 1 and 2 mm/s, a quarter and a half of it.
+// At 3.5 the flow is intermittent and its Q_m is below Eq. 1's already at 2 mm/s.
+// The spheres cross z = 0 layer by layer and the flow through the pores comes in bursts (Q over
+// 0.25 s bins scatters about Eq. 1), so the window must hold many layers of plate travel: 6
+// layers at 1 mm/s fell short of Eq. 1 in one realisation, 12 did not (the runs and their wall
+// times: docs/validation.md), so 1 mm/s runs 12 layers, on two threads (results do not depend on
+// the count), and 2 mm/s 6 layers. The first 1.5 layers are the warm-up. Tolerance 5%, the
+// issue's "a few percent".
 static void expectEq1(double U0_m_per_s, double layers, int threads) {
   const double window_s = layers * 0.244e-3 / U0_m_per_s;  // dp = D / 5, D ~ 1.22 mm
   const json r = run(with(json::parse(R"({"D_over_dp": 5.0, "Lz_mm": 3, "bed_height_mm": 2})"),
@@ -74,18 +74,19 @@ TEST(ExperimentLong, PlateControlledFlowFollowsEq1AtTwoMmPerS) { expectEq1(0.002
 
 // Beverloo: W = C rho_b sqrt(g) (D_o - k dp)^(5/2); the usual ranges are C 0.55-0.65 and k 1-3
 // (Nedderman). rho_b = rho_p phi with the bed's phi. The exponent is the law's content, and over a
-// narrow range of holes W^(2/5) is as straight for W ~ D_o^3 with another k (5-8 dp: r^2 > 0.99,
-// k 1.1), so the exponent is also fitted with k free: in w = W / (rho_b sqrt(g) dp^(5/2)) =
+// narrow range of holes W^(2/5) is as straight for W ~ D_o^3 with another k (an earlier version
+// of this test, holes of 5-8 dp: docs/validation.md), so the exponent is also fitted with k
+// free: in w = W / (rho_b sqrt(g) dp^(5/2)) =
 // C (D_o/dp - k)^n, by least squares in ln w, each k on a grid with ln C and n solved exactly.
 // Holes of 6-16 dp, where a single orifice rarely clogs. Each hole has its own box, 2.5 D_o (at
 // least 20 dp) square, bed 1.5 D_o + 4 dp above the plate, so the walls and the periodic images
-// stand at the same distance in units of D_o; the frame built for D makes dp differ by ~3%
-// between the boxes, which the dp^(5/2) in w takes out. Windows long enough for ~3,000-13,000
-// exits after the warm-up (0.2 of the window, at least 40 ms: the release's transient).
-// What the fit of W alone can tell (docs/validation.md): the points scatter by ~3.5% about the
-// fit, more than their counting noise (1-2%), and the free fit's standard error in n is then
-// ~0.26, so it cannot tell 5/2 from 3 (that needs ~1% per point and holes to ~20 dp). It asserts
-// n within two of its standard errors of 5/2, and the classical fit at n = 5/2.
+// stand at the same distance in units of D_o; the frame built for D makes dp differ between the
+// boxes, which the dp^(5/2) in w takes out. Windows long enough for thousands of exits after
+// the warm-up (0.2 of the window, at least 40 ms: the release's transient).
+// What the fit of W alone can tell (docs/validation.md, "Beverloo"): the points scatter about
+// the fit by more than their counting noise, and the free fit's standard error in n is then too
+// large to tell 5/2 from 3. It asserts n within two of its standard errors of 5/2, and the
+// classical fit at n = 5/2.
 // What tells them apart is the speed through the hole (orifice_profile, from the exits): the 5/2
 // is the area's 2 and the free-fall arch's 1/2, v0 ~ sqrt(g D_o) at the hole's centre, with no k
 // to trade against it (Janda, Zuriguel and Maza, PRL 108, 248001, 2012; in 3-D, Rubio-Largo et

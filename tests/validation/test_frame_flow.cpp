@@ -96,7 +96,8 @@ TEST(FrameFlow, SpheresLargerThanThePoreThroatsAreRetained) {
 // dp = 0.15 mm, D/dp ~ 8: the paper's continuous regime. 200 spheres drain through the 6 mm
 // frame within 0.2 s (free fall through the box alone takes 60 ms), all but the few that come to
 // rest on a ledge: the top of a strut, a joint, or the corner between a side wall and the face
-// struts lying on it (~8% here, with mu_s = mu_r = 0.3). At least 90% through.
+// struts lying on it (with mu_s = mu_r = 0.3; the share measured: docs/engine.md, "Contact with
+// the frame", Tests). At least 90% through.
 TEST(FrameFlow, SpheresOfDOverDpEightDrainWithoutArrest) {
   const Drain d = drain(smallFrame(), 6e-3, 0.15e-3, 200, 0.2);
   EXPECT_GE(d.passed_fraction, 0.90) << "mean speed of those left " << d.mean_speed_m_per_s;
@@ -108,8 +109,9 @@ TEST(OrificeFlow, SpheresLargerThanTheHoleStay) {
 }
 
 // dp = 0.3 mm on a hole of 2.4 mm (D_o = 8 dp): the bed drains until only the heaps outside
-// the hole's reach are left on the flat plate. 49% of 300 spheres pass within 0.25 s; over a
-// third is asked. (Beverloo's rate is a later validation.)
+// the hole's reach are left on the flat plate. Over a third of 300 spheres must pass within
+// 0.25 s (the share measured: docs/engine.md, "Contact with the frame", Tests). (Beverloo's rate
+// is a later validation.)
 TEST(OrificeFlow, ABedDrainsThroughALargeHole) {
   const double passed = drain(orificePlate(2.4e-3), 0.0, 0.3e-3, 300, 0.25).passed_fraction;
   RecordProperty("passed_fraction", std::to_string(passed));

@@ -17,7 +17,7 @@
 // Tolerances, from test_rolling.cpp's budget (the Hertz lever r - delta, delta/r ~ 2e-4 here; the
 // tangential spring's transient at the end of sliding, ~1e-3 of v_s, decaying within a few
 // 1e-4 s; velocity Verlet exact for constant forces): sliding deceleration 0.1%, spin-up 0.3%,
-// rolling deceleration over 80% of the rolling phase 0.5% (measured: 0, 2.7e-4 and 1e-4). Using
+// rolling deceleration over 80% of the rolling phase 0.5% (measured: docs/validation.md). Using
 // R = r (a wall's radius) instead of the strut's Hertz radius changes the rolling deceleration by
 // 87%; mu_s on the total force
 // instead of the spring, or a lost history, shows in the sliding phase by far more than 0.1%.

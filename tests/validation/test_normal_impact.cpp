@@ -96,14 +96,14 @@ TEST(ReferenceIntegrator, ScaleInvariantAndConverged) {
 // Elastic impacts against Hertz theory.
 // Tolerances at N steps per contact (half-period of the contact oscillation = N steps):
 //  - delta_max: the peak is sampled at steps, error <= 1 - cos(pi/(2N)) ~ pi^2/(8N^2), plus the
-//    O((pi/N)^2) velocity-Verlet error: allow pi^2/(4N^2) (1e-3 at N = 50, measured 3.7e-4;
-//    2.5e-4 at N = 100, measured 9e-5);
+//    O((pi/N)^2) velocity-Verlet error: allow pi^2/(4N^2) (1e-3 at N = 50, 2.5e-4 at N = 100);
 //  - F_max ~ delta_max^(3/2): 1.5 times that;
 //  - duration: entry and exit are interpolated linearly between steps; the exit step carries a
-//    curvature error of the same order: same bound as delta_max (measured 1.7e-4 at N = 50);
+//    curvature error of the same order: same bound as delta_max;
 //  - kinetic energy: velocity Verlet is symplectic, no secular drift; after the contact the
-//    residue is the O(dt^2) shadow-energy offset at entry/exit: allow 1e-4 (50/N)^2 (measured
-//    1.7e-6 at N = 50, 8e-8 at N = 100); a spurious damping of even 0.1% would fail it.
+//    residue is the O(dt^2) shadow-energy offset at entry/exit: allow 1e-4 (50/N)^2; a spurious
+//    damping of even 0.1% would fail it.
+// The errors measured against these bounds: docs/validation.md, "What the tests measured".
 // ---------------------------------------------------------------------------------------------
 
 namespace {
@@ -160,8 +160,8 @@ TEST(NormalImpactElastic, SphereSphereMatchesHertzAndConserves) {
 // Damped impacts: realised restitution against the reference.
 // Tolerance 3e-3 at 100 steps per contact: the engine's velocity Verlet evaluates the damping
 // force with the half-step velocity v(n+1/2) at x(n+1), a lag of dt/2, and cuts the contact's
-// start and end at whole steps; both are O(dt) errors in e. Measured: at most 1.9e-3 at N = 100
-// (e = 0.3), halving with each doubling of N (see ConvergesWithStep).
+// start and end at whole steps; both are O(dt) errors in e, which shrink with the step (see
+// ConvergesWithStep; the measured error: docs/validation.md, "What the tests measured").
 // ---------------------------------------------------------------------------------------------
 
 namespace {
@@ -251,7 +251,7 @@ TEST(NormalImpactDamped, VelocityIndependentAtFixedStep) {
 TEST(NormalImpactDamped, ConvergesWithStep) {
   // The engine-reference difference is discretisation, not a different law: it shrinks with dt.
   // e = 0.3, where the damping (and so the error) is largest; 4x the steps must cut the error
-  // by more than 2x (first order gives 4x; measured 3.7x and 4.1x).
+  // by more than 2x (first order gives 4x; measured: docs/validation.md).
   for (bool tensile : {true, false}) {
     const auto m = pv::paperMaterial(0.3);
     const double e_ref = referenceRestitution(0.3, tensile);
@@ -266,8 +266,8 @@ TEST(NormalImpactDamped, TensileDefaultRealisesInputRestitution) {
   // The default is tensile (the formula as it stands).
   EXPECT_TRUE(eng::contact::ModelSwitches{}.tensile_normal_force);
   // The reference: with F_N allowed to pull, the paper's beta and 2 sqrt(5/6) prefactor give
-  // e_realised = e_input to the reference's accuracy (|difference| < 1e-6 over e = 0.05..0.95;
-  // measured <= 2e-8), i.e. the beta(e) relation is exact for this damped Hertz law.
+  // e_realised = e_input to the reference's accuracy (|difference| < 1e-6 over e = 0.05..0.95),
+  // i.e. the beta(e) relation is exact for this damped Hertz law.
   for (double e : {0.05, 0.1, 0.3, 0.5, 0.6, 0.75, 0.9, 0.95})
     EXPECT_NEAR(pv::integrateNormalImpact(pv::wallContact(e, true), 0.2).restitution, e, 1e-6)
         << "e = " << e;

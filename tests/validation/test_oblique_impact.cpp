@@ -95,8 +95,9 @@ TEST(ObliqueReference, Converged) {
           const Case c{e, tensile, dashpot, a};
           const Outcome o1 = outcome(reference(c, 5e4), vxFor(a));
           const Outcome o2 = outcome(reference(c, 1e5), vxFor(a));
-          // First order in h through the sliding reset; measured <= 1.6e-5. The engine
-          // comparisons below use tolerances >= 2e-3, so 1e-4 here is ample.
+          // First order in h through the sliding reset (the measured difference:
+          // docs/validation.md). The engine comparisons below use tolerances >= 2e-3, so 1e-4
+          // here is ample.
           EXPECT_NEAR(o1.vx, o2.vx, 1e-4) << describe(c);
           EXPECT_NEAR(o1.omega, o2.omega, 1e-4) << describe(c);
           EXPECT_NEAR(o1.vt, o2.vt, 1e-4) << describe(c);
@@ -106,8 +107,9 @@ TEST(ObliqueReference, Converged) {
 // ---------------------------------------------------------------------------------------------
 // Gross sliding against rigid-body impulse theory. The tangential dashpot is switched off
 // (model.tangential_dashpot = false) to isolate Coulomb sliding: with it on, the dashpot force
-// at contact onset exceeds the cap and the reset stores a large, wrongly signed elongation that
-// cuts the friction impulse by up to 10% (see PaperLawGrossSlidingDeviatesFromRigidBody).
+// at contact onset exceeds the cap, and with the literal reset of Eq. B2c that stored a large,
+// wrongly signed elongation that cut the friction impulse (docs/validation.md);
+// PaperLawGrossSlidingGivesFullFrictionImpulse below checks the law with the dashpot on.
 // J = sum |F_N| dt over the engine's contact steps, which for velocity Verlet is exactly the
 // momentum the force transferred (each force is applied as two half kicks).
 // Tolerances:
@@ -161,18 +163,18 @@ TEST(ObliqueImpact, GrossSlidingMatchesRigidBody) {
 
 // ---------------------------------------------------------------------------------------------
 // The paper's law (tangential dashpot on) in gross sliding: the friction impulse is the full
-// rigid-body value mu_s J. (With the literal reset delta_t = -(F_cap - eta_T v_t)/k_T it was
-// 4-10% short at e = 0.6: at contact onset F_N is all damping, |eta_T v_t| / (mu_s |F_N|) ->
-// 0.907 tan(angle)/mu_s > 1, the first step slid and the reset stored delta_t ~ delta^(-1/4)
-// pushing the contact point forward. The engine now lets the spring alone decide sliding, see
-// engine/core/contact/TangentialMindlin.hpp.) Reference tolerance 1e-3 on R: the measured R is 1 to
-// 4e-5 (the reset is first order in the reference's step h = t_c/5e4).
+// rigid-body value mu_s J. (With the literal reset delta_t = -(F_cap - eta_T v_t)/k_T it fell
+// short at e = 0.6 (docs/validation.md): at contact onset F_N is all damping, |eta_T v_t| /
+// (mu_s |F_N|) -> 0.907 tan(angle)/mu_s > 1, the first step slid and the reset stored delta_t ~
+// delta^(-1/4) pushing the contact point forward. The engine now lets the spring alone decide
+// sliding, see engine/core/contact/TangentialMindlin.hpp.) Reference tolerance 1e-3 on R: the
+// reset is first order in the reference's step h = t_c/5e4 (the measured R: docs/validation.md).
 // ---------------------------------------------------------------------------------------------
 TEST(ObliqueImpact, PaperLawGrossSlidingGivesFullFrictionImpulse) {
   // Ratio R = m (v_x - v_x') / (mu_s J), J = integral |F_N| dt (= J_n for clamped F_N).
   // Engine tolerance 0.01 on R at N = 800: R's error is the v_x'/v_x error (2e-3 at N = 800, see
-  // EngineMatchesReference) divided by mu_s J/(m v_x) >= 0.2 here. At N = 100 the engine's R is
-  // up to 0.015 high (the v_x' error of 3e-3 at 65 deg), printed but not asserted.
+  // EngineMatchesReference) divided by mu_s J/(m v_x) >= 0.2 here. At N = 100 the engine's R
+  // runs high (docs/validation.md): printed but not asserted.
   const double m = pv::sphereMass();
   std::ostringstream table;
   table << std::fixed << std::setprecision(4)
@@ -210,10 +212,10 @@ TEST(ObliqueImpact, PaperLawGrossSlidingGivesFullFrictionImpulse) {
 // Engine against the reference over the range of angles, both clamp settings, dashpot on and
 // off. Angles 15-40 deg with the dashpot on are covered by PartialSlipOnsetConvergesWithStep
 // (below); they were left out here while the literal reset made them depend on dt.
-// Tolerances, from the first-order discrete history (measured maxima in brackets):
-//  - N = 800: v_x'/v_x 2e-3 [9.7e-4], omega r/v_n 4e-3 [2.3e-3], v_t'/v_t 5e-3 [3.3e-3];
-//  - N = 100, dashpot off: 0.012 [7.5e-3], 0.008 [4.5e-3], 0.04 [2.6e-2];
-//  - N = 100, dashpot on: 0.03 [2.1e-2], 0.1 [7.4e-2], 0.1 [7.3e-2]. The large values are at
+// Tolerances, from the first-order discrete history (the measured maxima: docs/validation.md):
+//  - N = 800: v_x'/v_x 2e-3, omega r/v_n 4e-3, v_t'/v_t 5e-3;
+//  - N = 100, dashpot off: 0.012, 0.008, 0.04;
+//  - N = 100, dashpot on: 0.03, 0.1, 0.1. The large errors are at
 //    50-60 deg, e = 0.6: the onset reset stores delta_t ~ delta_1^(-1/4), delta_1 the first
 //    step's overlap, which at N = 100 is far from its converged effect;
 //  - and N = 800 must be at least 2x closer than N = 100 in v_t'/v_t (first order predicts 8x)
@@ -268,11 +270,11 @@ TEST(ObliqueImpact, EngineMatchesReference) {
 // about a full period, and at the smallest angles v_t is positive again at rebound (0.10 v_t at
 // e = 0.6, 0.65 v_t at e = 0.9). The Maw-Barber-Fawcett rebound reversal (v_t' opposite to v_t)
 // appears at intermediate angles, between stick and gross sliding (ReboundReversal below).
-// Tolerances (N = 100): v_t,min and v_t' within 0.03 v_t [measured 0.01 and 0.023 at 5 and
-// 10 deg], the O(dt) history error (at 2 deg the v_t' error is 0.045 at N = 100, 1.4e-3 at
-// N = 800: see EngineMatchesReference); sticking: fewer than 10% of the contact steps at the
-// cap, in the reference and the engine (measured 1-6%: the cap mu_s |F_N| passes through zero
-// where the tensile F_N changes sign near the end of the contact, and the spring slips there).
+// Tolerances (N = 100): v_t,min and v_t' within 0.03 v_t, the O(dt) history error (at 2 deg it
+// is larger at N = 100 and shrinks at N = 800: see EngineMatchesReference); sticking: fewer than
+// 10% of the contact steps at the cap, in the reference and the engine (a few are: the cap
+// mu_s |F_N| passes through zero where the tensile F_N changes sign near the end of the
+// contact, and the spring slips there). The measured values: docs/validation.md.
 // ---------------------------------------------------------------------------------------------
 TEST(ObliqueImpact, SmallAngleTangentialCompliance) {
   for (double e : {0.6, 0.9})
@@ -303,7 +305,8 @@ TEST(ObliqueImpact, SmallAngleTangentialCompliance) {
 // v_t'/v_t < 0 (reference: -0.19..-0.33). The engine at N = 100 must show the reversal with
 // the N = 100 tolerances of EngineMatchesReference. Where the reference gives v_t'/v_t < -0.15
 // the engine's sign is then guaranteed for the dashpot-off cases (tolerance 0.04); for the
-// dashpot-on cases only e = 0.9 is asserted on sign (errors there <= 0.007 at these angles).
+// dashpot-on cases only e = 0.9 is asserted on sign (its errors there are small against the
+// reversal: docs/validation.md).
 // ---------------------------------------------------------------------------------------------
 TEST(ObliqueImpact, ReboundReversal) {
   const std::vector<Case> cases = {
@@ -327,8 +330,8 @@ TEST(ObliqueImpact, ReboundReversal) {
 // Partial slip at contact onset converges with the step. This held the engine to the fix of
 // the tangential law: with the literal reset delta_t = -(F_cap - eta_T v_t)/k_T, at onset
 // |eta_T v_t|/(mu_s |F_N|) -> 0.907 tan(angle)/mu_s > 1 (angle > 18 deg at mu_s = 0.3), the first
-// step slid and stored delta_t ~ delta_1^(-1/4) ~ dt^(-1/4), without limit as dt -> 0: engine
-// v_t'/v_t at 30 deg, e = 0.6 was -0.048 (N = 100), -0.096 (400), -0.164 (1600), -0.259 (6400).
+// step slid and stored delta_t ~ delta_1^(-1/4) ~ dt^(-1/4), without limit as dt -> 0 (the
+// engine's v_t'/v_t drifted with N: docs/validation.md).
 // Now the spring alone decides sliding (engine/core/contact/TangentialMindlin.hpp) and the reference
 // integrator resets the same way.
 // ---------------------------------------------------------------------------------------------

@@ -5,14 +5,13 @@
 // speeds ~1e-3 sqrt(g dp)) and every particle is slow and inside the box; the packing fraction in
 // a central slab, away from the floor, the free surface and the x walls.
 //
-// The bands come from 4 insertion seeds each (test_packing_long.cpp, 2026-12-18): phi 0.5714 sd
-// 0.0031 with mu_r = 0.3 (0.5727, 0.5724, 0.5668, 0.5736), 0.5978 sd 0.0024 with mu_r = 0
-// (0.5950, 0.5981, 0.6008, 0.5973). The literature agrees: monodisperse frictional spheres
+// The bands come from 4 insertion seeds each (test_packing_long.cpp; the means, spreads and each
+// seed's phi it measured: docs/validation.md). The literature agrees: monodisperse frictional spheres
 // poured at rest settle between random loose packing (~0.55 at high friction, Onoda & Liniger
 // 1990) and ~0.60 for mu_s = 0.3 without rolling resistance (Silbert et al. 2002); the paper's bed,
 // with mu_s = mu_r = 0.3, has phi ~ 0.575. Bands of the mean +- 4 sd: [0.559, 0.584] with
-// rolling resistance, [0.588, 0.607] without. A bed without rolling resistance (0.598) fails the
-// first; a still-moving bed or a missing torque fails both. One pour takes ~12 s on 2 threads.
+// rolling resistance, [0.588, 0.607] without. A bed without rolling resistance fails the first;
+// a still-moving bed or a missing torque fails both.
 #include "PouredBed.hpp"
 
 using namespace poreflow::validation;
@@ -38,8 +37,8 @@ void expectSettledAndInside(const PouredBed& bed) {
   EXPECT_TRUE(bed.inside) << "a particle left the box";
   // Mean speed ~1e-3 sqrt(g dp) at the criterion, and no particle still falling or flying: one
   // falling from even a diameter above the bed would move at sqrt(2 g dp) = 1.4 sqrt(g dp). The
-  // last surface spheres rolling into their dips are slower than 0.1 sqrt(g dp) (measured
-  // 1.7e-2 and 2.5e-2 sqrt(g dp)).
+  // last surface spheres rolling into their dips are slower than 0.1 sqrt(g dp) (the measured
+  // speeds: docs/validation.md).
   EXPECT_LT(bed.v_max, 0.1 * std::sqrt(9.81 * kDp));
 }
 }  // namespace

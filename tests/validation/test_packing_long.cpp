@@ -1,8 +1,7 @@
-// Validation, opt-in (ctest -L long, ~100 s): the packing fraction of poured beds
-// (PouredBed.hpp) over 4 insertion seeds, with and without rolling resistance: the source of
-// test_packing.cpp's bands. Each mean lies in its band, and the means differ by more than 4
-// standard errors of their difference (measured 2026-12-18: 0.5714 sd 0.0031 and 0.5978 sd
-// 0.0024, 13 standard errors apart).
+// Validation, opt-in (ctest -L long): the packing fraction of poured beds (PouredBed.hpp) over 4
+// insertion seeds, with and without rolling resistance: the source of test_packing.cpp's bands.
+// Each mean lies in its band, and the means differ by more than 4 standard errors of their
+// difference (the measured means: docs/validation.md).
 #include "PouredBed.hpp"
 
 using namespace poreflow::validation;

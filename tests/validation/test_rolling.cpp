@@ -42,9 +42,8 @@
 //   The spring transient shifts the speed by ~ dF / (m omega_t) ~ 5e-5 m/s (1e-3 of v_s) at most.
 // - the discrete step: velocity Verlet is exact for constant forces; the transition and stop
 //   instants are located to within a step (2.3e-6 s, 2e-4 of t_s) by linear interpolation.
-// Expected deviations are thus a few 1e-4 (measured: 1e-6 for the sliding deceleration, 1e-4 for
-// the spin-up, which sees the lever r - delta, 3e-4 for t_s, 6e-5 for the rolling deceleration,
-// 1e-4..2e-4 for stopping times and distances). Tolerances: sliding deceleration 0.1%, spin-up
+// Expected deviations are thus a few 1e-4 (the measured ones: docs/validation.md, "What the tests
+// measured"; the spin-up sees the lever r - delta). Tolerances: sliding deceleration 0.1%, spin-up
 // 0.2%, transition time and speed 0.5% (speed relative to v0), rolling deceleration 0.2%,
 // stopping time and distance 0.5%: a few times the budget above, and far below what a modelling
 // error gives (R = r/2 for the wall, a torque on the wrong lever, a missing 2/5 in I, the rolling
@@ -523,7 +522,7 @@ TEST(RollingSwitches, WithoutTheGuardARestingSphereCarriesTheFullRollingTorqueEv
     }
     std::printf("rolling_guard %d: |M_R| / (mu_r F_N r) in [%.3g, %.3g] over steps 100-200, |w| up to %.3g rad/s\n",
                 guard, least, most, spin);
-    if (guard) {  // it holds only the tangential spring's remnant of the first steps (measured 1.7e-5)
+    if (guard) {  // it holds only the tangential spring's remnant of the first steps (docs/validation.md)
       EXPECT_LT(most, 1e-4);
       EXPECT_LT(spin, 1e-15);
     } else {

@@ -37,7 +37,7 @@ struct ContactResult {
 };
 
 // Forced inline: it sits in the hot pair loop, and inlining lets the compiler drop the
-// ContactPoint copy (callgrind on a settled bed: 7% fewer instructions per step).
+// ContactPoint copy (what that saves: docs/benchmarks.md, "Measured and kept").
 [[gnu::always_inline]] inline ContactResult evaluateContact(const PairProperties& pp, const ModelSwitches& sw,
                                      const ContactPoint& c, double dt_s, Vec3& history) {
   const Vec3& n = c.normal;
