@@ -6,25 +6,11 @@
 
 namespace poreflow::api {
 
-std::string Metrics::routeOf(const std::string& path) {
-  if (!path.starts_with("/api/v1/")) return "other";
-  std::string out;
-  for (std::size_t k = 0; k < path.size();) {
-    if (std::isdigit(static_cast<unsigned char>(path[k])) && k > 0 && path[k - 1] == '/') {
-      while (k < path.size() && std::isdigit(static_cast<unsigned char>(path[k]))) ++k;
-      out += "{id}";
-    } else {
-      out += path[k++];
-    }
-  }
-  return out.size() > 64 ? "other" : out;
-}
-
-void Metrics::record(const std::string& method, const std::string& path, int status, double seconds) {
-  // An unknown route is one label, so that scanning paths cannot grow the table without end.
-  const std::string route = status == 404 && !path.starts_with("/api/v1/jobs/") && !path.starts_with("/api/v1/sweeps/")
-                                ? "other"
-                                : routeOf(path);
+void Metrics::record(const std::string& method_sent, const std::string& route, int status, double seconds) {
+  static const char* const kMethods[] = {"GET", "HEAD", "POST", "PUT", "PATCH", "DELETE", "OPTIONS"};
+  std::string method = "other";
+  for (const char* m : kMethods)
+    if (method_sent == m) method = m;
   std::lock_guard lock(m_mutex);
   ++m_requests[{method, route, status}];
   Histogram& h = m_latency[route];

@@ -16,9 +16,9 @@ class Metrics {
   /// Upper bounds of the latency buckets [s].
   static constexpr std::array<double, 10> kBuckets = {0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.5, 2.0};
 
-  /// The route of a path, ids replaced ("/api/v1/jobs/{id}"); "other" outside /api/v1.
-  static std::string routeOf(const std::string& path);
-  void record(const std::string& method, const std::string& path, int status, double seconds);
+  /// One request: `route` is the route's own pattern ("/api/v1/jobs/{id}", or "other"), never
+  /// the client's path; a method outside HTTP's usual few counts as "other".
+  void record(const std::string& method, const std::string& route, int status, double seconds);
   /// The counters and histograms as Prometheus text.
   std::string text() const;
 

@@ -9,13 +9,16 @@
 #include <chrono>
 #include <memory>
 #include <set>
+#include <regex>
 #include <sstream>
 
 #include "engine/core/Error.hpp"
 #include "engine/experiment/Experiment.hpp"
 #include "engine/experiment/JobSpec.hpp"
 #include "engine/io/JsonInput.hpp"
+#include "orchestrator/api/HttpServer.hpp"
 #include "orchestrator/api/Metrics.hpp"
+#include "orchestrator/api/RequestHead.hpp"
 #include "orchestrator/api/StudyReader.hpp"
 #include "orchestrator/api/SweepRequest.hpp"
 #include "orchestrator/diagram/PhaseDiagram.hpp"
@@ -28,9 +31,12 @@ using json = nlohmann::json;
 
 namespace {
 
+/// Client bytes that are not UTF-8 (a path, a parse error's excerpt) are replaced, never thrown on.
+std::string dumpSafe(const json& body) { return body.dump(-1, ' ', false, json::error_handler_t::replace); }
+
 void reply(httplib::Response& res, int status, const json& body) {
   res.status = status;
-  res.set_content(body.dump(), "application/json");
+  res.set_content(dumpSafe(body), "application/json");
 }
 
 void replyError(httplib::Response& res, int status, const std::string& message, const std::string& field = "") {
@@ -92,13 +98,21 @@ std::optional<double> queryNumber(const httplib::Request& req, const std::string
   return v;
 }
 
+/// The body as a JSON object ({} when empty): anything else is a 400 that says what it is.
 json parseBody(const httplib::Request& req) {
   if (req.body.empty()) return json::object();
+  if (!isValidUtf8(req.body)) throw RequestError(400, "", "request body: not valid UTF-8 (JSON text is UTF-8)");
+  if (const auto nul = req.body.find('\0'); nul != std::string::npos)
+    throw RequestError(400, "", "request body: a NUL byte at byte " + std::to_string(nul) +
+                                    " (JSON text is UTF-8; UTF-16 is not accepted)");
+  json body;
   try {
-    return engine::parseJsonStrict(req.body, "request body");
+    body = engine::parseJsonStrict(req.body, "request body");
   } catch (const engine::InputError& e) {
     throw RequestError(400, "", e.what());
   }
+  if (!body.is_object()) throw RequestError(400, "", std::string("request body: must be a JSON object (got ") + body.type_name() + ")");
+  return body;
 }
 
 std::string slurp(const std::filesystem::path& p) {
@@ -134,12 +148,74 @@ Handler guarded(const Services& services, bool mutation, Handler handler) {
       replyError(res, e.status(), e.what(), e.field());
     } catch (const store::StoreError& e) {
       replyError(res, 503, std::string("the store could not answer: ") + e.what());
+    } catch (const std::exception& e) {  // a handler's fault is one request's 500, never the process's end
+      std::fprintf(stderr, "poreflowd: %s %s: %s\n", req.method.c_str(), dumpSafe(req.path).c_str(), e.what());
+      replyError(res, 500, std::string("internal error: ") + e.what());
     }
   };
 }
 
-void sweepRoutes(httplib::Server& server, const Services& s) {
-  server.Post("/api/v1/sweeps", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
+/// The routes as registered: OpenAPI paths ({id}) and their patterns, for the metrics' labels,
+/// 405 answers and `poreflowd --routes`.
+class RouteTable {
+ public:
+  void add(const std::string& method, const std::string& path, const std::string& pattern) {
+    m_routes.push_back({{method, path}, std::regex(pattern)});
+  }
+  /// The OpenAPI path of the route `path` matches (for any method), or "other".
+  std::string label(const std::string& path) const {
+    for (const auto& [info, re] : m_routes)
+      if (std::regex_match(path, re)) return info.path;
+    return "other";
+  }
+  /// The methods of the routes that match `path`, "GET, POST".
+  std::string methodsFor(const std::string& path) const {
+    std::string out;
+    for (const auto& [info, re] : m_routes)
+      if (std::regex_match(path, re) && out.find(info.method) == std::string::npos)
+        out += (out.empty() ? "" : ", ") + info.method;
+    return out;
+  }
+  std::vector<RouteInfo> list() const {
+    std::vector<RouteInfo> out;
+    for (const auto& r : m_routes) out.push_back(r.first);
+    return out;
+  }
+
+ private:
+  std::vector<std::pair<RouteInfo, std::regex>> m_routes;
+};
+
+/// Registers a route by its OpenAPI path; {id} matches a decimal id, other {names} `pattern`.
+class Router {
+ public:
+  Router(httplib::Server& server, RouteTable& table) : m_server(server), m_table(table) {}
+  void get(const std::string& path, Handler h, const std::string& pattern = "") { add("GET", path, std::move(h), pattern); }
+  void post(const std::string& path, Handler h) { add("POST", path, std::move(h), ""); }
+  void del(const std::string& path, Handler h) { add("DELETE", path, std::move(h), ""); }
+
+ private:
+  void add(const std::string& method, const std::string& path, Handler h, std::string pattern) {
+    const bool derive = pattern.empty();
+    for (std::size_t k = 0; derive && k < path.size(); ++k) {
+      if (path.compare(k, 4, "{id}") == 0) {
+        pattern += R"((\d+))";
+        k += 3;
+      } else {
+        pattern += path[k] == '.' ? std::string("\\.") : std::string(1, path[k]);
+      }
+    }
+    m_table.add(method, path, pattern);
+    if (method == "GET") m_server.Get(pattern, std::move(h));
+    else if (method == "POST") m_server.Post(pattern, std::move(h));
+    else m_server.Delete(pattern, std::move(h));
+  }
+  httplib::Server& m_server;
+  RouteTable& m_table;
+};
+
+void sweepRoutes(Router& server, const Services& s) {
+  server.post("/api/v1/sweeps", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
     const SweepRequest sweep = parseSweepRequest(parseBody(req));
     if (sweep.dry_run) {
       // How long, from the speed of the jobs this daemon finished (null before the first).
@@ -164,24 +240,24 @@ void sweepRoutes(httplib::Server& server, const Services& s) {
                      {"reused", done.reused},
                      {"planned_particle_steps", sweep.planned_particle_steps}});
   }));
-  server.Get("/api/v1/sweeps", guarded(s, false, [&s](const httplib::Request&, httplib::Response& res) {
+  server.get("/api/v1/sweeps", guarded(s, false, [&s](const httplib::Request&, httplib::Response& res) {
     reply(res, 200, {{"sweeps", StudyReader(reader(s.database_path)).sweeps()}});
   }));
-  server.Get(R"(/api/v1/sweeps/(\d+))", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
+  server.get("/api/v1/sweeps/{id}", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
     const auto id = pathId(req, "sweep");
     const auto sweep = StudyReader(reader(s.database_path)).sweep(id);
     if (!sweep) throw RequestError(404, "id", "no sweep " + std::to_string(id));
     reply(res, 200, *sweep);
   }));
-  server.Post(R"(/api/v1/sweeps/(\d+)/cancel)", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
+  server.post("/api/v1/sweeps/{id}/cancel", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
     const auto id = pathId(req, "sweep");
     if (!StudyReader(reader(s.database_path)).sweep(id)) throw RequestError(404, "id", "no sweep " + std::to_string(id));
     reply(res, 200, {{"sweep_id", id}, {"cancelled", s.queue->cancelSweep(id)}});
   }));
 }
 
-void sweepRetryRoute(httplib::Server& server, const Services& s) {
-  server.Post(R"(/api/v1/sweeps/(\d+)/retry)", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
+void sweepRetryRoute(Router& server, const Services& s) {
+  server.post("/api/v1/sweeps/{id}/retry", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
     const auto id = pathId(req, "sweep");
     const bool fresh = freshOption(parseBody(req));
     if (!StudyReader(reader(s.database_path)).sweep(id)) throw RequestError(404, "id", "no sweep " + std::to_string(id));
@@ -191,8 +267,8 @@ void sweepRetryRoute(httplib::Server& server, const Services& s) {
   }));
 }
 
-void jobRoutes(httplib::Server& server, const Services& s) {
-  server.Get("/api/v1/jobs", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
+void jobRoutes(Router& server, const Services& s) {
+  server.get("/api/v1/jobs", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
     JobFilter f;
     if (req.has_param("sweep")) f.sweep_id = queryInt(req, "sweep", 0, 1, INT64_MAX);
     if (req.has_param("state")) {
@@ -216,14 +292,14 @@ void jobRoutes(httplib::Server& server, const Services& s) {
     f.offset = queryInt(req, "offset", 0, 0, INT64_MAX);
     reply(res, 200, StudyReader(reader(s.database_path)).jobs(f));
   }));
-  server.Get(R"(/api/v1/jobs/(\d+))", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
+  server.get("/api/v1/jobs/{id}", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
     const auto id = pathId(req, "job");
     const auto job = StudyReader(reader(s.database_path)).job(id);
     if (!job) throw RequestError(404, "id", "no job " + std::to_string(id));
     reply(res, 200, *job);
   }));
   for (const bool series : {false, true}) {
-    server.Get(series ? R"(/api/v1/jobs/(\d+)/series)" : R"(/api/v1/jobs/(\d+)/result)",
+    server.get(series ? "/api/v1/jobs/{id}/series" : "/api/v1/jobs/{id}/result",
                guarded(s, false, [&s, series](const httplib::Request& req, httplib::Response& res) {
                  const auto id = pathId(req, "job");
                  StudyReader r(reader(s.database_path));
@@ -234,13 +310,13 @@ void jobRoutes(httplib::Server& server, const Services& s) {
                  res.set_content(slurp(s.data_dir / *file), "application/json");
                }));
   }
-  server.Post(R"(/api/v1/jobs/(\d+)/cancel)", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
+  server.post("/api/v1/jobs/{id}/cancel", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
     const auto id = pathId(req, "job");
     if (!StudyReader(reader(s.database_path)).job(id)) throw RequestError(404, "id", "no job " + std::to_string(id));
     if (!s.queue->cancel(id)) throw RequestError(409, "id", "job " + std::to_string(id) + " has already finished");
     reply(res, 200, {{"job_id", id}, {"cancel", "requested"}});
   }));
-  server.Post(R"(/api/v1/jobs/(\d+)/retry)", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
+  server.post("/api/v1/jobs/{id}/retry", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
     const auto id = pathId(req, "job");
     const bool fresh = freshOption(parseBody(req));
     if (!StudyReader(reader(s.database_path)).job(id)) throw RequestError(404, "id", "no job " + std::to_string(id));
@@ -261,8 +337,8 @@ void onlyParams(const httplib::Request& req, std::initializer_list<const char*> 
     }
 }
 
-void diagramRoutes(httplib::Server& server, const Services& s) {
-  server.Get("/api/v1/phase-diagram", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
+void diagramRoutes(Router& server, const Services& s) {
+  server.get("/api/v1/phase-diagram", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
     onlyParams(req, {"x", "y", "D_over_dp", "mu_s", "e", "Lx_mm", "sweep"});
     diagram::DiagramQuery q;
     q.x = req.has_param("x") ? req.get_param_value("x") : "D_over_dp";
@@ -288,7 +364,7 @@ void diagramRoutes(httplib::Server& server, const Services& s) {
     res.status = 200;
     res.set_content(s.diagram->diagram(reader(s.database_path), q, s.queue->stateVersion()), "application/json");
   }));
-  server.Get("/api/v1/froude", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
+  server.get("/api/v1/froude", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
     onlyParams(req, {"mu_s", "e", "Lx_mm", "sweep"});
     diagram::FroudeQuery q;
     q.mu_s = queryNumber(req, "mu_s");
@@ -301,14 +377,20 @@ void diagramRoutes(httplib::Server& server, const Services& s) {
 
 /// GET /events: server-sent events, one "data: {json}" per change, from the one after ?after=N
 /// (or from now); a comment every 15 s keeps proxies from closing an idle stream.
-void eventRoutes(httplib::Server& server, const Services& s) {
-  server.Get("/api/v1/events", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
+void eventRoutes(Router& server, const Services& s) {
+  server.get("/api/v1/events", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
     onlyParams(req, {"after"});
     queue::EventHub& hub = s.queue->events();
     const auto start = static_cast<std::uint64_t>(queryInt(req, "after", static_cast<std::int64_t>(hub.last()), 0, INT64_MAX));
+    // A stream holds its connection for as long as the client stays: it takes a slot of the
+    // streams' own bounded pool, so held streams never take what requests need.
+    std::shared_ptr<void> slot;
+    if (s.streams && !(slot = s.streams->acquire(req.remote_addr)))
+      throw RequestError(503, "", "too many event streams open (the limit is per client and in all): close one, or "
+                                  "poll GET /api/v1/jobs instead");
     auto seen = std::make_shared<std::uint64_t>(start);
     res.set_header("Cache-Control", "no-cache");
-    res.set_chunked_content_provider("text/event-stream", [&hub, seen](std::size_t, httplib::DataSink& sink) {
+    res.set_chunked_content_provider("text/event-stream", [&hub, seen, slot](std::size_t, httplib::DataSink& sink) {
       const auto events = hub.after(*seen, 15.0);
       if (hub.closed()) return false;
       std::string text = events.empty() ? ": keep-alive\n\n" : "";
@@ -323,8 +405,8 @@ void eventRoutes(httplib::Server& server, const Services& s) {
 
 /// GET /metrics: Prometheus text of the jobs by state, the queue depth, the running jobs'
 /// particle-steps per second, and the requests' counts and latencies.
-void metricsRoute(httplib::Server& server, const Services& s) {
-  server.Get("/api/v1/metrics", guarded(s, false, [&s](const httplib::Request&, httplib::Response& res) {
+void metricsRoute(Router& server, const Services& s) {
+  server.get("/api/v1/metrics", guarded(s, false, [&s](const httplib::Request&, httplib::Response& res) {
     store::Database& db = reader(s.database_path);
     const json counts = StudyReader(db).stateCounts();
     std::string text = "# HELP poreflow_jobs Jobs by state.\n# TYPE poreflow_jobs gauge\n";
@@ -348,44 +430,49 @@ void metricsRoute(httplib::Server& server, const Services& s) {
 
 void closeEventStreams(const Services& s) { s.queue->events().close(); }
 
-void registerRoutes(httplib::Server& server, const Services& s) {
-  server.set_payload_max_length(kMaxBodyBytes);
-  server.set_read_timeout(10, 0);  // a half-sent request gives up its thread after 10 s
-  server.set_tcp_nodelay(true);    // else Nagle and delayed ACKs add ~40 ms to each answer
-  server.Get("/api/v1/healthz", guarded(s, false, [&s](const httplib::Request&, httplib::Response& res) {
+void registerRoutes(httplib::Server& http, const Services& s) { registerRoutesWithTable(http, s); }
+
+std::vector<RouteInfo> registerRoutesWithTable(httplib::Server& http, const Services& s) {
+  http.set_payload_max_length(kMaxBodyBytes);
+  http.set_read_timeout(10, 0);  // a half-sent request gives up its thread (httplib's own listener)
+  http.set_tcp_nodelay(true);    // else Nagle and delayed ACKs slow each answer (docs/benchmarks.md)
+  auto table = std::make_shared<RouteTable>();
+  Router server(http, *table);
+  server.get("/api/v1/healthz", guarded(s, false, [&s](const httplib::Request&, httplib::Response& res) {
     reply(res, 200, {{"status", "ok"},
                      {"version", engine::experiment::poreflowVersion()},
                      {"boot_id", s.queue->bootId()},
                      {"jobs", StudyReader(reader(s.database_path)).stateCounts()}});
   }));
-  server.Get(R"(/api/v1/schemas/(job|sweep|result))", guarded(s, false, [](const httplib::Request& req, httplib::Response& res) {
+  server.get("/api/v1/schemas/{name}", guarded(s, false, [](const httplib::Request& req, httplib::Response& res) {
     const std::string which = req.matches[1];
     res.status = 200;
     res.set_content(which == "job"     ? engine::experiment::jobSchemaText()
                     : which == "sweep" ? sweepSchemaText()
                                        : engine::experiment::resultSchemaText(),
                     "application/schema+json");
-  }));
+  }), R"(/api/v1/schemas/(job|sweep|result))");
   sweepRoutes(server, s);
   sweepRetryRoute(server, s);
   jobRoutes(server, s);
-  if (s.diagram) diagramRoutes(server, s);
+  diagramRoutes(server, s);
   eventRoutes(server, s);
   metricsRoute(server, s);
-  registerWebRoutes(server);
+  for (const auto& [path, pattern] : registerWebRoutes(http)) table->add("GET", path, pattern);
   if (s.metrics) {
     // The start of each request, kept per server thread, for the latency the logger records.
     static thread_local std::chrono::steady_clock::time_point started;
-    server.set_pre_routing_handler([](const httplib::Request&, httplib::Response&) {
+    http.set_pre_routing_handler([](const httplib::Request&, httplib::Response&) {
       started = std::chrono::steady_clock::now();
       return httplib::Server::HandlerResponse::Unhandled;
     });
-    server.set_logger([&s](const httplib::Request& req, const httplib::Response& res) {
-      s.metrics->record(req.method, req.path, res.status,
+    // Labelled by the route's pattern, never by the client's path: a path cannot write a line.
+    http.set_logger([&s, table](const httplib::Request& req, const httplib::Response& res) {
+      s.metrics->record(req.method, table->label(req.path), res.status,
                         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
     });
   }
-  server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+  http.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
     std::string what = "internal error";
     try {
       std::rethrow_exception(ep);
@@ -395,13 +482,24 @@ void registerRoutes(httplib::Server& server, const Services& s) {
     }
     replyError(res, 500, what);
   });
-  server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+  http.set_error_handler([table](const httplib::Request& req, httplib::Response& res) {
     if (!res.body.empty()) return;
     if (res.status == 413)
       return replyError(res, 413, "the request body is larger than " + std::to_string(kMaxBodyBytes) + " bytes");
+    if (res.status == 404)
+      if (const std::string allow = table->methodsFor(req.path); !allow.empty()) {
+        res.set_header("Allow", allow);
+        return replyError(res, 405, req.method + " is not a method of " + req.path + " (it has " + allow + ")", "method");
+      }
     if (res.status == 404) return replyError(res, 404, "no route " + req.method + " " + req.path);
     replyError(res, res.status, "HTTP " + std::to_string(res.status));
   });
+  return table->list();
+}
+
+std::vector<RouteInfo> describeRoutes() {
+  httplib::Server unused;
+  return registerRoutesWithTable(unused, Services{});
 }
 
 }  // namespace poreflow::api

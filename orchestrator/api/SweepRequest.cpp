@@ -70,17 +70,18 @@ SweepRequest parseSweepRequest(const json& body) {
         throw RequestError(400, "grid", "grid: more than " + std::to_string(kMaxJobsPerSweep) +
                                             " jobs (the product of the lists times the replicas)");
     }
-  const std::uint64_t seed0 = base.contains("seeds") && base["seeds"].is_object() && base["seeds"].contains("packing") &&
-                                      base["seeds"]["packing"].is_number_unsigned()
-                                  ? base["seeds"]["packing"].get<std::uint64_t>()
-                                  : 1;
+  // A packing seed that is no unsigned integer stays as given, so that the job spec's own check
+  // refuses it by name (as `poreflow run` does) rather than a replica number replacing it.
+  const bool seed_given = base.contains("seeds") && base["seeds"].contains("packing");
+  const bool seed_usable = !seed_given || base["seeds"]["packing"].is_number_unsigned();
+  const std::uint64_t seed0 = seed_given && seed_usable ? base["seeds"]["packing"].get<std::uint64_t>() : 1;
   std::vector<std::size_t> index(axes.size(), 0);
   for (std::size_t n = 0; n < count / static_cast<std::size_t>(replicas); ++n) {
     json point = base;
     for (std::size_t a = 0; a < axes.size(); ++a) point[axes[a].first] = axes[a].second[index[a]];
     for (int r = 0; r < replicas; ++r) {
       json spec_json = point;
-      spec_json["seeds"]["packing"] = seed0 + static_cast<std::uint64_t>(r);
+      if (seed_usable) spec_json["seeds"]["packing"] = seed0 + static_cast<std::uint64_t>(r);
       JobSpec spec;
       JobPlan plan;
       try {

@@ -1,6 +1,8 @@
 #include <httplib.h>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "orchestrator/api/Routes.hpp"
 #include "orchestrator/api/WebAssets.hpp"
@@ -22,14 +24,20 @@ void serve(const WebAsset& asset, httplib::Response& res) {
 }
 }  // namespace
 
-void registerWebRoutes(httplib::Server& server) {
+std::vector<std::pair<std::string, std::string>> registerWebRoutes(httplib::Server& server) {
+  std::vector<std::pair<std::string, std::string>> routes;
   for (const WebAsset& asset : webAssets()) {
     const auto handler = [&asset](const httplib::Request&, httplib::Response& res) { serve(asset, res); };
     std::string pattern;  // httplib matches a regular expression: the dots are literal
     for (const char c : asset.path) pattern += c == '.' ? std::string("\\.") : std::string(1, c);
     server.Get(pattern, handler);
-    if (asset.path == "/index.html") server.Get("/", handler);
+    routes.emplace_back(std::string(asset.path), pattern);
+    if (asset.path == "/index.html") {
+      server.Get("/", handler);
+      routes.emplace_back("/", "/");
+    }
   }
+  return routes;
 }
 
 }  // namespace poreflow::api

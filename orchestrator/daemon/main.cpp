@@ -19,6 +19,7 @@
 
 #include "engine/core/Error.hpp"
 #include "engine/core/ThreadPool.hpp"
+#include "orchestrator/api/HttpServer.hpp"
 #include "orchestrator/api/Metrics.hpp"
 #include "orchestrator/api/Routes.hpp"
 #include "orchestrator/cli/Options.hpp"
@@ -34,7 +35,9 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: poreflowd [--listen HOST:PORT] [--data DIR] [--workers N] [--threads-per-job T] [--token T]\n"
-    "                 [--checkpoint-every S] [--progress-every S]\n"
+    "                 [--checkpoint-every S] [--progress-every S] [--allow-host NAME] [--allow-origin ORIGIN]\n"
+    "                 [--max-connections N] [--max-client-connections N] [--max-streams N]\n"
+    "                 [--idle-timeout S] [--request-timeout S] | --routes\n"
     "The study service: a SQLite queue of jobs in DIR/poreflow.sqlite (default ./data), run on N\n"
     "worker threads (default: one per CPU this process may use) of T engine threads each\n"
     "(N x T <= the CPUs), and the HTTP/JSON API under /api/v1 on HOST:PORT (default\n"
@@ -44,17 +47,17 @@ constexpr const char* kUsage =
     "to the queue and exits 0. Running jobs checkpoint every S wall seconds (default 60); a\n"
     "daemon killed outright resumes them from there when it starts again. Their progress (and\n"
     "heartbeat) is stored every --progress-every wall seconds (default 2).\n"
-    "Exit status: 0 stopped cleanly; 1 the store failed; 2 bad usage, or DIR in use by another poreflowd.\n";
+    "The HTTP side (docs/service.md, Limits): at most N connections in all (default 256) and per\n"
+    "client address (32), at most N event streams (64; 8 per client); a request must arrive whole\n"
+    "within --request-timeout (10 s), a kept-alive connection idle for --idle-timeout (5 s) closes.\n"
+    "Requests whose Host is not the listening address (or an --allow-host NAME), and mutations\n"
+    "from another origin than the page's own (or an --allow-origin ORIGIN), are refused with 403.\n"
+    "--routes prints the routes served and exits.\n"
+    "Exit status: 0 stopped cleanly; 1 the store failed; 2 bad usage, DIR in use by another\n"
+    "poreflowd, or the address in use.\n";
 
 std::atomic<bool> g_stop{false};
 
-/// httplib listens with a backlog of 5 (compiled into Debian's library): a burst of clients
-/// beyond it loses connections. listen() again on the bound socket widens it (Linux updates the
-/// backlog of a listening socket).
-class Server : public httplib::Server {
- public:
-  void widenBacklog(int backlog) { ::listen(svr_sock_, backlog); }
-};
 void onSignal(int) { g_stop = true; }
 
 struct Config {
@@ -62,13 +65,42 @@ struct Config {
   int port = 8080;
   fs::path data_dir = "data";
   workers::PoolConfig pool;
-  std::string token;
+  api::HttpLimits http;
 };
+
+int positiveInt(const std::string& option, const std::string& value) {
+  const long long n = cli::integerOption(option, value);
+  if (n < 1 || n > 100000) throw engine::InputError(option + " must lie in [1, 100000] (got " + value + ")");
+  return static_cast<int>(n);
+}
+
+double positiveSeconds(const std::string& option, const std::string& value) {
+  const double s = cli::numberOption(option, value);
+  if (!(s > 0 && s <= 3600)) throw engine::InputError(option + " must lie in (0, 3600] seconds (got " + value + ")");
+  return s;
+}
+
+/// The HTTP options (HttpServer.hpp); false when `a` is none of them.
+bool httpOption(Config& c, const std::vector<std::string>& args, std::size_t& k) {
+  const std::string& a = args[k];
+  if (a == "--allow-host") c.http.allowed_hosts.push_back(cli::optionValue(args, k));
+  else if (a == "--allow-origin") c.http.allowed_origins.push_back(cli::optionValue(args, k));
+  else if (a == "--max-connections") c.http.max_connections = positiveInt(a, cli::optionValue(args, k));
+  else if (a == "--max-client-connections") c.http.max_connections_per_client = positiveInt(a, cli::optionValue(args, k));
+  else if (a == "--max-streams") {
+    c.http.max_streams = positiveInt(a, cli::optionValue(args, k));
+    c.http.max_streams_per_client = std::min(c.http.max_streams_per_client, c.http.max_streams);
+  } else if (a == "--idle-timeout") c.http.idle_timeout_s = positiveSeconds(a, cli::optionValue(args, k));
+  else if (a == "--request-timeout") c.http.request_timeout_s = positiveSeconds(a, cli::optionValue(args, k));
+  else return false;
+  if ((a == "--allow-host" || a == "--allow-origin") && args[k].empty()) throw engine::InputError(a + " must not be empty");
+  return true;
+}
 
 Config parseArgs(int argc, char** argv) {
   Config c;
   c.pool.workers = engine::usableCpus();
-  if (const char* t = std::getenv("POREFLOW_TOKEN")) c.token = t;
+  if (const char* t = std::getenv("POREFLOW_TOKEN")) c.http.token = t;
   std::vector<std::string> args(argv + 1, argv + argc);
   for (std::size_t k = 0; k < args.size(); ++k) {
     const std::string& a = args[k];
@@ -80,11 +112,17 @@ Config parseArgs(int argc, char** argv) {
       const long long port = cli::integerOption(a, v.substr(colon + 1));
       if (port < 0 || port > 65535) throw engine::InputError("--listen: the port must lie in [0, 65535]");
       c.port = static_cast<int>(port);
-    } else if (a == "--data") c.data_dir = cli::optionValue(args, k);
+    } else if (a == "--data") {
+      c.data_dir = cli::optionValue(args, k);
+      if (c.data_dir.empty()) throw engine::InputError("--data must name a directory (got an empty path)");
+    }
     else if (a == "--workers") c.pool.workers = static_cast<int>(cli::integerOption(a, cli::optionValue(args, k)));
     else if (a == "--threads-per-job")
       c.pool.threads_per_job = static_cast<int>(cli::integerOption(a, cli::optionValue(args, k)));
-    else if (a == "--token") c.token = cli::optionValue(args, k);
+    else if (a == "--token") {
+      c.http.token = cli::optionValue(args, k);
+      if (c.http.token.empty()) throw engine::InputError("--token must not be empty (leave it out for no token)");
+    }
     else if (a == "--progress-every") {
       c.pool.heartbeat_every_s = cli::numberOption(a, cli::optionValue(args, k));
       if (c.pool.heartbeat_every_s <= 0 || c.pool.heartbeat_every_s > 60)
@@ -93,7 +131,7 @@ Config parseArgs(int argc, char** argv) {
       c.pool.checkpoint_every_s = cli::numberOption(a, cli::optionValue(args, k));
       if (c.pool.checkpoint_every_s <= 0) throw engine::InputError("--checkpoint-every must be > 0 (seconds)");
     }
-    else throw engine::InputError("unknown option '" + a + "'");
+    else if (!httpOption(c, args, k)) throw engine::InputError("unknown option '" + a + "'");
   }
   c.pool.data_dir = c.data_dir;
   workers::checkCores(c.pool);
@@ -117,8 +155,14 @@ int lockDataDir(const fs::path& dir) {
 }
 
 int serve(const Config& c) {
-  fs::create_directories(c.data_dir / "jobs");
+  if (fs::exists(c.data_dir) && !fs::is_directory(c.data_dir))
+    throw engine::InputError("--data " + c.data_dir.string() + " is not a directory");
+  std::error_code made;
+  fs::create_directories(c.data_dir / "jobs", made);
+  if (made) throw engine::InputError("--data " + c.data_dir.string() + ": cannot make the directory: " + made.message());
   const int lock_fd = lockDataDir(c.data_dir);
+  api::HttpServer server(c.http);  // bound before any job is claimed: a refused address changes nothing
+  const int port = server.bindListener(c.host, c.port);
   const std::string db_path = (c.data_dir / "poreflow.sqlite").string();
   store::Database writer(db_path, store::Database::Mode::ReadWrite);
   const int version = store::migrate(writer);
@@ -126,26 +170,20 @@ int serve(const Config& c) {
   const int lost = queue.requeueLost();
   workers::WorkerPool pool(c.pool, queue);
 
-  Server server;
   diagram::PhaseDiagram diagram(c.data_dir);
   api::Metrics metrics;
-  api::Services services{&queue, &pool, &diagram, &metrics, c.data_dir, db_path, c.token, c.pool.workers,
-                         c.pool.threads_per_job};
-  // Event streams hold a thread each: room for them beside the requests.
-  server.new_task_queue = [] { return new httplib::ThreadPool(32); };
+  api::Services services{&queue,         &pool, &diagram, &metrics, &server.streams(), c.data_dir, db_path, c.http.token,
+                         c.pool.workers, c.pool.threads_per_job};
   api::registerRoutes(server, services);
-  const int port = c.port == 0 ? server.bind_to_any_port(c.host) : (server.bind_to_port(c.host, c.port) ? c.port : -1);
-  if (port < 0) throw engine::InputError("cannot listen on " + c.host + ":" + std::to_string(c.port));
-  server.widenBacklog(512);
   const std::string url = "http://" + c.host + ":" + std::to_string(port) + "/";
   std::ofstream(c.data_dir / "poreflowd.url") << url << "\n";
   std::fprintf(stderr, "poreflowd: serving %s (data %s, schema v%d, %d worker(s) x %d thread(s), %d lost job(s) requeued)\n",
                url.c_str(), c.data_dir.c_str(), version, c.pool.workers, c.pool.threads_per_job, lost);
-  std::thread http([&] { server.listen_after_bind(); });
+  std::thread http([&] { server.serveConnections(); });
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   std::fputs("poreflowd: stopping: checkpointing the running jobs\n", stderr);
   api::closeEventStreams(services);
-  server.stop();
+  server.stopServing();
   http.join();
   pool.stop();
   fs::remove(c.data_dir / "poreflowd.url");
@@ -160,6 +198,9 @@ int main(int argc, char** argv) {
   for (int k = 1; k < argc; ++k)
     if (std::string(argv[k]) == "--help" || std::string(argv[k]) == "-h") {
       std::fputs(kUsage, stdout);
+      return 0;
+    } else if (std::string(argv[k]) == "--routes") {
+      for (const auto& r : api::describeRoutes()) std::printf("%s %s\n", r.method.c_str(), r.path.c_str());
       return 0;
     }
   std::signal(SIGTERM, onSignal);

@@ -7,6 +7,13 @@ target_compile_definitions(test_daemon PRIVATE POREFLOWD_BINARY="$<TARGET_FILE:p
 target_include_directories(test_daemon PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(test_daemon poreflowd poreflow)
 
+# poreflowd against hostile clients: bad bytes, odd framings, held connections, cross-site.
+poreflow_test(test_daemon_hostile validation integration/test_daemon_hostile.cpp)
+target_link_libraries(test_daemon_hostile PRIVATE poreflow_store PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+target_compile_definitions(test_daemon_hostile PRIVATE POREFLOWD_BINARY="$<TARGET_FILE:poreflowd>")
+target_include_directories(test_daemon_hostile PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(test_daemon_hostile poreflowd)
+
 # poreflowd under concurrent clients while its worker simulates.
 poreflow_test(test_daemon_load validation integration/test_daemon_load.cpp)
 target_link_libraries(test_daemon_load PRIVATE poreflow_store PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
