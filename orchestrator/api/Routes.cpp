@@ -132,6 +132,16 @@ bool freshOption(const json& body) {
   return body.value("fresh", false);
 }
 
+void onlyParams(const httplib::Request& req, std::initializer_list<const char*> allowed) {
+  for (const auto& param : req.params)
+    if (const std::string& key = param.first;
+        std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) {
+      std::string list;
+      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+      throw RequestError(400, key, key + ": unknown parameter (" + list + ")");
+    }
+}
+
 using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
 
 /// Turns a handler's exceptions into JSON errors; checks the token for a mutation.
@@ -240,8 +250,18 @@ void sweepRoutes(Router& server, const Services& s) {
                      {"reused", done.reused},
                      {"planned_particle_steps", sweep.planned_particle_steps}});
   }));
-  server.get("/api/v1/sweeps", guarded(s, false, [&s](const httplib::Request&, httplib::Response& res) {
-    reply(res, 200, {{"sweeps", StudyReader(reader(s.database_path)).sweeps()}});
+  server.get("/api/v1/sweeps", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
+    onlyParams(req, {"limit", "offset", "name"});
+    const auto limit = queryInt(req, "limit", 100, 1, 1000);
+    const auto offset = queryInt(req, "offset", 0, 0, INT64_MAX);
+    const std::string name = req.has_param("name") ? req.get_param_value("name") : "";
+    reply(res, 200, StudyReader(reader(s.database_path)).sweeps(limit, offset, name));
+  }));
+  server.del("/api/v1/sweeps/{id}", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
+    const auto id = pathId(req, "sweep");
+    const auto cancelled = s.queue->deleteSweep(id);
+    if (!cancelled) throw RequestError(404, "id", "no sweep " + std::to_string(id));
+    reply(res, 200, {{"sweep_id", id}, {"deleted", true}, {"cancelled", *cancelled}});
   }));
   server.get("/api/v1/sweeps/{id}", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
     const auto id = pathId(req, "sweep");
@@ -325,16 +345,6 @@ void jobRoutes(Router& server, const Services& s) {
     if (s.pool) s.pool->notify();
     reply(res, 200, {{"job_id", id}, {"state", "queued"}});
   }));
-}
-
-void onlyParams(const httplib::Request& req, std::initializer_list<const char*> allowed) {
-  for (const auto& param : req.params)
-    if (const std::string& key = param.first;
-        std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) {
-      std::string list;
-      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
-      throw RequestError(400, key, key + ": unknown parameter (" + list + ")");
-    }
 }
 
 void diagramRoutes(Router& server, const Services& s) {

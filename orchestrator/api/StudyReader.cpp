@@ -62,13 +62,22 @@ json StudyReader::sweepSummary(std::int64_t id, const std::string& name, int pri
           {"eta_s", eta}};
 }
 
-json StudyReader::sweeps() {
-  json out = json::array();
-  Statement q = m_db.prepare("SELECT id, name, priority, created_at FROM sweeps ORDER BY id");
+json StudyReader::sweeps(std::int64_t limit, std::int64_t offset, const std::string& name) {
+  // instr() rather than LIKE: a name's % and _ are the user's characters, not patterns.
+  const char* where = " WHERE ?1 = '' OR instr(name, ?1) > 0";
+  Statement total = m_db.prepare(std::string("SELECT COUNT(*) FROM sweeps") + where);
+  total.bind(1, name);
+  total.step();
+  const std::int64_t n = total.getInt(0);
+  total.run();
+  Statement q = m_db.prepare(std::string("SELECT id, name, priority, created_at FROM sweeps") + where +
+                             " ORDER BY id LIMIT ?2 OFFSET ?3");
+  q.bind(1, name).bind(2, limit).bind(3, offset);
   std::vector<std::tuple<std::int64_t, std::string, int, double>> rows;
   while (q.step()) rows.emplace_back(q.getInt(0), q.getText(1), static_cast<int>(q.getInt(2)), q.getDouble(3));
-  for (const auto& [id, name, priority, created] : rows) out.push_back(sweepSummary(id, name, priority, created));
-  return out;
+  json out = json::array();
+  for (const auto& [id, sweep_name, priority, created] : rows) out.push_back(sweepSummary(id, sweep_name, priority, created));
+  return {{"sweeps", out}, {"total", n}, {"limit", limit}, {"offset", offset}};
 }
 
 std::optional<json> StudyReader::sweep(std::int64_t id) {
@@ -113,8 +122,10 @@ json jobRow(const Statement& q) {
 }
 }  // namespace
 
-json StudyReader::jobs(const JobFilter& f) {
-  std::string sql = std::string("SELECT ") + kJobColumns + " FROM jobs j LEFT JOIN results r ON r.job_id = j.id WHERE 1";
+namespace {
+/// The WHERE of a job filter; its parameters are bound by bindFilter (?1 sweep, ?2 state, ?5.. axes).
+std::string filterSql(const JobFilter& f) {
+  std::string sql = " WHERE 1";
   if (f.sweep_id) sql += " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?1)";
   if (f.state) sql += " AND j.state = ?2";
   int param = 5;
@@ -122,19 +133,35 @@ json StudyReader::jobs(const JobFilter& f) {
     sql += " AND j." + axis + " BETWEEN ?" + std::to_string(param) + " AND ?" + std::to_string(param + 1);
     param += 2;
   }
-  sql += " ORDER BY j.id LIMIT ?3 OFFSET ?4";
-  Statement q = m_db.prepare(sql);
+  return sql;
+}
+
+void bindFilter(Statement& q, const JobFilter& f) {
   if (f.sweep_id) q.bind(1, *f.sweep_id);
   if (f.state) q.bind(2, *f.state);
-  q.bind(3, f.limit).bind(4, f.offset);
-  param = 5;
+  int param = 5;
   for (const auto& [axis, range] : f.ranges) {
     q.bind(param, range.first).bind(param + 1, range.second);
     param += 2;
   }
+}
+}  // namespace
+
+json StudyReader::jobs(const JobFilter& f) {
+  // ?3 and ?4 (the page) appear in the count too, so that both statements bind the same numbers.
+  Statement total = m_db.prepare("SELECT COUNT(*) FROM jobs j" + filterSql(f) + " AND ?3 IS NOT NULL AND ?4 IS NOT NULL");
+  bindFilter(total, f);
+  total.bind(3, f.limit).bind(4, f.offset);
+  total.step();
+  const std::int64_t n = total.getInt(0);
+  total.run();
+  Statement q = m_db.prepare(std::string("SELECT ") + kJobColumns + " FROM jobs j LEFT JOIN results r ON r.job_id = j.id" +
+                             filterSql(f) + " ORDER BY j.id LIMIT ?3 OFFSET ?4");
+  bindFilter(q, f);
+  q.bind(3, f.limit).bind(4, f.offset);
   json items = json::array();
   while (q.step()) items.push_back(jobRow(q));
-  return {{"jobs", items}, {"limit", f.limit}, {"offset", f.offset}};
+  return {{"jobs", items}, {"total", n}, {"limit", f.limit}, {"offset", f.offset}};
 }
 
 std::optional<json> StudyReader::job(std::int64_t id) {

@@ -24,7 +24,9 @@ class StudyReader {
  public:
   explicit StudyReader(store::Database& reader) : m_db(reader) {}
 
-  nlohmann::json sweeps();
+  /// {"sweeps": [...], "total", "limit", "offset"}: the sweeps whose name holds `name` (all when
+  /// empty), in id order, one page.
+  nlohmann::json sweeps(std::int64_t limit = 100, std::int64_t offset = 0, const std::string& name = "");
   /// nullopt for an unknown id.
   std::optional<nlohmann::json> sweep(std::int64_t id);
   nlohmann::json jobs(const JobFilter& filter);

@@ -323,6 +323,32 @@ int JobQueue::retryJobs(const std::function<std::vector<std::int64_t>()>& ids, b
   return static_cast<int>(retried.size());
 }
 
+std::optional<int> JobQueue::deleteSweep(std::int64_t sweep_id) {
+  std::vector<std::int64_t> now_cancelled;
+  int n = 0;
+  {
+    std::lock_guard lock(m_mutex);
+    Transaction tx(m_db);
+    Statement known = m_db.prepare("SELECT 1 FROM sweeps WHERE id = ?");
+    known.bind(1, sweep_id);
+    if (!known.step()) return std::nullopt;
+    known.run();
+    std::vector<std::int64_t> own;
+    Statement q = m_db.prepare("SELECT job_id FROM sweep_jobs s WHERE sweep_id = ?1 AND NOT EXISTS "
+                               "(SELECT 1 FROM sweep_jobs o WHERE o.job_id = s.job_id AND o.sweep_id != ?1)");
+    q.bind(1, sweep_id);
+    while (q.step()) own.push_back(q.getInt(0));
+    n = cancelLocked(own, now_cancelled);
+    m_db.prepare("DELETE FROM sweep_jobs WHERE sweep_id = ?").bind(1, sweep_id).run();
+    m_db.prepare("DELETE FROM sweeps WHERE id = ?").bind(1, sweep_id).run();
+    tx.commit();
+  }
+  ++m_state_version;
+  for (const auto id : now_cancelled) publishState(id, "cancelled");
+  m_events.publish({{"type", "sweep"}, {"sweep_id", sweep_id}, {"deleted", true}});
+  return n;
+}
+
 bool JobQueue::cancel(std::int64_t job_id) {
   return cancelJobs([&] { return std::vector<std::int64_t>{job_id}; }) > 0;
 }

@@ -135,6 +135,11 @@ class JobQueue {
   bool cancel(std::int64_t job_id);
   /// Cancels every job of the sweep in one transaction; returns how many.
   int cancelSweep(std::int64_t sweep_id);
+  /// Deletes the sweep in one transaction: its jobs that no other sweep holds are cancelled (a
+  /// running one at its next heartbeat); every job and result stays in the study, so points
+  /// other sweeps share, and results already paid for, are kept. nullopt for an unknown sweep;
+  /// else how many jobs it cancelled.
+  std::optional<int> deleteSweep(std::int64_t sweep_id);
   /// Failed, lost or cancelled jobs go back to the queue; with `fresh`, the next run ignores
   /// the checkpoint. False when the job is in none of those states.
   bool retry(std::int64_t job_id, bool fresh);

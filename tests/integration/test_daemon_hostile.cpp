@@ -292,3 +292,39 @@ TEST(DaemonHostile, TheTokenIsCheckedBeforeTheBodyAndAllowedOriginsMutate) {
   EXPECT_EQ(d.kill(SIGTERM), 0);
   fs::remove_all(data.parent_path());
 }
+
+// GET /sweeps is paged with its total and filtered by name; DELETE /sweeps/{id} removes a sweep
+// and cancels the jobs only it held, keeping the jobs (and results) another sweep shares.
+TEST(DaemonHostile, SweepsArePagedFilteredAndDeletedKeepingSharedJobs) {
+  const fs::path data = scratch() / "data";
+  DaemonProcess d(data, {"--workers", "1"});
+  auto c = d.client();
+  const auto sweepOf = [](const std::string& name, std::vector<double> D) {
+    return json{{"name", name},
+                {"base", {{"Lz_mm", 3}, {"bed_height_mm", 1}, {"window", {{"t_max_s", 0.02}, {"arrest_s", 0.01}}}}},
+                {"grid", {{"D_over_dp", D}}}}
+        .dump();
+  };
+  ASSERT_EQ(c.Post("/api/v1/sweeps", sweepOf("alpha one", {2.0, 2.1}), "application/json")->status, 201);
+  ASSERT_EQ(c.Post("/api/v1/sweeps", sweepOf("beta", {2.1, 2.2, 2.3}), "application/json")->status, 201);
+  ASSERT_EQ(c.Post("/api/v1/sweeps", sweepOf("alpha two", {2.4}), "application/json")->status, 201);
+  const json page = body(c.Get("/api/v1/sweeps?limit=2&offset=1"));
+  EXPECT_EQ(page["total"], 3);
+  ASSERT_EQ(page["sweeps"].size(), 2u);
+  EXPECT_EQ(page["sweeps"][0]["name"], "beta");
+  EXPECT_EQ(body(c.Get("/api/v1/sweeps?name=alpha"))["total"], 2);
+  EXPECT_EQ(body(c.Get("/api/v1/jobs?limit=1"))["total"], 5);
+  EXPECT_EQ(c.Get("/api/v1/sweeps?limit=0")->status, 400);
+  // beta holds 2.1 with alpha one: deleting beta cancels (at most) 2.2 and 2.3, never 2.1.
+  const auto deleted = c.Delete("/api/v1/sweeps/2");
+  ASSERT_EQ(deleted->status, 200) << deleted->body;
+  EXPECT_LE(json::parse(deleted->body)["cancelled"].get<int>(), 2);
+  EXPECT_EQ(c.Get("/api/v1/sweeps/2")->status, 404);
+  EXPECT_EQ(c.Delete("/api/v1/sweeps/2")->status, 404);
+  EXPECT_EQ(body(c.Get("/api/v1/sweeps"))["total"], 2);
+  EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM jobs"), 5);
+  EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM sweep_jobs WHERE sweep_id = 2"), 0);
+  EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM jobs WHERE D_over_dp = 2.1 AND state = 'cancelled'"), 0);
+  EXPECT_EQ(d.kill(SIGTERM), 0);
+  fs::remove_all(data.parent_path());
+}
