@@ -51,7 +51,7 @@ function emit(type, data) {
   for (const fn of [...listeners]) fn(type, data);
 }
 
-export function connectEvents(status) {
+export function connectEvents(status, retry_ms = 10000) {
   const source = new EventSource('/api/v1/events');
   let opened = false;
   source.onopen = () => {
@@ -63,8 +63,15 @@ export function connectEvents(status) {
   source.onerror = () => {
     status.textContent = 'reconnecting';
     status.dataset.state = 'down';
+    // A refused stream (503: the daemon's stream limit) is closed for good: open a new one later.
+    if (source.readyState === EventSource.CLOSED) {
+      setTimeout(() => {
+        connectEvents(status, retry_ms);
+        emit('reconnect', {});
+      }, retry_ms);
+    }
   };
-  for (const type of ['job', 'sweep'])
+  for (const type of ['job', 'sweep', 'lost'])
     source.addEventListener(type, (ev) => emit(type, JSON.parse(ev.data)));
   return source;
 }

@@ -62,7 +62,9 @@ export async function sweepsView(main) {
   const start = newest();
   const render = async () => {
     const current = start();
-    const {sweeps} = await get('/sweeps');
+    // The newest 1000: a second page when there are more.
+    let {sweeps, total} = await get('/sweeps?limit=1000');
+    if (total > sweeps.length) ({sweeps} = await get(`/sweeps?limit=1000&offset=${total - 1000}`));
     if (!current()) return;
     body.replaceChildren(...sweeps.slice().reverse().map((s) => sweepRow(s, refresh, status)));
     if (!sweeps.length) body.append(h('tr', {}, h('td', {colspan: 6}, 'No sweep yet: submit one.')));
