@@ -16,6 +16,8 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <tuple>
+#include <utility>
 
 #include "engine/core/Error.hpp"
 #include "orchestrator/api/RequestHead.hpp"
@@ -72,11 +74,6 @@ bool isIpLiteral(const std::string& host) {
   return ::inet_pton(AF_INET, host.c_str(), &a4) == 1 || ::inet_pton(AF_INET6, host.c_str(), &a6) == 1;
 }
 
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 /// Host's name and port ("[::1]:8080" -> "::1", "8080").
 std::pair<std::string, std::string> splitHost(const std::string& value) {
   if (!value.empty() && value[0] == '[') {
@@ -89,11 +86,17 @@ std::pair<std::string, std::string> splitHost(const std::string& value) {
   return {value.substr(0, colon), value.substr(colon + 1)};
 }
 
-bool constantTimeEqual(const std::string& a, const std::string& b) {
-  unsigned char diff = a.size() == b.size() ? 0 : 1;
-  for (std::size_t k = 0; k < std::max(a.size(), b.size()); ++k)
-    diff |= static_cast<unsigned char>((k < a.size() ? a[k] : 0) ^ (k < b.size() ? b[k] : 0));
-  return diff == 0;
+/// An IPv4 or IPv6 socket address as text and port.
+std::pair<std::string, int> addressOf(const sockaddr_storage& addr) {
+  char text[INET6_ADDRSTRLEN] = "";
+  if (addr.ss_family == AF_INET6) {
+    const auto* a = reinterpret_cast<const sockaddr_in6*>(&addr);
+    ::inet_ntop(AF_INET6, &a->sin6_addr, text, sizeof text);
+    return {text, ntohs(a->sin6_port)};
+  }
+  const auto* a = reinterpret_cast<const sockaddr_in*>(&addr);
+  ::inet_ntop(AF_INET, &a->sin_addr, text, sizeof text);
+  return {text, ntohs(a->sin_port)};
 }
 
 }  // namespace
@@ -111,13 +114,13 @@ struct Listening {
 std::optional<Refusal> checkHost(const RequestHead& h, const HttpLimits& limits, const Listening& at) {
   const auto value = h.header("Host");
   if (!value) return std::nullopt;  // HTTP/1.0 without Host: no name to check
-  const std::string full = lower(*value);
+  const std::string full = asciiLower(*value);
   const auto [name, port] = splitHost(full);
   for (const auto& allowed : limits.allowed_hosts)
-    if (lower(allowed) == full || lower(allowed) == name) return std::nullopt;
+    if (asciiLower(allowed) == full || asciiLower(allowed) == name) return std::nullopt;
   const bool wildcard = at.host.empty() || at.host == "0.0.0.0" || at.host == "::";
   const bool port_ok = port.empty() || port == std::to_string(at.port);
-  const bool name_ok = name == lower(at.host) || (isLoopbackName(name) && (wildcard || isLoopbackName(at.host))) ||
+  const bool name_ok = name == asciiLower(at.host) || (isLoopbackName(name) && (wildcard || isLoopbackName(at.host))) ||
                        (wildcard && isIpLiteral(name));
   if (port_ok && name_ok) return std::nullopt;
   return Refusal{403,
@@ -134,13 +137,13 @@ std::optional<Refusal> checkOrigin(const RequestHead& h, const HttpLimits& limit
                     limits.allowed_origins.end())
     return std::nullopt;
   const auto host = h.header("Host");
-  if (origin && (!host || lower(*origin) != "http://" + lower(*host)))
+  if (origin && (!host || asciiLower(*origin) != "http://" + asciiLower(*host)))
     return Refusal{403,
                    "Origin: " + *origin + " may not change this server's state (a cross-site request); start poreflowd "
                    "with --allow-origin ORIGIN to let that page do so",
                    "Origin"};
   const auto site = h.header("Sec-Fetch-Site");
-  if (!origin && site && lower(*site) != "same-origin" && lower(*site) != "none")
+  if (!origin && site && asciiLower(*site) != "same-origin" && asciiLower(*site) != "none")
     return Refusal{403, "Sec-Fetch-Site: " + *site + ": a cross-site request may not change this server's state",
                    "Sec-Fetch-Site"};
   return std::nullopt;
@@ -153,7 +156,7 @@ std::optional<Refusal> checkPolicy(const RequestHead& h, const HttpLimits& limit
       !constantTimeEqual(h.header("Authorization").value_or(""), "Bearer " + limits.token))
     return Refusal{401, "this request needs the header Authorization: Bearer <token>", "Authorization"};
   if (h.chunked || h.content_length.value_or(0) > 0) {
-    const std::string type = lower(h.header("Content-Type").value_or(""));
+    const std::string type = asciiLower(h.header("Content-Type").value_or(""));
     const auto semi = type.find(';');
     std::string media = type.substr(0, semi);
     media.erase(std::remove(media.begin(), media.end(), ' '), media.end());
@@ -262,19 +265,9 @@ class HttpServer::Connection final : public httplib::Stream {
   void get_local_ip_and_port(std::string& ip, int& port) const override {
     sockaddr_storage addr{};
     socklen_t len = sizeof addr;
-    char text[INET6_ADDRSTRLEN] = "";
+    ip.clear();
     port = 0;
-    if (::getsockname(m_fd, reinterpret_cast<sockaddr*>(&addr), &len) != 0) return;
-    if (addr.ss_family == AF_INET) {
-      const auto* a = reinterpret_cast<const sockaddr_in*>(&addr);
-      ::inet_ntop(AF_INET, &a->sin_addr, text, sizeof text);
-      port = ntohs(a->sin_port);
-    } else if (addr.ss_family == AF_INET6) {
-      const auto* a = reinterpret_cast<const sockaddr_in6*>(&addr);
-      ::inet_ntop(AF_INET6, &a->sin6_addr, text, sizeof text);
-      port = ntohs(a->sin6_port);
-    }
-    ip = text;
+    if (::getsockname(m_fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0) std::tie(ip, port) = addressOf(addr);
   }
   socket_t socket() const override { return m_fd; }
 
@@ -400,8 +393,7 @@ int HttpServer::bindListener(const std::string& host, int port) {
   sockaddr_storage bound{};
   socklen_t len = sizeof bound;
   ::getsockname(fd, reinterpret_cast<sockaddr*>(&bound), &len);
-  m_port = ntohs(bound.ss_family == AF_INET6 ? reinterpret_cast<sockaddr_in6*>(&bound)->sin6_port
-                                             : reinterpret_cast<sockaddr_in*>(&bound)->sin_port);
+  m_port = addressOf(bound).second;
   m_host = host;
   m_listen_fd = fd;
   // httplib's content providers (the event streams) run while its listening socket is valid.
@@ -445,20 +437,9 @@ void HttpServer::serveConnections() {
       if (errno == EMFILE || errno == ENFILE) std::this_thread::sleep_for(std::chrono::milliseconds(10));
       continue;
     }
-    char ip[INET6_ADDRSTRLEN] = "";
-    int port = 0;
-    if (addr.ss_family == AF_INET6) {
-      const auto* a = reinterpret_cast<const sockaddr_in6*>(&addr);
-      ::inet_ntop(AF_INET6, &a->sin6_addr, ip, sizeof ip);
-      port = ntohs(a->sin6_port);
-    } else {
-      const auto* a = reinterpret_cast<const sockaddr_in*>(&addr);
-      ::inet_ntop(AF_INET, &a->sin_addr, ip, sizeof ip);
-      port = ntohs(a->sin_port);
-    }
+    const auto [client, port] = addressOf(addr);
     const int yes = 1;
     ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &yes, sizeof yes);  // else delayed ACKs slow each answer
-    const std::string client = ip;
     if (!admit(client)) {
       // Refused at once, without a thread: the answer fits the socket's send buffer.
       const std::string busy = refusalResponse(

@@ -9,12 +9,6 @@ namespace poreflow::api {
 
 namespace {
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
@@ -62,20 +56,20 @@ bool applyHeader(RequestHead& h, const std::string& name, std::string_view value
       return refuse(r, 413, "the request body is larger than " + std::to_string(max_body) + " bytes", "Content-Length");
     h.content_length = n;
   } else if (name == "transfer-encoding") {
-    if (lower(value) != "chunked" || h.chunked)
+    if (asciiLower(value) != "chunked" || h.chunked)
       return refuse(r, 501, "Transfer-Encoding: only chunked is accepted (got \"" + quote(value) + "\")",
                     "Transfer-Encoding");
     h.chunked = true;
   } else if (name == "content-encoding") {
-    if (lower(value) != "identity")
+    if (asciiLower(value) != "identity")
       return refuse(r, 415, "Content-Encoding: bodies are accepted uncompressed only (got \"" + quote(value) + "\")",
                     "Content-Encoding");
   } else if (name == "expect") {
-    if (lower(value) != "100-continue")
+    if (asciiLower(value) != "100-continue")
       return refuse(r, 417, "Expect: only 100-continue is understood (got \"" + quote(value) + "\")", "Expect");
     h.expect_continue = true;
   } else if (name == "connection") {
-    const std::string v = lower(value);
+    const std::string v = asciiLower(value);
     if (v.find("close") != std::string::npos) h.wants_close = true;
     if (v.find("keep-alive") != std::string::npos && h.version == "HTTP/1.0") h.wants_close = false;
   } else if (name == "host" && h.header("Host")) {
@@ -104,17 +98,30 @@ bool parseRequestLine(std::string_view line, RequestHead& h, Refusal& r) {
 
 }  // namespace
 
+std::string asciiLower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+bool constantTimeEqual(const std::string& a, const std::string& b) {
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (std::size_t k = 0; k < std::max(a.size(), b.size()); ++k)
+    diff |= static_cast<unsigned char>((k < a.size() ? a[k] : 0) ^ (k < b.size() ? b[k] : 0));
+  return diff == 0;
+}
+
 std::optional<std::string> RequestHead::header(std::string_view name) const {
-  const std::string want = lower(name);
+  const std::string want = asciiLower(name);
   for (const auto& [k, v] : headers)
-    if (lower(k) == want) return v;
+    if (asciiLower(k) == want) return v;
   return std::nullopt;
 }
 
 std::string RequestHead::normalized(std::size_t body_bytes) const {
   std::string out = method + " " + target + " " + version + "\r\n";
   for (const auto& [k, v] : headers) {
-    const std::string n = lower(k);
+    const std::string n = asciiLower(k);
     if (n == "content-length" || n == "transfer-encoding" || n == "expect" || n == "content-encoding") continue;
     out += k + ": " + v + "\r\n";
   }
@@ -146,7 +153,7 @@ std::optional<RequestHead> parseRequestHead(std::string_view head, std::size_t m
       refuse(refusal, 400, std::string(name) + ": the value holds a control character", std::string(name));
       return std::nullopt;
     }
-    if (!applyHeader(h, lower(name), value, max_body, refusal)) return std::nullopt;
+    if (!applyHeader(h, asciiLower(name), value, max_body, refusal)) return std::nullopt;
     h.headers.emplace_back(std::string(name), std::string(value));
   }
   if (h.chunked && h.content_length) {

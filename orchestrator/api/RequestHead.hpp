@@ -41,6 +41,12 @@ struct RequestHead {
 /// Content-Encoding, 413 for a Content-Length over `max_body_bytes`).
 std::optional<RequestHead> parseRequestHead(std::string_view head, std::size_t max_body_bytes, Refusal& refusal);
 
+/// `s` with A-Z lowered (header names, media types and host names compare without case).
+std::string asciiLower(std::string_view s);
+
+/// Equal strings, in a time that does not depend on where they differ (tokens).
+bool constantTimeEqual(const std::string& a, const std::string& b);
+
 /// Whether the bytes are well-formed UTF-8 (no overlongs, no surrogates, nothing above U+10FFFF).
 bool isValidUtf8(std::string_view bytes);
 

@@ -52,14 +52,6 @@ store::Database& reader(const std::string& path) {
   return *db;
 }
 
-/// Equal strings in time that does not depend on where they differ.
-bool constantTimeEqual(const std::string& a, const std::string& b) {
-  unsigned char diff = a.size() == b.size() ? 0 : 1;
-  for (std::size_t k = 0; k < std::max(a.size(), b.size()); ++k)
-    diff |= static_cast<unsigned char>((k < a.size() ? a[k] : 0) ^ (k < b.size() ? b[k] : 0));
-  return diff == 0;
-}
-
 std::int64_t pathId(const httplib::Request& req, const char* what) {
   const std::string text = req.matches[1];
   if (text.size() > 18) throw RequestError(404, "id", std::string("no ") + what + " " + text);

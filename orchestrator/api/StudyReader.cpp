@@ -123,23 +123,24 @@ json jobRow(const Statement& q) {
 }  // namespace
 
 namespace {
-/// The WHERE of a job filter; its parameters are bound by bindFilter (?1 sweep, ?2 state, ?5.. axes).
-std::string filterSql(const JobFilter& f) {
-  std::string sql = " WHERE 1";
-  if (f.sweep_id) sql += " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?1)";
-  if (f.state) sql += " AND j.state = ?2";
-  int param = 5;
+/// The WHERE of a job filter, its parameters numbered from ?1 in bindFilter's order; returns the
+/// next free number (where a query's own parameters start).
+int filterSql(const JobFilter& f, std::string& sql) {
+  sql += " WHERE 1";
+  int param = 1;
+  if (f.sweep_id) sql += " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?" + std::to_string(param++) + ")";
+  if (f.state) sql += " AND j.state = ?" + std::to_string(param++);
   for (const auto& [axis, range] : f.ranges) {  // axis names are checked by the route: columns
     sql += " AND j." + axis + " BETWEEN ?" + std::to_string(param) + " AND ?" + std::to_string(param + 1);
     param += 2;
   }
-  return sql;
+  return param;
 }
 
 void bindFilter(Statement& q, const JobFilter& f) {
-  if (f.sweep_id) q.bind(1, *f.sweep_id);
-  if (f.state) q.bind(2, *f.state);
-  int param = 5;
+  int param = 1;
+  if (f.sweep_id) q.bind(param++, *f.sweep_id);
+  if (f.state) q.bind(param++, *f.state);
   for (const auto& [axis, range] : f.ranges) {
     q.bind(param, range.first).bind(param + 1, range.second);
     param += 2;
@@ -148,17 +149,18 @@ void bindFilter(Statement& q, const JobFilter& f) {
 }  // namespace
 
 json StudyReader::jobs(const JobFilter& f) {
-  // ?3 and ?4 (the page) appear in the count too, so that both statements bind the same numbers.
-  Statement total = m_db.prepare("SELECT COUNT(*) FROM jobs j" + filterSql(f) + " AND ?3 IS NOT NULL AND ?4 IS NOT NULL");
+  std::string where;
+  const int page = filterSql(f, where);
+  Statement total = m_db.prepare("SELECT COUNT(*) FROM jobs j" + where);
   bindFilter(total, f);
-  total.bind(3, f.limit).bind(4, f.offset);
   total.step();
   const std::int64_t n = total.getInt(0);
   total.run();
   Statement q = m_db.prepare(std::string("SELECT ") + kJobColumns + " FROM jobs j LEFT JOIN results r ON r.job_id = j.id" +
-                             filterSql(f) + " ORDER BY j.id LIMIT ?3 OFFSET ?4");
+                             where + " ORDER BY j.id LIMIT ?" + std::to_string(page) + " OFFSET ?" +
+                             std::to_string(page + 1));
   bindFilter(q, f);
-  q.bind(3, f.limit).bind(4, f.offset);
+  q.bind(page, f.limit).bind(page + 1, f.offset);
   json items = json::array();
   while (q.step()) items.push_back(jobRow(q));
   return {{"jobs", items}, {"total", n}, {"limit", f.limit}, {"offset", f.offset}};

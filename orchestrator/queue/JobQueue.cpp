@@ -278,7 +278,7 @@ int JobQueue::cancelLocked(const std::vector<std::int64_t>& ids, std::vector<std
   return n;
 }
 
-int JobQueue::retryLocked(const std::vector<std::int64_t>& ids, bool fresh, std::vector<std::int64_t>& retried) {
+void JobQueue::retryLocked(const std::vector<std::int64_t>& ids, bool fresh, std::vector<std::int64_t>& retried) {
   Statement requeue = m_db.prepare(
       "UPDATE jobs SET state = 'queued', error = NULL, cancel_requested = 0, finished_at = NULL, not_before = NULL, "
       "deferrals = 0, fresh_requested = ?2 WHERE id = ?1 AND state IN ('failed', 'lost', 'cancelled')");
@@ -287,7 +287,6 @@ int JobQueue::retryLocked(const std::vector<std::int64_t>& ids, bool fresh, std:
     requeue.bind(1, id).bind(2, fresh ? 1 : 0).run();
     if (m_db.changes() > 0) retried.push_back(id);
   }
-  return static_cast<int>(retried.size());
 }
 
 std::vector<std::int64_t> JobQueue::sweepJobs(std::int64_t sweep_id) {

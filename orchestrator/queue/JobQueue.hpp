@@ -149,7 +149,7 @@ class JobQueue {
  private:
   bool holds(const Lease& lease);
   int cancelLocked(const std::vector<std::int64_t>& ids, std::vector<std::int64_t>& now_cancelled);
-  int retryLocked(const std::vector<std::int64_t>& ids, bool fresh, std::vector<std::int64_t>& retried);
+  void retryLocked(const std::vector<std::int64_t>& ids, bool fresh, std::vector<std::int64_t>& retried);
   /// One transaction over the jobs `ids` lists (read inside it).
   int cancelJobs(const std::function<std::vector<std::int64_t>()>& ids);
   int retryJobs(const std::function<std::vector<std::int64_t>()>& ids, bool fresh);

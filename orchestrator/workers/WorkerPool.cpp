@@ -92,6 +92,11 @@ void WorkerPool::loop(int index) {
   if (m_config.worker_nice != 0) ::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), m_config.worker_nice);
   const std::string worker = m_queue.bootId() + "/w" + std::to_string(index);
   while (!m_stopping) {
+    std::uint64_t seen = 0;  // read before the claim: a notify during it is not missed
+    {
+      std::lock_guard lock(m_mutex);
+      seen = m_notified;
+    }
     std::optional<queue::Lease> lease;
     try {
       lease = m_queue.claim(worker, m_config.lease_s);
@@ -108,7 +113,6 @@ void WorkerPool::loop(int index) {
       continue;
     }
     std::unique_lock lock(m_mutex);
-    const auto seen = m_notified;
     m_wake.wait_for(lock, std::chrono::duration<double>(m_config.idle_poll_s),
                     [this, seen] { return m_stopping.load() || m_notified != seen; });
   }

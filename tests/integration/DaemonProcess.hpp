@@ -1,8 +1,11 @@
 #pragma once
 // A real poreflowd process on loopback for the integration tests: started with fork/exec on a
 // data directory, reached by HTTP, stopped with SIGTERM or killed with SIGKILL.
+#include <arpa/inet.h>
 #include <httplib.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -14,6 +17,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "orchestrator/store/Database.hpp"
 
 namespace poreflow::testing {
 
@@ -86,6 +91,30 @@ class DaemonProcess {
   pid_t m_pid = -1;
   int m_port = 0;
 };
+
+/// One number from the daemon's store, read on a connection of the test's own.
+inline std::int64_t scalar(const fs::path& data, const std::string& sql) {
+  store::Database db((data / "poreflow.sqlite").string(), store::Database::Mode::ReadOnly);
+  auto q = db.prepare(sql);
+  q.step();
+  return q.getInt(0);
+}
+
+/// A raw TCP connection to the daemon from `source` (any 127.0.0.0/8 address: another client),
+/// for what no well-behaved client sends.
+inline int connectFrom(int port, const char* source = "127.0.0.1") {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in from{};
+  from.sin_family = AF_INET;
+  ::inet_pton(AF_INET, source, &from.sin_addr);
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&from), sizeof from) != 0) throw std::runtime_error("bind");
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(static_cast<std::uint16_t>(port));
+  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&to), sizeof to) != 0) throw std::runtime_error("connect");
+  return fd;
+}
 
 inline nlohmann::json body(const httplib::Result& r) {
   if (!r) throw std::runtime_error("no answer: " + httplib::to_string(r.error()));

@@ -19,6 +19,8 @@
 using namespace poreflow;
 using poreflow::testing::DaemonProcess;
 using poreflow::testing::body;
+using poreflow::testing::connectFrom;
+using poreflow::testing::scalar;
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -44,13 +46,6 @@ bool waitFor(const std::function<bool()>& done, double seconds) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
   return done();
-}
-
-std::int64_t scalar(const fs::path& data, const std::string& sql) {
-  store::Database db((data / "poreflow.sqlite").string(), store::Database::Mode::ReadOnly);
-  auto q = db.prepare(sql);
-  q.step();
-  return q.getInt(0);
 }
 
 std::string jobState(const DaemonProcess& d, std::int64_t id) { return body(d.client().Get("/api/v1/jobs/" + std::to_string(id)))["state"]; }
@@ -251,12 +246,7 @@ TEST(Daemon, BadRequestsAreRefusedByNameAndChangeNothing) {
   EXPECT_EQ(c.Get("/api/v1/jobs/1/../../../poreflow.sqlite")->status, 404);
   EXPECT_EQ(c.Post("/api/v1/jobs/1/retry", R"({"fresh": "yes"})", "application/json")->status, 400);
   // A half-sent request holds one connection, not the daemon.
-  const int sock = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<std::uint16_t>(d.port()));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::connect(sock, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  const int sock = connectFrom(d.port());
   const std::string partial = "POST /api/v1/sweeps HTTP/1.1\r\nHost: x\r\nContent-Length: 100\r\n\r\n{\"na";
   ASSERT_EQ(::send(sock, partial.data(), partial.size(), 0), static_cast<ssize_t>(partial.size()));
   EXPECT_EQ(c.Get("/api/v1/healthz")->status, 200);

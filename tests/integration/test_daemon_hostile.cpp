@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <poll.h>
-#include <sqlite3.h>
 #include <sys/socket.h>
 
 #include <chrono>
@@ -26,21 +25,6 @@ fs::path scratch() {
   return fs::temp_directory_path() /
          ("poreflow-hostile-" + std::to_string(::getpid()) + "-" +
           ::testing::UnitTest::GetInstance()->current_test_info()->name());
-}
-
-/// A TCP connection from `source` (any 127.0.0.0/8 address: a different client) to the daemon.
-int connectFrom(int port, const char* source = "127.0.0.1") {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in from{};
-  from.sin_family = AF_INET;
-  ::inet_pton(AF_INET, source, &from.sin_addr);
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&from), sizeof from) != 0) throw std::runtime_error("bind");
-  sockaddr_in to{};
-  to.sin_family = AF_INET;
-  to.sin_port = htons(static_cast<std::uint16_t>(port));
-  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&to), sizeof to) != 0) throw std::runtime_error("connect");
-  return fd;
 }
 
 /// What the daemon answers before closing, or within `seconds` ("" when nothing came).
@@ -73,18 +57,6 @@ std::string exchange(int port, const std::string& request, const char* source = 
 }
 
 int statusOf(const std::string& answer) { return answer.size() > 12 ? std::stoi(answer.substr(9, 3)) : 0; }
-
-std::int64_t scalar(const fs::path& data, const std::string& sql) {
-  sqlite3* db = nullptr;
-  sqlite3_open_v2((data / "poreflow.sqlite").c_str(), &db, SQLITE_OPEN_READONLY, nullptr);
-  sqlite3_stmt* st = nullptr;
-  sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr);
-  sqlite3_step(st);
-  const auto v = sqlite3_column_int64(st, 0);
-  sqlite3_finalize(st);
-  sqlite3_close(db);
-  return v;
-}
 
 std::string host(const DaemonProcess& d) { return "Host: 127.0.0.1:" + std::to_string(d.port()) + "\r\n"; }
 

@@ -13,10 +13,13 @@
 
 #include "orchestrator/queue/JobQueue.hpp"
 #include "orchestrator/store/Migrations.hpp"
+#include "tests/unit/QueueTesting.hpp"
 
 using namespace poreflow;
 using store::Database;
 using json = nlohmann::json;
+using poreflow::testing::count;
+using poreflow::testing::resultRow;
 namespace fs = std::filesystem;
 
 namespace {
@@ -53,23 +56,6 @@ queue::Submission sweepOf(int points, int priority = 0) {
   s.priority = priority;
   for (int k = 0; k < points; ++k) s.jobs.push_back(point(2.0 + 0.01 * k));
   return s;
-}
-
-queue::ResultRow resultRow() {
-  queue::ResultRow r;
-  r.state = "clogged";
-  r.n_clogs = 3;
-  r.n_exits = 40;
-  r.t_end_s = 0.1;
-  r.result_path = r.series_path = "jobs/x/result.json";
-  r.result_hash = r.series_hash = "0";
-  return r;
-}
-
-std::int64_t count(Database& db, const std::string& sql) {
-  auto q = db.prepare(sql);
-  q.step();
-  return q.getInt(0);
 }
 
 std::string stateOf(Database& db, std::int64_t id) {

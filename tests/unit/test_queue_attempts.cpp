@@ -17,10 +17,13 @@
 #include "orchestrator/queue/JobQueue.hpp"
 #include "orchestrator/store/Migrations.hpp"
 #include "orchestrator/workers/WorkerPool.hpp"
+#include "tests/unit/QueueTesting.hpp"
 
 using namespace poreflow;
 using store::Database;
 using json = nlohmann::json;
+using poreflow::testing::count;
+using poreflow::testing::resultRow;
 namespace fs = std::filesystem;
 
 namespace {
@@ -63,17 +66,6 @@ queue::Submission sweepOf(std::vector<queue::NewJob> jobs) {
   return s;
 }
 
-queue::ResultRow resultRow() {
-  queue::ResultRow r;
-  r.state = "clogged";
-  r.n_clogs = 3;
-  r.n_exits = 40;
-  r.t_end_s = 0.1;
-  r.result_path = r.series_path = "jobs/1/result.json";
-  r.result_hash = r.series_hash = "0";
-  return r;
-}
-
 std::string text(Database& db, const std::string& sql) {
   auto q = db.prepare(sql);
   std::string out;
@@ -81,11 +73,16 @@ std::string text(Database& db, const std::string& sql) {
   return out;
 }
 
-std::int64_t count(Database& db, const std::string& sql) {
-  auto q = db.prepare(sql);
-  q.step();
-  return q.getInt(0);
-}
+/// A data directory whose store a pool runs on: the queue on its own writer connection, and
+/// the test's own connection `look` for reads and triggers (never the queue's, which a worker
+/// may be inside a transaction on).
+struct PoolStore {
+  TempData t;
+  Database writer{t.db_path, Database::Mode::ReadWrite};
+  int version = store::migrate(writer);
+  queue::JobQueue q{writer, "boot"};
+  Database look{t.db_path, Database::Mode::ReadWrite};
+};
 
 /// Everything a transition could change, as one text: the job row, its attempts, the results.
 std::string snapshot(Database& db) {
@@ -175,11 +172,8 @@ TEST(JobQueueAttempts, AStaleAttemptChangesNothing) {
 // own connection that claims a job and never beats) is requeued by the pool's reaper, run to
 // its end by a worker, and the stalled attempt's late result is refused.
 TEST(JobQueueAttempts, ExpiredLeasesAreRequeuedWhileTheDaemonRuns) {
-  TempData t;
-  Database writer(t.db_path, Database::Mode::ReadWrite);
-  store::migrate(writer);
-  queue::JobQueue q(writer, "boot");
-  Database look(t.db_path, Database::Mode::ReadWrite);  // the test's own connection: the queue's is its own
+  PoolStore fixture;
+  auto& [t, writer, version, q, look] = fixture;
   const auto submitted = q.submit(sweepOf({tinyJob(2.0), tinyJob(2.1)}));
   Database stalled_db(t.db_path, Database::Mode::ReadWrite);
   queue::JobQueue stalled(stalled_db, "boot");
@@ -230,11 +224,8 @@ TEST(JobQueueAttempts, CancelAndRetryOfASweepAreOneTransaction) {
 // records again the job fails with its reason. Before, the throw escaped the thread and ended
 // the process.
 TEST(JobQueueAttempts, AWorkerSurvivesAStoreThatCannotRecordTheFailure) {
-  TempData t;
-  Database writer(t.db_path, Database::Mode::ReadWrite);
-  store::migrate(writer);
-  queue::JobQueue q(writer, "boot");
-  Database look(t.db_path, Database::Mode::ReadWrite);  // the test's own connection: the queue's is its own
+  PoolStore fixture;
+  auto& [t, writer, version, q, look] = fixture;
   queue::NewJob bad = tinyJob(2.0);
   bad.spec["mu_s"] = "not a number";
   bad.spec_hash = "bad";
@@ -254,11 +245,8 @@ TEST(JobQueueAttempts, AWorkerSurvivesAStoreThatCannotRecordTheFailure) {
 // A job whose directory is held by an older run is deferred with a doubling wait instead of
 // being claimed again at once in a loop; once the directory is free it runs to its end.
 TEST(JobQueueAttempts, ABusyJobDirectoryBacksOff) {
-  TempData t;
-  Database writer(t.db_path, Database::Mode::ReadWrite);
-  store::migrate(writer);
-  queue::JobQueue q(writer, "boot");
-  Database look(t.db_path, Database::Mode::ReadWrite);  // the test's own connection: the queue's is its own
+  PoolStore fixture;
+  auto& [t, writer, version, q, look] = fixture;
   const auto s = q.submit(sweepOf({tinyJob(2.0)}));
   auto holder = std::make_unique<jobdir::JobDirectory>(t.dir / "jobs" / std::to_string(s.job_ids[0]));
   workers::PoolConfig c = quickPool(t.dir, 1);
