@@ -4,7 +4,7 @@
 #   store     the SQLite connection and the migrations of schema/migrations/
 #   queue     the job queue, a state machine in SQL        -> store
 #   workers   the in-process executor (worker threads)     -> queue, jobdir, the engine's experiment
-#   diagram   the phase diagram and the Froude fit          -> store, the engine's stats
+#   diagram   the phase diagram and the Froude fit          -> store, the engine's stats and experiment
 #   api       the HTTP/JSON routes of /api/v1               -> workers, queue, diagram
 #   client    the CLI's HTTP client of /api/v1
 #   cli       the `poreflow` executable;  daemon  the `poreflowd` executable
@@ -28,7 +28,7 @@ add_library(poreflow_workers STATIC workers/WorkerPool.cpp)
 target_link_libraries(poreflow_workers PUBLIC poreflow_queue poreflow_jobdir poreflow_experiment)
 
 add_library(poreflow_diagram STATIC diagram/PhaseDiagram.cpp)
-target_link_libraries(poreflow_diagram PUBLIC poreflow_store poreflow_stats)
+target_link_libraries(poreflow_diagram PUBLIC poreflow_store poreflow_stats poreflow_experiment)
 
 file(READ ${PROJECT_SOURCE_DIR}/schema/sweep.schema.json POREFLOW_SWEEP_SCHEMA)
 configure_file(api/SweepSchema.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/api/SweepSchema.cpp @ONLY)

@@ -81,6 +81,18 @@ components:
         error: {type: string, nullable: true}
         planned_particle_steps: {type: number}
         result: {type: object, nullable: true, description: "state, alpha, n_clogs, Fr_m"}
+        setup: {type: string, nullable: true, description: "its study setup's hash (the spec without the axes and seeds)"}
+    Setup:
+      type: object
+      required: [hash, jobs]
+      description: a study setup (the canonical spec without the four axes and the seeds, Ly as Ly_over_Lx)
+      properties:
+        hash: {type: string, pattern: '^[0-9a-f]{16}$'}
+        paper: {type: boolean, description: "the paper's protocol (no difference)"}
+        jobs: {type: integer, description: "its jobs the query selects"}
+        differences:
+          type: array
+          items: {type: object, properties: {field: {type: string}, value: {}, paper: {}}}
     JobList:
       type: object
       required: [jobs, total, limit, offset]
@@ -102,6 +114,7 @@ components:
       content: {application/json: {schema: {$ref: '#/components/schemas/Error'}}}
   parameters:
     id: {name: id, in: path, required: true, schema: {type: integer}}
+    setup: {name: setup, in: query, schema: {type: string, pattern: '^[0-9a-f]{16}$'}, description: "a study setup's hash; default: the paper's protocol where it has jobs, else the setup with the most"}
 paths:
   /healthz:
     get:
@@ -193,6 +206,14 @@ paths:
         '415': {$ref: '#/components/responses/Error'}
         '431': {$ref: '#/components/responses/Error'}
         '503': {$ref: '#/components/responses/Error'}
+  /study:
+    get:
+      summary: the study's vocabulary, from the job schema and the queue
+      responses:
+        '200': {description: '{"axes": [{"name", "default"}], "job_states", "result_states", "paper_setup": {"hash", "setup"}}'}
+        '403': {$ref: '#/components/responses/Error'}
+        '431': {$ref: '#/components/responses/Error'}
+        '503': {$ref: '#/components/responses/Error'}
   /schemas/{name}:
     get:
       summary: the JSON Schema of a job spec, a sweep or a result document (the page builds its form from the job's)
@@ -210,6 +231,7 @@ paths:
         - {name: sweep, in: query, schema: {type: integer}}
         - {name: state, in: query, schema: {type: string, enum: [queued, running, done, failed, lost, cancelled]}}
         - {name: D_over_dp_min, in: query, schema: {type: number}, description: "also D_over_dp_max, mu_s_min, mu_s_max, e_min, e_max, Lx_mm_min, Lx_mm_max (inclusive)"}
+        - {$ref: '#/components/parameters/setup'}
         - {name: limit, in: query, schema: {type: integer, minimum: 1, maximum: 1000, default: 100}}
         - {name: offset, in: query, schema: {type: integer, minimum: 0, default: 0}}
       responses:
@@ -286,7 +308,7 @@ paths:
         '503': {$ref: '#/components/responses/Error'}
   /phase-diagram:
     get:
-      summary: the phase diagram in the plane of two axes, the others fixed (replicas pooled and refitted; the paper's law only, unless sweep= names a sweep)
+      summary: the phase diagram in the plane of two axes, the others fixed (the replicas of one study setup pooled and refitted; sweep= keeps one sweep's jobs)
       parameters:
         - {name: x, in: query, schema: {type: string, enum: [D_over_dp, mu_s, e, Lx_mm], default: D_over_dp}}
         - {name: y, in: query, schema: {type: string, enum: [D_over_dp, mu_s, e, Lx_mm], default: mu_s}}
@@ -295,8 +317,9 @@ paths:
         - {name: e, in: query, schema: {type: number, default: 0.6}}
         - {name: Lx_mm, in: query, schema: {type: number, default: 6}}
         - {name: sweep, in: query, schema: {type: integer}}
+        - {$ref: '#/components/parameters/setup'}
       responses:
-        '200': {description: '{"x", "y", "fixed", "cells": [{<x>, <y>, "state" (clogged, intermittent, continuous, undecided, pending, failed), "alpha", "alpha_ci", "p_alpha_gt_1", "state_certain", "n_clogs", "replicas", "jobs", "pending", "failed", "mean_avalanche_size", "Fr_m", "job_ids"}]}'}
+        '200': {description: '{"x", "y", "fixed", "setup": Setup or null (the one pooled), "setups": [Setup] (those with jobs at the fixed values), "cells": [{<x>, <y>, "state" (clogged, intermittent, continuous, undecided, pending, failed), "alpha", "alpha_ci", "p_alpha_gt_1", "state_certain", "n_clogs", "replicas", "jobs", "pending", "failed", "mean_avalanche_size", "Fr_m", "job_ids", "setup"}]}'}
         '400': {$ref: '#/components/responses/Error'}
         '403': {$ref: '#/components/responses/Error'}
         '431': {$ref: '#/components/responses/Error'}
@@ -309,8 +332,9 @@ paths:
         - {name: e, in: query, schema: {type: number}}
         - {name: Lx_mm, in: query, schema: {type: number}}
         - {name: sweep, in: query, schema: {type: integer}}
+        - {$ref: '#/components/parameters/setup'}
       responses:
-        '200': {description: '{"points": [{job_id, D_over_dp, mu_s, e, Lx_mm, Fr_m}], "fit": {points, Theta, Theta_se, chi, chi_se, xi, xi_se, offset, offset_se, rms_residual} or null, "equation", "paper": {Theta, chi, xi}}'}
+        '200': {description: '{"points": [{job_id, D_over_dp, mu_s, e, Lx_mm, Fr_m}] (of one setup, chosen as for the diagram), "fit": {points, Theta, Theta_se, chi, chi_se, xi, xi_se, offset, offset_se, rms_residual} or null, "equation", "paper": {Theta, chi, xi}, "setup", "setups"}'}
         '400': {$ref: '#/components/responses/Error'}
         '403': {$ref: '#/components/responses/Error'}
         '431': {$ref: '#/components/responses/Error'}

@@ -77,17 +77,19 @@ endif()
 
 # The orchestrator's store and queue on real SQLite files.
 poreflow_test(test_queue unit unit/test_queue.cpp)
-target_link_libraries(test_queue PRIVATE poreflow_queue)
+target_link_libraries(test_queue PRIVATE poreflow_api)
 # Every transition belongs to its attempt: stale attempts, lease expiry, two workers.
 poreflow_test(test_queue_attempts unit unit/test_queue_attempts.cpp)
-target_link_libraries(test_queue_attempts PRIVATE poreflow_workers)
+target_link_libraries(test_queue_attempts PRIVATE poreflow_api)
 
 # The phase diagram's pooled clog statistics and the Eq. 2 fit (engine/stats).
 poreflow_test(test_diagram_stats unit unit/test_diagram_stats.cpp)
 target_link_libraries(test_diagram_stats PRIVATE poreflow_stats)
 # Which jobs the diagram and the Froude plot pool, on a real SQLite file.
+poreflow_test(test_vocabulary unit unit/test_vocabulary.cpp)
+target_link_libraries(test_vocabulary PRIVATE poreflow_api)
 poreflow_test(test_phase_diagram unit unit/test_phase_diagram.cpp)
-target_link_libraries(test_phase_diagram PRIVATE poreflow_diagram poreflow_queue)
+target_link_libraries(test_phase_diagram PRIVATE poreflow_api)
 
 # The daemon's threads in one process (queue, workers, HTTP server), for the sanitizer builds.
 poreflow_test(test_service_threads unit unit/test_service_threads.cpp)

@@ -1,8 +1,8 @@
 // The page's router: #/sweeps, #/sweeps/ID, #/submit, #/jobs/ID, #/diagram?..., #/froude?...
 // Each view renders into <main> and returns a function that unsubscribes it.
-import {connectEvents, setToken, token} from './api.js';
+import {connectEvents, get, setToken, token} from './api.js';
 import {diagramView} from './diagram.js';
-import {h} from './format.js';
+import {h, loadStudy} from './format.js';
 import {froudeView} from './froude.js';
 import {jobView} from './job.js';
 import {submitView} from './submit.js';
@@ -53,4 +53,9 @@ document.getElementById('token-form').addEventListener('submit', (ev) => {
 });
 connectEvents(document.getElementById('live'));
 window.addEventListener('hashchange', route);
-route();
+try {
+  loadStudy(await get('/study'));
+  route();
+} catch (e) {
+  document.getElementById('view').append(h('p', {class: 'error', role: 'alert'}, `Cannot read the study's axes: ${e.message}`));
+}

@@ -3,7 +3,7 @@
 // continuous), undecided, pending and failed cells marked apart; a cell's figures on hover,
 // focus or click; it fills in as jobs finish.
 import {coalesce, get, newest, onEvent} from './api.js';
-import {axes, clearFieldErrors, errorBox, h, num, showFieldError} from './format.js';
+import {axes, axisDefaults, clearFieldErrors, errorBox, h, num, setupText, showFieldError} from './format.js';
 import {figure} from './export.js';
 import {marker, plot, svg} from './plot.js';
 
@@ -16,8 +16,9 @@ export const look = {
   failed: {shape: 'cross', fill: 'none', stroke: '#c00000', label: 'failed'},
 };
 
-const axisNames = Object.keys(axes);
-const defaults = {mu_s: 0.3, e: 0.6, Lx_mm: 6};
+const axisNames = () => Object.keys(axes);
+const xOf = (params) => params.get('x') ?? axisNames()[0];
+const yOf = (params) => params.get('y') ?? axisNames()[1];
 
 function cellText(c, x, y) {
   const ci = c.alpha_ci ? ` [${num(c.alpha_ci[0])}, ${num(c.alpha_ci[1])}]` : '';
@@ -32,6 +33,7 @@ function details(c, x, y) {
     ['α', c.alpha === null ? '–' : num(c.alpha)], ['95% CI of α', c.alpha_ci ? `[${num(c.alpha_ci[0])}, ${num(c.alpha_ci[1])}]` : '–'],
     ['P(α > 1)', num(c.p_alpha_gt_1)], ['Clogs', c.n_clogs], ['Replicas done', `${c.replicas} of ${c.jobs}`],
     ['Pending, failed', `${c.pending}, ${c.failed}`], ['Mean avalanche', num(c.mean_avalanche_size)], ['Fr_m', num(c.Fr_m)],
+    ['Setup', c.setup],
   ];
   return h('div', {class: 'cell-details', 'data-cell': `${c[x]},${c[y]}`},
     h('h3', {}, `${axes[x]} = ${num(c[x])}, ${axes[y]} = ${num(c[y])}`),
@@ -66,26 +68,34 @@ function draw(d, show) {
   return el;
 }
 
-function controls(params, apply, sweeps) {
-  const select = (name, label, options, value) => h('label', {}, label,
-    h('select', {name, onchange: apply}, ...options.map(([v, t]) => h('option', {value: v, selected: String(v) === String(value)}, t))));
-  const axisOptions = axisNames.map((a) => [a, axes[a]]);
-  const x = params.get('x') ?? 'D_over_dp', y = params.get('y') ?? 'mu_s';
-  const fixed = axisNames.filter((a) => a !== x && a !== y).map((a) => h('label', {}, `${axes[a]} fixed at`,
-    h('input', {name: a, type: 'text', inputmode: 'decimal', size: 6, value: params.get(a) ?? '', placeholder: defaults[a] ?? 'required', onchange: apply}),
+const options = (list, value) => list.map(([v, t]) => h('option', {value: v, selected: String(v) === String(value)}, t));
+
+/// The setups with jobs at the fixed values, from the last answer: the one pooled is chosen.
+export function setupOptions(setups, chosen) {
+  return options([['', 'default: the paper’s protocol, else the setup with most jobs'],
+    ...setups.map((s) => [s.hash, `${setupText(s)}: ${s.jobs} jobs`])], chosen ?? '');
+}
+
+function controls(params, apply, sweeps, setups) {
+  const select = (name, label, list, value) => h('label', {}, label, h('select', {name, onchange: apply}, ...options(list, value)));
+  const axisOptions = axisNames().map((a) => [a, axes[a]]);
+  const x = xOf(params), y = yOf(params);
+  const fixed = axisNames().filter((a) => a !== x && a !== y).map((a) => h('label', {}, `${axes[a]} fixed at`,
+    h('input', {name: a, type: 'text', inputmode: 'decimal', size: 6, value: params.get(a) ?? '', placeholder: axisDefaults[a] ?? 'required', onchange: apply}),
     errorBox(a)));
   return h('form', {class: 'diagram-controls', 'aria-label': 'Diagram axes', onsubmit: (e) => { e.preventDefault(); apply(); }},
     select('x', 'x axis', axisOptions, x), select('y', 'y axis', axisOptions, y), ...fixed,
     select('sweep', 'sweep', [['', 'all jobs'], ...sweeps.map((s) => [s.id, `#${s.id} ${s.name}`])], params.get('sweep') ?? ''),
-    errorBox('x'), errorBox('y'));
+    h('label', {}, 'setup', h('select', {name: 'setup', onchange: apply}, ...setupOptions(setups, params.get('setup')))),
+    errorBox('x'), errorBox('y'), errorBox('setup'));
 }
 
 /// The fixed axes a sweep ran at, where the URL gives none: its base, or a grid of one value.
 async function sweepFixed(params) {
   if (!params.get('sweep')) return;
   const {request} = await get(`/sweeps/${params.get('sweep')}`);
-  for (const a of axisNames) {
-    if (params.has(a) || a === (params.get('x') ?? 'D_over_dp') || a === (params.get('y') ?? 'mu_s')) continue;
+  for (const a of axisNames()) {
+    if (params.has(a) || a === xOf(params) || a === yOf(params)) continue;
     const grid = request.grid?.[a];
     const v = grid?.length === 1 ? grid[0] : request.base?.[a];
     if (v !== undefined) params.set(a, v);
@@ -100,22 +110,23 @@ export async function diagramView(main, query) {
   const holder = h('div'), side = h('aside', {class: 'details', 'aria-live': 'polite'}, hint());
   const status = h('p', {role: 'status'});
   main.append(h('h1', {}, 'Phase diagram'));
-  let form = null, data = null;
+  let form = null, data = null, setups = [];
   const apply = () => {
     const next = new URLSearchParams();
     for (const el of form.elements) if (el.name && el.value.trim()) next.set(el.name, el.value.trim());
-    for (const a of axisNames) if (a === next.get('x') || a === next.get('y')) next.delete(a);
+    for (const a of axisNames()) if (a === next.get('x') || a === next.get('y')) next.delete(a);
     history.replaceState(null, '', `#/diagram?${next}`);
     params.forEach((_, k) => params.delete(k));
     next.forEach((v, k) => params.set(k, v));
-    const fresh = controls(params, apply, sweeps);
+    const fresh = controls(params, apply, sweeps, setups);
     form.replaceWith(fresh);
     form = fresh;
     side.replaceChildren(hint());  // the cell shown belonged to the old axes
     render();
   };
-  form = controls(params, apply, sweeps);
-  main.append(form, status, h('div', {class: 'columns'}, holder, side));
+  form = controls(params, apply, sweeps, setups);
+  const pooled = h('p', {class: 'setup'});
+  main.append(form, status, pooled, h('div', {class: 'columns'}, holder, side));
   const show = (c) => side.replaceChildren(details(c, data.x, data.y));
   const start = newest();
   const render = async () => {
@@ -134,9 +145,13 @@ export async function diagramView(main, query) {
     if (!current()) return;
     clearFieldErrors(form);
     data = answer;
+    setups = data.setups;
+    form.elements.setup.replaceChildren(...setupOptions(setups, params.get('setup')));
+    pooled.textContent = data.setup ? `Setup ${data.setup.hash}: ${setupText(data.setup)}` +
+      (data.setups.length > 1 ? ` (${data.setups.length - 1} other setups here; choose one above)` : '') : '';
     const counts = Object.keys(look).map((s) => [s, data.cells.filter((c) => c.state === s).length]).filter(([, n]) => n);
     status.textContent = data.cells.length ? `${data.cells.length} cells: ${counts.map(([s, n]) => `${n} ${s}`).join(', ')}` : 'No job at these fixed values yet.';
-    const cols = [data.x, data.y, 'state', 'alpha', 'alpha_lo', 'alpha_hi', 'p_alpha_gt_1', 'state_certain', 'n_clogs', 'replicas', 'jobs', 'pending', 'failed', 'mean_avalanche_size', 'Fr_m', 'job_ids'];
+    const cols = [data.x, data.y, 'state', 'alpha', 'alpha_lo', 'alpha_hi', 'p_alpha_gt_1', 'state_certain', 'n_clogs', 'replicas', 'jobs', 'pending', 'failed', 'mean_avalanche_size', 'Fr_m', 'job_ids', 'setup'];
     const rows = data.cells.map((c) => cols.map((k) => (k === 'alpha_lo' ? c.alpha_ci?.[0] : k === 'alpha_hi' ? c.alpha_ci?.[1] : k === 'job_ids' ? c.job_ids.join(' ') : c[k])));
     holder.replaceChildren(figure('phase-diagram', 'Grey squares: clogged; orange triangles: intermittent; green diamonds: continuous; pale: the CI of α straddles 1.',
       draw(data, show), () => ({columns: cols, rows, json: data})));

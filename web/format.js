@@ -16,14 +16,27 @@ export function duration(s) {
   return `${(s / 86400).toFixed(1)} d`;
 }
 
-export const states = ['queued', 'running', 'done', 'failed', 'lost', 'cancelled'];
+// The study's axes (name -> label), their defaults and the job states are the daemon's
+// (GET /study), read once by loadStudy before any view; only the labels are the page's.
+const symbols = {D_over_dp: 'D/dp', mu_s: 'μs', Lx_mm: 'Lx [mm]'};
+export let states = [];
+export let axes = {};
+export let axisDefaults = {};
 
-export const axes = {
-  D_over_dp: 'D/dp',
-  mu_s: 'μs',
-  e: 'e',
-  Lx_mm: 'Lx [mm]',
-};
+export function loadStudy(study) {
+  states = study.job_states;
+  axes = Object.fromEntries(study.axes.map((a) => [a.name, symbols[a.name] ?? a.name]));
+  axisDefaults = Object.fromEntries(study.axes.filter((a) => a.default !== null).map((a) => [a.name, a.default]));
+}
+
+/// A study setup as the page names it: the paper's protocol, or how it differs from it.
+export function setupText(s) {
+  if (!s) return 'no setup';
+  if (s.paper) return 'the paper’s protocol';
+  if (!s.differences) return `setup ${s.hash}`;
+  const value = (v) => (v !== null && typeof v === 'object' ? JSON.stringify(v) : typeof v === 'number' ? num(v) : String(v));
+  return s.differences.map((d) => `${d.field} ${value(d.value)} (paper ${value(d.paper)})`).join(', ');
+}
 
 /// A DOM element: h('td', {class: 'x'}, 'text', child, ...).
 export function h(name, attrs = {}, ...children) {

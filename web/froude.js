@@ -1,7 +1,8 @@
 // Fr_m against D/dp, one colour per mu_s: the continuous-flow results, the least-squares fit of
 // Eq. 2 and the paper's line beside it.
 import {coalesce, get, newest, onEvent} from './api.js';
-import {clearFieldErrors, errorBox, h, num, showFieldError} from './format.js';
+import {axes, axisDefaults, clearFieldErrors, errorBox, h, num, setupText, showFieldError} from './format.js';
+import {setupOptions} from './diagram.js';
 import {figure} from './export.js';
 import {colours, plot} from './plot.js';
 
@@ -27,7 +28,7 @@ function draw(d, query) {
   const mus = [...groups.keys()].sort((a, b) => a - b);
   const xs = d.points.map((p) => p.D_over_dp);
   const span = xs.length ? [Math.min(...xs) - 0.5, Math.max(...xs) + 0.5] : [2, 8];
-  if (!mus.length) mus.push(query.mu_s ?? 0.3);  // no result yet: the paper's line alone
+  if (!mus.length) mus.push(query.mu_s ?? axisDefaults.mu_s);  // no result yet: the paper's line alone
   const series = [];
   mus.forEach((mu, k) => {
     const colour = colours[k % colours.length];
@@ -43,9 +44,10 @@ function controls(params, sweeps, apply) {
   const input = (name, label) => h('label', {}, label, h('input', {name, type: 'text', inputmode: 'decimal', size: 6, value: params.get(name) ?? '', placeholder: 'any', onchange: apply}),
     errorBox(name));
   return h('form', {class: 'diagram-controls', 'aria-label': 'Filters', onsubmit: (e) => { e.preventDefault(); apply(); }},
-    input('mu_s', 'μs'), input('e', 'e'), input('Lx_mm', 'Lx [mm]'),
+    input('mu_s', axes.mu_s), input('e', axes.e), input('Lx_mm', axes.Lx_mm),
     h('label', {}, 'sweep', h('select', {name: 'sweep', onchange: apply}, h('option', {value: ''}, 'all jobs'),
-      ...sweeps.map((s) => h('option', {value: s.id, selected: String(s.id) === params.get('sweep')}, `#${s.id} ${s.name}`)))));
+      ...sweeps.map((s) => h('option', {value: s.id, selected: String(s.id) === params.get('sweep')}, `#${s.id} ${s.name}`)))),
+    h('label', {}, 'setup', h('select', {name: 'setup', onchange: apply}, ...setupOptions([], params.get('setup')))), errorBox('setup'));
 }
 
 export async function froudeView(main, query) {
@@ -57,7 +59,8 @@ export async function froudeView(main, query) {
     history.replaceState(null, '', `#/froude?${params}`);
     refresh();
   });
-  main.append(h('h1', {}, 'Maximum flow rate Fr', h('sub', {}, 'm'), ' against D/dp'), form, status, h('div', {class: 'columns'}, holder, table));
+  const pooled = h('p', {class: 'setup'});
+  main.append(h('h1', {}, 'Maximum flow rate Fr', h('sub', {}, 'm'), ' against D/dp'), form, status, pooled, h('div', {class: 'columns'}, holder, table));
   const start = newest();
   const render = async () => {
     const current = start();
@@ -73,6 +76,8 @@ export async function froudeView(main, query) {
     }
     if (!current()) return;
     clearFieldErrors(form);
+    form.elements.setup.replaceChildren(...setupOptions(d.setups, params.get('setup')));
+    pooled.textContent = d.setup ? `Setup ${d.setup.hash}: ${setupText(d.setup)}` : '';
     status.textContent = `${d.points.length} continuous-flow results${params.toString() ? ` (${params})` : ''}`;
     const rows = d.points.map((p) => [p.job_id, p.D_over_dp, p.mu_s, p.e, p.Lx_mm, p.Fr_m]);
     holder.replaceChildren(figure('froude', 'Points: continuous-flow jobs; solid: the fit of Eq. 2; dashed: the paper’s Θ, χ, ξ.', draw(d, {mu_s: params.has('mu_s') ? Number(params.get('mu_s')) : undefined}),

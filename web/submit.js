@@ -5,7 +5,7 @@
 import {ApiError, get, post, token} from './api.js';
 import {axes, clearFieldErrors, duration, errorBox, h, num} from './format.js';
 
-const axisNames = Object.keys(axes);
+const axisNames = () => Object.keys(axes);
 const runFields = ['window.t_max_s', 'window.target_clogs'];
 
 /// "2, 3, 4" or "2:5:0.5" (start:stop:step, both ends in) or a mix -> numbers; throws with why.
@@ -84,14 +84,14 @@ export async function submitView(main) {
   const submit = h('button', {type: 'submit', disabled: true}, 'Submit sweep');
 
   const advanced = Object.entries(schema.properties).flatMap(([k, s]) =>
-    axisNames.includes(k) ? [] : s.type === 'object' ? Object.keys(s.properties).map((sub) => `${k}.${sub}`) : [k])
+    axisNames().includes(k) ? [] : s.type === 'object' ? Object.keys(s.properties).map((sub) => `${k}.${sub}`) : [k])
     .filter((f) => !runFields.includes(f));
   form.append(
     h('div', {class: 'field'}, h('label', {for: 'f-name'}, 'Name'),
       h('input', {id: 'f-name', 'data-field': 'name', type: 'text', required: true, maxlength: 200, 'aria-describedby': 'f-name-error'}),
       errorBox('name', {id: 'f-name-error'})),
     h('fieldset', {}, h('legend', {}, 'Grid: a list (2, 3, 4) or a range (start:stop:step) per axis; empty keeps the default'),
-      ...axisNames.map((a) => fieldBox(a, axes[a], schema.properties[a], {required: a === 'D_over_dp', list: true}))),
+      ...axisNames().map((a) => fieldBox(a, axes[a], schema.properties[a], {required: schema.required.includes(a), list: true}))),
     h('fieldset', {}, h('legend', {}, 'Replicas and run length'),
       fieldBox('replicas', 'Replicas (packing seeds per point)', fieldSchema('replicas')),
       fieldBox('priority', 'Priority', fieldSchema('priority')),
@@ -117,9 +117,9 @@ export async function submitView(main) {
       const field = input.dataset.field, text = input.value.trim();
       if (field === 'name') continue;
       try {
-        if (axisNames.includes(field)) {
+        if (axisNames().includes(field)) {
           if (!text) {
-            if (field === 'D_over_dp') throw new Error('give at least one value');
+            if (schema.required.includes(field)) throw new Error('give at least one value');
             continue;
           }
           const values = parseValues(text);

@@ -1,5 +1,6 @@
 #include "engine/experiment/JobSpec.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 
@@ -95,7 +96,37 @@ JobSpec parseJobSpec(const json& spec) {
   json setup = c;
   setup.erase("window");
   s.setup_hash = fnv1a64Hex(setup.dump());
+  s.study_setup = studySetupOf(c);
+  s.study_setup_hash = fnv1a64Hex(s.study_setup.dump());
   return s;
+}
+
+bool isStudyAxis(std::string_view name) {
+  return std::find(std::begin(kStudyAxes), std::end(kStudyAxes), name) != std::end(kStudyAxes);
+}
+
+std::optional<double> studyAxisDefault(std::string_view axis) {
+  static const json schema = json::parse(jobSchemaText());
+  const json& p = schema.at("properties").at(std::string(axis));
+  if (!p.contains("default")) return std::nullopt;
+  return p["default"].get<double>();
+}
+
+json studySetupOf(const json& canonical) {
+  json setup = canonical;
+  for (const char* axis : kStudyAxes) setup.erase(axis);
+  setup.erase("seeds");
+  // The paper's box is as deep as half its width at every width: the ratio is the setup.
+  setup.erase("Ly_mm");
+  char text[32];
+  std::snprintf(text, sizeof text, "%.12g", canonical.at("Ly_mm").get<double>() / canonical.at("Lx_mm").get<double>());
+  setup["Ly_over_Lx"] = std::strtod(text, nullptr);
+  return setup;
+}
+
+const json& paperStudySetup() {
+  static const json paper = parseJobSpec({{"D_over_dp", 4.0}}).study_setup;
+  return paper;
 }
 
 std::vector<std::string> specDifferences(const json& a, const json& b) {

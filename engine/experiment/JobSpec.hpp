@@ -51,7 +51,23 @@ struct JobSpec {
   /// The same without the window: two specs with one setup hash build the same frame and bed
   /// and flow the same way, so a run of one can be extended into the other.
   std::string setup_hash;
+  /// The study's setup: the canonical spec without the four axes and the seeds, Ly as Ly/Lx.
+  /// Jobs with one study setup are replicas where their axes agree, and one phase diagram
+  /// pools only them (docs/service.md, Setups).
+  nlohmann::json study_setup;
+  std::string study_setup_hash;  ///< FNV-1a 64 of study_setup's text
 };
+
+/// The axes of a study, as the jobs table and the API name them, in this order.
+inline constexpr const char* kStudyAxes[] = {"D_over_dp", "mu_s", "e", "Lx_mm"};
+bool isStudyAxis(std::string_view name);
+/// The job schema's default of an axis (nullopt for D_over_dp, which has none).
+std::optional<double> studyAxisDefault(std::string_view axis);
+
+/// The study setup of a canonical spec (JobSpec::study_setup), for specs stored before it was.
+nlohmann::json studySetupOf(const nlohmann::json& canonical);
+/// The paper's protocol: the study setup of a spec that gives nothing but the axes.
+const nlohmann::json& paperStudySetup();
 
 /// Checks `spec` against the job schema and the rules a schema cannot say (Ly defaults to
 /// Lx / 2; the orifice fits the box). Throws InputError listing what is wrong, each item named

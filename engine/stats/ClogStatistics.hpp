@@ -74,6 +74,8 @@ enum class FlowState {
   /// by: no exit in the window, or no threshold (automatic t_c with no positive gap)
   Undecided,
 };
+inline constexpr FlowState kFlowStates[] = {FlowState::Clogged, FlowState::Intermittent, FlowState::Continuous,
+                                            FlowState::Undecided};
 std::string toString(FlowState s);
 
 /// Everything analyseExits() measures. Times in seconds; "null" in JSON = std::nullopt.

@@ -16,6 +16,7 @@
 #include "engine/experiment/Experiment.hpp"
 #include "engine/experiment/JobSpec.hpp"
 #include "engine/io/JsonInput.hpp"
+#include "engine/stats/ClogStatistics.hpp"
 #include "orchestrator/api/HttpServer.hpp"
 #include "orchestrator/api/Metrics.hpp"
 #include "orchestrator/api/RequestHead.hpp"
@@ -124,14 +125,37 @@ bool freshOption(const json& body) {
   return body.value("fresh", false);
 }
 
-void onlyParams(const httplib::Request& req, std::initializer_list<const char*> allowed) {
+void onlyParams(const httplib::Request& req, const std::vector<std::string>& allowed) {
   for (const auto& param : req.params)
-    if (const std::string& key = param.first;
-        std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) {
+    if (const std::string& key = param.first; std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
       std::string list;
-      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+      for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
       throw RequestError(400, key, key + ": unknown parameter (" + list + ")");
     }
+}
+
+/// `names`, then the study's axes.
+std::vector<std::string> withAxes(std::vector<std::string> names) {
+  names.insert(names.end(), std::begin(engine::experiment::kStudyAxes), std::end(engine::experiment::kStudyAxes));
+  return names;
+}
+
+/// "a, b, c or d": a list of names as an error message words it.
+template <class Names>
+std::string wordList(const Names& names) {
+  const std::vector<std::string> v(std::begin(names), std::end(names));
+  std::string out;
+  for (std::size_t k = 0; k < v.size(); ++k) out += (k == 0 ? "" : k + 1 == v.size() ? " or " : ", ") + v[k];
+  return out;
+}
+
+/// ?setup=: a study setup's hash, 16 lower-case hex digits.
+std::optional<std::string> querySetup(const httplib::Request& req) {
+  if (!req.has_param("setup")) return std::nullopt;
+  const std::string text = req.get_param_value("setup");
+  if (text.size() != 16 || !std::all_of(text.begin(), text.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) || (c >= 'a' && c <= 'f'); }))
+    throw RequestError(400, "setup", "setup: must be a setup's hash, 16 lower-case hex digits (got "" + text.substr(0, 40) + "")");
+  return text;
 }
 
 using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
@@ -285,12 +309,11 @@ void jobRoutes(Router& server, const Services& s) {
     if (req.has_param("sweep")) f.sweep_id = queryInt(req, "sweep", 0, 1, INT64_MAX);
     if (req.has_param("state")) {
       f.state = req.get_param_value("state");
-      static const std::set<std::string> states = {"queued", "running", "done", "failed", "lost", "cancelled"};
-      if (!states.contains(*f.state))
-        throw RequestError(400, "state", "state: must be queued, running, done, failed, lost or cancelled");
+      if (!queue::isJobState(*f.state)) throw RequestError(400, "state", "state: must be " + wordList(queue::kJobStates));
     }
+    f.setup = querySetup(req);
     // Axis ranges: D_over_dp_min=2&D_over_dp_max=4 (either end may be left open).
-    for (const char* axis : {"D_over_dp", "mu_s", "e", "Lx_mm"}) {
+    for (const char* axis : engine::experiment::kStudyAxes) {
       const auto lo = queryNumber(req, std::string(axis) + "_min");
       const auto hi = queryNumber(req, std::string(axis) + "_max");
       if (!lo && !hi) continue;
@@ -341,38 +364,41 @@ void jobRoutes(Router& server, const Services& s) {
 
 void diagramRoutes(Router& server, const Services& s) {
   server.get("/api/v1/phase-diagram", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
-    onlyParams(req, {"x", "y", "D_over_dp", "mu_s", "e", "Lx_mm", "sweep"});
+    using engine::experiment::kStudyAxes;
+    onlyParams(req, withAxes({"x", "y", "sweep", "setup"}));
     diagram::DiagramQuery q;
-    q.x = req.has_param("x") ? req.get_param_value("x") : "D_over_dp";
-    q.y = req.has_param("y") ? req.get_param_value("y") : "mu_s";
+    q.x = req.has_param("x") ? req.get_param_value("x") : kStudyAxes[0];
+    q.y = req.has_param("y") ? req.get_param_value("y") : kStudyAxes[1];
     for (const auto* axis : {&q.x, &q.y})
-      if (!diagram::isAxis(*axis))
+      if (!engine::experiment::isStudyAxis(*axis))
         throw RequestError(400, axis == &q.x ? "x" : "y",
-                           std::string(axis == &q.x ? "x" : "y") + ": must be D_over_dp, mu_s, e or Lx_mm");
+                           std::string(axis == &q.x ? "x" : "y") + ": must be " + wordList(kStudyAxes));
     if (q.x == q.y) throw RequestError(400, "y", "y: must differ from x");
-    for (const char* axis : {"D_over_dp", "mu_s", "e", "Lx_mm"}) {
+    for (const char* axis : kStudyAxes) {
       if (axis == q.x || axis == q.y) {
         if (req.has_param(axis))
           throw RequestError(400, axis, std::string(axis) + ": is an axis of the diagram, not a fixed value");
         continue;
       }
       const auto value = queryNumber(req, axis);
-      const auto fallback = diagram::axisDefault(axis);
+      const auto fallback = engine::experiment::studyAxisDefault(axis);
       if (!value && !fallback)
         throw RequestError(400, axis, std::string(axis) + ": required when it is not an axis of the diagram");
       q.fixed[axis] = value ? *value : *fallback;
     }
     if (req.has_param("sweep")) q.sweep_id = queryInt(req, "sweep", 0, 1, INT64_MAX);
+    q.setup = querySetup(req);
     res.status = 200;
     res.set_content(s.diagram->diagram(reader(s.database_path), q, s.queue->stateVersion()), "application/json");
   }));
   server.get("/api/v1/froude", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
-    onlyParams(req, {"mu_s", "e", "Lx_mm", "sweep"});
+    onlyParams(req, {"mu_s", "e", "Lx_mm", "sweep", "setup"});
     diagram::FroudeQuery q;
     q.mu_s = queryNumber(req, "mu_s");
     q.e = queryNumber(req, "e");
     q.Lx_mm = queryNumber(req, "Lx_mm");
     if (req.has_param("sweep")) q.sweep_id = queryInt(req, "sweep", 0, 1, INT64_MAX);
+    q.setup = querySetup(req);
     reply(res, 200, s.diagram->froude(reader(s.database_path), q));
   }));
 }
@@ -445,6 +471,20 @@ std::vector<RouteInfo> registerRoutesWithTable(httplib::Server& http, const Serv
                      {"version", engine::experiment::poreflowVersion()},
                      {"boot_id", s.queue->bootId()},
                      {"jobs", StudyReader(reader(s.database_path)).stateCounts()}});
+  }));
+  // The study's vocabulary, for clients (the page) that would otherwise spell it again.
+  server.get("/api/v1/study", guarded(s, false, [](const httplib::Request&, httplib::Response& res) {
+    namespace ex = engine::experiment;
+    json axes = json::array(), flow_states = json::array();
+    for (const char* axis : ex::kStudyAxes) {
+      const auto fallback = ex::studyAxisDefault(axis);
+      axes.push_back({{"name", axis}, {"default", fallback ? json(*fallback) : json(nullptr)}});
+    }
+    for (const auto state : ex::kFlowStates) flow_states.push_back(ex::toString(state));
+    reply(res, 200, {{"axes", axes},
+                     {"job_states", queue::kJobStates},
+                     {"result_states", flow_states},
+                     {"paper_setup", {{"hash", ex::fnv1a64Hex(ex::paperStudySetup().dump())}, {"setup", ex::paperStudySetup()}}}});
   }));
   server.get("/api/v1/schemas/{name}", guarded(s, false, [](const httplib::Request& req, httplib::Response& res) {
     const std::string which = req.matches[1];

@@ -10,15 +10,13 @@ using json = nlohmann::json;
 using store::Statement;
 
 namespace {
-constexpr const char* kStates[] = {"queued", "running", "done", "failed", "lost", "cancelled"};
-
 json optional(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
 json optionalJson(const std::optional<std::string>& text) { return text ? json::parse(*text) : json(nullptr); }
 }  // namespace
 
 json StudyReader::sweepSummary(std::int64_t id, const std::string& name, int priority, double created_at) {
   json counts = json::object();
-  for (const char* s : kStates) counts[s] = 0;
+  for (const char* s : queue::kJobStates) counts[s] = 0;
   Statement q = m_db.prepare(
       "SELECT j.state, COUNT(*), SUM(j.planned_particle_steps), "
       "SUM(CASE WHEN j.state = 'done' THEN j.planned_particle_steps ELSE 0 END) "
@@ -96,7 +94,8 @@ std::optional<json> StudyReader::sweep(std::int64_t id) {
 namespace {
 constexpr const char* kJobColumns =
     "j.id, j.spec_hash, j.D_over_dp, j.mu_s, j.e, j.Lx_mm, j.packing_seed, j.state, j.priority, j.progress, "
-    "j.sim_time_s, j.error, j.planned_particle_steps, r.state, r.alpha, r.n_clogs, r.Fr_m, j.checkpoint_hash";
+    "j.sim_time_s, j.error, j.planned_particle_steps, r.state, r.alpha, r.n_clogs, r.Fr_m, j.checkpoint_hash, "
+    "j.study_setup_hash";
 
 json jobRow(const Statement& q) {
   json j = {{"id", q.getInt(0)},
@@ -112,7 +111,8 @@ json jobRow(const Statement& q) {
             {"checkpoint_sim_time_s", optional(q.optDouble(10))},
             {"error", q.isNull(11) ? json(nullptr) : json(q.getText(11))},
             {"planned_particle_steps", q.getDouble(12)},
-            {"checkpoint_hash", q.isNull(17) ? json(nullptr) : json(q.getText(17))}};
+            {"checkpoint_hash", q.isNull(17) ? json(nullptr) : json(q.getText(17))},
+            {"setup", q.isNull(18) ? json(nullptr) : json(q.getText(18))}};
   j["result"] = q.isNull(13) ? json(nullptr)
                              : json{{"state", q.getText(13)},
                                     {"alpha", optional(q.optDouble(14))},
@@ -130,6 +130,7 @@ int filterSql(const JobFilter& f, std::string& sql) {
   int param = 1;
   if (f.sweep_id) sql += " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?" + std::to_string(param++) + ")";
   if (f.state) sql += " AND j.state = ?" + std::to_string(param++);
+  if (f.setup) sql += " AND j.study_setup_hash = ?" + std::to_string(param++);
   for (const auto& [axis, range] : f.ranges) {  // axis names are checked by the route: columns
     sql += " AND j." + axis + " BETWEEN ?" + std::to_string(param) + " AND ?" + std::to_string(param + 1);
     param += 2;
@@ -141,6 +142,7 @@ void bindFilter(Statement& q, const JobFilter& f) {
   int param = 1;
   if (f.sweep_id) q.bind(param++, *f.sweep_id);
   if (f.state) q.bind(param++, *f.state);
+  if (f.setup) q.bind(param++, *f.setup);
   for (const auto& [axis, range] : f.ranges) {
     q.bind(param, range.first).bind(param + 1, range.second);
     param += 2;
@@ -172,7 +174,7 @@ std::optional<json> StudyReader::job(std::int64_t id) {
   q.bind(1, id);
   if (!q.step()) return std::nullopt;
   json j = jobRow(q);
-  j["spec"] = json::parse(q.getText(18));
+  j["spec"] = json::parse(q.getText(19));
   q.run();
   json attempts = json::array();
   Statement a = m_db.prepare(
@@ -219,7 +221,7 @@ std::optional<double> StudyReader::jobParticleStepsPerSecond() {
 
 json StudyReader::stateCounts() {
   json counts = json::object();
-  for (const char* s : kStates) counts[s] = 0;
+  for (const char* s : queue::kJobStates) counts[s] = 0;
   Statement q = m_db.prepare("SELECT state, COUNT(*) FROM jobs GROUP BY state");
   while (q.step()) counts[q.getText(0)] = q.getInt(1);
   return counts;

@@ -15,6 +15,7 @@ namespace poreflow::api {
 struct JobFilter {
   std::optional<std::int64_t> sweep_id;
   std::optional<std::string> state;
+  std::optional<std::string> setup;  ///< a study setup's hash
   /// Axis ranges, inclusive: axis name (D_over_dp, mu_s, e, Lx_mm) -> [min, max].
   std::map<std::string, std::pair<double, double>> ranges;
   std::int64_t limit = 100, offset = 0;

@@ -13,8 +13,6 @@ using namespace poreflow::engine::experiment;
 
 namespace {
 
-constexpr const char* kAxes[] = {"D_over_dp", "mu_s", "e", "Lx_mm"};
-
 std::vector<double> axisValues(const json& grid, const char* axis) {
   std::vector<double> out;
   for (const json& v : grid[axis]) out.push_back(v.get<double>());
@@ -36,6 +34,21 @@ std::string specField(const std::string& message) {
 }
 
 }  // namespace
+
+queue::NewJob newJobOf(const JobSpec& spec, double planned_particle_steps) {
+  queue::NewJob job;
+  job.spec = spec.canonical;
+  job.spec_hash = spec.hash;
+  job.D_over_dp = spec.D_over_dp;
+  job.mu_s = spec.mu_s;
+  job.e = spec.e;
+  job.Lx_mm = spec.canonical["Lx_mm"].get<double>();
+  job.packing_seed = static_cast<std::int64_t>(spec.packing_seed);
+  job.planned_particle_steps = planned_particle_steps;
+  job.study_setup = spec.study_setup;
+  job.study_setup_hash = spec.study_setup_hash;
+  return job;
+}
 
 SweepRequest parseSweepRequest(const json& body) {
   if (!body.is_object()) throw RequestError(400, "", "the sweep must be a JSON object");
@@ -62,7 +75,7 @@ SweepRequest parseSweepRequest(const json& body) {
   // The grid's size first, so an absurd one is refused before any point is built.
   std::vector<std::pair<const char*, std::vector<double>>> axes;
   std::size_t count = static_cast<std::size_t>(replicas);
-  for (const char* axis : kAxes)
+  for (const char* axis : engine::experiment::kStudyAxes)
     if (grid.contains(axis)) {
       axes.emplace_back(axis, axisValues(grid, axis));
       count *= axes.back().second.size();
@@ -94,17 +107,8 @@ SweepRequest parseSweepRequest(const json& body) {
         throw RequestError(400, specField(e.what()),
                            std::string(e.what()) + (where.empty() ? "" : "\n  (at the grid point " + where + ")"));
       }
-      queue::NewJob job;
-      job.spec = spec.canonical;
-      job.spec_hash = spec.hash;
-      job.D_over_dp = spec.D_over_dp;
-      job.mu_s = spec.mu_s;
-      job.e = spec.e;
-      job.Lx_mm = spec.canonical["Lx_mm"].get<double>();
-      job.packing_seed = static_cast<std::int64_t>(spec.packing_seed);
-      job.planned_particle_steps = plan.particle_steps;
       out.planned_particle_steps += plan.particle_steps;
-      out.submission.jobs.push_back(std::move(job));
+      out.submission.jobs.push_back(newJobOf(spec, plan.particle_steps));
     }
     for (std::size_t a = axes.size(); a-- > 0;) {  // the next point: the last axis runs fastest
       if (++index[a] < axes[a].second.size()) break;

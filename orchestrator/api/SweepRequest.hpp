@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "engine/experiment/JobSpec.hpp"
 #include "orchestrator/queue/JobQueue.hpp"
 
 namespace poreflow::api {
@@ -36,6 +37,9 @@ struct SweepRequest {
   bool dry_run = false;
   double planned_particle_steps = 0;
 };
+
+/// The queue's row of a checked spec: its canonical form, hash, axes and study setup.
+queue::NewJob newJobOf(const engine::experiment::JobSpec& spec, double planned_particle_steps);
 
 /// schema/sweep.schema.json, compiled in.
 const std::string& sweepSchemaText();

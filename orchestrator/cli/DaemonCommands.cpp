@@ -212,15 +212,36 @@ int statusCommand(const Args& args) {
   });
 }
 
+/// "the paper's protocol", or how a setup differs from it: "Lz_mm 5 (paper 20), ...".
+std::string setupText(const json& setup) {
+  if (setup.value("paper", false)) return "the paper's protocol";
+  std::string text;
+  for (const json& d : setup.value("differences", json::array()))
+    text += (text.empty() ? "" : ", ") + d["field"].get<std::string>() + " " + d["value"].dump() + " (paper " +
+            d["paper"].dump() + ")";
+  return text.empty() ? "no job here" : text;
+}
+
+/// The setup an answer pooled and the others it could have: the CLI's --setup chooses one.
+void printSetups(const json& answer) {
+  if (answer["setup"].is_null()) return;
+  std::printf("setup %s: %s\n", answer["setup"]["hash"].get<std::string>().c_str(), setupText(answer["setup"]).c_str());
+  for (const json& s : answer["setups"])
+    if (s["hash"] != answer["setup"]["hash"])
+      std::printf("  also here (--setup): %s, %lld jobs: %s\n", s["hash"].get<std::string>().c_str(),
+                  s["jobs"].get<long long>(), setupText(s).c_str());
+}
+
 int diagramCommand(const Args& args) {
   static const char* usage =
       "usage: poreflow diagram [--x AXIS] [--y AXIS] [--D_over_dp V] [--mu_s V] [--e V] [--Lx_mm V]\n"
-      "                        [--sweep N] [--url URL] [--json]\n"
+      "                        [--sweep N] [--setup HASH] [--url URL] [--json]\n"
       "The phase diagram in the plane of two axes (default D_over_dp and mu_s; the others fixed,\n"
       "by default at the job defaults): C clogged, I intermittent, F continuous (flowing), ?\n"
-      "undecided, . pending, x failed; then alpha with its 95% CI and the clogs behind it.\n";
+      "undecided, . pending, x failed; then alpha with its 95% CI and the clogs behind it. One\n"
+      "setup is pooled (the paper's protocol where it has jobs): --setup chooses another.\n";
   return guardedRun("diagram", usage, args, [](Common& c) {
-    const std::string query = queryFrom(c.rest, {"--x", "--y", "--D_over_dp", "--mu_s", "--e", "--Lx_mm", "--sweep"});
+    const std::string query = queryFrom(c.rest, {"--x", "--y", "--D_over_dp", "--mu_s", "--e", "--Lx_mm", "--sweep", "--setup"});
     const json d = client::DaemonClient(c.url, c.token).get("/phase-diagram" + query);
     if (c.json) {
       std::cout << d.dump(2) << "\n";
@@ -237,6 +258,7 @@ int diagramCommand(const Args& args) {
     static const std::map<std::string, char> mark = {{"clogged", 'C'}, {"intermittent", 'I'}, {"continuous", 'F'},
                                                      {"undecided", '?'}, {"pending", '.'}, {"failed", 'x'}};
     std::printf("phase diagram, %s across, %s down (fixed: %s)\n", x.c_str(), y.c_str(), d["fixed"].dump().c_str());
+    printSetups(d);
     std::printf("%10s", "");
     for (double v : xs) std::printf(" %8.4g", v);
     std::printf("\n");
@@ -264,16 +286,17 @@ int diagramCommand(const Args& args) {
 
 int froudeCommand(const Args& args) {
   static const char* usage =
-      "usage: poreflow froude [--mu_s V] [--e V] [--Lx_mm V] [--sweep N] [--url URL] [--json]\n"
+      "usage: poreflow froude [--mu_s V] [--e V] [--Lx_mm V] [--sweep N] [--setup HASH] [--url URL] [--json]\n"
       "Fr_m against D/dp over the continuous-flow results, and the least-squares fit of the\n"
       "paper's Eq. 2, Fr_m = Theta (D/dp - chi mu_s - xi), beside the paper's constants.\n";
   return guardedRun("froude", usage, args, [](Common& c) {
-    const std::string query = queryFrom(c.rest, {"--mu_s", "--e", "--Lx_mm", "--sweep"});
+    const std::string query = queryFrom(c.rest, {"--mu_s", "--e", "--Lx_mm", "--sweep", "--setup"});
     const json f = client::DaemonClient(c.url, c.token).get("/froude" + query);
     if (c.json) {
       std::cout << f.dump(2) << "\n";
       return 0;
     }
+    printSetups(f);
     std::printf("%6s %6s %5s %6s %8s\n", "job", "D/dp", "mu_s", "e", "Fr_m");
     for (const json& p : f["points"])
       std::printf("%6lld %6s %5s %6s %8s\n", p["job_id"].get<long long>(), number(p["D_over_dp"]).c_str(),

@@ -19,6 +19,7 @@
 
 #include "engine/core/Error.hpp"
 #include "engine/core/ThreadPool.hpp"
+#include "engine/experiment/JobSpec.hpp"
 #include "orchestrator/api/HttpServer.hpp"
 #include "orchestrator/api/Metrics.hpp"
 #include "orchestrator/api/Routes.hpp"
@@ -168,6 +169,14 @@ int serve(const Config& c) {
   const int version = store::migrate(writer);
   queue::JobQueue queue(writer, newBootId());
   const int lost = queue.requeueLost();
+  queue.backfillStudySetups([](const nlohmann::json& spec) -> std::optional<std::pair<std::string, nlohmann::json>> {
+    try {
+      const auto s = engine::experiment::parseJobSpec(spec);
+      return std::pair{s.study_setup_hash, s.study_setup};
+    } catch (const engine::InputError&) {
+      return std::nullopt;  // a spec this version refuses stays out of every setup's diagram
+    }
+  });
   workers::WorkerPool pool(c.pool, queue);
 
   diagram::PhaseDiagram diagram(c.data_dir);

@@ -4,7 +4,10 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <tuple>
+#include <variant>
 
+#include "engine/experiment/JobSpec.hpp"
 #include "engine/stats/FroudeFit.hpp"
 
 namespace poreflow::diagram {
@@ -13,43 +16,75 @@ using json = nlohmann::json;
 using namespace poreflow::engine::experiment;
 
 namespace {
-constexpr const char* kAxes[] = {"D_over_dp", "mu_s", "e", "Lx_mm"};
 /// Axis values are canonical (12 significant digits), so a relative 1e-9 tells them apart.
 constexpr double kSame = 1e-9;
 
 json opt(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
 
-/// A fixed axis as a range the axis's index can serve: value +- 1e-9 max(1, |value|).
-std::string axisFilter(const std::string& column, int param) {
-  return " AND j." + column + " BETWEEN ?" + std::to_string(param) + " AND ?" + std::to_string(param + 1);
+/// The WHERE of a query over jobs j, with its parameters in the order of their ?s.
+struct JobWhere {
+  std::string sql = " WHERE 1";
+  std::vector<std::variant<double, std::int64_t, std::string>> params;
+
+  /// A fixed axis as a range the axis's index can serve: value +- 1e-9 max(1, |value|).
+  void axis(const std::string& column, double value) {
+    const double tolerance = kSame * std::max(1.0, std::abs(value));
+    sql += " AND j." + column + " BETWEEN ? AND ?";
+    params.insert(params.end(), {value - tolerance, value + tolerance});
+  }
+  void sweep(const std::optional<std::int64_t>& id) {
+    if (!id) return;
+    sql += " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?)";
+    params.emplace_back(*id);
+  }
+  void setup(const std::string& hash) {
+    sql += " AND j.study_setup_hash = ?";
+    params.emplace_back(hash);
+  }
+  void bind(store::Statement& stmt) const {
+    for (std::size_t k = 0; k < params.size(); ++k)
+      std::visit([&](const auto& v) { stmt.bind(static_cast<int>(k + 1), v); }, params[k]);
+  }
+};
+
+/// A setup as the answer shows it: how it differs from the paper's protocol, field by field.
+json describeSetup(const std::string& hash, std::int64_t jobs, const json& setup) {
+  const json& paper = paperStudySetup();
+  json differences = json::array();
+  for (const std::string& field : specDifferences(setup, paper)) {
+    std::string pointer = "/" + field;
+    std::replace(pointer.begin(), pointer.end(), '.', '/');
+    const json::json_pointer at(pointer);
+    differences.push_back({{"field", field},
+                           {"value", setup.contains(at) ? setup[at] : json(nullptr)},
+                           {"paper", paper.contains(at) ? paper[at] : json(nullptr)}});
+  }
+  return {{"hash", hash}, {"paper", differences.empty()}, {"jobs", jobs}, {"differences", differences}};
 }
 
-void bindAxis(store::Statement& stmt, int param, double value) {
-  const double tolerance = kSame * std::max(1.0, std::abs(value));
-  stmt.bind(param, value - tolerance).bind(param + 1, value + tolerance);
-}
-
-/// Which jobs a query pools: a sweep's, when one is named (?param binds its id); else the jobs
-/// under the paper's law, so that a sweep of model switches (a job spec with `model`) never
-/// mixes into the study's diagram.
-std::string jobSetFilter(const std::optional<std::int64_t>& sweep_id, int param) {
-  if (sweep_id) return " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?" + std::to_string(param) + ")";
-  // The study's answers are the paper's law and protocol: the porous frame (not a single
-  // orifice), no model switch, the bed re-inserted.
-  return " AND json_extract(j.spec, '$.model') IS NULL AND json_extract(j.spec, '$.reinsert') IS NULL"
-         " AND COALESCE(json_extract(j.spec, '$.geometry'), 'frame') = 'frame'";
+/// The setups of the jobs `where` selects (the paper's protocol first, then by jobs), and the
+/// one to pool: `requested` (even when it has none of them), else the first.
+std::pair<json, json> chooseSetup(store::Database& db, const std::string& from, const JobWhere& where,
+                                  const std::optional<std::string>& requested) {
+  auto stmt = db.prepare("SELECT j.study_setup_hash, COUNT(*), s.setup FROM " + from +
+                         " JOIN study_setups s ON s.hash = j.study_setup_hash" + where.sql +
+                         " GROUP BY j.study_setup_hash");
+  where.bind(stmt);
+  std::vector<json> setups;
+  while (stmt.step()) setups.push_back(describeSetup(stmt.getText(0), stmt.getInt(1), json::parse(stmt.getText(2))));
+  std::sort(setups.begin(), setups.end(), [](const json& a, const json& b) {
+    return std::tuple(!a["paper"].get<bool>(), -a["jobs"].get<std::int64_t>(), a["hash"].get<std::string>()) <
+           std::tuple(!b["paper"].get<bool>(), -b["jobs"].get<std::int64_t>(), b["hash"].get<std::string>());
+  });
+  json chosen = setups.empty() ? json(nullptr) : setups.front();
+  if (requested) {
+    const auto it = std::find_if(setups.begin(), setups.end(), [&](const json& s) { return s["hash"] == *requested; });
+    chosen = it != setups.end() ? *it : json{{"hash", *requested}, {"jobs", 0}};
+  }
+  return {chosen, setups};
 }
 
 }  // namespace
-
-bool isAxis(const std::string& name) { return std::find(std::begin(kAxes), std::end(kAxes), name) != std::end(kAxes); }
-
-std::optional<double> axisDefault(const std::string& axis) {
-  if (axis == "mu_s") return 0.3;
-  if (axis == "e") return 0.6;
-  if (axis == "Lx_mm") return 6.0;
-  return std::nullopt;
-}
 
 ReplicaClogs PhaseDiagram::replicaClogs(std::int64_t job_id, const std::string& result_path) {
   if (const auto it = m_replicas.find(job_id); it != m_replicas.end()) return it->second;
@@ -73,7 +108,7 @@ PooledClogs PhaseDiagram::pooled(const std::vector<std::int64_t>& ids, const std
 }
 
 std::string PhaseDiagram::diagram(store::Database& db, const DiagramQuery& q, std::uint64_t version) {
-  std::string key = q.x + "|" + q.y + "|" + (q.sweep_id ? std::to_string(*q.sweep_id) : "");
+  std::string key = q.x + "|" + q.y + "|" + (q.sweep_id ? std::to_string(*q.sweep_id) : "") + "|" + q.setup.value_or("");
   for (const auto& [axis, value] : q.fixed) key += "|" + axis + "=" + json(value).dump();
   // One assembly at a time: when the store moves, the requests that arrive meanwhile wait for
   // that one answer instead of each building their own on the same cores.
@@ -87,22 +122,17 @@ std::string PhaseDiagram::diagram(store::Database& db, const DiagramQuery& q, st
 }
 
 json PhaseDiagram::assemble(store::Database& db, const DiagramQuery& q) {
-  std::string sql = "SELECT j.id, j." + q.x + ", j." + q.y + ", j.state, r.result_path, r.Fr_m FROM jobs j "
-                    "LEFT JOIN results r ON r.job_id = j.id WHERE 1";
-  int param = 1;
-  for (const auto& [axis, value] : q.fixed) {
-    sql += axisFilter(axis, param);
-    param += 2;
-  }
-  sql += jobSetFilter(q.sweep_id, param);
-  sql += " ORDER BY j." + q.x + ", j." + q.y + ", j.id";
-  auto stmt = db.prepare(sql);
-  param = 1;
-  for (const auto& [axis, value] : q.fixed) {
-    bindAxis(stmt, param, value);
-    param += 2;
-  }
-  if (q.sweep_id) stmt.bind(param, *q.sweep_id);
+  JobWhere where;
+  for (const auto& [axis, value] : q.fixed) where.axis(axis, value);
+  where.sweep(q.sweep_id);
+  const auto [setup, setups] = chooseSetup(db, "jobs j", where, q.setup);
+  if (setup.is_null()) return {{"x", q.x}, {"y", q.y}, {"fixed", q.fixed}, {"setup", nullptr}, {"setups", setups}, {"cells", json::array()}};
+  const std::string setup_hash = setup["hash"];
+  where.setup(setup_hash);
+  auto stmt = db.prepare("SELECT j.id, j." + q.x + ", j." + q.y + ", j.state, r.result_path, r.Fr_m FROM jobs j "
+                         "LEFT JOIN results r ON r.job_id = j.id" + where.sql +
+                         " ORDER BY j." + q.x + ", j." + q.y + ", j.id");
+  where.bind(stmt);
 
   struct Cell {
     double x, y;
@@ -131,7 +161,7 @@ json PhaseDiagram::assemble(store::Database& db, const DiagramQuery& q) {
   for (const Cell& c : cells) {
     json cell = {{q.x, c.x}, {q.y, c.y}, {"jobs", c.all.size()}, {"replicas", c.done.size()},
                  {"pending", c.all.size() - c.done.size() - static_cast<std::size_t>(c.failed)},
-                 {"failed", c.failed}, {"job_ids", c.all}};
+                 {"failed", c.failed}, {"job_ids", c.all}, {"setup", setup_hash}};
     double fr = 0;
     for (double f : c.Fr_m) fr += f / static_cast<double>(c.Fr_m.size());
     cell["Fr_m"] = c.Fr_m.empty() ? json(nullptr) : json(fr);
@@ -151,32 +181,22 @@ json PhaseDiagram::assemble(store::Database& db, const DiagramQuery& q) {
     }
     out_cells.push_back(std::move(cell));
   }
-  json fixed = json::object();
-  for (const auto& [axis, value] : q.fixed) fixed[axis] = value;
-  return {{"x", q.x}, {"y", q.y}, {"fixed", fixed}, {"cells", out_cells}};
+  return {{"x", q.x}, {"y", q.y}, {"fixed", q.fixed}, {"setup", setup}, {"setups", setups}, {"cells", out_cells}};
 }
 
 json PhaseDiagram::froude(store::Database& db, const FroudeQuery& q) {
-  std::string sql = "SELECT j.id, j.D_over_dp, j.mu_s, j.e, j.Lx_mm, r.Fr_m FROM jobs j JOIN results r ON r.job_id = j.id "
-                    "WHERE r.state = 'continuous' AND r.Fr_m IS NOT NULL";
-  std::vector<std::pair<std::string, double>> filters;
-  if (q.mu_s) filters.emplace_back("mu_s", *q.mu_s);
-  if (q.e) filters.emplace_back("e", *q.e);
-  if (q.Lx_mm) filters.emplace_back("Lx_mm", *q.Lx_mm);
-  int param = 1;
-  for (const auto& [axis, value] : filters) {
-    sql += axisFilter(axis, param);
-    param += 2;
-  }
-  sql += jobSetFilter(q.sweep_id, param);
-  sql += " ORDER BY j.mu_s, j.D_over_dp, j.id";
-  auto stmt = db.prepare(sql);
-  param = 1;
-  for (const auto& [axis, value] : filters) {
-    bindAxis(stmt, param, value);
-    param += 2;
-  }
-  if (q.sweep_id) stmt.bind(param, *q.sweep_id);
+  JobWhere where;
+  where.sql += " AND r.state = 'continuous' AND r.Fr_m IS NOT NULL";
+  if (q.mu_s) where.axis("mu_s", *q.mu_s);
+  if (q.e) where.axis("e", *q.e);
+  if (q.Lx_mm) where.axis("Lx_mm", *q.Lx_mm);
+  where.sweep(q.sweep_id);
+  const char* from = "jobs j JOIN results r ON r.job_id = j.id";
+  const auto [setup, setups] = chooseSetup(db, from, where, q.setup);
+  where.setup(setup.is_null() ? std::string() : setup["hash"].get<std::string>());
+  auto stmt = db.prepare(std::string("SELECT j.id, j.D_over_dp, j.mu_s, j.e, j.Lx_mm, r.Fr_m FROM ") + from + where.sql +
+                         " ORDER BY j.mu_s, j.D_over_dp, j.id");
+  where.bind(stmt);
   json points = json::array();
   std::vector<FroudePoint> fit_points;
   while (stmt.step()) {
@@ -193,7 +213,9 @@ json PhaseDiagram::froude(store::Database& db, const FroudeQuery& q) {
   return {{"points", points},
           {"fit", fit},
           {"equation", "Fr_m = Theta (D/dp - chi mu_s - xi)"},
-          {"paper", {{"Theta", kPaperTheta}, {"chi", kPaperChi}, {"xi", kPaperXi}}}};
+          {"paper", {{"Theta", kPaperTheta}, {"chi", kPaperChi}, {"xi", kPaperXi}}},
+          {"setup", setup},
+          {"setups", setups}};
 }
 
 }  // namespace poreflow::diagram

@@ -3,8 +3,11 @@
 /// The phase diagram in the plane of two of the axes (D_over_dp, mu_s, e, Lx_mm), the others
 /// fixed, assembled from the jobs and their results: per cell the replicas' clogs pooled and
 /// refitted (engine/stats/PooledClogs.hpp); and Fr_m against D/dp over the continuous-flow
-/// results with the Eq. 2 fit (engine/stats/FroudeFit.hpp). A result never changes once stored,
-/// so each job's clogs and each cell's pooled fit are computed once and kept.
+/// results with the Eq. 2 fit (engine/stats/FroudeFit.hpp). Both pool the jobs of one study
+/// setup (engine/experiment/JobSpec.hpp): the one asked for, else the paper's protocol where it
+/// has jobs, else the setup with the most; the answer lists the setups present and how each
+/// differs from the paper's. A result never changes once stored, so each job's clogs and each
+/// cell's pooled fit are computed once and kept.
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -23,29 +26,29 @@ struct DiagramQuery {
   std::string x, y;                     ///< two distinct axes
   std::map<std::string, double> fixed;  ///< the other two, by axis name
   std::optional<std::int64_t> sweep_id; ///< only this sweep's jobs
+  std::optional<std::string> setup;     ///< a study setup's hash; else the default choice
 };
 
 struct FroudeQuery {
   std::optional<double> mu_s, e, Lx_mm;
   std::optional<std::int64_t> sweep_id;
+  std::optional<std::string> setup;
 };
-
-/// The axes, as the jobs table names its columns.
-bool isAxis(const std::string& name);
-/// An axis's value when the query leaves it out: the job spec's default (D_over_dp has none).
-std::optional<double> axisDefault(const std::string& axis);
 
 class PhaseDiagram {
  public:
   explicit PhaseDiagram(std::filesystem::path data_dir) : m_data_dir(std::move(data_dir)) {}
 
-  /// {"x", "y", "fixed", "cells": [{x, y, "state", "alpha", "alpha_ci", "p_alpha_gt_1",
-  /// "state_certain", "n_clogs", "replicas", "jobs", "pending", "mean_avalanche_size", "Fr_m",
-  /// "job_ids"}]}; "state" is "pending" for a cell with jobs but no result yet.
+  /// {"x", "y", "fixed", "setup", "setups", "cells": [{x, y, "state", "alpha", "alpha_ci",
+  /// "p_alpha_gt_1", "state_certain", "n_clogs", "replicas", "jobs", "pending",
+  /// "mean_avalanche_size", "Fr_m", "job_ids", "setup"}]}; "state" is "pending" for a cell with
+  /// jobs but no result yet; "setups" are those with jobs at the fixed values, each {"hash",
+  /// "paper", "jobs", "differences": [{"field", "value", "paper"}]}, "setup" the one pooled.
   /// The answer as JSON text. `version` is the store's state version
   /// (queue::JobQueue::stateVersion()): an answer is kept and served again until it changes.
   std::string diagram(store::Database& reader, const DiagramQuery& q, std::uint64_t version);
-  /// {"points": [{D_over_dp, mu_s, e, Lx_mm, Fr_m, job_id}], "fit": {...} or null, "paper": {...}}
+  /// {"points": [{D_over_dp, mu_s, e, Lx_mm, Fr_m, job_id}], "fit": {...} or null, "paper": {...},
+  /// "setup", "setups"}: the continuous results of one setup, chosen as for the diagram.
   nlohmann::json froude(store::Database& reader, const FroudeQuery& q);
 
  private:

@@ -3,12 +3,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 namespace poreflow::queue {
 
 using json = nlohmann::json;
 using store::Statement;
 using store::Transaction;
+
+bool isJobState(std::string_view name) {
+  return std::find(std::begin(kJobStates), std::end(kJobStates), name) != std::end(kJobStates);
+}
 
 double systemSeconds() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -58,7 +63,8 @@ Submitted JobQueue::submit(const Submission& s) {
   Statement find = m_db.prepare("SELECT id, state FROM jobs WHERE spec_hash = ?");
   Statement insert = m_db.prepare(
       "INSERT INTO jobs (spec_hash, spec, D_over_dp, mu_s, e, Lx_mm, packing_seed, state, priority, created_at, "
-      "planned_particle_steps) VALUES (?, ?, ?, ?, ?, ?, ?, 'queued', ?, ?, ?)");
+      "planned_particle_steps, study_setup_hash) VALUES (?, ?, ?, ?, ?, ?, ?, 'queued', ?, ?, ?, ?)");
+  Statement setup = m_db.prepare("INSERT OR IGNORE INTO study_setups (hash, setup) VALUES (?, ?)");
   Statement requeue = m_db.prepare(
       "UPDATE jobs SET state = 'queued', cancel_requested = 0, priority = MAX(priority, ?2) WHERE id = ?1");
   Statement raise = m_db.prepare("UPDATE jobs SET priority = MAX(priority, ?2) WHERE id = ?1");
@@ -75,10 +81,13 @@ Submitted JobQueue::submit(const Submission& s) {
       change.bind(1, id).bind(2, s.priority).run();
       (state == "done" ? out.reused : out.attached) += 1;
     } else {
+      if (j.study_setup_hash.empty()) throw std::invalid_argument("a job without its study setup: " + j.spec_hash);
+      setup.reset();
+      setup.bind(1, j.study_setup_hash).bind(2, j.study_setup.dump()).run();
       insert.reset();
       insert.bind(1, j.spec_hash).bind(2, j.spec.dump()).bind(3, j.D_over_dp).bind(4, j.mu_s).bind(5, j.e)
           .bind(6, j.Lx_mm).bind(7, j.packing_seed).bind(8, s.priority).bind(9, now)
-          .bind(10, j.planned_particle_steps).run();
+          .bind(10, j.planned_particle_steps).bind(11, j.study_setup_hash).run();
       id = m_db.lastInsertId();
       ++out.created;
     }
@@ -90,6 +99,30 @@ Submitted JobQueue::submit(const Submission& s) {
   ++m_state_version;
   m_events.publish({{"type", "sweep"}, {"sweep_id", out.sweep_id}, {"job_ids", out.job_ids}});
   return out;
+}
+
+int JobQueue::backfillStudySetups(const SetupOf& setup_of) {
+  std::lock_guard lock(m_mutex);
+  Transaction tx(m_db);
+  std::vector<std::pair<std::int64_t, std::string>> missing;
+  Statement find = m_db.prepare("SELECT id, spec FROM jobs WHERE study_setup_hash IS NULL");
+  while (find.step()) missing.emplace_back(find.getInt(0), find.getText(1));
+  find.run();
+  Statement setup = m_db.prepare("INSERT OR IGNORE INTO study_setups (hash, setup) VALUES (?, ?)");
+  Statement name = m_db.prepare("UPDATE jobs SET study_setup_hash = ? WHERE id = ?");
+  int given = 0;
+  for (const auto& [id, spec] : missing) {
+    const auto s = setup_of(json::parse(spec));
+    if (!s) continue;
+    setup.reset();
+    setup.bind(1, s->first).bind(2, s->second.dump()).run();
+    name.reset();
+    name.bind(1, s->first).bind(2, id).run();
+    ++given;
+  }
+  tx.commit();
+  if (given > 0) ++m_state_version;
+  return given;
 }
 
 std::optional<Lease> JobQueue::claim(const std::string& worker, double lease_s) {

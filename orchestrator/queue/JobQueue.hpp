@@ -23,12 +23,18 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "orchestrator/queue/EventHub.hpp"
 #include "orchestrator/store/Database.hpp"
 
 namespace poreflow::queue {
+
+/// The job states of the diagram above, as the jobs table spells them (its CHECK lists the same;
+/// tests/unit/test_vocabulary.cpp holds the two, and the OpenAPI document, together).
+inline constexpr const char* kJobStates[] = {"queued", "running", "done", "failed", "lost", "cancelled"};
+bool isJobState(std::string_view name);
 
 /// Seconds since the Unix epoch; injectable so that tests can expire leases.
 using Clock = std::function<double()>;
@@ -41,6 +47,9 @@ struct NewJob {
   double D_over_dp = 0, mu_s = 0, e = 0, Lx_mm = 0;
   std::int64_t packing_seed = 1;
   double planned_particle_steps = 0;
+  /// The spec's study setup and its hash (JobSpec::study_setup): required.
+  nlohmann::json study_setup;
+  std::string study_setup_hash;
 };
 
 struct Submission {
@@ -95,8 +104,15 @@ class JobQueue {
   const std::string& bootId() const { return m_boot_id; }
 
   /// Stores the sweep and its points in one transaction: new points are queued; points
-  /// already known attach to this sweep (a cancelled one is queued again).
+  /// already known attach to this sweep (a cancelled one is queued again). Throws
+  /// std::invalid_argument for a job without its study setup.
   Submitted submit(const Submission& s);
+
+  /// Gives each job stored without a study setup (before migration 0005) the one `setup_of`
+  /// computes from its spec, in one transaction; a spec it cannot read (nullopt) stays without
+  /// one, in no setup's diagram. Returns how many were given one.
+  using SetupOf = std::function<std::optional<std::pair<std::string, nlohmann::json>>(const nlohmann::json& spec)>;
+  int backfillStudySetups(const SetupOf& setup_of);
 
   /// The highest-priority queued or lost job, leased to `worker` for `lease_s`, with its
   /// attempt row; nullopt when there is none.

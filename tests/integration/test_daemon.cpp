@@ -143,15 +143,23 @@ TEST(Daemon, ASweepRunsToResultsWithProgressOnTheWay) {
   EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM jobs"), 2);
   EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM results"), 2);
 
-  // A sweep of model switches at the same points is other jobs, kept out of the study's diagram
-  // and Froude plot (the paper's law) unless it is asked for by name.
+  // A sweep of model switches at the same points is other jobs of another setup, kept out of the
+  // study's diagram and Froude plot (the setup with the most jobs here) unless it is asked for,
+  // by its sweep or by its setup.
   json switched = sweep("switched", {2.0});
   switched["base"]["model"] = {{"rolling_guard", false}};
   r = c.Post("/api/v1/sweeps", switched.dump(), "application/json");
   ASSERT_EQ(r->status, 201) << r->body;
   const std::int64_t switched_sweep = body(r)["sweep_id"], switched_job = body(r)["job_ids"][0];
   EXPECT_EQ(body(r)["reused"], 0);
-  EXPECT_EQ(body(c.Get("/api/v1/phase-diagram?x=D_over_dp&y=mu_s")), diagram);
+  const json study = body(c.Get("/api/v1/phase-diagram?x=D_over_dp&y=mu_s"));
+  EXPECT_EQ(study["cells"], diagram["cells"]);
+  EXPECT_EQ(study["setup"], diagram["setup"]);
+  ASSERT_EQ(study["setups"].size(), 2u);
+  EXPECT_EQ(study["setups"][1]["differences"][2]["field"], "model");
+  const std::string by_setup = "/api/v1/phase-diagram?x=D_over_dp&y=mu_s&setup=" + study["setups"][1]["hash"].get<std::string>();
+  EXPECT_EQ(body(c.Get(by_setup))["cells"][0]["job_ids"], json::array({switched_job}));
+  EXPECT_EQ(body(c.Get("/api/v1/phase-diagram?setup=ABC"))["field"], "setup");
   const json own = body(c.Get("/api/v1/phase-diagram?x=D_over_dp&y=mu_s&sweep=" + std::to_string(switched_sweep)));
   ASSERT_EQ(own["cells"].size(), 1u);
   EXPECT_EQ(own["cells"][0]["job_ids"], json::array({switched_job}));
@@ -367,6 +375,10 @@ TEST(Daemon, TheCliSubmitsWatchesAndQueries) {
   auto [table_status, grid] = run("diagram" + url);
   EXPECT_EQ(table_status, 0);
   EXPECT_NE(grid.find("phase diagram, D_over_dp across, mu_s down"), std::string::npos) << grid;
+  const json pooled = json::parse(diagram)["setup"];
+  EXPECT_NE(grid.find("setup " + pooled["hash"].get<std::string>() + ": "), std::string::npos) << grid;
+  EXPECT_EQ(json::parse(run("diagram --setup " + pooled["hash"].get<std::string>() + url + " --json").second)["cells"],
+            json::parse(diagram)["cells"]);
   EXPECT_EQ(run("froude" + url).first, 0);
   // Refused by the daemon (a done job cannot be retried; a bad axis): 2, with its message.
   auto [retry_status, retried] = run("retry " + std::to_string(job) + url);

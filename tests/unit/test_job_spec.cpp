@@ -55,6 +55,29 @@ TEST(JobSpec, DefaultsAreThePapers) {
   EXPECT_EQ(plate.Do_over_dp, 4.5);
 }
 
+// The study setup (what replicas share, issue 23): everything but the four axes and the seeds,
+// the box's depth as its ratio to the width, so that a sweep over Lx at the paper's Ly = Lx / 2
+// is one setup.
+TEST(JobSpec, AStudySetupIsTheSpecWithoutItsAxesAndSeeds) {
+  const auto setup = [](const char* text) { return parseJobSpec(json::parse(text)).study_setup_hash; };
+  const std::string paper = setup(R"({"D_over_dp": 4})");
+  EXPECT_EQ(setup(R"({"D_over_dp": 5.6, "mu_s": 0.2, "e": 0.9, "Lx_mm": 8, "seeds": {"packing": 7, "frame": 3}})"), paper);
+  EXPECT_EQ(setup(R"({"D_over_dp": 4, "Lx_mm": 8, "Ly_mm": 4})"), paper);
+  EXPECT_NE(setup(R"({"D_over_dp": 4, "Lx_mm": 8, "Ly_mm": 3})"), paper);
+  for (const char* other : {R"({"D_over_dp": 4, "Lz_mm": 5})", R"({"D_over_dp": 4, "bed_height_mm": 10})",
+                            R"({"D_over_dp": 4, "mu_r": 0.1})", R"({"D_over_dp": 4, "strut_section_mm2": 0.02})",
+                            R"({"D_over_dp": 4, "U0_m_per_s": 0.01})", R"({"D_over_dp": 4, "window": {"t_max_s": 3}})",
+                            R"({"D_over_dp": 4, "reinsert": false})", R"({"D_over_dp": 4, "model": {"rolling_guard": false}})",
+                            R"({"D_over_dp": 4, "geometry": "orifice"})"})
+    EXPECT_NE(setup(other), paper) << other;
+  EXPECT_EQ(fnv1a64Hex(paperStudySetup().dump()), paper);
+  EXPECT_FALSE(paperStudySetup().contains("D_over_dp"));
+  EXPECT_EQ(paperStudySetup()["Ly_over_Lx"], 0.5);
+  EXPECT_EQ(studyAxisDefault("mu_s"), 0.3);
+  EXPECT_EQ(studyAxisDefault("Lx_mm"), 6.0);
+  EXPECT_EQ(studyAxisDefault("D_over_dp"), std::nullopt);
+}
+
 TEST(JobSpec, TheSamePointHasTheSameHash) {
   const JobSpec a = parseJobSpec(json::parse(R"({"D_over_dp": 4, "mu_s": 0.3, "Lx_mm": 6})"));
   const JobSpec b = parseJobSpec(json::parse(R"({"Lx_mm": 6.0, "D_over_dp": 4.0})"));  // defaults, order, 6 vs 6.0

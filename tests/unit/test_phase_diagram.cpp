@@ -9,6 +9,7 @@
 #include <fstream>
 #include <unistd.h>
 
+#include "orchestrator/api/SweepRequest.hpp"
 #include "orchestrator/diagram/PhaseDiagram.hpp"
 #include "orchestrator/queue/JobQueue.hpp"
 #include "orchestrator/store/Migrations.hpp"
@@ -20,16 +21,9 @@ namespace fs = std::filesystem;
 namespace {
 
 queue::NewJob point(double D_over_dp, const json& extra) {
-  queue::NewJob j;
-  j.spec = {{"D_over_dp", D_over_dp}};
-  j.spec.update(extra);
-  j.spec_hash = j.spec.dump();
-  j.D_over_dp = D_over_dp;
-  j.mu_s = 0.3;
-  j.e = 0.6;
-  j.Lx_mm = 6;
-  j.planned_particle_steps = 1e6;
-  return j;
+  json spec = {{"D_over_dp", D_over_dp}};
+  spec.update(extra);
+  return api::newJobOf(engine::experiment::parseJobSpec(spec), 1e6);
 }
 
 /// A continuous result with no clogs, its document written where the diagram reads it.
@@ -107,7 +101,7 @@ TEST(PhaseDiagram, TheStudysAnswersPoolThePapersLawAndOtherSweepsAreSeenByName) 
   // D/dp 5 is one cell of one job under the paper's law, whatever the switched and orifice sweeps
   // hold there.
   const auto cells = [&](std::optional<std::int64_t> sweep, std::uint64_t version) {
-    diagram::DiagramQuery q{"D_over_dp", "mu_s", {{"e", 0.6}, {"Lx_mm", 6.0}}, sweep};
+    diagram::DiagramQuery q{"D_over_dp", "mu_s", {{"e", 0.6}, {"Lx_mm", 6.0}}, sweep, std::nullopt};
     return json::parse(d.diagram(*st.db, q, version))["cells"];
   };
   const json study = cells(std::nullopt, 1);
@@ -120,4 +114,93 @@ TEST(PhaseDiagram, TheStudysAnswersPoolThePapersLawAndOtherSweepsAreSeenByName) 
   ASSERT_EQ(own.size(), 1u) << own.dump();
   EXPECT_EQ(own[0]["Fr_m"], 0.55);
   EXPECT_EQ(cells(paper, 1), study);
+}
+
+namespace {
+std::string setupOf(const json& spec) { return engine::experiment::parseJobSpec(spec).study_setup_hash; }
+
+json diagramOf(diagram::PhaseDiagram& d, store::Database& db, std::optional<std::int64_t> sweep,
+               std::optional<std::string> setup, std::uint64_t version) {
+  diagram::DiagramQuery q{"D_over_dp", "mu_s", {{"e", 0.6}, {"Lx_mm", 6.0}}, sweep, std::move(setup)};
+  return json::parse(d.diagram(db, q, version));
+}
+}  // namespace
+
+// Issue 23: jobs that differ in anything but the axes and seeds (frame height, mu_r, window)
+// are other setups, never replicas; the study pools the paper's protocol and lists the others.
+TEST(PhaseDiagram, PoolsOneSetupTheOthersListedWithHowTheyDiffer) {
+  Study st;
+  st.finishedSweep({5.0, 6.0}, json::object(), 0.0);
+  st.finishedSweep({5.0}, {{"seeds", {{"packing", 2}}}}, 0.001);  // a replica of the paper's D/dp 5
+  const std::int64_t low = st.finishedSweep({5.0, 6.0}, {{"Lz_mm", 5}}, 0.3);
+  st.finishedSweep({5.0}, {{"window", {{"t_max_s", 4}}}}, 0.5);
+  st.finishedSweep({5.0}, {{"mu_r", 0.1}}, 0.7);
+  diagram::PhaseDiagram d(st.data);
+  const std::string paper = setupOf({{"D_over_dp", 5}}), lz5 = setupOf({{"D_over_dp", 5}, {"Lz_mm", 5}});
+
+  const json study = diagramOf(d, *st.db, std::nullopt, std::nullopt, 1);
+  EXPECT_EQ(study["setup"]["hash"], paper);
+  EXPECT_EQ(study["setup"]["paper"], true);
+  ASSERT_EQ(study["cells"].size(), 2u) << study.dump();
+  EXPECT_EQ(study["cells"][0]["replicas"], 2);
+  EXPECT_NEAR(study["cells"][0]["Fr_m"].get<double>(), 0.0505, 1e-12);  // the two replicas' mean
+  EXPECT_EQ(study["cells"][1]["replicas"], 1);
+  for (const json& c : study["cells"]) EXPECT_EQ(c["setup"], paper);
+  // Four setups at e 0.6, Lx 6: the paper's first, then by their number of jobs.
+  ASSERT_EQ(study["setups"].size(), 4u) << study["setups"].dump();
+  EXPECT_EQ(study["setups"][0]["jobs"], 3);
+  EXPECT_EQ(study["setups"][1]["hash"], lz5);
+  EXPECT_EQ(study["setups"][1]["differences"], json::parse(R"([{"field": "Lz_mm", "value": 5.0, "paper": 20.0}])"));
+  EXPECT_EQ(study["setups"][2]["jobs"], 1);
+
+  const json other = diagramOf(d, *st.db, std::nullopt, lz5, 1);
+  ASSERT_EQ(other["cells"].size(), 2u);
+  EXPECT_EQ(other["cells"][0]["Fr_m"], 0.35);
+  EXPECT_EQ(other["setup"]["paper"], false);
+  EXPECT_EQ(diagramOf(d, *st.db, low, std::nullopt, 1)["setup"]["hash"], lz5);  // a sweep's own setup
+
+  // A setup with no job here: no cell, and the list to choose from.
+  const json none = diagramOf(d, *st.db, std::nullopt, std::string("0123456789abcdef"), 1);
+  EXPECT_TRUE(none["cells"].empty());
+  EXPECT_EQ(none["setup"]["jobs"], 0);
+  EXPECT_EQ(none["setups"].size(), 4u);
+
+  // The Froude fit pools the same way.
+  EXPECT_EQ(FrOf(d.froude(*st.db, {})), (std::vector<double>{0.05, 0.01 * 5.0 + 0.001, 0.06}));
+  diagram::FroudeQuery windowed;
+  windowed.setup = setupOf({{"D_over_dp", 5}, {"window", {{"t_max_s", 4}}}});
+  EXPECT_EQ(FrOf(d.froude(*st.db, windowed)), (std::vector<double>{0.55}));
+  EXPECT_EQ(d.froude(*st.db, windowed)["setup"]["differences"][0]["field"], "window.t_max_s");
+}
+
+// Without the paper's protocol among them, the setup with the most jobs is pooled.
+TEST(PhaseDiagram, WithoutThePapersSetupTheOneWithMostJobsIsPooled) {
+  Study st;
+  st.finishedSweep({5.0}, {{"Lz_mm", 5}}, 0.3);
+  st.finishedSweep({5.0, 6.0}, {{"mu_r", 0.1}}, 0.7);
+  diagram::PhaseDiagram d(st.data);
+  const json study = diagramOf(d, *st.db, std::nullopt, std::nullopt, 1);
+  EXPECT_EQ(study["setup"]["hash"], setupOf({{"D_over_dp", 5}, {"mu_r", 0.1}}));
+  ASSERT_EQ(study["cells"].size(), 2u);
+  EXPECT_EQ(study["cells"][0]["Fr_m"], 0.75);
+}
+
+// A store from before migration 0005 names no setups: its jobs are in no diagram until the
+// daemon gives them theirs from their specs.
+TEST(PhaseDiagram, JobsStoredBeforeSetupsAreGivenThem) {
+  Study st;
+  st.finishedSweep({5.0, 6.0}, json::object(), 0.0);
+  st.db->exec("UPDATE jobs SET study_setup_hash = NULL");
+  st.db->exec("DELETE FROM study_setups");
+  diagram::PhaseDiagram d(st.data);
+  EXPECT_TRUE(diagramOf(d, *st.db, std::nullopt, std::nullopt, 1)["cells"].empty());
+  const int given = st.q->backfillStudySetups([](const json& spec) -> std::optional<std::pair<std::string, json>> {
+    const auto s = engine::experiment::parseJobSpec(spec);
+    return std::pair{s.study_setup_hash, s.study_setup};
+  });
+  EXPECT_EQ(given, 2);
+  const json study = diagramOf(d, *st.db, std::nullopt, std::nullopt, 2);
+  EXPECT_EQ(study["cells"].size(), 2u);
+  EXPECT_EQ(study["setup"]["paper"], true);
+  EXPECT_EQ(st.q->backfillStudySetups([](const json&) { return std::nullopt; }), 0);  // none left
 }

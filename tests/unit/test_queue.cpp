@@ -11,6 +11,7 @@
 #include <thread>
 #include <unistd.h>
 
+#include "orchestrator/api/SweepRequest.hpp"
 #include "orchestrator/queue/JobQueue.hpp"
 #include "orchestrator/store/Migrations.hpp"
 #include "tests/unit/QueueTesting.hpp"
@@ -37,16 +38,7 @@ struct TempDb {
 };
 
 queue::NewJob point(double D_over_dp, std::int64_t seed = 1) {
-  queue::NewJob j;
-  j.spec = {{"D_over_dp", D_over_dp}, {"seeds", {{"packing", seed}}}};
-  j.spec_hash = std::to_string(D_over_dp) + "/" + std::to_string(seed);
-  j.D_over_dp = D_over_dp;
-  j.mu_s = 0.3;
-  j.e = 0.6;
-  j.Lx_mm = 6;
-  j.packing_seed = seed;
-  j.planned_particle_steps = 1e6;
-  return j;
+  return api::newJobOf(engine::experiment::parseJobSpec({{"D_over_dp", D_over_dp}, {"seeds", {{"packing", seed}}}}), 1e6);
 }
 
 queue::Submission sweepOf(int points, int priority = 0) {

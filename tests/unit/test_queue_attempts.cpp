@@ -13,6 +13,7 @@
 
 #include "engine/core/ThreadPool.hpp"
 #include "engine/experiment/JobSpec.hpp"
+#include "orchestrator/api/SweepRequest.hpp"
 #include "orchestrator/jobdir/JobDirectory.hpp"
 #include "orchestrator/queue/JobQueue.hpp"
 #include "orchestrator/store/Migrations.hpp"
@@ -47,15 +48,7 @@ queue::NewJob tinyJob(double D_over_dp) {
        {"Lz_mm", 3},
        {"bed_height_mm", 1},
        {"window", {{"t_max_s", 0.02}, {"arrest_s", 0.01}}}});
-  queue::NewJob j;
-  j.spec = spec.canonical;
-  j.spec_hash = spec.hash;
-  j.D_over_dp = spec.D_over_dp;
-  j.mu_s = spec.mu_s;
-  j.e = spec.e;
-  j.Lx_mm = 6;
-  j.planned_particle_steps = 1e6;
-  return j;
+  return api::newJobOf(spec, 1e6);
 }
 
 queue::Submission sweepOf(std::vector<queue::NewJob> jobs) {

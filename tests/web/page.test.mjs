@@ -174,7 +174,7 @@ test('the phase diagram draws each cell as the API answers it', async () => {
     }
   // a cell's figures on click, and by keyboard
   // the keyboard reaches the cells: Tab from the last control lands on the first cell
-  await page.focus('select[name="sweep"]');
+  await page.focus('select[name="setup"]');
   await page.keyboard.press('Tab');
   const focused = await page.evaluate(() => ({x: document.activeElement.dataset.x, y: document.activeElement.dataset.y}));
   const c = api.cells.find((cell) => String(cell.D_over_dp) === focused.x && String(cell.mu_s) === focused.y);
@@ -198,6 +198,25 @@ test('the phase diagram draws each cell as the API answers it', async () => {
   await page.locator('input[name="D_over_dp"]').press('Enter');
   await page.waitForFunction(() => document.querySelectorAll('g.cell').length === 2);
   await shot(page, 'diagram-mu-e');
+
+  // Another setup at the same points (a taller frame) is listed, not pooled: the page says which
+  // setup it draws and draws another one when it is chosen.
+  const other = await daemon.post('/sweeps', {name: 'taller frame', priority: -1000, grid: {D_over_dp: [2, 3], mu_s: [0.2]},
+    base: {Lx_mm: 3, Ly_mm: 3, Lz_mm: 4, bed_height_mm: 2, window: {t_max_s: 0.1, arrest_s: 0.02}}});
+  await daemon.post(`/sweeps/${other.sweep_id}/cancel`, {});
+  await page.goto(`${daemon.url}/#/diagram?Lx_mm=3`);
+  await page.waitForSelector('g.cell');
+  const study = await daemon.api('/phase-diagram?Lx_mm=3');
+  const taller = study.setups.find((s) => s.differences.some((d) => d.field === 'Lz_mm' && d.value === 4));
+  assert.ok(taller && taller.hash !== study.setup.hash, 'the taller frame is a setup of its own');
+  assert.equal(await page.locator('select[name="setup"] option').count(), study.setups.length + 1);
+  assert.match(await page.textContent('p.setup'), new RegExp(`^Setup ${study.setup.hash}: `));
+  assert.equal(await page.locator('g.cell').count(), study.cells.length);
+  await page.selectOption('select[name="setup"]', taller.hash);
+  await page.waitForFunction((h) => document.querySelector('p.setup')?.textContent.startsWith(`Setup ${h}: `) && document.querySelector('p.setup').textContent.includes('Lz_mm 4 (paper 20)'), taller.hash);
+  await page.waitForFunction(() => document.querySelectorAll('g.cell').length === 2);
+  await page.waitForFunction(() => document.querySelectorAll('g.cell[data-state="failed"]').length === 2);  // its cancelled jobs
+  await shot(page, 'diagram-setup');
 
   await page.goto(`${daemon.url}/#/froude?sweep=${sweepId}`);
   await page.waitForSelector('figure[data-figure="froude"]');
@@ -230,6 +249,7 @@ test("a sweep of more jobs than a page holds is paged, and cancelled from the jo
 });
 
 test('a bad field gets its error next to it, from the page and from the daemon', async () => {
+  const stored = (await daemon.api('/sweeps')).total;
   const page = await newPage();
   await page.goto(`${daemon.url}/#/submit`);
   await fillSmallSweep(page, 'bad', '2, 0.5');
@@ -248,7 +268,7 @@ test('a bad field gets its error next to it, from the page and from the daemon',
   assert.match(await seedError.textContent(), /seeds\.packing/);
   assert.equal(await dError.textContent(), '');
   await shot(page, 'submit-errors');
-  assert.equal((await daemon.api('/sweeps')).sweeps.length, 2, 'nothing new was stored');
+  assert.equal((await daemon.api('/sweeps')).total, stored, 'nothing new was stored');
   await page.close();
 });
 
