@@ -41,9 +41,9 @@ add_custom_command(
           -P ${CMAKE_CURRENT_SOURCE_DIR}/api/EmbedWeb.cmake
   DEPENDS ${POREFLOW_WEB_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/api/EmbedWeb.cmake
   COMMENT "Embedding the page of web/ into poreflowd")
-add_library(poreflow_api STATIC api/HttpServer.cpp api/RequestHead.cpp api/Metrics.cpp api/Routes.cpp api/StudyReader.cpp api/SweepRequest.cpp
+add_library(poreflow_api STATIC api/EngineSpeed.cpp api/HttpServer.cpp api/RequestHead.cpp api/Metrics.cpp api/Routes.cpp api/StudyReader.cpp api/SweepRequest.cpp
             api/WebRoutes.cpp ${CMAKE_CURRENT_BINARY_DIR}/api/SweepSchema.cpp ${CMAKE_CURRENT_BINARY_DIR}/api/WebAssets.cpp)
-target_link_libraries(poreflow_api PUBLIC poreflow_workers poreflow_queue poreflow_diagram poreflow_io PkgConfig::HTTPLIB)
+target_link_libraries(poreflow_api PUBLIC poreflow_workers poreflow_queue poreflow_diagram poreflow_io poreflow_bench PkgConfig::HTTPLIB)
 
 add_library(poreflow_client STATIC client/DaemonClient.cpp)
 target_include_directories(poreflow_client PUBLIC ${PROJECT_SOURCE_DIR})

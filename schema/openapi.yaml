@@ -131,7 +131,7 @@ paths:
       requestBody: {required: true, content: {application/json: {schema: {$ref: '#/components/schemas/Sweep'}}}}
       responses:
         '201': {description: '{"sweep_id", "job_ids", "created", "attached", "reused", "planned_particle_steps"}'}
-        '200': {description: 'dry run: {"dry_run": true, "jobs", "planned_particle_steps", "workers", "threads_per_job", "job_particle_steps_per_s", "estimated_wall_s"}; the last two from the jobs this daemon finished, null before the first'}
+        '200': {description: 'dry run: {"dry_run": true, "jobs", "planned_particle_steps", "workers", "threads_per_job", "job_particle_steps_per_s", "speed_source" (finished_jobs, running_jobs or calibration), "speed_basis", "estimated_wall_s"}: the speed of the jobs finished here, else of the running ones, else a calibration of the engine (docs/service.md)'}
         '400': {$ref: '#/components/responses/Error'}
         '401': {$ref: '#/components/responses/Error'}
         '403': {$ref: '#/components/responses/Error'}

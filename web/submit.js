@@ -167,10 +167,13 @@ export async function submitView(main) {
       try {
         const r = await post('/sweeps', {...body, dry_run: true});
         if (mine !== sequence) return;
+        const by = {finished_jobs: 'timed by the jobs finished here', running_jobs: 'timed by the running jobs',
+          calibration: 'timed by a calibration of the engine (no job has run yet)'}[r.speed_source];
         const time = r.estimated_wall_s === null
-          ? 'no job has finished on this daemon yet to time it by'
-          : `about ${duration(r.estimated_wall_s)} on ${r.workers} worker${r.workers > 1 ? 's' : ''}`;
+          ? 'the daemon cannot time it'
+          : `about ${duration(r.estimated_wall_s)} on ${r.workers} worker${r.workers > 1 ? 's' : ''}, ${by}`;
         plan.replaceChildren(h('strong', {}, `${r.jobs} job${r.jobs > 1 ? 's' : ''}`), `, ${num(r.planned_particle_steps)} particle-steps, ${time}.`);
+        plan.title = r.speed_basis ?? '';
         plan.dataset.jobs = r.jobs;
         good = body;
         submit.disabled = false;

@@ -17,6 +17,7 @@
 #include "engine/experiment/JobSpec.hpp"
 #include "engine/io/JsonInput.hpp"
 #include "engine/stats/ClogStatistics.hpp"
+#include "orchestrator/api/EngineSpeed.hpp"
 #include "orchestrator/api/HttpServer.hpp"
 #include "orchestrator/api/Metrics.hpp"
 #include "orchestrator/api/RequestHead.hpp"
@@ -244,8 +245,8 @@ void sweepRoutes(Router& server, const Services& s) {
   server.post("/api/v1/sweeps", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
     const SweepRequest sweep = parseSweepRequest(parseBody(req));
     if (sweep.dry_run) {
-      // How long, from the speed of the jobs this daemon finished (null before the first).
-      const auto speed = StudyReader(reader(s.database_path)).jobParticleStepsPerSecond();
+      StudyReader study(reader(s.database_path));
+      const auto speed = s.speed ? std::optional(s.speed->estimate(study)) : std::nullopt;
       const auto jobs = sweep.submission.jobs.size();
       const double parallel = static_cast<double>(std::max<std::size_t>(1, std::min<std::size_t>(jobs, s.workers)));
       return reply(res, 200, {{"dry_run", true},
@@ -253,8 +254,10 @@ void sweepRoutes(Router& server, const Services& s) {
                               {"planned_particle_steps", sweep.planned_particle_steps},
                               {"workers", s.workers},
                               {"threads_per_job", s.threads_per_job},
-                              {"job_particle_steps_per_s", speed ? json(*speed) : json(nullptr)},
-                              {"estimated_wall_s", speed ? json(sweep.planned_particle_steps / (*speed * parallel))
+                              {"job_particle_steps_per_s", speed ? json(speed->particle_steps_per_s) : json(nullptr)},
+                              {"speed_source", speed ? json(speed->source) : json(nullptr)},
+                              {"speed_basis", speed ? json(speed->basis) : json(nullptr)},
+                              {"estimated_wall_s", speed ? json(sweep.planned_particle_steps / (speed->particle_steps_per_s * parallel))
                                                          : json(nullptr)}});
     }
     const queue::Submitted done = s.queue->submit(sweep.submission);

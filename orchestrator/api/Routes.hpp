@@ -28,6 +28,7 @@ inline constexpr std::size_t kMaxBodyBytes = 1 << 20;
 
 class Metrics;
 class StreamSlots;
+class EngineSpeed;
 
 /// A route as the API describes it: "GET", "/api/v1/jobs/{id}".
 struct RouteInfo {
@@ -40,6 +41,7 @@ struct Services {
   diagram::PhaseDiagram* diagram = nullptr;
   Metrics* metrics = nullptr;           ///< request counts and latencies; may be null
   StreamSlots* streams = nullptr;       ///< bounds the event streams; null: unbounded
+  EngineSpeed* speed = nullptr;         ///< prices the dry run; null: no price
   std::filesystem::path data_dir;
   std::string database_path;            ///< readers open it read-only, one connection per thread
   std::string token;                    ///< empty: no token needed

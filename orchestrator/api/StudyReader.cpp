@@ -219,6 +219,16 @@ std::optional<double> StudyReader::jobParticleStepsPerSecond() {
   return speed;
 }
 
+std::pair<double, double> StudyReader::runningParticleStepsPerSecond() {
+  Statement q = m_db.prepare(
+      "SELECT COALESCE(AVG(v), 0), COUNT(v) FROM (SELECT json_extract(progress, '$.particle_steps_per_s') AS v "
+      "FROM jobs WHERE state = 'running') WHERE v > 0");
+  q.step();
+  const std::pair<double, double> out{q.getDouble(0), static_cast<double>(q.getInt(1))};
+  q.run();
+  return out;
+}
+
 json StudyReader::stateCounts() {
   json counts = json::object();
   for (const char* s : queue::kJobStates) counts[s] = 0;

@@ -37,6 +37,9 @@ class StudyReader {
   /// The speed of one job on this store's workers: the planned particle-steps of the finished
   /// jobs over the wall time of their attempts; nullopt before a job has finished.
   std::optional<double> jobParticleStepsPerSecond();
+  /// The running jobs' mean live speed (their progress's particle_steps_per_s) and how many
+  /// report one.
+  std::pair<double, double> runningParticleStepsPerSecond();
   /// Jobs per state over the whole store.
   nlohmann::json stateCounts();
 

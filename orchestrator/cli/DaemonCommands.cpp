@@ -169,6 +169,9 @@ int submitCommand(const Args& args) {
       std::printf("dry run: %lld jobs, %.3g particle-steps; the daemon runs %lld worker(s) x %lld thread(s)\n",
                   r["jobs"].get<long long>(), r["planned_particle_steps"].get<double>(), r["workers"].get<long long>(),
                   r["threads_per_job"].get<long long>());
+      if (!r.value("estimated_wall_s", json(nullptr)).is_null())
+        std::printf("estimated wall time %s, at %.3g particle-steps/s per job: %s\n", duration(r["estimated_wall_s"]).c_str(),
+                    r["job_particle_steps_per_s"].get<double>(), r["speed_basis"].get<std::string>().c_str());
     } else {
       std::printf("sweep %lld: %zu jobs (%lld new, %lld attached to queued or running ones, %lld reused), "
                   "%.3g particle-steps\n",

@@ -20,6 +20,7 @@
 #include "engine/core/Error.hpp"
 #include "engine/core/ThreadPool.hpp"
 #include "engine/experiment/JobSpec.hpp"
+#include "orchestrator/api/EngineSpeed.hpp"
 #include "orchestrator/api/HttpServer.hpp"
 #include "orchestrator/api/Metrics.hpp"
 #include "orchestrator/api/Routes.hpp"
@@ -36,9 +37,9 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: poreflowd [--listen HOST:PORT] [--data DIR] [--workers N] [--threads-per-job T] [--token T]\n"
-    "                 [--checkpoint-every S] [--progress-every S] [--allow-host NAME] [--allow-origin ORIGIN]\n"
-    "                 [--max-connections N] [--max-client-connections N] [--max-streams N]\n"
-    "                 [--idle-timeout S] [--request-timeout S] | --routes\n"
+    "                 [--checkpoint-every S] [--progress-every S] [--worker-nice N] [--allow-host NAME]\n"
+    "                 [--allow-origin ORIGIN] [--max-connections N] [--max-client-connections N]\n"
+    "                 [--max-streams N] [--idle-timeout S] [--request-timeout S] | --routes\n"
     "The study service: a SQLite queue of jobs in DIR/poreflow.sqlite (default ./data), run on N\n"
     "worker threads (default: one per CPU this process may use) of T engine threads each\n"
     "(N x T <= the CPUs), and the HTTP/JSON API under /api/v1 on HOST:PORT (default\n"
@@ -47,7 +48,8 @@ constexpr const char* kUsage =
     "Authorization: Bearer <token>. SIGTERM or SIGINT checkpoints the running jobs, returns them\n"
     "to the queue and exits 0. Running jobs checkpoint every S wall seconds (default 60); a\n"
     "daemon killed outright resumes them from there when it starts again. Their progress (and\n"
-    "heartbeat) is stored every --progress-every wall seconds (default 2).\n"
+    "heartbeat) is stored every --progress-every wall seconds (default 2). The workers run at\n"
+    "nice --worker-nice (default 10, in [0, 19]) so that the API answers while they hold every CPU.\n"
     "The HTTP side (docs/service.md, Limits): at most N connections in all (default 256) and per\n"
     "client address (32), at most N event streams (64; 8 per client); a request must arrive whole\n"
     "within --request-timeout (10 s), a kept-alive connection idle for --idle-timeout (5 s) closes.\n"
@@ -128,6 +130,10 @@ Config parseArgs(int argc, char** argv) {
       c.pool.heartbeat_every_s = cli::numberOption(a, cli::optionValue(args, k));
       if (c.pool.heartbeat_every_s <= 0 || c.pool.heartbeat_every_s > 60)
         throw engine::InputError("--progress-every must lie in (0, 60] (seconds)");
+    } else if (a == "--worker-nice") {
+      const long long nice = cli::integerOption(a, cli::optionValue(args, k));
+      if (nice < 0 || nice > 19) throw engine::InputError("--worker-nice must lie in [0, 19] (got " + std::to_string(nice) + ")");
+      c.pool.worker_nice = static_cast<int>(nice);
     } else if (a == "--checkpoint-every") {
       c.pool.checkpoint_every_s = cli::numberOption(a, cli::optionValue(args, k));
       if (c.pool.checkpoint_every_s <= 0) throw engine::InputError("--checkpoint-every must be > 0 (seconds)");
@@ -181,8 +187,9 @@ int serve(const Config& c) {
 
   diagram::PhaseDiagram diagram(c.data_dir);
   api::Metrics metrics;
-  api::Services services{&queue,         &pool, &diagram, &metrics, &server.streams(), c.data_dir, db_path, c.http.token,
-                         c.pool.workers, c.pool.threads_per_job};
+  api::EngineSpeed speed(c.pool.threads_per_job);
+  api::Services services{&queue,   &pool,     &diagram,    &metrics, &server.streams(), &speed, c.data_dir, db_path,
+                         c.http.token, c.pool.workers, c.pool.threads_per_job};
   api::registerRoutes(server, services);
   const std::string url = "http://" + c.host + ":" + std::to_string(port) + "/";
   std::ofstream(c.data_dir / "poreflowd.url") << url << "\n";

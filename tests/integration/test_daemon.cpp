@@ -361,6 +361,8 @@ TEST(Daemon, TheCliSubmitsWatchesAndQueries) {
   auto [dry_status, dry] = run("submit " + (root / "sweep.json").string() + " --dry-run" + url);
   EXPECT_EQ(dry_status, 0) << dry;
   EXPECT_NE(dry.find("dry run: 1 jobs"), std::string::npos) << dry;
+  EXPECT_NE(dry.find("estimated wall time "), std::string::npos) << dry;
+  EXPECT_NE(dry.find("the engine timed on this machine"), std::string::npos) << dry;
   auto [submit_status, submitted] = run("submit " + (root / "sweep.json").string() + url + " --json");
   ASSERT_EQ(submit_status, 0) << submitted;
   const json s = json::parse(submitted);
@@ -489,14 +491,21 @@ TEST(Daemon, ServesItsPageAndTheSchemasItIsBuiltFrom) {
 }
 
 // A sweep's failed, lost and cancelled jobs are queued again in one request; the dry run times a
-// sweep by the speed of the jobs this daemon finished, and says it cannot before the first.
+// sweep by the speed of the jobs this daemon finished, and before the first by a calibration of
+// the engine on this machine, saying which.
 TEST(Daemon, ASweepIsRetriedAndTheDryRunTimesItByTheJobsDone) {
   const fs::path data = scratch() / "data";
   DaemonProcess d(data);
   auto c = d.client();
   json dry = sweep("plan", {2.0, 2.2, 2.4});
   dry["dry_run"] = true;
-  EXPECT_TRUE(body(c.Post("/api/v1/sweeps", dry.dump(), "application/json"))["estimated_wall_s"].is_null());
+  const json first = body(c.Post("/api/v1/sweeps", dry.dump(), "application/json"));
+  EXPECT_EQ(first["speed_source"], "calibration") << first.dump();
+  ASSERT_TRUE(first["job_particle_steps_per_s"].is_number());
+  EXPECT_GT(first["job_particle_steps_per_s"].get<double>(), 1e4);  // any machine that runs a job
+  EXPECT_NEAR(first["estimated_wall_s"].get<double>(),
+              first["planned_particle_steps"].get<double>() / first["job_particle_steps_per_s"].get<double>(), 1e-6);
+  EXPECT_NE(first["speed_basis"].get<std::string>().find("8000 spheres"), std::string::npos);
   const json submitted = body(c.Post("/api/v1/sweeps", sweep("retry", {2.0, 2.2}).dump(), "application/json"));
   const std::string sweep_path = "/api/v1/sweeps/" + std::to_string(submitted["sweep_id"].get<std::int64_t>());
   ASSERT_EQ(c.Post(sweep_path + "/cancel", "", "application/json")->status, 200);
@@ -521,6 +530,7 @@ TEST(Daemon, ASweepIsRetriedAndTheDryRunTimesItByTheJobsDone) {
   const double speed = steps / w.getDouble(0);
   w.run();
   ASSERT_TRUE(plan["job_particle_steps_per_s"].is_number());
+  EXPECT_EQ(plan["speed_source"], "finished_jobs");
   EXPECT_NEAR(plan["job_particle_steps_per_s"].get<double>(), speed, 1e-9 * speed);
   // one worker: the three jobs one after another
   EXPECT_NEAR(plan["estimated_wall_s"].get<double>(), plan["planned_particle_steps"].get<double>() / speed, 1e-6);

@@ -230,6 +230,24 @@ TEST(DaemonHostile, ASecondDaemonOnAPortInUseExits2) {
   fs::remove_all(data.parent_path());
 }
 
+// A bad option is refused by name with exit 2, before anything is stored.
+TEST(DaemonHostile, BadOptionsExit2NamingTheOption) {
+  const fs::path data = scratch() / "data";
+  fs::create_directories(scratch());
+  const std::string log = (scratch() / "options.log").string();
+  for (const auto& [options, named] : std::vector<std::pair<std::string, std::string>>{
+           {"--worker-nice 20", "--worker-nice"}, {"--worker-nice -1", "--worker-nice"}, {"--token ''", "--token"},
+           {"--data ''", "--data"}, {"--workers 0", "--workers"}, {"--frobnicate", "--frobnicate"}}) {
+    const std::string command = std::string(POREFLOWD_BINARY) + " --listen 127.0.0.1:0 " +
+                                (options.rfind("--data", 0) == 0 ? "" : "--data " + data.string() + " ") + options + " 2>" + log;
+    const int status = std::system(command.c_str());
+    EXPECT_EQ(WEXITSTATUS(status), 2) << options;
+    EXPECT_NE(DaemonProcess::slurp(log).find(named), std::string::npos) << options << ": " << DaemonProcess::slurp(log);
+  }
+  EXPECT_FALSE(fs::exists(data / "poreflow.sqlite"));
+  fs::remove_all(data.parent_path());
+}
+
 // Junk paths do not grow /metrics: an unknown route is one label.
 TEST(DaemonHostile, JunkPathsDoNotGrowTheMetrics) {
   const fs::path data = scratch() / "data";

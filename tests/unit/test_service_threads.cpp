@@ -39,7 +39,7 @@ TEST(ServiceThreads, WorkersAndHttpThreadsShareTheStore) {
   workers::WorkerPool pool(config, queue);
   diagram::PhaseDiagram diagram(data);
   api::Metrics metrics;
-  api::Services services{&queue, &pool, &diagram, &metrics, nullptr, data, db_path, "", config.workers, 1};
+  api::Services services{&queue, &pool, &diagram, &metrics, nullptr, nullptr, data, db_path, "", config.workers, 1};
   httplib::Server server;
   api::registerRoutes(server, services);
   const int port = server.bind_to_any_port("127.0.0.1");

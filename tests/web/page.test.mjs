@@ -59,7 +59,7 @@ test('a sweep submitted through the form runs to its results while the page foll
   await page.getByLabel('μs').fill('0.2, 0.5');
   // the daemon's dry run: 2 x 2 points, planned before anything is stored
   await page.waitForFunction(() => document.querySelector('.plan').dataset.jobs === '4');
-  assert.match(await page.textContent('.plan'), /4 jobs, [\d.e]+ particle-steps, no job has finished/);
+  assert.match(await page.textContent('.plan'), /4 jobs, [\d.e]+ particle-steps, about .+ on 1 worker, timed by a calibration of the engine/);
   assert.equal((await daemon.api('/sweeps')).sweeps.length, 0, 'a dry run stores nothing');
   await shot(page, 'submit');
   await page.getByRole('button', {name: 'Submit sweep'}).click();
