@@ -154,8 +154,10 @@ std::string wordList(const Names& names) {
 std::optional<std::string> querySetup(const httplib::Request& req) {
   if (!req.has_param("setup")) return std::nullopt;
   const std::string text = req.get_param_value("setup");
-  if (text.size() != 16 || !std::all_of(text.begin(), text.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) || (c >= 'a' && c <= 'f'); }))
-    throw RequestError(400, "setup", "setup: must be a setup's hash, 16 lower-case hex digits (got "" + text.substr(0, 40) + "")");
+  const auto hex = [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); };
+  if (text.size() != 16 || !std::all_of(text.begin(), text.end(), hex))
+    throw RequestError(400, "setup",
+                       "setup: must be a setup's hash, 16 lower-case hex digits (got \"" + text.substr(0, 40) + "\")");
   return text;
 }
 

@@ -85,6 +85,8 @@ TEST(DaemonHostile, BadBytesAndOddFramingsAreRefusedByName) {
       {"raw byte 0xFF in the path", "GET /api/v1/jobs/\xff HTTP/1.1\r\n" + h + "\r\n", 400, "path"},
       {"invalid UTF-8 in ?sweep", "GET /api/v1/jobs?sweep=%FF HTTP/1.1\r\n" + h + "\r\n", 400, "sweep:"},
       {"invalid UTF-8 in ?after", "GET /api/v1/events?after=%FF HTTP/1.1\r\n" + h + "\r\n", 400, "after:"},
+      {"invalid UTF-8 in ?setup", "GET /api/v1/phase-diagram?setup=%FF%FE HTTP/1.1\r\n" + h + "\r\n", 400, "setup:"},
+      {"a setup that is no hash", "GET /api/v1/froude?setup=../../etc HTTP/1.1\r\n" + h + "\r\n", 400, "16 lower-case hex"},
       {"invalid UTF-8 in ?e", "GET /api/v1/phase-diagram?e=%FF HTTP/1.1\r\n" + h + "\r\n", 400, "e:"},
       {"a newline forged into a metrics label", "GET /api/v1/jobs/7%0aporeflow_jobs HTTP/1.1\r\n" + h + "\r\n", 400,
        "path"},
