@@ -5,7 +5,8 @@ set -euo pipefail
 
 packages=(cmake g++ make pkg-config libeigen3-dev nlohmann-json3-dev libsqlite3-dev
           libcgal-dev libcpp-httplib-dev libgtest-dev googletest libbenchmark-dev curl
-          json-schema-test-suite chromium nodejs)
+          json-schema-test-suite chromium nodejs clang-format-14 wrk)
+# clang-format-14 checks the tree's format (tests/format); wrk runs tests/bench/api_bench.sh.
 # chromium and nodejs run the page's tests (tests/web, with playwright-core from npm). nodejs is
 # the machine's own where it has one (npm comes with it; playwright-core needs Node.js 20).
 

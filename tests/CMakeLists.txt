@@ -65,6 +65,13 @@ add_test(NAME Layering.EngineIncludesFollowTheLayers
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/test_layers.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(Layering.EngineIncludesFollowTheLayers PROPERTIES LABELS unit TIMEOUT 60)
 
+# Every tracked C++ source is as clang-format makes it under .clang-format (the check is a
+# property of the tree, not of the build: once, not again under the sanitizers).
+if(NOT POREFLOW_SANITIZE AND NOT POREFLOW_TSAN)
+  add_test(NAME Format.TheTreeIsFormatted COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.sh)
+  set_tests_properties(Format.TheTreeIsFormatted PROPERTIES LABELS unit TIMEOUT 120)
+endif()
+
 # schema/openapi.yaml is valid OpenAPI and describes exactly the routes `poreflowd --routes`
 # prints (tests/web/openapi.check.mjs; npm ci in tests/web first, as for the page's tests).
 find_program(POREFLOW_NODE node)

@@ -65,8 +65,9 @@ std::unique_ptr<Simulation> makeBedStart(ThreadPool& pool, const std::string& ca
     }
   }
   auto sim = makePourStart(pool);
-  if (log) log("bed: pouring and settling " + std::to_string(kBenchParticles) +
-               " spheres (once; cached in " + path.string() + ")");
+  if (log)
+    log("bed: pouring and settling " + std::to_string(kBenchParticles) + " spheres (once; cached in " + path.string() +
+        ")");
   SettleSpec spec;
   // 1e-5 m g dp per particle (rms speed ~0.4% of sqrt(g dp)): this bed, held loose by rolling
   // resistance, keeps compacting slowly (docs/benchmarks.md, the bed case) and reaches 1e-6

@@ -19,7 +19,7 @@ namespace poreflow::engine {
 
 inline constexpr std::size_t kBenchParticles = 20000;
 inline constexpr double kBenchDiameter_m = 0.3e-3;
-inline constexpr double kBenchDt_s = 2.32e-6;   ///< 0.2 of the Rayleigh time of these spheres
+inline constexpr double kBenchDt_s = 2.32e-6;  ///< 0.2 of the Rayleigh time of these spheres
 inline constexpr double kBenchPourTop_m = 61e-3;
 
 /// Box, walls, material and dt shared by the cases.
@@ -56,7 +56,6 @@ struct BenchResult {
 /// are counted with the particles present at each step.
 BenchResult timeSteps(Simulation& sim, const std::string& case_name, std::uint64_t steps,
                       std::optional<double> remove_below_m = std::nullopt);
-
 
 /// Default cache directory: $POREFLOW_CACHE, else $XDG_CACHE_HOME/poreflow, else ~/.cache/poreflow.
 std::string defaultCacheDir();

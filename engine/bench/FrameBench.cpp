@@ -6,10 +6,10 @@
 #include <filesystem>
 
 #include "engine/core/Checkpoint.hpp"
+#include "engine/core/Constants.hpp"
 #include "engine/core/Error.hpp"
 #include "engine/core/Insertion.hpp"
 #include "engine/frame/VoronoiFrame.hpp"
-#include "engine/core/Constants.hpp"
 
 namespace poreflow::engine::frame {
 
@@ -50,8 +50,9 @@ std::unique_ptr<Simulation> makeFrameBedStart(ThreadPool& pool, const std::strin
   fs_spec.seed = 1;
   auto sim = std::make_unique<Simulation>(c, pool);
   sim->setFrame(std::make_shared<Frame>(buildVoronoiFrame(fs_spec)), 0);
-  if (log) log("frame: filling the frame with " + std::to_string(spec.particles) + " spheres" +
-               (cached ? " (once; cached in " + path.string() + ")" : ""));
+  if (log)
+    log("frame: filling the frame with " + std::to_string(spec.particles) + " spheres" +
+        (cached ? " (once; cached in " + path.string() + ")" : ""));
   // As the experiment fills its box (Insertion.hpp): the pores by rounds, the rest above.
   FrameFillSpec fill;
   fill.count = spec.particles;
@@ -60,8 +61,9 @@ std::unique_ptr<Simulation> makeFrameBedStart(ThreadPool& pool, const std::strin
   fill.frame_pore_volume_m3 = fs_spec.box_m.prod() - sim->frame()->strutVolume_m3();
   fill.round_settle_steps = static_cast<std::uint64_t>(std::sqrt(2.0 * fs_spec.spacing_z_m / kG_m_per_s2) / c.dt_s);
   const FrameFillResult filled = fillFrameThenAbove(*sim, fill);
-  if (log) log("frame: " + std::to_string(filled.in_frame) + " spheres in the frame, the rest above it up to z = " +
-               std::to_string(1e3 * filled.top_m) + " mm");
+  if (log)
+    log("frame: " + std::to_string(filled.in_frame) +
+        " spheres in the frame, the rest above it up to z = " + std::to_string(1e3 * filled.top_m) + " mm");
   SettleSpec settle_spec;
   // Looser than the bed's 1e-5 (BenchCases.cpp): the filled frame creeps on for long
   // (docs/benchmarks.md, the frame case) as spheres above it settle into pores the rounds left

@@ -20,12 +20,11 @@ void writeLiggghtsData(const Simulation& sim, const std::string& path, const std
       << b.lo_m.z() << ' ' << b.hi_m.z() << " zlo zhi\n\nAtoms\n\n";
   const double rho = sim.config().materials[0].density_kg_m3;
   for (std::size_t i = 0; i < p.size(); ++i)
-    out << i + 1 << " 1 " << 2.0 * p.radius[i] << ' ' << rho << ' ' << p.x[i] << ' ' << p.y[i]
-        << ' ' << p.z[i] << '\n';
+    out << i + 1 << " 1 " << 2.0 * p.radius[i] << ' ' << rho << ' ' << p.x[i] << ' ' << p.y[i] << ' ' << p.z[i] << '\n';
   out << "\nVelocities\n\n";
   for (std::size_t i = 0; i < p.size(); ++i)
-    out << i + 1 << ' ' << p.vx[i] << ' ' << p.vy[i] << ' ' << p.vz[i] << ' ' << p.wx[i] << ' '
-        << p.wy[i] << ' ' << p.wz[i] << '\n';
+    out << i + 1 << ' ' << p.vx[i] << ' ' << p.vy[i] << ' ' << p.vz[i] << ' ' << p.wx[i] << ' ' << p.wy[i] << ' '
+        << p.wz[i] << '\n';
   if (!out) throw InputError("error writing " + path);
 }
 

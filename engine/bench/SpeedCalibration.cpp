@@ -17,7 +17,8 @@ SpeedCalibration calibrateSpeed(int threads, double wall_budget_s) {
   for (int k = 0; k < 40; ++k)
     for (int j = 0; j < 10; ++j)
       for (int i = 0; i < 20; ++i)
-        sim.addParticle(Vec3((i + 0.5) * dp, (j + 0.5) * dp, 0.5 * dp + k * spacing), Vec3::Zero(), Vec3::Zero(), 0.5 * dp, 0);
+        sim.addParticle(Vec3((i + 0.5) * dp, (j + 0.5) * dp, 0.5 * dp + k * spacing), Vec3::Zero(), Vec3::Zero(),
+                        0.5 * dp, 0);
   sim.run(5);  // the first neighbour build and the first contacts, as the bench leaves out set-up
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();

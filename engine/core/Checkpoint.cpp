@@ -30,7 +30,11 @@ class Writer {
     static_assert(std::is_trivially_copyable_v<T>);
     m_out.append(reinterpret_cast<const char*>(&v), sizeof(T));
   }
-  void vec3(const Vec3& v) { pod(v.x()); pod(v.y()); pod(v.z()); }
+  void vec3(const Vec3& v) {
+    pod(v.x());
+    pod(v.y());
+    pod(v.z());
+  }
   void str(const std::string& s) {
     pod(static_cast<std::uint64_t>(s.size()));
     m_out += s;
@@ -52,8 +56,7 @@ class Writer {
 
 class Reader {
  public:
-  Reader(const char* data, std::size_t n, std::string source)
-      : m_data(data), m_n(n), m_source(std::move(source)) {}
+  Reader(const char* data, std::size_t n, std::string source) : m_data(data), m_n(n), m_source(std::move(source)) {}
   template <class T>
   T pod(const char* what) {
     need(sizeof(T), what);
@@ -91,9 +94,7 @@ class Reader {
     return a;
   }
   bool atEnd() const { return m_pos == m_n; }
-  [[noreturn]] void fail(const std::string& msg) const {
-    throw CheckpointError(m_source + ": " + msg);
-  }
+  [[noreturn]] void fail(const std::string& msg) const { throw CheckpointError(m_source + ": " + msg); }
 
  private:
   void need(std::size_t k, const char* what) {
@@ -109,8 +110,8 @@ void writeConfig(Writer& w, const SimulationConfig& c) {
   w.pod(static_cast<std::uint64_t>(c.materials.size()));
   for (const auto& m : c.materials) {
     w.str(m.name);
-    for (double v : {m.youngs_modulus_Pa, m.poisson_ratio, m.density_kg_m3, m.restitution,
-                     m.sliding_friction, m.rolling_friction})
+    for (double v :
+         {m.youngs_modulus_Pa, m.poisson_ratio, m.density_kg_m3, m.restitution, m.sliding_friction, m.rolling_friction})
       w.pod(v);
   }
   w.vec3(c.box.lo_m);
@@ -224,8 +225,8 @@ Container unpackContainer(std::string_view bytes, const ContainerMagic& magic, c
   std::memcpy(&len, bytes.data() + sizeof(ContainerMagic) + sizeof c.version, sizeof len);
   const std::size_t held = bytes.size() - kHeader - sizeof(std::uint64_t);
   if (len != held)
-    throw CheckpointError(source + ": truncated or padded (payload length " + std::to_string(len) +
-                          ", file holds " + std::to_string(held) + ")");
+    throw CheckpointError(source + ": truncated or padded (payload length " + std::to_string(len) + ", file holds " +
+                          std::to_string(held) + ")");
   c.payload = bytes.substr(kHeader, held);
   std::uint64_t stored;
   std::memcpy(&stored, bytes.data() + kHeader + held, sizeof stored);
@@ -248,9 +249,8 @@ std::string checkpointBytes(const Simulation& sim) {
   w.pod(raw.skin_m);
   w.pod(static_cast<std::uint8_t>(raw.forces_valid));
   const ParticleStore& p = sim.particles();
-  for (const auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy,
-                        &p.fz, &p.tx, &p.ty, &p.tz, &p.radius, &p.mass, &p.inv_mass,
-                        &p.inv_inertia})
+  for (const auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz, &p.tx, &p.ty,
+                        &p.tz, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia})
     w.array(*a);
   w.array(p.id);
   w.array(p.material);
@@ -321,14 +321,12 @@ void writeFileAtomically(const std::string& path, const std::string& bytes) {
     }
     done += static_cast<std::size_t>(k);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0)
-    throw IoError("cannot flush " + tmp + ": " + std::strerror(errno));
+  if (::fsync(fd) != 0 || ::close(fd) != 0) throw IoError("cannot flush " + tmp + ": " + std::strerror(errno));
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
     throw IoError("cannot rename " + tmp + " to " + path + ": " + std::strerror(errno));
 }
 
-std::unique_ptr<Simulation> restoreFromBytes(const std::string& bytes, ThreadPool& pool,
-                                             const std::string& source) {
+std::unique_ptr<Simulation> restoreFromBytes(const std::string& bytes, ThreadPool& pool, const std::string& source) {
   const Container c = unpackContainer(bytes, kMagic, source);
   const std::uint32_t version = c.version;
   if (version < 1 || version > kCheckpointVersion)
@@ -355,15 +353,14 @@ std::unique_ptr<Simulation> restoreFromBytes(const std::string& bytes, ThreadPoo
   raw.skin_m = r.pod<double>("skin");
   raw.forces_valid = r.pod<std::uint8_t>("forces_valid") != 0;
   ParticleStore& p = sim->mutableParticles();
-  for (auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy,
-                  &p.fz, &p.tx, &p.ty, &p.tz, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia})
+  for (auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz,
+                  &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia})
     *a = r.array<double>("particles");
   p.id = r.array<ParticleId>("particle ids");
   p.material = r.array<MaterialIndex>("particle materials");
   const std::size_t n = p.id.size();
-  for (const auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy,
-                        &p.fz, &p.tx, &p.ty, &p.tz, &p.radius, &p.mass, &p.inv_mass,
-                        &p.inv_inertia})
+  for (const auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz, &p.tx, &p.ty,
+                        &p.tz, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia})
     if (a->size() != n) r.fail("particle arrays differ in length");
   if (p.material.size() != n) r.fail("particle arrays differ in length");
   for (auto m : p.material)

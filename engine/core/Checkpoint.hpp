@@ -21,7 +21,8 @@
 
 namespace poreflow::engine {
 
-inline constexpr std::uint32_t kCheckpointVersion = 3;  ///< 2 adds the frame, 3 the model switches; 1 and 2 are still read
+inline constexpr std::uint32_t kCheckpointVersion =
+    3;  ///< 2 adds the frame, 3 the model switches; 1 and 2 are still read
 
 /// The checkpoint container of the layout above, for any payload: `magic` (8 bytes), the
 /// format version, the payload's length, the payload, its FNV-1a 64. The engine's checkpoints

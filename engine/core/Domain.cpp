@@ -8,9 +8,12 @@ namespace poreflow::engine {
 
 const char* boundaryName(Boundary b) {
   switch (b) {
-    case Boundary::Walls: return "walls";
-    case Boundary::Periodic: return "periodic";
-    case Boundary::Open: return "open";
+    case Boundary::Walls:
+      return "walls";
+    case Boundary::Periodic:
+      return "periodic";
+    case Boundary::Open:
+      return "open";
   }
   return "?";
 }
@@ -20,8 +23,7 @@ void Box::validate() const {
   for (int a = 0; a < 3; ++a) {
     if (!std::isfinite(lo_m[a]) || !std::isfinite(hi_m[a]))
       throw InputError(std::string("box: ") + axes[a] + " bounds must be finite numbers");
-    if (!(hi_m[a] > lo_m[a]))
-      throw InputError(std::string("box: hi must exceed lo along ") + axes[a]);
+    if (!(hi_m[a] > lo_m[a])) throw InputError(std::string("box: hi must exceed lo along ") + axes[a]);
   }
 }
 

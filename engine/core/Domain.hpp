@@ -30,9 +30,9 @@ inline double minimumImage(double d, double len) {
 /// x overlaps by r - (x - point).normal when that is positive.
 struct Wall {
   std::string name;
-  Vec3 point_m = Vec3::Zero();               ///< a point on the plane [m]
-  Vec3 normal = Vec3::UnitZ();               ///< unit normal, pointing into the domain
-  Vec3 velocity_m_per_s = Vec3::Zero();      ///< prescribed velocity (the moving plate) [m/s]
+  Vec3 point_m = Vec3::Zero();           ///< a point on the plane [m]
+  Vec3 normal = Vec3::UnitZ();           ///< unit normal, pointing into the domain
+  Vec3 velocity_m_per_s = Vec3::Zero();  ///< prescribed velocity (the moving plate) [m/s]
   MaterialIndex material = 0;
 };
 

@@ -22,11 +22,11 @@
 #include <cmath>
 #include <sstream>
 
+#include "engine/core/Constants.hpp"
 #include "engine/core/Error.hpp"
 #include "engine/core/Integrator.hpp"
 #include "engine/core/Simulation.hpp"
 #include "engine/core/frame/FrameContact.hpp"
-#include "engine/core/Constants.hpp"
 
 namespace poreflow::engine {
 
@@ -251,7 +251,7 @@ __attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::separa
 // x_i - x_j (minimum image) and its square.
 template <bool kPaper>
 __attribute__((always_inline)) inline double Simulation::ForcePass<kPaper>::separation(std::size_t i, ParticleIndex j,
-                                                                                     double d[3]) const {
+                                                                                       double d[3]) const {
   d[0] = p.x[i] - p.x[j];
   d[1] = p.y[i] - p.y[j];
   d[2] = p.z[i] - p.z[j];
@@ -265,9 +265,9 @@ __attribute__((always_inline)) inline double Simulation::ForcePass<kPaper>::sepa
 // so its result does not depend on which phase did.
 template <bool kPaper>
 __attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::pairLaw(std::size_t i, PairIndex k,
-                                                                                ParticleIndex j, const double d[3],
-                                                                                double d2, OverlapViolation& bad,
-                                                                                PairOutcome& out) {
+                                                                                  ParticleIndex j, const double d[3],
+                                                                                  double d2, OverlapViolation& bad,
+                                                                                  PairOutcome& out) {
   const double ri = p.radius[i], rj = p.radius[j];
   const double sum_r = ri + rj;
   const double dist = std::sqrt(d2);
@@ -328,8 +328,8 @@ __attribute__((always_inline)) inline double Simulation::ForcePass<kPaper>::surf
 // Particle i against every wall, added to its sums.
 template <bool kPaper>
 __attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::addWalls(std::size_t i, Vec3& f, Vec3& tq,
-                                                                                 double& capacity,
-                                                                                 OverlapViolation& bad) {
+                                                                                   double& capacity,
+                                                                                   OverlapViolation& bad) {
   const double ri = p.radius[i];
   const Vec3 xi(p.x[i], p.y[i], p.z[i]);
   const std::uint32_t touched_before = s.m_wall_contacts[i];
@@ -380,7 +380,8 @@ std::size_t Simulation::ForcePass<kPaper>::frameTouches(std::size_t i, FrameCand
   }
   const auto node_count = static_cast<std::uint32_t>(fr.nodes.size());
   for (std::uint32_t k = 0; k < fr.plates.size(); ++k)
-    if (auto t = frame::touchPlate(fr.plates[k], c, ri); t && count < 16) found[count++] = {strut_count + node_count + k, *t};
+    if (auto t = frame::touchPlate(fr.plates[k], c, ri); t && count < 16)
+      found[count++] = {strut_count + node_count + k, *t};
   std::sort(found, found + count, [](const FrameCandidate& a, const FrameCandidate& b) {
     return a.touch.overlap_m != b.touch.overlap_m ? a.touch.overlap_m > b.touch.overlap_m : a.part < b.part;
   });
@@ -398,7 +399,8 @@ std::size_t Simulation::ForcePass<kPaper>::frameTouches(std::size_t i, FrameCand
 // Not inlined (it is large), and called only with a frame: the call alone would cost a run
 // without one on every particle and step (docs/benchmarks.md, "Measured and kept").
 template <bool kPaper>
-void Simulation::ForcePass<kPaper>::addFrame(std::size_t i, Vec3& f, Vec3& tq, double& capacity, OverlapViolation& bad) {
+void Simulation::ForcePass<kPaper>::addFrame(std::size_t i, Vec3& f, Vec3& tq, double& capacity,
+                                             OverlapViolation& bad) {
   FrameCandidate found[16];
   const std::size_t count = frameTouches(i, found);
   // Most particles touch no part now and touched none before: nothing to do or to store.
@@ -436,7 +438,8 @@ void Simulation::ForcePass<kPaper>::addFrame(std::size_t i, Vec3& f, Vec3& tq, d
     const bool sphere_radius =
         contact::lawOf<kPaper>(configured).frame_contact_radius == contact::ModelSwitches::FrameContactRadius::Sphere;
     const double radius = sphere_radius ? ri : t.reduced_radius_m;
-    slot.rolling_capacity = surfaceLaw(i, t.normal, t.overlap_m, radius, Vec3::Zero(), s.m_frame_material, h, f, tq, capacity);
+    slot.rolling_capacity =
+        surfaceLaw(i, t.normal, t.overlap_m, radius, Vec3::Zero(), s.m_frame_material, h, f, tq, capacity);
     slot.part = found[q].part;
     slot.normal = t.normal;
     slot.history = update_history ? h : h_before;
@@ -450,7 +453,8 @@ void Simulation::ForcePass<kPaper>::crossingPairs(int t) {
   OverlapViolation& bad = violation[static_cast<std::size_t>(t)];
   PairOutcome out;
   double d[3];
-  for (std::size_t c = s.m_cross_start[static_cast<std::size_t>(t)]; c < s.m_cross_start[static_cast<std::size_t>(t) + 1]; ++c) {
+  for (std::size_t c = s.m_cross_start[static_cast<std::size_t>(t)];
+       c < s.m_cross_start[static_cast<std::size_t>(t) + 1]; ++c) {
     const PairIndex k = s.m_cross_pair[c];
     const std::size_t i = s.m_pair_row[k];
     const ParticleIndex j = nbr[k];
@@ -479,7 +483,8 @@ void Simulation::ForcePass<kPaper>::crossingPairs(int t) {
 template <bool kPaper>
 void Simulation::ForcePass<kPaper>::ownRows(std::size_t b, std::size_t e, int t) {
   OverlapViolation& bad = violation[static_cast<std::size_t>(t)];
-  for (std::size_t q = s.m_incoming_start[static_cast<std::size_t>(t)]; q < s.m_incoming_start[static_cast<std::size_t>(t) + 1]; ++q) {
+  for (std::size_t q = s.m_incoming_start[static_cast<std::size_t>(t)];
+       q < s.m_incoming_start[static_cast<std::size_t>(t) + 1]; ++q) {
     const std::uint32_t c = s.m_incoming[q];
     const CrossResult& r = s.m_cross_result[c];
     if (!r.contact) continue;
@@ -542,11 +547,11 @@ __attribute__((always_inline)) inline std::size_t Simulation::ForcePass<kPaper>:
 // half kick.
 template <bool kPaper>
 __attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::closeRow(std::size_t i, std::size_t e,
-                                                                                 std::size_t& cross, int t,
-                                                                                 OverlapViolation& bad) {
+                                                                                   std::size_t& cross, int t,
+                                                                                   OverlapViolation& bad) {
   Vec3 f = s.m_acc[i].force, tq = s.m_acc[i].torque;
   double capacity = s.m_acc[i].capacity;  // summed rolling capacity mu_r |F_N| R of i's contacts
-  s.m_acc[i] = Accumulator{};  // zero for the next evaluation, while the line is in cache
+  s.m_acc[i] = Accumulator{};             // zero for the next evaluation, while the line is in cache
   // The crossing pairs close the row (rows are sorted by j).
   for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k, ++cross) {
     const CrossResult& r = s.m_cross_result[cross];
@@ -557,8 +562,12 @@ __attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::closeR
   }
   addWalls(i, f, tq, capacity, bad);
   if (has_frame) addFrame(i, f, tq, capacity, bad);
-  p.fx[i] = f.x(); p.fy[i] = f.y(); p.fz[i] = f.z();
-  p.tx[i] = tq.x(); p.ty[i] = tq.y(); p.tz[i] = tq.z();
+  p.fx[i] = f.x();
+  p.fy[i] = f.y();
+  p.fz[i] = f.z();
+  p.tx[i] = tq.x();
+  p.ty[i] = tq.y();
+  p.tz[i] = tq.z();
   if (rolling) {
     // The rolling sweep reads these only for particles with a rolling contact.
     s.m_inv_rolling_capacity[i] = capacity > 0.0 ? 1.0 / capacity : 0.0;
@@ -578,7 +587,7 @@ __attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::closeR
 // resistance (LIGGGHTS) its part in the tangent plane.
 template <bool kPaper>
 __attribute__((always_inline)) inline Vec3 Simulation::ForcePass<kPaper>::rolledPart(const Vec3& w,
-                                                                                   const Vec3& normal) const {
+                                                                                     const Vec3& normal) const {
   return twists() ? w : Vec3(w - w.dot(normal) * normal);
 }
 
@@ -593,7 +602,7 @@ Vec3 Simulation::ForcePass<kPaper>::pairNormal(std::size_t i, ParticleIndex j) c
 // the predicted relative spin with the guard (RollingCdt.hpp), the present one without it.
 template <bool kPaper>
 __attribute__((always_inline)) inline Vec3 Simulation::ForcePass<kPaper>::pairTorque(double cap, std::size_t i,
-                                                                                   ParticleIndex j) const {
+                                                                                     ParticleIndex j) const {
   const RollingState& si = s.m_rolling_state[i];
   const RollingState& sj = s.m_rolling_state[j];
   Vec3 w = guarded() ? Vec3(si.predicted_omega - sj.predicted_omega) : Vec3(spin(i) - spin(j));
@@ -607,8 +616,8 @@ __attribute__((always_inline)) inline Vec3 Simulation::ForcePass<kPaper>::pairTo
 // A fixed surface's rolling torque on i: its share of the stopping torque, from i's spin alone.
 template <bool kPaper>
 __attribute__((always_inline)) inline Vec3 Simulation::ForcePass<kPaper>::surfaceTorque(double cap, const Vec3& normal,
-                                                                                      std::size_t i,
-                                                                                      double inv_capacity) const {
+                                                                                        std::size_t i,
+                                                                                        double inv_capacity) const {
   const RollingState& si = s.m_rolling_state[i];
   const Vec3 w = rolledPart(guarded() ? si.predicted_omega : spin(i), normal);
   return contact::rollingTorqueCdt(cap, w, guarded() ? cap * inv_capacity / (si.inv_inertia * dt) : contact::kNoGuard);
@@ -617,7 +626,8 @@ __attribute__((always_inline)) inline Vec3 Simulation::ForcePass<kPaper>::surfac
 // The rolling sweep's phase 0: the crossing pairs of chunk t, into their buffer.
 template <bool kPaper>
 void Simulation::ForcePass<kPaper>::rollingCrossings(int t) {
-  for (std::size_t c = s.m_cross_start[static_cast<std::size_t>(t)]; c < s.m_cross_start[static_cast<std::size_t>(t) + 1]; ++c) {
+  for (std::size_t c = s.m_cross_start[static_cast<std::size_t>(t)];
+       c < s.m_cross_start[static_cast<std::size_t>(t) + 1]; ++c) {
     const PairIndex k = s.m_cross_pair[c];
     const double cap = s.m_pair_rolling_capacity[k];
     if (cap > 0.0) s.m_cross_rolling[c] = pairTorque(cap, s.m_pair_row[k], nbr[k]);
@@ -628,7 +638,8 @@ void Simulation::ForcePass<kPaper>::rollingCrossings(int t) {
 // then each row closed (its crossing pairs, walls and frame, the closing half kick).
 template <bool kPaper>
 void Simulation::ForcePass<kPaper>::rollingRows(std::size_t b, std::size_t e, int t) {
-  for (std::size_t q = s.m_incoming_start[static_cast<std::size_t>(t)]; q < s.m_incoming_start[static_cast<std::size_t>(t) + 1]; ++q) {
+  for (std::size_t q = s.m_incoming_start[static_cast<std::size_t>(t)];
+       q < s.m_incoming_start[static_cast<std::size_t>(t) + 1]; ++q) {
     const std::uint32_t c = s.m_incoming[q];
     const PairIndex k = s.m_cross_pair[c];
     if (s.m_pair_rolling_capacity[k] > 0.0) s.m_rolling_acc[nbr[k]] -= s.m_cross_rolling[c];
@@ -665,7 +676,9 @@ void Simulation::ForcePass<kPaper>::rollingRows(std::size_t b, std::size_t e, in
       for (const FrameContactSlot& slot : s.m_frame_slots[i])
         if (slot.part != kNoFramePart && slot.rolling_capacity != 0.0)
           m += surfaceTorque(slot.rolling_capacity, slot.normal, i, inv_capacity);
-    p.tx[i] += m.x(); p.ty[i] += m.y(); p.tz[i] += m.z();
+    p.tx[i] += m.x();
+    p.ty[i] += m.y();
+    p.tz[i] += m.z();
     if (close_step) s.closeStep(i, t);
   }
 }
@@ -675,7 +688,8 @@ void Simulation::ForcePass<kPaper>::run() {
   if (s.m_pool.threads() > 1) s.m_pool.parallelFor(n, [this](std::size_t, std::size_t, int t) { crossingPairs(t); });
   s.m_pool.parallelFor(n, [this](std::size_t b, std::size_t e, int t) { ownRows(b, e, t); });
   if (rolling) {
-    if (s.m_pool.threads() > 1) s.m_pool.parallelFor(n, [this](std::size_t, std::size_t, int t) { rollingCrossings(t); });
+    if (s.m_pool.threads() > 1)
+      s.m_pool.parallelFor(n, [this](std::size_t, std::size_t, int t) { rollingCrossings(t); });
     s.m_pool.parallelFor(n, [this](std::size_t b, std::size_t e, int t) { rollingRows(b, e, t); });
   }
   reportViolations();
@@ -695,7 +709,9 @@ void Simulation::ForcePass<kPaper>::reportViolations() const {
   // Before the first step nothing has moved: the state was placed so, the time step is innocent.
   const bool initial = s.m_step == 0;
   if (initial) os << "bad initial state: particle id " << p.id[worst->i] << " overlaps ";
-  else os << "blow-up at step " << s.m_step << " (t = " << s.m_time_s << " s): particle id " << p.id[worst->i] << " overlaps ";
+  else
+    os << "blow-up at step " << s.m_step << " (t = " << s.m_time_s << " s): particle id " << p.id[worst->i]
+       << " overlaps ";
   const std::size_t other = worst->other;
   if (other < n) os << "particle id " << p.id[other];
   else if (other < n + nw) os << "wall '" << s.m_walls[other - n].name << "'";

@@ -5,10 +5,10 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "engine/core/Constants.hpp"
 #include "engine/core/Error.hpp"
 #include "engine/core/frame/FrameContact.hpp"
 #include "engine/core/frame/FrameGrid.hpp"
-#include "engine/core/Constants.hpp"
 
 namespace poreflow::engine {
 
@@ -25,8 +25,7 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec) {
       hi[a] = std::min(spec.region_hi_m[a], box.hi_m[a]);
     }
     if (!(hi[a] > lo[a]))
-      throw InputError("insert: the region is smaller than one sphere along axis " +
-                       std::to_string(a));
+      throw InputError("insert: the region is smaller than one sphere along axis " + std::to_string(a));
   }
   // Hash grid of cell size min_dist over all spheres present (existing ones included).
   const ParticleStore& p = sim.particles();
@@ -45,7 +44,10 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec) {
     return (static_cast<std::int64_t>(k + 2) << 42) | (static_cast<std::int64_t>(j + 2) << 21) |
            static_cast<std::int64_t>(i + 2);
   };
-  struct Entry { Vec3 x; double radius; };
+  struct Entry {
+    Vec3 x;
+    double radius;
+  };
   std::unordered_map<std::int64_t, std::vector<Entry>> grid;
   auto put = [&](const Vec3& q, double rad) {
     grid[key(cellIndex(q, 0), cellIndex(q, 1), cellIndex(q, 2))].push_back({q, rad});
@@ -95,8 +97,7 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec) {
   for (std::size_t placed = 0; placed < spec.count; ++placed) {
     bool ok = false;
     for (std::size_t attempt = 0; attempt < spec.attempts_per_sphere; ++attempt) {
-      const Vec3 q(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()),
-                   rng.uniform(lo.z(), hi.z()));
+      const Vec3 q(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(lo.z(), hi.z()));
       if (!free(q)) continue;
       sim.addParticle(q, Vec3::Zero(), Vec3::Zero(), r, spec.material);
       put(q, r);
@@ -114,9 +115,8 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec) {
   return first;
 }
 
-std::size_t fillByRounds(Simulation& sim, const InsertionSpec& spec, std::uint64_t settle_steps,
-                         double min_gain, int max_rounds, double* particle_steps,
-                         const std::function<bool()>& stop,
+std::size_t fillByRounds(Simulation& sim, const InsertionSpec& spec, std::uint64_t settle_steps, double min_gain,
+                         int max_rounds, double* particle_steps, const std::function<bool()>& stop,
                          const std::function<void(int, std::size_t)>& round_done) {
   std::size_t placed = 0;
   for (int round = 0; round < max_rounds && placed < spec.count; ++round) {
@@ -142,8 +142,8 @@ std::size_t fillByRounds(Simulation& sim, const InsertionSpec& spec, std::uint64
 }
 
 std::size_t frameFillCount(const FrameFillSpec& spec) {
-  return std::min(spec.count, static_cast<std::size_t>(spec.frame_phi * spec.frame_pore_volume_m3 /
-                                                       sphereVolume(spec.radius_m)));
+  return std::min(spec.count,
+                  static_cast<std::size_t>(spec.frame_phi * spec.frame_pore_volume_m3 / sphereVolume(spec.radius_m)));
 }
 
 double frameFillTop(const FrameFillSpec& spec, std::size_t in_frame, double area_m2) {
@@ -161,8 +161,8 @@ FrameFillResult fillFrameThenAbove(Simulation& sim, const FrameFillSpec& spec) {
   ins.region_hi_m = Vec3(box.hi_m.x(), box.hi_m.y(), spec.frame_top_m);
   ins.count = frameFillCount(spec);
   if (spec.frame_top_m > ins.region_lo_m.z() && ins.count > 0)
-    r.in_frame = fillByRounds(sim, ins, spec.round_settle_steps, 0.01, 40, &r.particle_steps, spec.stop,
-                              spec.round_done);
+    r.in_frame =
+        fillByRounds(sim, ins, spec.round_settle_steps, 0.01, 40, &r.particle_steps, spec.stop, spec.round_done);
   if (spec.stop && spec.stop()) {
     r.stopped = true;
     return r;
@@ -178,8 +178,7 @@ FrameFillResult fillFrameThenAbove(Simulation& sim, const FrameFillSpec& spec) {
   return r;
 }
 
-SettleResult settle(Simulation& sim, const SettleSpec& spec,
-                    const std::function<bool(const SettleResult&)>& check) {
+SettleResult settle(Simulation& sim, const SettleSpec& spec, const std::function<bool(const SettleResult&)>& check) {
   const auto& p = sim.particles();
   const double g = sim.config().gravity_m_per_s2.norm();
   SettleResult r{false, spec.steps_done, 0.0, 0.0};

@@ -10,8 +10,8 @@ namespace poreflow::engine {
 
 /// Where and what to insert.
 struct InsertionSpec {
-  std::size_t count = 0;          ///< spheres to insert
-  double radius_m = 0.0;          ///< their radius
+  std::size_t count = 0;  ///< spheres to insert
+  double radius_m = 0.0;  ///< their radius
   MaterialIndex material = 0;
   Vec3 region_lo_m = Vec3::Zero();  ///< sphere centres lie in [lo + r, hi - r] on every axis
   Vec3 region_hi_m = Vec3::Zero();
@@ -40,9 +40,8 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec);
 /// `stop`, if given, is asked every 1000 steps; when it says true the fill ends there (the
 /// spheres placed so far stay). `round_done`, if given, hears after each round's insertion the
 /// round (from 1) and the spheres placed so far.
-std::size_t fillByRounds(Simulation& sim, const InsertionSpec& spec, std::uint64_t settle_steps,
-                         double min_gain = 0.01, int max_rounds = 40, double* particle_steps = nullptr,
-                         const std::function<bool()>& stop = {},
+std::size_t fillByRounds(Simulation& sim, const InsertionSpec& spec, std::uint64_t settle_steps, double min_gain = 0.01,
+                         int max_rounds = 40, double* particle_steps = nullptr, const std::function<bool()>& stop = {},
                          const std::function<void(int, std::size_t)>& round_done = {});
 
 /// The paper's fill of a box with a frame: spheres into the frame's pores by rounds
@@ -54,7 +53,7 @@ struct FrameFillSpec {
   std::size_t count = 0;
   double radius_m = 0.0;
   MaterialIndex material = 0;
-  double frame_top_m = 0.0;        ///< the frame fills z in [box bottom, frame_top]
+  double frame_top_m = 0.0;           ///< the frame fills z in [box bottom, frame_top]
   double frame_pore_volume_m3 = 0.0;  ///< its volume less the struts'
   double frame_phi = 0.58;
   double loose_phi = 0.25;
@@ -66,8 +65,8 @@ struct FrameFillSpec {
   std::function<void(int, std::size_t)> round_done;
 };
 struct FrameFillResult {
-  std::size_t in_frame = 0;  ///< spheres inserted into the frame
-  double top_m = 0.0;        ///< top of the region the rest was inserted in
+  std::size_t in_frame = 0;     ///< spheres inserted into the frame
+  double top_m = 0.0;           ///< top of the region the rest was inserted in
   double particle_steps = 0.0;  ///< of the rounds' settling
   bool stopped = false;         ///< FrameFillSpec::stop ended it: the box is not filled
 };
@@ -83,17 +82,17 @@ struct SettleSpec {
   /// Settled when the mean kinetic energy per particle falls below this fraction of m g d (the
   /// energy of lifting a mean particle by its own diameter): 1e-6 is a speed of ~ 1e-3 sqrt(g d).
   double ke_ratio = 1e-6;
-  std::uint64_t min_steps = 1000;   ///< never settled before this (the bed must form first)
+  std::uint64_t min_steps = 1000;  ///< never settled before this (the bed must form first)
   std::uint64_t max_steps = 2000000;
   std::uint64_t check_every = 100;
-  std::uint64_t steps_done = 0;     ///< steps already taken (a settling resumed from a checkpoint)
+  std::uint64_t steps_done = 0;  ///< steps already taken (a settling resumed from a checkpoint)
 };
 
 struct SettleResult {
   bool settled;
   std::uint64_t steps;  ///< steps_done included
   double ke_per_particle_J;
-  double ke_ratio;  ///< ke_per_particle_J over the mean m g d, the quantity compared with spec
+  double ke_ratio;       ///< ke_per_particle_J over the mean m g d, the quantity compared with spec
   bool stopped = false;  ///< the check said stop
 };
 

@@ -13,8 +13,7 @@ std::size_t NeighbourList::Grid::cellOf(double x, double y, double z) const {
     k = std::clamp(k, 0, cells[static_cast<std::size_t>(a)] - 1);
     c[a] = static_cast<std::size_t>(k);
   }
-  return (c[2] * static_cast<std::size_t>(cells[1]) + c[1]) * static_cast<std::size_t>(cells[0]) +
-         c[0];
+  return (c[2] * static_cast<std::size_t>(cells[1]) + c[1]) * static_cast<std::size_t>(cells[0]) + c[0];
 }
 
 NeighbourList::Grid NeighbourList::makeGrid(const Box& box, double cell_size_m) {
@@ -32,8 +31,7 @@ NeighbourList::Grid NeighbourList::makeGrid(const Box& box, double cell_size_m) 
   return g;
 }
 
-std::vector<ParticleIndex> NeighbourList::cellOrder(const Grid& grid, const double* x,
-                                                    const double* y, const double* z,
+std::vector<ParticleIndex> NeighbourList::cellOrder(const Grid& grid, const double* x, const double* y, const double* z,
                                                     std::size_t n) {
   auto& cell = m_scratch_cell;
   auto& start = m_scratch_start;
@@ -49,9 +47,8 @@ std::vector<ParticleIndex> NeighbourList::cellOrder(const Grid& grid, const doub
   return order;
 }
 
-void NeighbourList::build(const double* x, const double* y, const double* z,
-                          const double* radius, std::size_t n, const Box& box, double skin_m,
-                          ThreadPool& pool) {
+void NeighbourList::build(const double* x, const double* y, const double* z, const double* radius, std::size_t n,
+                          const Box& box, double skin_m, ThreadPool& pool) {
   m_skin = skin_m;
   m_ref_x.assign(x, x + n);
   m_ref_y.assign(y, y + n);
@@ -76,8 +73,7 @@ void NeighbourList::build(const double* x, const double* y, const double* z,
   {
     auto& fill = m_scratch_fill;
     fill.assign(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
-      cell_members[fill[cell_of[i]]++] = static_cast<ParticleIndex>(i);
+    for (std::size_t i = 0; i < n; ++i) cell_members[fill[cell_of[i]]++] = static_cast<ParticleIndex>(i);
   }
 
   // Neighbour cell offsets per axis: wrapped on periodic axes, deduplicated when the grid has
@@ -97,10 +93,8 @@ void NeighbourList::build(const double* x, const double* y, const double* z,
       const std::size_t ci = cell_of[i];
       int c[3];
       c[0] = static_cast<int>(ci % static_cast<std::size_t>(grid.cells[0]));
-      c[1] = static_cast<int>((ci / static_cast<std::size_t>(grid.cells[0])) %
-                              static_cast<std::size_t>(grid.cells[1]));
-      c[2] = static_cast<int>(ci / (static_cast<std::size_t>(grid.cells[0]) *
-                                    static_cast<std::size_t>(grid.cells[1])));
+      c[1] = static_cast<int>((ci / static_cast<std::size_t>(grid.cells[0])) % static_cast<std::size_t>(grid.cells[1]));
+      c[2] = static_cast<int>(ci / (static_cast<std::size_t>(grid.cells[0]) * static_cast<std::size_t>(grid.cells[1])));
       neighbour_cells.clear();
       for (int dz = -1; dz <= 1; ++dz)
         for (int dy = -1; dy <= 1; ++dy)
@@ -113,17 +107,18 @@ void NeighbourList::build(const double* x, const double* y, const double* z,
               k[a] = c[a] + d[a];
               if (k[a] < 0 || k[a] >= nc) {
                 if (per[a] && nc >= 3) k[a] = (k[a] + nc) % nc;
-                else { ok = false; break; }
+                else {
+                  ok = false;
+                  break;
+                }
               }
             }
             if (!ok) continue;
-            const std::size_t cell =
-                (static_cast<std::size_t>(k[2]) * static_cast<std::size_t>(grid.cells[1]) +
-                 static_cast<std::size_t>(k[1])) *
-                    static_cast<std::size_t>(grid.cells[0]) +
-                static_cast<std::size_t>(k[0]);
-            if (std::find(neighbour_cells.begin(), neighbour_cells.end(), cell) ==
-                neighbour_cells.end())
+            const std::size_t cell = (static_cast<std::size_t>(k[2]) * static_cast<std::size_t>(grid.cells[1]) +
+                                      static_cast<std::size_t>(k[1])) *
+                                         static_cast<std::size_t>(grid.cells[0]) +
+                                     static_cast<std::size_t>(k[0]);
+            if (std::find(neighbour_cells.begin(), neighbour_cells.end(), cell) == neighbour_cells.end())
               neighbour_cells.push_back(cell);
           }
       const std::size_t before = out.size();
@@ -171,13 +166,11 @@ std::vector<HistoryEntry> NeighbourList::collectHistory(const std::vector<Partic
       const ParticleId a = ids[i], b = ids[m_neighbour[k]];
       saved.push_back({pairKey(a, b), a < b ? h : Vec3(-h)});
     }
-  std::sort(saved.begin(), saved.end(),
-            [](const HistoryEntry& l, const HistoryEntry& r) { return l.key < r.key; });
+  std::sort(saved.begin(), saved.end(), [](const HistoryEntry& l, const HistoryEntry& r) { return l.key < r.key; });
   return saved;
 }
 
-void NeighbourList::restoreHistory(const std::vector<HistoryEntry>& saved,
-                                   const std::vector<ParticleId>& ids) {
+void NeighbourList::restoreHistory(const std::vector<HistoryEntry>& saved, const std::vector<ParticleId>& ids) {
   if (saved.empty()) return;
   const std::size_t n = particleCount();
   for (std::size_t i = 0; i < n; ++i)

@@ -43,15 +43,15 @@ class NeighbourList {
   /// Stable counting-sort order of the particles by cell: order[k] is the old index of the
   /// particle that goes to k. Applied to the store before build() it gives a spatially sorted
   /// store (cache locality) and leaves build() sorting nothing.
-  std::vector<ParticleIndex> cellOrder(const Grid& grid, const double* x, const double* y,
-                                       const double* z, std::size_t n);
+  std::vector<ParticleIndex> cellOrder(const Grid& grid, const double* x, const double* y, const double* z,
+                                       std::size_t n);
 
   /// Builds the pairs (i, j>i) whose distance (minimum image on periodic axes) is below
   /// r_i + r_j + skin, from the given positions, which become the reference positions for
   /// needsRebuild(). A pure function of its inputs, so a list rebuilt from saved reference
   /// positions is the very same list.
-  void build(const double* x, const double* y, const double* z, const double* radius,
-             std::size_t n, const Box& box, double skin_m, ThreadPool& pool);
+  void build(const double* x, const double* y, const double* z, const double* radius, std::size_t n, const Box& box,
+             double skin_m, ThreadPool& pool);
 
   std::size_t particleCount() const { return m_row_start.empty() ? 0 : m_row_start.size() - 1; }
   std::size_t pairCount() const { return m_neighbour.size(); }

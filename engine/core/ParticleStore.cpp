@@ -7,20 +7,26 @@ namespace poreflow::engine {
 
 template <class F>
 void ParticleStore::forEachArray(F&& f) {
-  for (auto* a : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz,
-                  &radius, &mass, &inv_mass, &inv_inertia})
+  for (auto* a : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &radius, &mass, &inv_mass,
+                  &inv_inertia})
     f(*a);
   f(id);
   f(material);
 }
 
-ParticleIndex ParticleStore::add(ParticleId pid, const Vec3& p, const Vec3& v, const Vec3& w,
-                                 double r, double rho, MaterialIndex mat) {
+ParticleIndex ParticleStore::add(ParticleId pid, const Vec3& p, const Vec3& v, const Vec3& w, double r, double rho,
+                                 MaterialIndex mat) {
   const auto index = static_cast<ParticleIndex>(size());
   const double m = rho * sphereVolume(r);
-  x.push_back(p.x()); y.push_back(p.y()); z.push_back(p.z());
-  vx.push_back(v.x()); vy.push_back(v.y()); vz.push_back(v.z());
-  wx.push_back(w.x()); wy.push_back(w.y()); wz.push_back(w.z());
+  x.push_back(p.x());
+  y.push_back(p.y());
+  z.push_back(p.z());
+  vx.push_back(v.x());
+  vy.push_back(v.y());
+  vz.push_back(v.z());
+  wx.push_back(w.x());
+  wy.push_back(w.y());
+  wz.push_back(w.z());
   for (auto* a : {&fx, &fy, &fz, &tx, &ty, &tz}) a->push_back(0.0);
   radius.push_back(r);
   mass.push_back(m);

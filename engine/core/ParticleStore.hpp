@@ -14,9 +14,8 @@ class ParticleStore {
 
   /// Appends a sphere. Mass and inertia follow from the radius and the density:
   /// m = rho 4/3 pi r^3, I = 2/5 m r^2.
-  ParticleIndex add(ParticleId pid, const Vec3& position_m, const Vec3& velocity_m_per_s,
-                    const Vec3& omega_rad_per_s, double radius_m, double density_kg_m3,
-                    MaterialIndex mat);
+  ParticleIndex add(ParticleId pid, const Vec3& position_m, const Vec3& velocity_m_per_s, const Vec3& omega_rad_per_s,
+                    double radius_m, double density_kg_m3, MaterialIndex mat);
 
   /// Reorders every array so that new index k holds old index order[k].
   void permute(const std::vector<ParticleIndex>& order);

@@ -14,29 +14,23 @@ namespace poreflow::engine {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
-}
+double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
 bool finite3(const Vec3& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
-
 
 }  // namespace
 
 void SimulationConfig::validate() const {
   if (materials.empty()) throw InputError("materials: at least one material is required");
-  if (materials.size() > std::numeric_limits<MaterialIndex>::max())
-    throw InputError("materials: too many materials");
+  if (materials.size() > std::numeric_limits<MaterialIndex>::max()) throw InputError("materials: too many materials");
   for (const auto& m : materials) m.validate();
   box.validate();
-  if (box.wall_material >= materials.size())
-    throw InputError("box: wall_material index out of range");
+  if (box.wall_material >= materials.size()) throw InputError("box: wall_material index out of range");
   for (const auto& w : walls) {
     if (!finite3(w.point_m) || !finite3(w.velocity_m_per_s) || !finite3(w.normal))
       throw InputError("wall '" + w.name + "': point, normal and velocity must be finite");
     if (w.normal.norm() < 1e-12) throw InputError("wall '" + w.name + "': normal must be non-zero");
-    if (w.material >= materials.size())
-      throw InputError("wall '" + w.name + "': material index out of range");
+    if (w.material >= materials.size()) throw InputError("wall '" + w.name + "': material index out of range");
   }
   if (walls.size() > kMaxWalls - 6)
     throw InputError("walls: at most " + std::to_string(kMaxWalls - 6) + " plane walls besides the box's");
@@ -47,8 +41,7 @@ void SimulationConfig::validate() const {
     throw InputError("max_overlap_fraction must lie in (0, 1]");
 }
 
-Simulation::Simulation(SimulationConfig config, ThreadPool& pool)
-    : m_config(std::move(config)), m_pool(pool) {
+Simulation::Simulation(SimulationConfig config, ThreadPool& pool) : m_config(std::move(config)), m_pool(pool) {
   m_config.validate();
   for (auto& w : m_config.walls) w.normal.normalize();
   m_pair_table = PairTable(m_config.materials);
@@ -57,11 +50,11 @@ Simulation::Simulation(SimulationConfig config, ThreadPool& pool)
   m_rng.reseed(m_config.seed);
   for (std::size_t a = 0; a < m_config.materials.size(); ++a)
     for (std::size_t b = 0; b < m_config.materials.size(); ++b)
-      m_any_rolling_friction |= m_pair_table(static_cast<MaterialIndex>(a), static_cast<MaterialIndex>(b)).rolling_friction > 0.0;
+      m_any_rolling_friction |=
+          m_pair_table(static_cast<MaterialIndex>(a), static_cast<MaterialIndex>(b)).rolling_friction > 0.0;
 }
 
-ParticleId Simulation::addParticle(const Vec3& p, const Vec3& v, const Vec3& w, double r,
-                                   MaterialIndex mat) {
+ParticleId Simulation::addParticle(const Vec3& p, const Vec3& v, const Vec3& w, double r, MaterialIndex mat) {
   const std::string who = "particle " + std::to_string(m_next_id);
   if (!(std::isfinite(r) && r > 0)) throw InputError(who + ": radius must be a positive number");
   if (mat >= m_config.materials.size()) throw InputError(who + ": material index out of range");
@@ -71,9 +64,8 @@ ParticleId Simulation::addParticle(const Vec3& p, const Vec3& v, const Vec3& w, 
   const double t_r = rayleighTime(r, m);
   if (m_config.dt_s > t_r) {
     std::ostringstream os;
-    os << "dt_s = " << m_config.dt_s << " s exceeds the stability limit for " << who
-       << " (Rayleigh time " << t_r << " s for radius " << r << " m); use at most "
-       << kRayleighFraction * t_r << " s";
+    os << "dt_s = " << m_config.dt_s << " s exceeds the stability limit for " << who << " (Rayleigh time " << t_r
+       << " s for radius " << r << " m); use at most " << kRayleighFraction * t_r << " s";
     throw InputError(os.str());
   }
   if (m_list_valid) {
@@ -113,10 +105,11 @@ void Simulation::removeParticles(const std::vector<char>& remove) {
 void Simulation::setFrame(std::shared_ptr<const frame::Frame> frame, MaterialIndex material) {
   if (material >= m_config.materials.size()) throw InputError("frame: material index out of range");
   if (frame && m_config.box.periodic(1) && !frame->periodic_y && frame->strutCount() > 0)
-    throw InputError("frame: the box is periodic in y but the frame is not: a particle that wraps "
-                     "across y would land among the struts of the other face; build the frame "
-                     "periodic in y (FrameSpec::periodic_y, poreflow frame --periodic-y) or put "
-                     "walls in y");
+    throw InputError(
+        "frame: the box is periodic in y but the frame is not: a particle that wraps "
+        "across y would land among the struts of the other face; build the frame "
+        "periodic in y (FrameSpec::periodic_y, poreflow frame --periodic-y) or put "
+        "walls in y");
   m_frame = std::move(frame);
   m_frame_material = material;
   m_frame_grid.reset();
@@ -217,8 +210,7 @@ void Simulation::rebuild() {
   }
   ensureFrameGrid(r_max);
   buildFrameNear(p.x.data(), p.y.data(), p.z.data());
-  m_list.build(p.x.data(), p.y.data(), p.z.data(), p.radius.data(), n, m_config.box,
-               m_config.skin_m, m_pool);
+  m_list.build(p.x.data(), p.y.data(), p.z.data(), p.radius.data(), n, m_config.box, m_config.skin_m, m_pool);
   m_list.restoreHistory(m_pending_history, p.id);
   m_pending_history.clear();
   resizeContactArrays();
@@ -230,16 +222,13 @@ namespace {
 
 /// Opening half kick and drift of [b, e) on plain arrays that do not alias (so that it
 /// vectorises); d2 receives the squared displacement since the list's build.
-void driftRange(double* __restrict x, double* __restrict y, double* __restrict z,
-                double* __restrict vx, double* __restrict vy, double* __restrict vz,
-                double* __restrict wx, double* __restrict wy, double* __restrict wz,
-                const double* __restrict fx, const double* __restrict fy,
-                const double* __restrict fz, const double* __restrict tx,
-                const double* __restrict ty, const double* __restrict tz,
-                const double* __restrict im, const double* __restrict ii,
-                const double* __restrict rx, const double* __restrict ry,
-                const double* __restrict rz, double* __restrict d2, double gx, double gy,
-                double gz, double dt, std::size_t b, std::size_t e) {
+void driftRange(double* __restrict x, double* __restrict y, double* __restrict z, double* __restrict vx,
+                double* __restrict vy, double* __restrict vz, double* __restrict wx, double* __restrict wy,
+                double* __restrict wz, const double* __restrict fx, const double* __restrict fy,
+                const double* __restrict fz, const double* __restrict tx, const double* __restrict ty,
+                const double* __restrict tz, const double* __restrict im, const double* __restrict ii,
+                const double* __restrict rx, const double* __restrict ry, const double* __restrict rz,
+                double* __restrict d2, double gx, double gy, double gz, double dt, std::size_t b, std::size_t e) {
   const double half = 0.5 * dt;
   for (std::size_t i = b; i < e; ++i) {
     vx[i] += (fx[i] * im[i] + gx) * half;
@@ -264,11 +253,10 @@ double Simulation::drift() {
   std::vector<double> max_d2(static_cast<std::size_t>(m_pool.threads()), 0.0);
   m_pool.parallelFor(p.size(), [&](std::size_t b, std::size_t e, int t) {
     const Vec3& g = m_config.gravity_m_per_s2;
-    driftRange(p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(), p.vz.data(),
-               p.wx.data(), p.wy.data(), p.wz.data(), p.fx.data(), p.fy.data(), p.fz.data(),
-               p.tx.data(), p.ty.data(), p.tz.data(), p.inv_mass.data(), p.inv_inertia.data(),
-               m_list.refX().data(), m_list.refY().data(), m_list.refZ().data(),
-               m_drift_d2.data(), g.x(), g.y(), g.z(), m_config.dt_s, b, e);
+    driftRange(p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(),
+               p.wz.data(), p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data(),
+               p.inv_mass.data(), p.inv_inertia.data(), m_list.refX().data(), m_list.refY().data(),
+               m_list.refZ().data(), m_drift_d2.data(), g.x(), g.y(), g.z(), m_config.dt_s, b, e);
     // Apart: the compiler does not vectorise a floating-point max (NaN and signed zeros).
     double local = 0.0;
     for (std::size_t i = b; i < e; ++i) local = std::max(local, m_drift_d2[i]);
@@ -279,9 +267,9 @@ double Simulation::drift() {
 
 void Simulation::reportNonFinite(std::size_t i) const {
   std::ostringstream os;
-  os << "blow-up at step " << m_step << " (t = " << m_time_s << " s): particle id "
-     << m_particles.id[i] << " has a non-finite velocity; likely cause: the time step dt = "
-     << m_config.dt_s << " s is too large (it must stay well below the Rayleigh time)";
+  os << "blow-up at step " << m_step << " (t = " << m_time_s << " s): particle id " << m_particles.id[i]
+     << " has a non-finite velocity; likely cause: the time step dt = " << m_config.dt_s
+     << " s is too large (it must stay well below the Rayleigh time)";
   throw BlowUpError(os.str());
 }
 
@@ -341,8 +329,7 @@ ContactSummary Simulation::contactSummary(ParticleIndex i) const {
     }
   };
   if (m_list_valid) {
-    for (PairIndex k = m_list.rowStart()[i]; k < m_list.rowStart()[i + 1]; ++k)
-      consider(i, m_list.neighbours()[k]);
+    for (PairIndex k = m_list.rowStart()[i]; k < m_list.rowStart()[i + 1]; ++k) consider(i, m_list.neighbours()[k]);
     for (PairIndex m = m_list.transposedStart()[i]; m < m_list.transposedStart()[i + 1]; ++m) {
       const PairIndex k = m_list.transposedPairs()[m];
       // the row particle of pair k: find by binary search on rowStart
@@ -423,8 +410,8 @@ void Simulation::restoreRawState(const RawState& s) {
       throw CheckpointError("checkpoint: neighbour reference positions do not match the particles");
     // The list rebuilt from the saved reference positions is the list the run had.
     buildFrameNear(s.ref_x.data(), s.ref_y.data(), s.ref_z.data());
-    m_list.build(s.ref_x.data(), s.ref_y.data(), s.ref_z.data(), m_particles.radius.data(), n,
-                 m_config.box, m_config.skin_m, m_pool);
+    m_list.build(s.ref_x.data(), s.ref_y.data(), s.ref_z.data(), m_particles.radius.data(), n, m_config.box,
+                 m_config.skin_m, m_pool);
     m_list.restoreHistory(s.pair_history, m_particles.id);
     resizeContactArrays();
     m_list_valid = true;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/core/Constants.hpp"
 #include "engine/core/Domain.hpp"
 #include "engine/core/Material.hpp"
 #include "engine/core/NeighbourList.hpp"
@@ -18,7 +19,6 @@
 #include "engine/core/contact/ContactLaw.hpp"
 #include "engine/core/frame/Frame.hpp"
 #include "engine/core/frame/FrameGrid.hpp"
-#include "engine/core/Constants.hpp"
 
 namespace poreflow::engine {
 
@@ -29,15 +29,15 @@ inline constexpr std::size_t kMaxWalls = 32;
 struct SimulationConfig {
   std::vector<Material> materials;  ///< at least one
   Box box;
-  std::vector<Wall> walls;          ///< plane walls beyond those of Boundary::Walls axes
+  std::vector<Wall> walls;  ///< plane walls beyond those of Boundary::Walls axes
   Vec3 gravity_m_per_s2{0.0, 0.0, -kG_m_per_s2};
-  double dt_s = 0.0;                ///< time step [s], > 0 and <= the Rayleigh time
+  double dt_s = 0.0;  ///< time step [s], > 0 and <= the Rayleigh time
   contact::ModelSwitches model;
   /// Verlet skin [m]; 0 means 0.1 of the largest diameter present at the first step.
   double skin_m = 0.0;
   /// A contact overlap beyond this fraction of the smaller radius stops the run (BlowUpError).
   double max_overlap_fraction = 0.25;
-  std::uint64_t seed = 1;           ///< seeds the simulation's Rng (insertion, ...)
+  std::uint64_t seed = 1;  ///< seeds the simulation's Rng (insertion, ...)
 
   /// Throws InputError naming the first invalid field.
   void validate() const;
@@ -62,8 +62,8 @@ class Simulation {
 
   /// Adds a sphere; validates radius (> 0, finite), material index, finite state.
   /// @return the particle's stable id
-  ParticleId addParticle(const Vec3& position_m, const Vec3& velocity_m_per_s,
-                         const Vec3& omega_rad_per_s, double radius_m, MaterialIndex material);
+  ParticleId addParticle(const Vec3& position_m, const Vec3& velocity_m_per_s, const Vec3& omega_rad_per_s,
+                         double radius_m, MaterialIndex material);
 
   /// Removes the particles for which remove[i] is true (by current index). Contact history of
   /// the remaining pairs is kept.
@@ -131,8 +131,8 @@ class Simulation {
   struct FrameContactSlot {
     std::uint32_t part = kNoFramePart;  ///< strut index, struts + node index, or + plate index
     Vec3 normal = Vec3::Zero();
-    Vec3 history = Vec3::Zero();        ///< delta_T [m]
-    double rolling_capacity = 0.0;      ///< mu_r |F_N| R [N m]
+    Vec3 history = Vec3::Zero();    ///< delta_T [m]
+    double rolling_capacity = 0.0;  ///< mu_r |F_N| R [N m]
   };
   static constexpr std::size_t kMaxFrameContacts = 4;
   using FrameSlots = std::array<FrameContactSlot, kMaxFrameContacts>;
@@ -155,12 +155,12 @@ class Simulation {
     bool forces_valid;
     std::vector<double> ref_x, ref_y, ref_z;  ///< neighbour-list reference positions
     std::vector<HistoryEntry> pair_history;
-    std::vector<Vec3> wall_history;           ///< [particle * walls + wall]
-    std::vector<Vec3> wall_points;            ///< current wall positions
+    std::vector<Vec3> wall_history;  ///< [particle * walls + wall]
+    std::vector<Vec3> wall_points;   ///< current wall positions
     std::vector<Vec3> wall_velocities;
     std::shared_ptr<const frame::Frame> frame;  ///< null without a frame
     MaterialIndex frame_material = 0;
-    std::vector<FrameSlots> frame_slots;        ///< per particle, with a frame
+    std::vector<FrameSlots> frame_slots;  ///< per particle, with a frame
   };
   RawState rawState() const;
   /// Replaces the dynamic state (particles must already be in the store, in saved order).
@@ -196,13 +196,13 @@ class Simulation {
   std::vector<Wall> m_walls;
   ParticleStore m_particles;
   NeighbourList m_list;
-  std::vector<Vec3> m_wall_history;   ///< delta_T per (particle, wall)
+  std::vector<Vec3> m_wall_history;  ///< delta_T per (particle, wall)
   // Per-pair results of the last force evaluation, parallel to the list's pairs.
   /// Touched at the last evaluation. Not a char type: stores through char may alias anything, and
   /// the compiler would then reload every array pointer in the pair loop after each store.
   enum class Touched : std::uint8_t { No, Yes };
   std::vector<Touched> m_pair_contact;
-  std::vector<double> m_pair_rolling_capacity;    ///< mu_r |F_N| R of pair k [N m], 0 if apart
+  std::vector<double> m_pair_rolling_capacity;  ///< mu_r |F_N| R of pair k [N m], 0 if apart
   /// A particle's sums during the force loop; one cache line, as the j side is scattered.
   struct alignas(64) Accumulator {
     Vec3 force = Vec3::Zero();
@@ -216,25 +216,25 @@ class Simulation {
     double inv_inertia = 0.0;             ///< 1/I [1/(kg m^2)]
   };
   std::vector<RollingState> m_rolling_state;
-  std::vector<double> m_inv_rolling_capacity;     ///< 1 / summed capacity, 0 without a rolling contact
-  std::vector<Vec3> m_rolling_acc;                ///< rolling torque sums [N m]
-  std::vector<double> m_wall_rolling_capacity;    ///< mu_r |F_N| r per (particle, wall), if touching
-  std::vector<std::uint32_t> m_wall_contacts;     ///< bit w set: particle touches wall w
-  std::vector<std::uint32_t> m_wall_candidates;   ///< bit w set: within the skin of wall w at the build
-  std::vector<Vec3> m_wall_ref_points;            ///< wall points at the build
+  std::vector<double> m_inv_rolling_capacity;    ///< 1 / summed capacity, 0 without a rolling contact
+  std::vector<Vec3> m_rolling_acc;               ///< rolling torque sums [N m]
+  std::vector<double> m_wall_rolling_capacity;   ///< mu_r |F_N| r per (particle, wall), if touching
+  std::vector<std::uint32_t> m_wall_contacts;    ///< bit w set: particle touches wall w
+  std::vector<std::uint32_t> m_wall_candidates;  ///< bit w set: within the skin of wall w at the build
+  std::vector<Vec3> m_wall_ref_points;           ///< wall points at the build
   // Crossing pairs (ForceLoop.cpp): row i in one thread's chunk, j in a later one.
   struct CrossResult {
     Vec3 force_i, torque_i, torque_j;
     double capacity;
     bool contact;
   };
-  std::vector<PairIndex> m_cross_pair;            ///< pair index, ascending
-  std::vector<std::size_t> m_cross_start;         ///< per chunk of i: its range of crossings
-  std::vector<std::uint32_t> m_incoming;          ///< crossings by (j, row), grouped by chunk of j
-  std::vector<std::size_t> m_incoming_start;      ///< per chunk of j: its range of m_incoming
+  std::vector<PairIndex> m_cross_pair;        ///< pair index, ascending
+  std::vector<std::size_t> m_cross_start;     ///< per chunk of i: its range of crossings
+  std::vector<std::uint32_t> m_incoming;      ///< crossings by (j, row), grouped by chunk of j
+  std::vector<std::size_t> m_incoming_start;  ///< per chunk of j: its range of m_incoming
   std::vector<CrossResult> m_cross_result;
-  std::vector<Vec3> m_cross_rolling;              ///< rolling torque on i of each crossing
-  std::vector<ParticleIndex> m_pair_row;          ///< row particle i of pair k
+  std::vector<Vec3> m_cross_rolling;      ///< rolling torque on i of each crossing
+  std::vector<ParticleIndex> m_pair_row;  ///< row particle i of pair k
   /// Per thread: the touching pairs of its chunk found by phase 1, in pair order, which the
   /// rolling sweep reuses (ForceLoop.cpp).
   std::vector<std::vector<PairIndex>> m_touching;
@@ -246,12 +246,12 @@ class Simulation {
   std::shared_ptr<const frame::Frame> m_frame;
   MaterialIndex m_frame_material = 0;
   std::unique_ptr<frame::FrameGrid> m_frame_grid;
-  double m_frame_grid_margin_m = 0.0;             ///< the largest particle radius it was built for
-  std::vector<FrameSlots> m_frame_slots;          ///< per particle
+  double m_frame_grid_margin_m = 0.0;                           ///< the largest particle radius it was built for
+  std::vector<FrameSlots> m_frame_slots;                        ///< per particle
   std::vector<std::uint32_t> m_frame_near_start, m_frame_near;  ///< per particle (CSR): parts near it
-  std::vector<double> m_drift_d2;                 ///< squared displacement per particle (drift)
-  std::vector<std::size_t> m_nonfinite;           ///< per thread: first non-finite particle
-  std::vector<HistoryEntry> m_pending_history;  ///< saved when the list was invalidated
+  std::vector<double> m_drift_d2;                               ///< squared displacement per particle (drift)
+  std::vector<std::size_t> m_nonfinite;                         ///< per thread: first non-finite particle
+  std::vector<HistoryEntry> m_pending_history;                  ///< saved when the list was invalidated
   Rng m_rng;
   double m_time_s = 0.0;
   std::uint64_t m_step = 0;

@@ -47,8 +47,7 @@ ThreadPool::~ThreadPool() {
   for (auto& t : m_workers) t.join();
 }
 
-void ThreadPool::parallelFor(std::size_t n,
-                             const std::function<void(std::size_t, std::size_t, int)>& body) {
+void ThreadPool::parallelFor(std::size_t n, const std::function<void(std::size_t, std::size_t, int)>& body) {
   if (m_threads == 1) {
     body(0, n, 0);
     return;

@@ -9,8 +9,7 @@ namespace poreflow::engine {
 
 double rayleighTime(double r, const Material& m) {
   const double g = m.youngs_modulus_Pa / (2.0 * (1.0 + m.poisson_ratio));
-  return kPi * r * std::sqrt(m.density_kg_m3 / g) /
-         (0.1631 * m.poisson_ratio + 0.8766);
+  return kPi * r * std::sqrt(m.density_kg_m3 / g) / (0.1631 * m.poisson_ratio + 0.8766);
 }
 
 double hertzMaxOverlap(double e_eff, double r_eff, double m_eff, double v) {

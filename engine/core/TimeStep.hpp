@@ -11,12 +11,12 @@ double rayleighTime(double radius_m, const Material& m);
 
 /// Maximum overlap of a head-on Hertz impact at speed v without damping:
 /// delta_max = (15 m* v^2 / (16 E* sqrt(R)))^(2/5) [m].
-double hertzMaxOverlap(double effective_modulus_Pa, double reduced_radius_m,
-                       double effective_mass_kg, double impact_speed_m_per_s);
+double hertzMaxOverlap(double effective_modulus_Pa, double reduced_radius_m, double effective_mass_kg,
+                       double impact_speed_m_per_s);
 
 /// Duration of that impact, t_c = 2.9432 delta_max / v [s] (2 * integral_0^1 dx/sqrt(1-x^2.5)).
-double hertzContactDuration(double effective_modulus_Pa, double reduced_radius_m,
-                            double effective_mass_kg, double impact_speed_m_per_s);
+double hertzContactDuration(double effective_modulus_Pa, double reduced_radius_m, double effective_mass_kg,
+                            double impact_speed_m_per_s);
 
 /// Default fraction of the Rayleigh time used as the step.
 inline constexpr double kRayleighFraction = 0.2;

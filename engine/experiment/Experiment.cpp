@@ -21,12 +21,9 @@ using json = nlohmann::json;
 const char* poreflowVersion() { return POREFLOW_VERSION; }
 
 json JobProgress::toJson() const {
-  json j = {{"phase", phaseName(phase)},
-            {"sim_time_s", sim_time_s},
-            {"particles", particles},
-            {"particle_steps_per_s", particle_steps_per_s},
-            {"ke_ratio", ke_ratio},
-            {"eta_s", eta_s >= 0 ? json(eta_s) : json(nullptr)}};
+  json j = {{"phase", phaseName(phase)}, {"sim_time_s", sim_time_s},
+            {"particles", particles},    {"particle_steps_per_s", particle_steps_per_s},
+            {"ke_ratio", ke_ratio},      {"eta_s", eta_s >= 0 ? json(eta_s) : json(nullptr)}};
   switch (phase) {
     case JobPhase::Filling:
       j["fill"] = {{"round", fill_round}, {"placed", fill_placed}, {"target", fill_target}};

@@ -18,7 +18,9 @@
 #include <string>
 
 #include "engine/experiment/JobSpec.hpp"
-namespace poreflow::engine { class Simulation; }
+namespace poreflow::engine {
+class Simulation;
+}
 
 namespace poreflow::engine::experiment {
 
@@ -43,21 +45,21 @@ struct JobProgress {
   JobPhase phase = JobPhase::Frame;
   /// Simulated time [s]: since the release when flowing or done, since the fill before.
   double sim_time_s = 0.0;
-  double target_s = 0.0;          ///< the window's t_max_s (flowing, done)
-  int fill_round = 0;             ///< filling: rounds of insertion into the frame so far
-  std::size_t fill_placed = 0;    ///< filling: spheres placed in the frame so far
-  std::size_t fill_target = 0;    ///< filling: spheres the frame takes at most
-  double ke_ratio = 0.0;          ///< mean KE over m g dp
-  double ke_target = 0.0;         ///< settling: the ratio at which the bed counts as at rest
+  double target_s = 0.0;        ///< the window's t_max_s (flowing, done)
+  int fill_round = 0;           ///< filling: rounds of insertion into the frame so far
+  std::size_t fill_placed = 0;  ///< filling: spheres placed in the frame so far
+  std::size_t fill_target = 0;  ///< filling: spheres the frame takes at most
+  double ke_ratio = 0.0;        ///< mean KE over m g dp
+  double ke_target = 0.0;       ///< settling: the ratio at which the bed counts as at rest
   std::uint64_t exits = 0;
   /// Flowing: gaps above t_c so far (automatic t_c: the current estimate), never fewer than
   /// reported before; done: the result's n_clogs, from the t_c of the whole window.
   std::uint64_t clogs = 0;
-  double Q_kg_per_s = 0.0;        ///< flowing: over the last Q_interval_s; done: the window's Q_mean
+  double Q_kg_per_s = 0.0;  ///< flowing: over the last Q_interval_s; done: the window's Q_mean
   double Q_interval_s = 0.0;
   std::size_t particles = 0;
   double particle_steps_per_s = 0.0;
-  double eta_s = -1.0;            ///< wall seconds to the end of this phase's work; < 0 unknown
+  double eta_s = -1.0;  ///< wall seconds to the end of this phase's work; < 0 unknown
 
   nlohmann::json toJson() const;
 };
@@ -69,19 +71,19 @@ struct JobHooks {
   /// cancel and at the end. Store it atomically; a throw is reported through `warning` and the
   /// run goes on (the last good checkpoint stays the one to resume from).
   std::function<void(const std::string&)> checkpoint;
-  std::function<void(const std::string&)> warning;   ///< a problem the run survived
+  std::function<void(const std::string&)> warning;  ///< a problem the run survived
   /// Called once at the release, with the settled bed and the frame as they flow from (`poreflow
   /// run --write-liggghts-at-release`); not called when a run resumes after it.
   std::function<void(const Simulation&)> released;
 };
 
 struct JobRun {
-  bool completed = false;      ///< false: cancelled
+  bool completed = false;  ///< false: cancelled
   /// When cancelled: whether a checkpoint was handed to the sink. A cancel during the fill has
   /// nothing to keep (a half-filled box is no state to resume): the job starts over.
   bool checkpointed = false;
-  nlohmann::json result;       ///< the result document, when completed
-  nlohmann::json series;       ///< Q(t), mean KE(t) and the exits (times, ids), when completed
+  nlohmann::json result;  ///< the result document, when completed
+  nlohmann::json series;  ///< Q(t), mean KE(t) and the exits (times, ids), when completed
 };
 
 /// Runs (or, with `resume`, continues) the job. A checkpoint of the same setup with a shorter
@@ -95,8 +97,8 @@ JobRun runJob(const JobSpec& spec, const RunOptions& options, const JobHooks& ho
 /// What a job will be, before it runs (`poreflow run --plan`, a sweep's dry run): from the
 /// seed lattice alone, without building the frame, so it answers at once for any spec.
 struct JobPlan {
-  std::size_t cells = 0;        ///< N_D, the frame's pores (exact)
-  double D_m = 0.0;             ///< estimated (see JobSetup.hpp); the built frame's D is within 1%
+  std::size_t cells = 0;  ///< N_D, the frame's pores (exact)
+  double D_m = 0.0;       ///< estimated (see JobSetup.hpp); the built frame's D is within 1%
   double dp_m = 0.0, dt_s = 0.0;
   std::size_t particles = 0;
   double steps_per_simulated_s = 0.0;

@@ -5,14 +5,14 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "engine/core/Constants.hpp"
 #include "engine/core/Checkpoint.hpp"
+#include "engine/core/Constants.hpp"
 #include "engine/core/Error.hpp"
 #include "engine/core/Insertion.hpp"
-#include "engine/io/VtkWriter.hpp"
-#include "engine/stats/ClogStatistics.hpp"
 #include "engine/experiment/ResultDocument.hpp"
 #include "engine/frame/FrameMesh.hpp"
+#include "engine/io/VtkWriter.hpp"
+#include "engine/stats/ClogStatistics.hpp"
 
 namespace poreflow::engine::experiment {
 
@@ -105,8 +105,12 @@ bool JobRunner::fill() {
   const std::size_t in_frame_at_most = frameFillCount(f);
   f.stop = [this] { return cancelled(); };
   f.round_done = [&](int round, std::size_t placed) {
-    report({.phase = JobPhase::Filling, .sim_time_s = m_sim->time(), .fill_round = round,
-            .fill_placed = placed, .fill_target = in_frame_at_most, .particles = m_sim->particles().size(),
+    report({.phase = JobPhase::Filling,
+            .sim_time_s = m_sim->time(),
+            .fill_round = round,
+            .fill_placed = placed,
+            .fill_target = in_frame_at_most,
+            .particles = m_sim->particles().size(),
             .particle_steps_per_s = rate()});
   };
   report({.phase = JobPhase::Filling, .fill_target = in_frame_at_most});
@@ -135,15 +139,20 @@ bool JobRunner::settle() {
     // The estimate: the steps still owed to min_steps, or the KE's log-decay extrapolated.
     double steps_left = static_cast<double>(s.min_steps > now.steps ? s.min_steps - now.steps : 0);
     if (m_settle_prev_steps > 0 && now.ke_ratio < m_settle_prev_ke && now.ke_ratio > s.ke_ratio) {
-      const double per_step = std::log(m_settle_prev_ke / now.ke_ratio) / static_cast<double>(now.steps - m_settle_prev_steps);
+      const double per_step =
+          std::log(m_settle_prev_ke / now.ke_ratio) / static_cast<double>(now.steps - m_settle_prev_steps);
       steps_left = std::max(steps_left, std::log(now.ke_ratio / s.ke_ratio) / per_step);
     }
     m_settle_prev_steps = now.steps;
     m_settle_prev_ke = now.ke_ratio;
     const double n = static_cast<double>(m_sim->particles().size());
     const double r_ps = rate();
-    report({.phase = JobPhase::Settling, .sim_time_s = m_sim->time(), .ke_ratio = now.ke_ratio,
-            .ke_target = s.ke_ratio, .particles = m_sim->particles().size(), .particle_steps_per_s = r_ps,
+    report({.phase = JobPhase::Settling,
+            .sim_time_s = m_sim->time(),
+            .ke_ratio = now.ke_ratio,
+            .ke_target = s.ke_ratio,
+            .particles = m_sim->particles().size(),
+            .particle_steps_per_s = r_ps,
             .eta_s = r_ps > 0 ? steps_left * n / r_ps : -1.0});
     snapshotIfDue();
     if (cancelled()) return false;
@@ -234,8 +243,8 @@ void JobRunner::reinsert() {
   const double r = 0.5 * m_setup.dp_m;
   // At least 4 dp deep: the spheres of the last batches, inserted at rest, are still falling
   // through it, and a thinner layer left spheres pending (docs/experiment.md, protocol step 4).
-  const double layer = std::max(8.0 * r, static_cast<double>(want) * sphereVolume(r) /
-                                             (kFillPhi * m_spec.Lx_m * m_spec.Ly_m));
+  const double layer =
+      std::max(8.0 * r, static_cast<double>(want) * sphereVolume(r) / (kFillPhi * m_spec.Lx_m * m_spec.Ly_m));
   InsertionSpec ins;
   ins.count = want;
   ins.radius_m = r;
@@ -324,12 +333,16 @@ JobRun JobRunner::result() {
   run.series = buildSeries(in);
   // The last state, so that a longer window can continue from it.
   checkpoint();
-  report({.phase = JobPhase::Done, .sim_time_s = in.window_s, .target_s = m_spec.t_max_s,
+  report({.phase = JobPhase::Done,
+          .sim_time_s = in.window_s,
+          .target_s = m_spec.t_max_s,
           .exits = m.exit_times_s.size(),
           .clogs = run.result["clogs"]["n_clogs"].get<std::uint64_t>(),
           .Q_kg_per_s = run.result["flow_rate"]["Q_mean_kg_per_s"].get<double>(),  // the window's mean
           .Q_interval_s = in.window_s - run.result["flow_rate"]["warmup_s"].get<double>(),
-          .particles = in.particles, .particle_steps_per_s = rate(), .eta_s = 0.0});
+          .particles = in.particles,
+          .particle_steps_per_s = rate(),
+          .eta_s = 0.0});
   run.checkpointed = m_have_checkpoint;
   return run;
 }
@@ -386,9 +399,15 @@ void JobRunner::reportFlow() {
   const double sim_rate = flow_wall > 0 && t_now > m_flow_t_start ? (t_now - m_flow_t_start) / flow_wall : 0.0;
   m_reported_phase = JobPhase::Flowing;
   m_last_progress = Clock::now();
-  m_hooks.progress({.phase = JobPhase::Flowing, .sim_time_s = t_now, .target_s = m_spec.t_max_s,
-                    .ke_ratio = keRatio(), .exits = m.exit_times_s.size(), .clogs = m_state.clogs_reported,
-                    .Q_kg_per_s = q, .Q_interval_s = span, .particles = m_sim->particles().size(),
+  m_hooks.progress({.phase = JobPhase::Flowing,
+                    .sim_time_s = t_now,
+                    .target_s = m_spec.t_max_s,
+                    .ke_ratio = keRatio(),
+                    .exits = m.exit_times_s.size(),
+                    .clogs = m_state.clogs_reported,
+                    .Q_kg_per_s = q,
+                    .Q_interval_s = span,
+                    .particles = m_sim->particles().size(),
                     .particle_steps_per_s = rate(),
                     .eta_s = sim_rate > 0 ? (m_spec.t_max_s - t_now) / sim_rate : -1.0});
 }

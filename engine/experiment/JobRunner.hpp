@@ -29,7 +29,7 @@ class JobRunner {
   bool fill();    ///< false: stopped (nothing to keep)
   bool settle();  ///< false: stopped with a checkpoint
   void release();
-  bool flow();    ///< false: stopped with a checkpoint
+  bool flow();  ///< false: stopped with a checkpoint
   void flowStep();
   void reinsert();
   void sample();
@@ -58,14 +58,14 @@ class JobRunner {
   JobState m_state;
   bool m_arrested = false;
   bool m_have_checkpoint = false;
-  std::vector<double> m_z_before;  ///< positions at the last exit check, by index
-  std::uint64_t m_count_every = 1; ///< samples between clog counts (1% of the window)
+  std::vector<double> m_z_before;   ///< positions at the last exit check, by index
+  std::uint64_t m_count_every = 1;  ///< samples between clog counts (1% of the window)
   Clock::time_point m_wall_start, m_last_checkpoint, m_last_progress;
   Clock::time_point m_flow_wall_start;
   double m_flow_t_start = 0.0;
   std::uint64_t m_settle_prev_steps = 0;
   double m_settle_prev_ke = 0.0;
-  std::uint64_t m_vtk_written = 0;           ///< index of the next particle snapshot
+  std::uint64_t m_vtk_written = 0;  ///< index of the next particle snapshot
   std::optional<JobPhase> m_reported_phase;
 };
 

@@ -9,8 +9,8 @@
 
 #include "engine/core/Insertion.hpp"
 #include "engine/core/Simulation.hpp"
-#include "engine/experiment/JobSpec.hpp"
 #include "engine/core/frame/Frame.hpp"
+#include "engine/experiment/JobSpec.hpp"
 
 namespace poreflow::engine::experiment {
 
@@ -31,7 +31,7 @@ struct JobSetup {
   FrameFillSpec fill;
   double z_fill_m = 0.0, z_remove_m = 0.0;
   SimulationConfig config;
-  std::size_t plate_wall = 0;           ///< the bottom plate's index in config.walls (Simulation::configWall)
+  std::size_t plate_wall = 0;  ///< the bottom plate's index in config.walls (Simulation::configWall)
 };
 
 /// Builds the frame (CGAL, V_F by Monte Carlo) and sizes the job from it. Refuses (InputError)

@@ -31,8 +31,7 @@ JobSpec parseJobSpec(const json& spec) {
       problems.push_back("Do_over_dp: the hole (D_o = Do_over_dp dp, dp = 1.2 mm / D_over_dp) must fit in the box");
     // The plate carries the exited spheres down with it (they hold the column): its whole path
     // lies in the box, which must stay a reasonable size.
-    if (c["U0_m_per_s"].is_number() &&
-        c["U0_m_per_s"].get<double>() * c["window"]["t_max_s"].get<double>() > 0.05)
+    if (c["U0_m_per_s"].is_number() && c["U0_m_per_s"].get<double>() * c["window"]["t_max_s"].get<double>() > 0.05)
       problems.push_back("U0_m_per_s: the plate would travel U0 x window.t_max_s = " +
                          std::to_string(1e3 * c["U0_m_per_s"].get<double>() * c["window"]["t_max_s"].get<double>()) +
                          " mm, more than 50 mm: shorten the window, or use \"open\" above U0_max");

@@ -34,7 +34,7 @@ struct JobSpec {
   bool reinsert = true;              ///< removed spheres go back on top; false: the bed drains
   Geometry geometry = Geometry::Frame;
   double Do_over_dp = 5.0;
-  std::optional<double> t_c_s;       ///< nullopt: automatic
+  std::optional<double> t_c_s;  ///< nullopt: automatic
   double t_max_s = 2.0;
   std::uint64_t target_clogs = 0;
   double arrest_s = 0.5, arrest_ke_ratio = 1e-6;

@@ -30,21 +30,25 @@ JobPhase phaseFromName(const std::string& name) {
 
 const char* phaseName(JobPhase phase) {
   switch (phase) {
-    case JobPhase::Frame: return "frame";
-    case JobPhase::Filling: return "filling";
-    case JobPhase::Settling: return "settling";
-    case JobPhase::Flowing: return "flowing";
-    case JobPhase::Done: return "done";
+    case JobPhase::Frame:
+      return "frame";
+    case JobPhase::Filling:
+      return "filling";
+    case JobPhase::Settling:
+      return "settling";
+    case JobPhase::Flowing:
+      return "flowing";
+    case JobPhase::Done:
+      return "done";
   }
   return "?";
 }
 
 json JobState::toJson() const {
-  return {{"phase", phaseName(phase)},       {"phase_steps", phase_steps},
-          {"wall_s", wall_s},                {"particle_steps", particle_steps},
-          {"settle_steps", settle_steps},    {"fill_top_m", fill_top_m},
-          {"clogs_reported", clogs_reported}, {"ended_by", ended_by},
-          {"extended_from", extended_from},  {"measurements", m.toJson()}};
+  return {{"phase", phaseName(phase)},        {"phase_steps", phase_steps},   {"wall_s", wall_s},
+          {"particle_steps", particle_steps}, {"settle_steps", settle_steps}, {"fill_top_m", fill_top_m},
+          {"clogs_reported", clogs_reported}, {"ended_by", ended_by},         {"extended_from", extended_from},
+          {"measurements", m.toJson()}};
 }
 
 JobState JobState::fromJson(const json& j) {
@@ -69,20 +73,26 @@ bool continuesFrom(const JobSpec& spec, const JobCheckpoint& c) {
   if (c.setup_hash != spec.setup_hash)
     throw InputError("job checkpoint: it belongs to another job (it differs in " + fields + ")");
   if (spec.U0_m_per_s)
-    throw InputError("job checkpoint: a plate-controlled run cannot be extended (the box's depth follows the "
-                     "window); it differs in " + fields);
+    throw InputError(
+        "job checkpoint: a plate-controlled run cannot be extended (the box's depth follows the "
+        "window); it differs in " +
+        fields);
   const double flowed_s = c.spec.at("window").at("t_max_s").get<double>();
   if (c.state.phase == JobPhase::Done && spec.t_max_s < flowed_s)
     throw InputError("job checkpoint: its window ran to t_max_s = " + std::to_string(flowed_s) +
-                     " s; a window can be extended, not shortened (window.t_max_s " + std::to_string(spec.t_max_s) + ")");
+                     " s; a window can be extended, not shortened (window.t_max_s " + std::to_string(spec.t_max_s) +
+                     ")");
   return true;
 }
 
 std::string packJobCheckpoint(const JobSpec& spec, const JobState& state, const Simulation& sim) {
-  const std::string head = json{{"version", poreflowVersion()}, {"spec", spec.canonical},
-                                {"spec_hash", spec.hash},       {"setup_hash", spec.setup_hash},
-                                {"state", state.toJson()}}
-                               .dump();
+  const std::string head = json{
+      {"version", poreflowVersion()},
+      {"spec", spec.canonical},
+      {"spec_hash", spec.hash},
+      {"setup_hash", spec.setup_hash},
+      {"state",
+       state.toJson()}}.dump();
   std::string payload;
   const std::uint64_t n = head.size();
   payload.append(reinterpret_cast<const char*>(&n), sizeof n);
@@ -93,8 +103,9 @@ std::string packJobCheckpoint(const JobSpec& spec, const JobState& state, const 
 
 JobCheckpoint unpackJobCheckpoint(std::string_view bytes, const std::string& source) {
   if (bytes.size() >= sizeof kMagicFormat1 && std::memcmp(bytes.data(), kMagicFormat1, sizeof kMagicFormat1) == 0)
-    throw CheckpointError(source + ": a job checkpoint of poreflow 0.4 (format 1), which this version does not "
-                                   "read: run the job again");
+    throw CheckpointError(source +
+                          ": a job checkpoint of poreflow 0.4 (format 1), which this version does not "
+                          "read: run the job again");
   const Container c = unpackContainer(bytes, kMagic, source);
   if (c.version != kJobCheckpointVersion)
     throw CheckpointError(source + ": unsupported job checkpoint version " + std::to_string(c.version) +

@@ -17,14 +17,14 @@ namespace poreflow::engine::experiment {
 
 struct JobState {
   JobPhase phase = JobPhase::Frame;
-  std::uint64_t phase_steps = 0;    ///< steps taken in the current phase
-  double wall_s = 0.0;              ///< wall time of the sessions before this one
+  std::uint64_t phase_steps = 0;  ///< steps taken in the current phase
+  double wall_s = 0.0;            ///< wall time of the sessions before this one
   double particle_steps = 0.0;
   std::uint64_t settle_steps = 0;
-  double fill_top_m = 0.0;          ///< top of the spheres inserted above the frame
-  std::uint64_t clogs_reported = 0; ///< progress never reports fewer
-  std::string ended_by;             ///< Done: "t_max", "target_clogs" or "arrest"
-  nlohmann::json extended_from;     ///< null, or {"spec_hash", "t_end_s"} of the run extended
+  double fill_top_m = 0.0;           ///< top of the spheres inserted above the frame
+  std::uint64_t clogs_reported = 0;  ///< progress never reports fewer
+  std::string ended_by;              ///< Done: "t_max", "target_clogs" or "arrest"
+  nlohmann::json extended_from;      ///< null, or {"spec_hash", "t_end_s"} of the run extended
   Measurements m;
 
   nlohmann::json toJson() const;
@@ -33,11 +33,11 @@ struct JobState {
 
 /// The job checkpoint's contents.
 struct JobCheckpoint {
-  std::string version;      ///< poreflow's, at the write
-  nlohmann::json spec;      ///< the canonical spec
+  std::string version;  ///< poreflow's, at the write
+  nlohmann::json spec;  ///< the canonical spec
   std::string spec_hash, setup_hash;
   JobState state;
-  std::string engine;       ///< engine/core/Checkpoint.hpp's bytes of the simulation
+  std::string engine;  ///< engine/core/Checkpoint.hpp's bytes of the simulation
 };
 
 /// Whether `spec` may continue from `c`: the same job, or the same setup with a window no

@@ -30,9 +30,7 @@ std::string describe(const json& v) {
   return s.size() > 60 ? s.substr(0, 57) + "..." : s;
 }
 
-std::string join(const std::string& path, const std::string& key) {
-  return path.empty() ? key : path + "." + key;
-}
+std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
 
 void check(const json& schema, const json& v, const std::string& path, std::vector<std::string>& out) {
   if (out.size() >= 8 || !schema.is_object()) return;
@@ -95,8 +93,7 @@ void check(const json& schema, const json& v, const std::string& path, std::vect
   if (v.is_object()) {
     if (auto r = schema.find("required"); r != schema.end())
       for (const auto& key : *r)
-        if (!v.contains(key.get<std::string>()))
-          out.push_back(join(path, key) + ": is required");
+        if (!v.contains(key.get<std::string>())) out.push_back(join(path, key) + ": is required");
     const auto props = schema.find("properties");
     const auto extra = schema.find("additionalProperties");
     for (const auto& [key, item] : v.items()) {

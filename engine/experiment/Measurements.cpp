@@ -85,8 +85,7 @@ void reorderTail(std::vector<T>& v, std::size_t first, const std::vector<std::si
 
 }  // namespace
 
-void recordExits(const Simulation& sim, std::vector<double>& z_before, double t_before_s,
-                 Measurements& m) {
+void recordExits(const Simulation& sim, std::vector<double>& z_before, double t_before_s, Measurements& m) {
   const ParticleStore& p = sim.particles();
   const double t_now = sim.time();
   const std::size_t first_new = m.exit_times_s.size();

@@ -17,22 +17,22 @@ namespace poreflow::engine::experiment {
 /// Sums for a time average of T_g and phi in a slab z in [0, height) above the outlet.
 struct NearOutletSums {
   std::uint64_t samples = 0;
-  double particle_count = 0.0;  ///< sum over samples of the particles in the slab
-  double volume_sum_m3 = 0.0;   ///< sum over samples of their volume
-  double v_sum[3] = {0, 0, 0};  ///< sum over samples and particles of v
-  double v2_sum[3] = {0, 0, 0}; ///< ... of v^2, per component
+  double particle_count = 0.0;   ///< sum over samples of the particles in the slab
+  double volume_sum_m3 = 0.0;    ///< sum over samples of their volume
+  double v_sum[3] = {0, 0, 0};   ///< sum over samples and particles of v
+  double v2_sum[3] = {0, 0, 0};  ///< ... of v^2, per component
 };
 
 struct Measurements {
-  double release_time_s = 0.0;   ///< simulation time of the release; times below are since then
-  double bed_top_m = 0.0;        ///< highest sphere centre at the release: re-insertion goes above it
-  std::vector<double> exit_times_s;        ///< sorted
+  double release_time_s = 0.0;       ///< simulation time of the release; times below are since then
+  double bed_top_m = 0.0;            ///< highest sphere centre at the release: re-insertion goes above it
+  std::vector<double> exit_times_s;  ///< sorted
   std::vector<ParticleId> exit_ids;
   /// Orifice jobs only (else empty), one per exit: the downward speed at the crossing and the
   /// distance from the hole's axis, for the velocity and density profiles across the hole.
   std::vector<double> exit_vz_m_per_s;
   std::vector<double> exit_r_m;
-  std::unordered_set<ParticleId> exited;   ///< each particle exits once
+  std::unordered_set<ParticleId> exited;  ///< each particle exits once
   std::uint64_t reinserted = 0;
   /// Removed spheres not yet re-inserted: the layer above the bed had no room for them (the
   /// spheres of the last batches still lie there); they go in with the next batch.
@@ -59,8 +59,7 @@ struct Measurements {
 /// `z_before`, by index), with the crossing time interpolated linearly in the interval
 /// (t_before, t_now]; a particle counts once. Then z_before becomes the current z. With an
 /// orifice plate it also records each exit's speed and distance from the first plate's axis.
-void recordExits(const Simulation& sim, std::vector<double>& z_before, double t_before_s,
-                 Measurements& m);
+void recordExits(const Simulation& sim, std::vector<double>& z_before, double t_before_s, Measurements& m);
 
 /// Adds one sample of the slab z in [0, height_m) to the near-outlet sums.
 void sampleNearOutlet(const Simulation& sim, double height_m, NearOutletSums& sums);

@@ -21,8 +21,8 @@ struct OrificeBin {
 };
 
 struct OrificeProfileResult {
-  std::vector<OrificeBin> bins;       ///< from the axis out
-  std::size_t exits_not_downward = 0; ///< crossings whose speed was not downward at the step's end
+  std::vector<OrificeBin> bins;        ///< from the axis out
+  std::size_t exits_not_downward = 0;  ///< crossings whose speed was not downward at the step's end
 };
 
 /// Profiles over `bins` annuli of equal width out to R_o from exits at times >= t_from_s in a

@@ -37,8 +37,7 @@ std::vector<double> binnedFlow(const std::vector<double>& t, double window, doub
 json orificeProfileJson(const ResultInputs& in, double warmup_s) {
   const Measurements& m = *in.measurements;
   const std::size_t n = m.exit_times_s.size();
-  if (in.spec->geometry != Geometry::Orifice || m.exit_vz_m_per_s.size() != n || m.exit_r_m.size() != n)
-    return nullptr;
+  if (in.spec->geometry != Geometry::Orifice || m.exit_vz_m_per_s.size() != n || m.exit_r_m.size() != n) return nullptr;
   const double R_o = 0.5 * in.spec->Do_over_dp * in.dp_m;
   const double V_p = sphereVolume(0.5 * in.dp_m);
   const OrificeProfileResult p = orificeProfile(m.exit_times_s, m.exit_vz_m_per_s, m.exit_r_m, warmup_s,
@@ -121,9 +120,7 @@ json buildResultDocument(const ResultInputs& in) {
     near["T_g_J"] = nullptr;
     near["mean_particles"] = 0.0;
   }
-  near["phi"] = no.samples ? no.volume_sum_m3 / static_cast<double>(no.samples) /
-                                 (S_P * in.near_outlet_height_m)
-                           : 0.0;
+  near["phi"] = no.samples ? no.volume_sum_m3 / static_cast<double>(no.samples) / (S_P * in.near_outlet_height_m) : 0.0;
 
   // Mean KE after each blockage relative to its value at the blockage (Fig. 3c): clogs start at
   // the exit before each gap above t_c; a lag counts for the clogs still blocked then.
@@ -185,15 +182,15 @@ json buildSeries(const ResultInputs& in) {
   const Measurements& m = *in.measurements;
   const double bin = flowBinWidth(in.window_s);
   json series = {{"spec_hash", in.spec->hash},
-          {"t_start_s", 0.0},
-          {"t_end_s", in.window_s},
-          {"arrested", in.arrested},
-          {"exit_times_s", m.exit_times_s},
-          {"exit_ids", m.exit_ids},
-          {"Q_bin_s", bin},
-          {"Q_kg_per_s", binnedFlow(m.exit_times_s, in.window_s, bin, in.particle_mass_kg)},
-          {"ke_times_s", m.ke_times_s},
-          {"ke_mean_J", m.ke_mean_J}};
+                 {"t_start_s", 0.0},
+                 {"t_end_s", in.window_s},
+                 {"arrested", in.arrested},
+                 {"exit_times_s", m.exit_times_s},
+                 {"exit_ids", m.exit_ids},
+                 {"Q_bin_s", bin},
+                 {"Q_kg_per_s", binnedFlow(m.exit_times_s, in.window_s, bin, in.particle_mass_kg)},
+                 {"ke_times_s", m.ke_times_s},
+                 {"ke_mean_J", m.ke_mean_J}};
   if (in.spec->t_c_s) series["t_c"] = *in.spec->t_c_s;
   if (!m.exit_r_m.empty()) {  // orifice jobs: what orifice_profile is built from, per exit
     series["exit_vz_m_per_s"] = m.exit_vz_m_per_s;

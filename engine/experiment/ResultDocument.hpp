@@ -13,13 +13,13 @@ namespace poreflow::engine::experiment {
 struct ResultInputs {
   const JobSpec* spec = nullptr;
   const Measurements* measurements = nullptr;
-  nlohmann::json frame_info;      ///< cells, struts, V_F, D of the frame built (and the orifice)
+  nlohmann::json frame_info;  ///< cells, struts, V_F, D of the frame built (and the orifice)
   double D_m = 0.0, dp_m = 0.0, particle_mass_kg = 0.0;
   std::size_t particles = 0;
   double dt_s = 0.0;
   std::uint64_t settle_steps = 0;
-  double window_s = 0.0;          ///< simulated time from the release to the end
-  std::string ended_by;           ///< "t_max", "target_clogs" or "arrest"
+  double window_s = 0.0;  ///< simulated time from the release to the end
+  std::string ended_by;   ///< "t_max", "target_clogs" or "arrest"
   bool arrested = false;
   double near_outlet_height_m = 0.0;
   double wall_s = 0.0, particle_steps = 0.0;

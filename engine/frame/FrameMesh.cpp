@@ -19,8 +19,8 @@ void basis(const Vec3& u, Vec3& e1, Vec3& e2) {
   e2 = u.cross(e1);
 }
 
-void addFrustumBand(TriangleMesh& m, const Vec3& c0, double r0, const Vec3& c1, double r1,
-                    const Vec3& e1, const Vec3& e2, int segments) {
+void addFrustumBand(TriangleMesh& m, const Vec3& c0, double r0, const Vec3& c1, double r1, const Vec3& e1,
+                    const Vec3& e2, int segments) {
   const std::uint32_t base = static_cast<std::uint32_t>(m.points.size());
   for (int s = 0; s < segments; ++s) {
     const double phi = 2.0 * kPi * s / segments;

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <limits>
 
+#include "engine/core/Constants.hpp"
 #include "engine/core/Error.hpp"
 #include "engine/core/Rng.hpp"
 #include "engine/core/frame/FrameGrid.hpp"
-#include "engine/core/Constants.hpp"
 
 namespace poreflow::engine::frame {
 
@@ -30,7 +30,8 @@ class SeedLocator {
       hi.y() += ly;
     }
     const Vec3 size = hi - m_lo;
-    const double cell = std::cbrt(size.x() * size.y() * size.z() / static_cast<double>(std::max<std::size_t>(1, m_seeds.size())));
+    const double cell =
+        std::cbrt(size.x() * size.y() * size.z() / static_cast<double>(std::max<std::size_t>(1, m_seeds.size())));
     for (int a = 0; a < 3; ++a) {
       m_n[a] = std::max(1, static_cast<int>(std::floor(size[a] / cell)));
       m_cell[a] = size[a] / m_n[a];
@@ -79,7 +80,8 @@ class SeedLocator {
   std::array<int, 3> coords(const Vec3& p) const {
     std::array<int, 3> c;
     for (int a = 0; a < 3; ++a)
-      c[static_cast<std::size_t>(a)] = std::clamp(static_cast<int>(std::floor((p[a] - m_lo[a]) / m_cell[a])), 0, m_n[a] - 1);
+      c[static_cast<std::size_t>(a)] =
+          std::clamp(static_cast<int>(std::floor((p[a] - m_lo[a]) / m_cell[a])), 0, m_n[a] - 1);
     return c;
   }
   std::size_t index(const std::array<int, 3>& c) const {

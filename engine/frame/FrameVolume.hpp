@@ -11,16 +11,16 @@ namespace poreflow::engine::frame {
 
 struct FrameVolumes {
   std::size_t samples = 0;
-  std::size_t cells = 0;           ///< N_D, one per Voronoi seed
-  double box_m3 = 0.0;             ///< V
-  double frame_m3 = 0.0;           ///< V_F
-  double frame_stderr_m3 = 0.0;    ///< its standard error, V sqrt(p (1 - p) / samples)
-  std::vector<double> pore_m3;     ///< V_p of each cell (its volume outside the frame)
-  double mean_pore_m3 = 0.0;       ///< <V_p> = (V - V_F) / N_D
+  std::size_t cells = 0;         ///< N_D, one per Voronoi seed
+  double box_m3 = 0.0;           ///< V
+  double frame_m3 = 0.0;         ///< V_F
+  double frame_stderr_m3 = 0.0;  ///< its standard error, V sqrt(p (1 - p) / samples)
+  std::vector<double> pore_m3;   ///< V_p of each cell (its volume outside the frame)
+  double mean_pore_m3 = 0.0;     ///< <V_p> = (V - V_F) / N_D
   /// Spread of V_p over the cells. Each V_p also carries sampling noise of relative size
   /// ~1/sqrt(samples/cells); that variance is subtracted here.
   double std_pore_m3 = 0.0;
-  double pore_size_m = 0.0;        ///< D (Eq. A2)
+  double pore_size_m = 0.0;  ///< D (Eq. A2)
 };
 
 /// Samples `samples` points uniformly in the box (with their own seed): each point is in the

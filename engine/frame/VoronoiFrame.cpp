@@ -118,13 +118,13 @@ void FrameSpec::validate() const {
       throw InputError(os.str());
     }
     if (!(std::isfinite(spacing[a]) && spacing[a] >= 1e-3 * (1 - 1e-12) && spacing[a] <= 1.5e-3 * (1 + 1e-12))) {
-      os << "frame: the lattice spacing along " << kAxis[a] << " must lie in [1, 1.5] mm (got "
-         << spacing[a] * 1e3 << " mm)";
+      os << "frame: the lattice spacing along " << kAxis[a] << " must lie in [1, 1.5] mm (got " << spacing[a] * 1e3
+         << " mm)";
       throw InputError(os.str());
     }
     if (std::round(box_m[a] / spacing[a]) < 3) {
-      os << "frame: the box must hold at least three cells along " << kAxis[a] << " (L" << kAxis[a]
-         << " = " << box_m[a] * 1e3 << " mm with spacing " << spacing[a] * 1e3 << " mm holds "
+      os << "frame: the box must hold at least three cells along " << kAxis[a] << " (L" << kAxis[a] << " = "
+         << box_m[a] * 1e3 << " mm with spacing " << spacing[a] * 1e3 << " mm holds "
          << std::round(box_m[a] / spacing[a]) << ")";
       throw InputError(os.str());
     }
@@ -137,8 +137,8 @@ void FrameSpec::validate() const {
   for (int a = 0; a < 3; ++a) cells *= std::round(box_m[a] / spacing[a]);
   if (cells > static_cast<double>(kMaxFrameCells)) {
     std::ostringstream os;
-    os << "frame: " << static_cast<long long>(cells) << " cells (" << box_m[0] * 1e3 << " x " << box_m[1] * 1e3
-       << " x " << box_m[2] * 1e3 << " mm), more than the " << kMaxFrameCells
+    os << "frame: " << static_cast<long long>(cells) << " cells (" << box_m[0] * 1e3 << " x " << box_m[1] * 1e3 << " x "
+       << box_m[2] * 1e3 << " mm), more than the " << kMaxFrameCells
        << " this tool builds (memory grows ~7 kB and the build ~0.15 ms per cell)";
     throw InputError(os.str());
   }
@@ -152,9 +152,8 @@ void FrameSpec::validate() const {
   const double smallest = std::min({spacing_x_m, spacing_y_m, spacing_z_m});
   if (2.0 * r.end_m > 0.5 * smallest) {
     std::ostringstream os;
-    os << "frame: struts of section " << mean_section_m2 * 1e6 << " mm^2 (end diameter "
-       << 2e3 * r.end_m << " mm) are too thick for cells of " << smallest * 1e3
-       << " mm (at most half the spacing)";
+    os << "frame: struts of section " << mean_section_m2 * 1e6 << " mm^2 (end diameter " << 2e3 * r.end_m
+       << " mm) are too thick for cells of " << smallest * 1e3 << " mm (at most half the spacing)";
     throw InputError(os.str());
   }
 }
@@ -182,8 +181,7 @@ Frame buildVoronoiFrame(const FrameSpec& spec) {
       for (int i = 0; i < lattice.cells[0]; ++i) {
         const int idx[3] = {i, j, k};
         Vec3 p;
-        for (int a = 0; a < 3; ++a)
-          p[a] = (idx[a] + 0.5) * lattice.spacing_m[a] + r_m * (2.0 * rng.uniform() - 1.0);
+        for (int a = 0; a < 3; ++a) p[a] = (idx[a] + 0.5) * lattice.spacing_m[a] + r_m * (2.0 * rng.uniform() - 1.0);
         frame.seeds_m.push_back(p);
       }
 
@@ -243,8 +241,7 @@ Frame buildVoronoiFrame(const FrameSpec& spec) {
         edges.emplace(std::make_pair(kp, kq), std::make_pair(p, q));
       }
   }
-  for (const auto& [key, ends] : edges)
-    frame.struts.push_back({ends.first, ends.second, radii.end_m, radii.mid_m});
+  for (const auto& [key, ends] : edges) frame.struts.push_back({ends.first, ends.second, radii.end_m, radii.mid_m});
   for (const auto& [key, p] : vertices) frame.nodes.push_back({p, radii.end_m});
   frame.periodic_y = spec.periodic_y;
   frame.frame_struts = frame.struts.size();
@@ -255,13 +252,17 @@ Frame buildVoronoiFrame(const FrameSpec& spec) {
     const double reach = kPeriodicImageReach_m;
     for (std::size_t k = 0; k < frame.frame_struts; ++k) {
       const Strut st = frame.struts[k];
-      const double lo = std::min(st.a_m.y(), st.b_m.y()) - st.end_radius_m, hi = std::max(st.a_m.y(), st.b_m.y()) + st.end_radius_m;
-      if (hi > ly - reach) frame.struts.push_back({st.a_m - Vec3(0, ly, 0), st.b_m - Vec3(0, ly, 0), st.end_radius_m, st.mid_radius_m});
-      if (lo < reach) frame.struts.push_back({st.a_m + Vec3(0, ly, 0), st.b_m + Vec3(0, ly, 0), st.end_radius_m, st.mid_radius_m});
+      const double lo = std::min(st.a_m.y(), st.b_m.y()) - st.end_radius_m,
+                   hi = std::max(st.a_m.y(), st.b_m.y()) + st.end_radius_m;
+      if (hi > ly - reach)
+        frame.struts.push_back({st.a_m - Vec3(0, ly, 0), st.b_m - Vec3(0, ly, 0), st.end_radius_m, st.mid_radius_m});
+      if (lo < reach)
+        frame.struts.push_back({st.a_m + Vec3(0, ly, 0), st.b_m + Vec3(0, ly, 0), st.end_radius_m, st.mid_radius_m});
     }
     for (std::size_t k = 0; k < frame.frame_nodes; ++k) {
       const FrameNode nd = frame.nodes[k];
-      if (nd.centre_m.y() + nd.radius_m > ly - reach) frame.nodes.push_back({nd.centre_m - Vec3(0, ly, 0), nd.radius_m});
+      if (nd.centre_m.y() + nd.radius_m > ly - reach)
+        frame.nodes.push_back({nd.centre_m - Vec3(0, ly, 0), nd.radius_m});
       if (nd.centre_m.y() - nd.radius_m < reach) frame.nodes.push_back({nd.centre_m + Vec3(0, ly, 0), nd.radius_m});
     }
   }

@@ -14,7 +14,7 @@ namespace poreflow::engine::frame {
 inline constexpr std::size_t kMaxFrameCells = 50000;
 
 struct FrameSpec {
-  Vec3 box_m{6e-3, 3e-3, 20e-3};   ///< Lx, Ly, Lz; the box is [0, L] on each axis
+  Vec3 box_m{6e-3, 3e-3, 20e-3};  ///< Lx, Ly, Lz; the box is [0, L] on each axis
   /// Lattice spacings: b along x, c along y, a along z (the paper's names), each in
   /// [1, 1.5] mm. The number of seeds along an axis is round(L / spacing) and the lattice is
   /// stretched to fit the box exactly, so the spacing realised may differ slightly.
@@ -23,7 +23,7 @@ struct FrameSpec {
   double mean_section_m2 = 0.0104e-6;
   /// S_min / S_max, the middle's area over the ends' (paper: ~0.6); 1 gives straight struts.
   double mid_to_end_area_ratio = kPaperMidToEndAreaRatio;
-  std::uint64_t seed = 1;           ///< the seeds' jitter; the same seed, the same frame
+  std::uint64_t seed = 1;  ///< the seeds' jitter; the same seed, the same frame
   /// Periodic in y (for the DEM box, which is): the cells continue across the y faces, which
   /// then carry no struts of their own, and struts that cross them continue on the other side.
   bool periodic_y = false;

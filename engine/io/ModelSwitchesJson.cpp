@@ -20,14 +20,15 @@ struct Choice {
 };
 
 const Choice<Sw::CoulombCap> kCoulombCap{"coulomb_cap", &Sw::coulomb_cap, {"total", "spring"}};
-const Choice<Sw::RollingNormalForce> kRollingForce{"rolling_normal_force", &Sw::rolling_normal_force,
-                                                   {"total", "elastic"}};
-const Choice<Sw::FrameContactRadius> kFrameRadius{"frame_contact_radius", &Sw::frame_contact_radius,
-                                                  {"curvature", "sphere"}};
-const std::pair<const char*, bool Sw::*> kFlags[] = {
-    {"tensile_normal_force", &Sw::tensile_normal_force}, {"tangential_dashpot", &Sw::tangential_dashpot},
-    {"rolling_guard", &Sw::rolling_guard},               {"rolling_resists_twist", &Sw::rolling_resists_twist},
-    {"frame_nodes", &Sw::frame_nodes}};
+const Choice<Sw::RollingNormalForce> kRollingForce{
+    "rolling_normal_force", &Sw::rolling_normal_force, {"total", "elastic"}};
+const Choice<Sw::FrameContactRadius> kFrameRadius{
+    "frame_contact_radius", &Sw::frame_contact_radius, {"curvature", "sphere"}};
+const std::pair<const char*, bool Sw::*> kFlags[] = {{"tensile_normal_force", &Sw::tensile_normal_force},
+                                                     {"tangential_dashpot", &Sw::tangential_dashpot},
+                                                     {"rolling_guard", &Sw::rolling_guard},
+                                                     {"rolling_resists_twist", &Sw::rolling_resists_twist},
+                                                     {"frame_nodes", &Sw::frame_nodes}};
 
 template <class E>
 bool readChoice(const Choice<E>& c, const json& m, const std::string& path, Sw& sw) {
@@ -38,8 +39,8 @@ bool readChoice(const Choice<E>& c, const json& m, const std::string& path, Sw& 
       sw.*c.member = static_cast<E>(k);
       return true;
     }
-  throw InputError(path + "." + c.field + ": must be \"" + c.names[0] + "\" or \"" + c.names[1] +
-                   "\" (got " + v.dump() + ")");
+  throw InputError(path + "." + c.field + ": must be \"" + c.names[0] + "\" or \"" + c.names[1] + "\" (got " +
+                   v.dump() + ")");
 }
 
 }  // namespace

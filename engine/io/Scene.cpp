@@ -5,9 +5,9 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/core/Error.hpp"
+#include "engine/core/TimeStep.hpp"
 #include "engine/io/JsonInput.hpp"
 #include "engine/io/ModelSwitchesJson.hpp"
-#include "engine/core/TimeStep.hpp"
 
 namespace poreflow::engine {
 
@@ -27,16 +27,13 @@ std::set<std::string> switchNames() {
 const std::map<std::string, std::set<std::string>>& sceneFieldNames() {
   static const std::map<std::string, std::set<std::string>> fields = {
       {"scene",
-       {"materials", "box", "walls", "particles", "insert", "gravity_m_per_s2", "dt_s",
-        "expected_impact_speed_m_per_s", "steps", "threads", "seed", "skin_m",
-        "max_overlap_fraction", "model", "output", "vtk"}},
+       {"materials", "box", "walls", "particles", "insert", "gravity_m_per_s2", "dt_s", "expected_impact_speed_m_per_s",
+        "steps", "threads", "seed", "skin_m", "max_overlap_fraction", "model", "output", "vtk"}},
       {"scene.materials[]", {"name", "E_Pa", "nu", "rho_kg_m3", "e", "mu_s", "mu_r"}},
       {"scene.box", {"lo_m", "hi_m", "boundaries", "wall_material"}},
       {"scene.walls[]", {"name", "point_m", "normal", "velocity_m_per_s", "material"}},
-      {"scene.particles[]",
-       {"position_m", "velocity_m_per_s", "omega_rad_per_s", "radius_m", "material"}},
-      {"scene.insert",
-       {"count", "radius_m", "material", "region_lo_m", "region_hi_m", "gap_fraction"}},
+      {"scene.particles[]", {"position_m", "velocity_m_per_s", "omega_rad_per_s", "radius_m", "material"}},
+      {"scene.insert", {"count", "radius_m", "material", "region_lo_m", "region_hi_m", "gap_fraction"}},
       {"scene.model", switchNames()},
       {"scene.output", {"every", "particles", "format"}},
       {"scene.vtk", {"every", "prefix"}},
@@ -46,9 +43,7 @@ const std::map<std::string, std::set<std::string>>& sceneFieldNames() {
 
 namespace {
 
-[[noreturn]] void fail(const std::string& path, const std::string& msg) {
-  throw InputError(path + ": " + msg);
-}
+[[noreturn]] void fail(const std::string& path, const std::string& msg) { throw InputError(path + ": " + msg); }
 
 void checkFields(const json& j, const std::string& path, const std::string& schema_key) {
   if (!j.is_object()) fail(path, "expected an object");
@@ -70,13 +65,11 @@ double positive(const json& j, const std::string& path) {
   return v;
 }
 
-std::uint64_t count(const json& j, const std::string& path, std::uint64_t min,
-                    std::uint64_t max) {
+std::uint64_t count(const json& j, const std::string& path, std::uint64_t min, std::uint64_t max) {
   if (!j.is_number_integer() || (j.is_number_integer() && !j.is_number_unsigned() && j.get<std::int64_t>() < 0))
     fail(path, "expected a non-negative integer");
   const auto v = j.get<std::uint64_t>();
-  if (v < min || v > max)
-    fail(path, "must lie in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+  if (v < min || v > max) fail(path, "must lie in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
   return v;
 }
 
@@ -85,14 +78,12 @@ Vec3 vec3(const json& j, const std::string& path) {
   return {number(j[0], path + "[0]"), number(j[1], path + "[1]"), number(j[2], path + "[2]")};
 }
 
-
 std::string text(const json& j, const std::string& path) {
   if (!j.is_string()) fail(path, "expected a string");
   return j.get<std::string>();
 }
 
-MaterialIndex materialRef(const json& j, const std::string& path,
-                          const std::vector<Material>& materials) {
+MaterialIndex materialRef(const json& j, const std::string& path, const std::vector<Material>& materials) {
   const std::string name = text(j, path);
   for (std::size_t k = 0; k < materials.size(); ++k)
     if (materials[k].name == name) return static_cast<MaterialIndex>(k);
@@ -154,12 +145,10 @@ Scene parseScene(const json& j) {
     c.box.lo_m = vec3(b["lo_m"], "scene.box.lo_m");
     c.box.hi_m = vec3(b["hi_m"], "scene.box.hi_m");
     for (int a = 0; a < 3; ++a)
-      if (!(c.box.hi_m[a] > c.box.lo_m[a]))
-        fail("scene.box.hi_m[" + std::to_string(a) + "]", "must exceed lo_m");
+      if (!(c.box.hi_m[a] > c.box.lo_m[a])) fail("scene.box.hi_m[" + std::to_string(a) + "]", "must exceed lo_m");
     if (b.contains("boundaries")) {
       const json& bd = b["boundaries"];
-      if (!bd.is_array() || bd.size() != 3)
-        fail("scene.box.boundaries", "expected 3 strings (x, y, z)");
+      if (!bd.is_array() || bd.size() != 3) fail("scene.box.boundaries", "expected 3 strings (x, y, z)");
       for (std::size_t a = 0; a < 3; ++a)
         c.box.boundary[a] = parseBoundary(bd[a], "scene.box.boundaries[" + std::to_string(a) + "]");
     }
@@ -196,14 +185,16 @@ Scene parseScene(const json& j) {
       const json& p = j["particles"][k];
       checkFields(p, path, "scene.particles[]");
       SceneParticle sp{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), 0.0, 0};
-      if (!p.contains("position_m") || !p.contains("radius_m"))
-        fail(path, "needs position_m and radius_m");
+      if (!p.contains("position_m") || !p.contains("radius_m")) fail(path, "needs position_m and radius_m");
       sp.position_m = vec3(p["position_m"], path + ".position_m");
       sp.radius_m = positive(p["radius_m"], path + ".radius_m");
       if (p.contains("velocity_m_per_s")) sp.velocity_m_per_s = vec3(p["velocity_m_per_s"], path + ".velocity_m_per_s");
       if (p.contains("omega_rad_per_s")) sp.omega_rad_per_s = vec3(p["omega_rad_per_s"], path + ".omega_rad_per_s");
       if (p.contains("material")) sp.material = materialRef(p["material"], path + ".material", c.materials);
-      if (sp.radius_m < r_min) { r_min = sp.radius_m; r_min_material = sp.material; }
+      if (sp.radius_m < r_min) {
+        r_min = sp.radius_m;
+        r_min_material = sp.material;
+      }
       s.particles.push_back(sp);
     }
   }
@@ -223,13 +214,17 @@ Scene parseScene(const json& j) {
       spec.gap_fraction = number(in["gap_fraction"], "scene.insert.gap_fraction");
       if (spec.gap_fraction < 0) fail("scene.insert.gap_fraction", "must be >= 0");
     }
-    if (spec.radius_m < r_min) { r_min = spec.radius_m; r_min_material = spec.material; }
+    if (spec.radius_m < r_min) {
+      r_min = spec.radius_m;
+      r_min_material = spec.material;
+    }
     s.insert = spec;
   }
 
   if (j.contains("gravity_m_per_s2")) c.gravity_m_per_s2 = vec3(j["gravity_m_per_s2"], "scene.gravity_m_per_s2");
   if (j.contains("expected_impact_speed_m_per_s"))
-    s.expected_impact_speed_m_per_s = positive(j["expected_impact_speed_m_per_s"], "scene.expected_impact_speed_m_per_s");
+    s.expected_impact_speed_m_per_s =
+        positive(j["expected_impact_speed_m_per_s"], "scene.expected_impact_speed_m_per_s");
   if (!j.contains("steps")) fail("scene", "missing field 'steps'");
   s.steps = count(j["steps"], "scene.steps", 0, 1000000000000ULL);
   if (j.contains("threads")) s.threads = static_cast<int>(count(j["threads"], "scene.threads", 1, 256));
@@ -255,9 +250,9 @@ Scene parseScene(const json& j) {
     if (std::isfinite(r_min)) {
       const double limit = rayleighTime(r_min, c.materials[r_min_material]);
       if (c.dt_s > limit)
-        fail("scene.dt_s", "exceeds the stability limit, the Rayleigh time " +
-                               std::to_string(limit) + " s of the smallest sphere (radius " +
-                               std::to_string(r_min) + " m); use about 0.2 of it");
+        fail("scene.dt_s", "exceeds the stability limit, the Rayleigh time " + std::to_string(limit) +
+                               " s of the smallest sphere (radius " + std::to_string(r_min) +
+                               " m); use about 0.2 of it");
     }
   } else {
     if (!std::isfinite(r_min)) fail("scene.dt_s", "required when the scene has no particles");
@@ -271,9 +266,9 @@ Scene parseScene(const json& j) {
     if (o.contains("particles")) {
       if (!o["particles"].is_array()) fail("scene.output.particles", "expected an array of particle ids");
       for (std::size_t k = 0; k < o["particles"].size(); ++k)
-        s.output.particles.push_back(static_cast<ParticleId>(
-            count(o["particles"][k], "scene.output.particles[" + std::to_string(k) + "]", 0,
-                  std::numeric_limits<ParticleId>::max())));
+        s.output.particles.push_back(
+            static_cast<ParticleId>(count(o["particles"][k], "scene.output.particles[" + std::to_string(k) + "]", 0,
+                                          std::numeric_limits<ParticleId>::max())));
     }
     if (o.contains("format")) {
       const std::string f = text(o["format"], "scene.output.format");
@@ -297,8 +292,6 @@ Scene parseScene(const json& j) {
   return s;
 }
 
-Scene parseSceneText(const std::string& text) {
-  return parseScene(parseJsonStrict(text, "scene"));
-}
+Scene parseSceneText(const std::string& text) { return parseScene(parseJsonStrict(text, "scene")); }
 
 }  // namespace poreflow::engine

@@ -13,8 +13,7 @@ namespace poreflow::engine {
 
 namespace {
 
-void writeRows(const Simulation& sim, const Scene& scene, std::ostream& out,
-               const std::vector<ParticleId>& ids) {
+void writeRows(const Simulation& sim, const Scene& scene, std::ostream& out, const std::vector<ParticleId>& ids) {
   const ParticleStore& p = sim.particles();
   auto row = [&](ParticleIndex i) {
     const ContactSummary cs = sim.contactSummary(i);
@@ -23,9 +22,9 @@ void writeRows(const Simulation& sim, const Scene& scene, std::ostream& out,
       std::snprintf(buf, sizeof buf,
                     "%llu,%.9g,%u,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%."
                     "12g,%.12g,%d,%.12g\n",
-                    static_cast<unsigned long long>(sim.stepCount()), sim.time(), p.id[i], p.x[i],
-                    p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i], p.fx[i],
-                    p.fy[i], p.fz[i], cs.contacts, cs.max_overlap_m);
+                    static_cast<unsigned long long>(sim.stepCount()), sim.time(), p.id[i], p.x[i], p.y[i], p.z[i],
+                    p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i], p.fx[i], p.fy[i], p.fz[i], cs.contacts,
+                    cs.max_overlap_m);
       out << buf;
     } else {
       nlohmann::json j = {{"step", sim.stepCount()},
@@ -59,8 +58,7 @@ std::uint64_t runScene(const Scene& scene, std::ostream& out,
     sim.addParticle(sp.position_m, sp.velocity_m_per_s, sp.omega_rad_per_s, sp.radius_m, sp.material);
   if (scene.insert) insertRandom(sim, *scene.insert);
   for (ParticleId pid : scene.output.particles)
-    if (pid >= sim.nextId())
-      throw InputError("scene.output.particles: no particle with id " + std::to_string(pid));
+    if (pid >= sim.nextId()) throw InputError("scene.output.particles: no particle with id " + std::to_string(pid));
 
   if (scene.output.format == TrajectoryOutput::Format::Csv)
     out << "step,time_s,id,x_m,y_m,z_m,vx_m_per_s,vy_m_per_s,vz_m_per_s,wx_rad_per_s,"
@@ -91,8 +89,8 @@ std::uint64_t runScene(const Scene& scene, std::ostream& out,
     if (progress && (now - last_report > std::chrono::seconds(1) || s == scene.steps)) {
       last_report = now;
       const double wall = std::chrono::duration<double>(now - start).count();
-      progress({s, scene.steps, sim.time(), wall,
-                wall / static_cast<double>(s) * static_cast<double>(scene.steps - s)});
+      progress(
+          {s, scene.steps, sim.time(), wall, wall / static_cast<double>(s) * static_cast<double>(scene.steps - s)});
     }
   }
   return sim.stepCount();

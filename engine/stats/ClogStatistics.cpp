@@ -20,15 +20,14 @@ std::string num(double v) {
 
 // Clogs and avalanches of the exits at one threshold.
 struct Segmentation {
-  std::vector<double> clogs;                 // complete clog durations, time order
-  std::vector<std::size_t> clog_after;       // clog k lies between exits clog_after[k] and +1
+  std::vector<double> clogs;            // complete clog durations, time order
+  std::vector<std::size_t> clog_after;  // clog k lies between exits clog_after[k] and +1
   std::optional<double> censored;
   std::vector<std::size_t> avalanches;
   std::size_t first = 0, last = 0;
 };
 
-Segmentation segment(const std::vector<double>& t, double t_end, std::optional<double> t_c,
-                     bool arrested) {
+Segmentation segment(const std::vector<double>& t, double t_end, std::optional<double> t_c, bool arrested) {
   Segmentation s;
   const std::size_t n = t.size();
   if (t_c) {
@@ -56,8 +55,7 @@ Segmentation segment(const std::vector<double>& t, double t_end, std::optional<d
 }
 
 // The fit on sorted uncensored u and sorted censored c (see PowerLawFit).
-std::optional<PowerLawFit> fitSorted(const std::vector<double>& u, const std::vector<double>& c,
-                                     int min_tail) {
+std::optional<PowerLawFit> fitSorted(const std::vector<double>& u, const std::vector<double>& c, int min_tail) {
   const std::size_t nu = u.size();
   std::vector<double> lu(nu), lc(c.size());
   for (std::size_t j = 0; j < nu; ++j) lu[j] = std::log(u[j]);
@@ -105,8 +103,7 @@ std::optional<PowerLawFit> fitSorted(const std::vector<double>& u, const std::ve
 void checkDurations(const std::vector<double>& v, const char* what) {
   for (std::size_t i = 0; i < v.size(); ++i)
     if (!std::isfinite(v[i]) || !(v[i] > 0))
-      throw InputError(std::string(what) + "[" + std::to_string(i) + "] = " + num(v[i]) +
-                       " must be finite and > 0");
+      throw InputError(std::string(what) + "[" + std::to_string(i) + "] = " + num(v[i]) + " must be finite and > 0");
 }
 
 // Type-7 (linear interpolation) quantile of sorted v.
@@ -121,8 +118,7 @@ std::size_t drawIndex(Rng& rng, std::size_t n) {
   return std::min(n - 1, static_cast<std::size_t>(rng.uniform() * static_cast<double>(n)));
 }
 
-std::optional<double> alphaAt(const std::vector<double>& t, double t_end, double t_c, bool arrested,
-                              int min_tail) {
+std::optional<double> alphaAt(const std::vector<double>& t, double t_end, double t_c, bool arrested, int min_tail) {
   const Segmentation s = segment(t, t_end, t_c, arrested);
   std::vector<double> c;
   if (s.censored && *s.censored > 0) c.push_back(*s.censored);
@@ -156,10 +152,14 @@ ClogStats noExits(const ClogStatsOptions& o) {
 
 std::string toString(FlowState s) {
   switch (s) {
-    case FlowState::Continuous: return "continuous";
-    case FlowState::Intermittent: return "intermittent";
-    case FlowState::Clogged: return "clogged";
-    case FlowState::Undecided: return "undecided";
+    case FlowState::Continuous:
+      return "continuous";
+    case FlowState::Intermittent:
+      return "intermittent";
+    case FlowState::Clogged:
+      return "clogged";
+    case FlowState::Undecided:
+      return "undecided";
   }
   return "undecided";
 }
@@ -175,8 +175,8 @@ std::optional<PowerLawFit> fitPowerLawTail(const std::vector<double>& durations_
   return fitSorted(u, c, min_tail);
 }
 
-std::optional<PowerLawFit> fitPowerLawTail(const std::vector<double>& durations_s,
-                                           std::optional<double> censored_s, int min_tail) {
+std::optional<PowerLawFit> fitPowerLawTail(const std::vector<double>& durations_s, std::optional<double> censored_s,
+                                           int min_tail) {
   std::vector<double> c;
   if (censored_s) c.push_back(*censored_s);
   return fitPowerLawTail(durations_s, c, min_tail);
@@ -216,7 +216,8 @@ TailFit fitTailWithBootstrap(std::vector<double> u, std::vector<double> c, int m
   if (min_tail < 2) throw InputError("min_tail must be >= 2 (got " + std::to_string(min_tail) + ")");
   for (const auto* v : {&u, &c})
     for (double d : *v)
-      if (!std::isfinite(d) || d <= 0) throw InputError("clog durations must be finite and > 0 (got " + std::to_string(d) + ")");
+      if (!std::isfinite(d) || d <= 0)
+        throw InputError("clog durations must be finite and > 0 (got " + std::to_string(d) + ")");
   std::sort(u.begin(), u.end());
   std::sort(c.begin(), c.end());
   TailFit t;
@@ -259,18 +260,17 @@ ClogStats analyseExits(const std::vector<double>& t, const ClogStatsOptions& o) 
     if (!std::isfinite(t[i])) throw InputError(at + " is not a finite number");
     if (t[i] < 0) throw InputError(at + " is negative");
     if (i > 0 && t[i] < t[i - 1])
-      throw InputError(at + " is before exit_times[" + std::to_string(i - 1) + "] = " +
-                       num(t[i - 1]) + " (exit times must be non-decreasing)");
+      throw InputError(at + " is before exit_times[" + std::to_string(i - 1) + "] = " + num(t[i - 1]) +
+                       " (exit times must be non-decreasing)");
   }
   if (o.t_c_s && (!std::isfinite(*o.t_c_s) || !(*o.t_c_s > 0)))
     throw InputError("t_c_s (the clog threshold t_c) must be finite and > 0 (got " + num(*o.t_c_s) + ")");
   if (t.empty()) return noExits(o);
   if (o.t_start_s && (!std::isfinite(*o.t_start_s) || *o.t_start_s > t.front()))
-    throw InputError("t_start_s = " + num(*o.t_start_s) + " must be finite and <= the first exit (" +
-                     num(t.front()) + ")");
+    throw InputError("t_start_s = " + num(*o.t_start_s) + " must be finite and <= the first exit (" + num(t.front()) +
+                     ")");
   if (o.t_end_s && (!std::isfinite(*o.t_end_s) || *o.t_end_s < t.back()))
-    throw InputError("t_end_s = " + num(*o.t_end_s) + " must be finite and >= the last exit (" +
-                     num(t.back()) + ")");
+    throw InputError("t_end_s = " + num(*o.t_end_s) + " must be finite and >= the last exit (" + num(t.back()) + ")");
   if (o.min_tail < 2) throw InputError("min_tail must be >= 2 (got " + std::to_string(o.min_tail) + ")");
   if (o.bootstrap < 0) throw InputError("bootstrap must be >= 0 (got " + std::to_string(o.bootstrap) + ")");
   if (o.gof_sets < 0) throw InputError("gof_sets must be >= 0 (got " + std::to_string(o.gof_sets) + ")");

@@ -59,9 +59,9 @@ struct PowerLawFit {
   /// information (ln 1 = 0); given x_min, the k - 1 points above it are Pareto, and (k - 1) / S is
   /// their MLE. It also removes most of the small-sample bias of k / S (E[k/S] = alpha k/(k-2)).
   double alpha = 0;
-  double x_min_s = 0;       ///< chosen among the distinct uncensored durations, by min KS distance
-  double ks_distance = 0;   ///< sup |S_KM(tau) - (tau/x_min)^-alpha| over the tail (S_KM: Kaplan-Meier)
-  int n_tail = 0;           ///< k: uncensored clogs >= x_min
+  double x_min_s = 0;             ///< chosen among the distinct uncensored durations, by min KS distance
+  double ks_distance = 0;         ///< sup |S_KM(tau) - (tau/x_min)^-alpha| over the tail (S_KM: Kaplan-Meier)
+  int n_tail = 0;                 ///< k: uncensored clogs >= x_min
   bool censored_in_tail = false;  ///< a censored clog >= x_min entered the fit
 };
 
@@ -82,23 +82,23 @@ std::string toString(FlowState s);
 struct ClogStats {
   std::size_t n_exits = 0;
   double t_start_s = 0, t_end_s = 0;
-  double lead_in_s = 0;                ///< first exit - t_start
-  std::optional<double> t_c_s;         ///< threshold used; unset only if automatic with no positive gap
+  double lead_in_s = 0;         ///< first exit - t_start
+  std::optional<double> t_c_s;  ///< threshold used; unset only if automatic with no positive gap
   bool t_c_automatic = false;
-  std::vector<double> clog_durations_s;  ///< complete clogs, in time order (n_clogs = size)
-  std::optional<double> censored_clog_s; ///< clog open at the end (its length so far), or unset
+  std::vector<double> clog_durations_s;   ///< complete clogs, in time order (n_clogs = size)
+  std::optional<double> censored_clog_s;  ///< clog open at the end (its length so far), or unset
   bool arrested = false;
-  std::vector<std::size_t> avalanche_sizes;  ///< complete avalanches, between two clogs
-  std::size_t first_avalanche_size = 0;      ///< cut by the window start (all exits if no clog)
-  std::size_t last_avalanche_size = 0;       ///< cut by the window end (0 if a clog is open there)
-  std::optional<double> mean_clog_s;         ///< <tau> over complete clogs (censored one excluded:
-                                             ///< only a lower bound of its length is known)
-  std::optional<double> mean_avalanche_size; ///< <s> over complete avalanches
-  std::optional<PowerLawFit> fit;            ///< the tail fit of all clogs (censored one included)
+  std::vector<std::size_t> avalanche_sizes;       ///< complete avalanches, between two clogs
+  std::size_t first_avalanche_size = 0;           ///< cut by the window start (all exits if no clog)
+  std::size_t last_avalanche_size = 0;            ///< cut by the window end (0 if a clog is open there)
+  std::optional<double> mean_clog_s;              ///< <tau> over complete clogs (censored one excluded:
+                                                  ///< only a lower bound of its length is known)
+  std::optional<double> mean_avalanche_size;      ///< <s> over complete avalanches
+  std::optional<PowerLawFit> fit;                 ///< the tail fit of all clogs (censored one included)
   std::optional<std::array<double, 2>> alpha_ci;  ///< 95% percentile bootstrap CI of alpha
-  std::optional<double> p_alpha_gt_1;        ///< share of bootstrap alphas > 1
-  int bootstrap_fitted = 0;                  ///< resamples on which the fit succeeded
-  std::optional<double> gof_p_value;         ///< CSN semi-parametric bootstrap p of ks_distance
+  std::optional<double> p_alpha_gt_1;             ///< share of bootstrap alphas > 1
+  int bootstrap_fitted = 0;                       ///< resamples on which the fit succeeded
+  std::optional<double> gof_p_value;              ///< CSN semi-parametric bootstrap p of ks_distance
   /// alpha with the threshold halved / doubled (same window and censoring rule), so a reader sees
   /// whether t_c matters. Computed for automatic and given t_c alike.
   std::optional<double> alpha_at_half_t_c, alpha_at_double_t_c;
@@ -139,8 +139,8 @@ std::optional<double> automaticClogThreshold(const std::vector<double>& exit_tim
 /// The power-law tail fit (PowerLawFit) of clog durations [s] plus at most one censored
 /// duration; unset if no x_min has >= min_tail uncensored clogs at or above it with a finite alpha.
 /// Throws InputError for min_tail < 2 or a non-finite / non-positive duration.
-std::optional<PowerLawFit> fitPowerLawTail(const std::vector<double>& durations_s,
-                                           std::optional<double> censored_s, int min_tail);
+std::optional<PowerLawFit> fitPowerLawTail(const std::vector<double>& durations_s, std::optional<double> censored_s,
+                                           int min_tail);
 /// The same with any number of censored durations (a bootstrap resample may draw the censored
 /// clog several times, or never).
 std::optional<PowerLawFit> fitPowerLawTail(const std::vector<double>& durations_s,

@@ -18,9 +18,11 @@ std::string format(const char* pattern, double a, double b = 0, double c = 0) {
 
 SpeedEstimate EngineSpeed::estimate(StudyReader& reader) {
   if (const auto done = reader.jobParticleStepsPerSecond())
-    return {*done, "finished_jobs", "the planned particle-steps of the jobs finished here over their attempts' wall time"};
+    return {*done, "finished_jobs",
+            "the planned particle-steps of the jobs finished here over their attempts' wall time"};
   if (const auto [speed, jobs] = reader.runningParticleStepsPerSecond(); jobs > 0)
-    return {speed, "running_jobs", format("the mean live speed of the %.0f running job(s) (no job has finished yet)", jobs)};
+    return {speed, "running_jobs",
+            format("the mean live speed of the %.0f running job(s) (no job has finished yet)", jobs)};
   std::lock_guard lock(m_mutex);
   if (!m_calibration) m_calibration = engine::calibrateSpeed(m_threads, m_calibration_s);
   const auto& c = *m_calibration;

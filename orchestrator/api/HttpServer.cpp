@@ -39,18 +39,30 @@ SteadyClock::time_point after(double seconds) {
 
 const char* reason(int status) {
   switch (status) {
-    case 400: return "Bad Request";
-    case 401: return "Unauthorized";
-    case 403: return "Forbidden";
-    case 408: return "Request Timeout";
-    case 413: return "Content Too Large";
-    case 415: return "Unsupported Media Type";
-    case 417: return "Expectation Failed";
-    case 431: return "Request Header Fields Too Large";
-    case 501: return "Not Implemented";
-    case 503: return "Service Unavailable";
-    case 505: return "HTTP Version Not Supported";
-    default: return "Error";
+    case 400:
+      return "Bad Request";
+    case 401:
+      return "Unauthorized";
+    case 403:
+      return "Forbidden";
+    case 408:
+      return "Request Timeout";
+    case 413:
+      return "Content Too Large";
+    case 415:
+      return "Unsupported Media Type";
+    case 417:
+      return "Expectation Failed";
+    case 431:
+      return "Request Header Fields Too Large";
+    case 501:
+      return "Not Implemented";
+    case 503:
+      return "Service Unavailable";
+    case 505:
+      return "HTTP Version Not Supported";
+    default:
+      return "Error";
   }
 }
 
@@ -79,7 +91,8 @@ std::pair<std::string, std::string> splitHost(const std::string& value) {
   if (!value.empty() && value[0] == '[') {
     const auto close = value.find(']');
     if (close == std::string::npos) return {value, ""};
-    return {value.substr(1, close - 1), close + 1 < value.size() && value[close + 1] == ':' ? value.substr(close + 2) : ""};
+    return {value.substr(1, close - 1),
+            close + 1 < value.size() && value[close + 1] == ':' ? value.substr(close + 2) : ""};
   }
   const auto colon = value.find(':');
   if (colon == std::string::npos || value.find(':', colon + 1) != std::string::npos) return {value, ""};
@@ -124,8 +137,9 @@ std::optional<Refusal> checkHost(const RequestHead& h, const HttpLimits& limits,
                        (wildcard && isIpLiteral(name));
   if (port_ok && name_ok) return std::nullopt;
   return Refusal{403,
-                 "Host: " + *value + " is not this server's address (a foreign name is how DNS rebinding reaches a "
-                 "local service); start poreflowd with --allow-host NAME to serve it",
+                 "Host: " + *value +
+                     " is not this server's address (a foreign name is how DNS rebinding reaches a "
+                     "local service); start poreflowd with --allow-host NAME to serve it",
                  "Host"};
 }
 
@@ -133,14 +147,15 @@ std::optional<Refusal> checkHost(const RequestHead& h, const HttpLimits& limits,
 std::optional<Refusal> checkOrigin(const RequestHead& h, const HttpLimits& limits) {
   if (!h.isMutation()) return std::nullopt;
   const auto origin = h.header("Origin");
-  if (origin && std::find(limits.allowed_origins.begin(), limits.allowed_origins.end(), *origin) !=
-                    limits.allowed_origins.end())
+  if (origin &&
+      std::find(limits.allowed_origins.begin(), limits.allowed_origins.end(), *origin) != limits.allowed_origins.end())
     return std::nullopt;
   const auto host = h.header("Host");
   if (origin && (!host || asciiLower(*origin) != "http://" + asciiLower(*host)))
     return Refusal{403,
-                   "Origin: " + *origin + " may not change this server's state (a cross-site request); start poreflowd "
-                   "with --allow-origin ORIGIN to let that page do so",
+                   "Origin: " + *origin +
+                       " may not change this server's state (a cross-site request); start poreflowd "
+                       "with --allow-origin ORIGIN to let that page do so",
                    "Origin"};
   const auto site = h.header("Sec-Fetch-Site");
   if (!origin && site && asciiLower(*site) != "same-origin" && asciiLower(*site) != "none")
@@ -161,9 +176,11 @@ std::optional<Refusal> checkPolicy(const RequestHead& h, const HttpLimits& limit
     std::string media = type.substr(0, semi);
     media.erase(std::remove(media.begin(), media.end(), ' '), media.end());
     const std::string params = semi == std::string::npos ? "" : type.substr(semi);
-    if (media != "application/json" || (params.find("charset") != std::string::npos && params.find("utf-8") == std::string::npos))
-      return Refusal{415, "Content-Type: a body must be application/json in UTF-8 (got \"" +
-                              h.header("Content-Type").value_or("") + "\")",
+    if (media != "application/json" ||
+        (params.find("charset") != std::string::npos && params.find("utf-8") == std::string::npos))
+      return Refusal{415,
+                     "Content-Type: a body must be application/json in UTF-8 (got \"" +
+                         h.header("Content-Type").value_or("") + "\")",
                      "Content-Type"};
   }
   return std::nullopt;
@@ -442,10 +459,11 @@ void HttpServer::serveConnections() {
     ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &yes, sizeof yes);  // else delayed ACKs slow each answer
     if (!admit(client)) {
       // Refused at once, without a thread: the answer fits the socket's send buffer.
-      const std::string busy = refusalResponse(
-          {503, "too many connections (" + std::to_string(m_limits.max_connections) + " in all, " +
-                    std::to_string(m_limits.max_connections_per_client) + " per client): try again shortly",
-           ""});
+      const std::string busy =
+          refusalResponse({503,
+                           "too many connections (" + std::to_string(m_limits.max_connections) + " in all, " +
+                               std::to_string(m_limits.max_connections_per_client) + " per client): try again shortly",
+                           ""});
       [[maybe_unused]] const auto n = ::send(fd, busy.data(), busy.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
       ::close(fd);
       continue;
@@ -484,7 +502,8 @@ void HttpServer::serveConnection(int fd, const std::string& client, int client_p
 void HttpServer::stopServing() {
   if (m_stopping.exchange(true)) return;
   svr_sock_ = INVALID_SOCKET;  // ends httplib's content providers at their next turn
-  if (m_wake[1] >= 0) [[maybe_unused]] const auto n = ::write(m_wake[1], "x", 1);
+  if (m_wake[1] >= 0) [[maybe_unused]]
+    const auto n = ::write(m_wake[1], "x", 1);
   std::unique_lock lock(m_mutex);
   for (const int fd : m_fds) ::shutdown(fd, SHUT_RDWR);
   m_drained.wait_for(lock, std::chrono::seconds(20), [this] { return m_fds.empty(); });

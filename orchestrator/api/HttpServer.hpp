@@ -29,7 +29,7 @@ namespace poreflow::api {
 struct HttpLimits {
   int max_connections = 256;
   int max_connections_per_client = 32;
-  int max_streams = 64;             ///< event streams in all
+  int max_streams = 64;  ///< event streams in all
   int max_streams_per_client = 8;
   double idle_timeout_s = 5.0;      ///< a kept-alive connection with no new request closes
   double request_timeout_s = 10.0;  ///< from a request's first byte to its last

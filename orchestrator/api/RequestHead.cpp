@@ -16,7 +16,8 @@ std::string_view trim(std::string_view s) {
 }
 
 bool isTokenChar(char c) {
-  return std::isalnum(static_cast<unsigned char>(c)) || std::string_view("!#$%&'*+-.^_`|~").find(c) != std::string_view::npos;
+  return std::isalnum(static_cast<unsigned char>(c)) ||
+         std::string_view("!#$%&'*+-.^_`|~").find(c) != std::string_view::npos;
 }
 
 /// Printable ASCII or UTF-8 continuation bytes in a header value, tab allowed; no NUL, CR, LF.
@@ -32,8 +33,9 @@ std::string quote(std::string_view s) {
   std::string out;
   for (const char c : s.substr(0, 60)) {
     const auto u = static_cast<unsigned char>(c);
-    out += (u >= 0x20 && u < 0x7f) ? std::string(1, c) : "\\x" + std::string("0123456789abcdef").substr(u >> 4, 1) +
-                                                                std::string("0123456789abcdef").substr(u & 15, 1);
+    out += (u >= 0x20 && u < 0x7f) ? std::string(1, c)
+                                   : "\\x" + std::string("0123456789abcdef").substr(u >> 4, 1) +
+                                         std::string("0123456789abcdef").substr(u & 15, 1);
   }
   return out;
 }
@@ -136,7 +138,8 @@ std::optional<RequestHead> parseRequestHead(std::string_view head, std::size_t m
   while (pos != std::string_view::npos) {
     const std::size_t start = pos + 2;
     pos = head.find("\r\n", start);
-    const std::string_view line = head.substr(start, pos == std::string_view::npos ? std::string_view::npos : pos - start);
+    const std::string_view line =
+        head.substr(start, pos == std::string_view::npos ? std::string_view::npos : pos - start);
     if (line.empty()) continue;
     const auto colon = line.find(':');
     if (line[0] == ' ' || line[0] == '\t') {
@@ -220,8 +223,9 @@ std::optional<Refusal> checkTarget(std::string_view target) {
   };
   const auto path = percentDecode(target.substr(0, q));
   if (!path || !clean(*path))
-    return Refusal{400, "the path is not valid UTF-8 text after percent-decoding (got \"" + quote(target.substr(0, q)) + "\")",
-                   "path"};
+    return Refusal{
+        400, "the path is not valid UTF-8 text after percent-decoding (got \"" + quote(target.substr(0, q)) + "\")",
+        "path"};
   if (q == std::string_view::npos) return std::nullopt;
   std::string_view query = target.substr(q + 1);
   while (!query.empty()) {
@@ -232,10 +236,12 @@ std::optional<Refusal> checkTarget(std::string_view target) {
     const std::string key_text = key && clean(*key) ? *key : quote(pair.substr(0, eq));
     if (!key || !clean(*key))
       return Refusal{400, "a query parameter's name is not valid UTF-8 text (got \"" + key_text + "\")", "query"};
-    const auto value = eq == std::string_view::npos ? std::optional<std::string>("") : percentDecode(pair.substr(eq + 1));
+    const auto value =
+        eq == std::string_view::npos ? std::optional<std::string>("") : percentDecode(pair.substr(eq + 1));
     if (!value || !clean(*value))
-      return Refusal{400, key_text + ": not valid UTF-8 text after percent-decoding (got \"" + quote(pair.substr(eq + 1)) + "\")",
-                     key_text};
+      return Refusal{
+          400, key_text + ": not valid UTF-8 text after percent-decoding (got \"" + quote(pair.substr(eq + 1)) + "\")",
+          key_text};
     query = amp == std::string_view::npos ? std::string_view() : query.substr(amp + 1);
   }
   return std::nullopt;

@@ -3,13 +3,13 @@
 #include <httplib.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <map>
-#include <chrono>
 #include <memory>
-#include <set>
 #include <regex>
+#include <set>
 #include <sstream>
 
 #include "engine/core/Error.hpp"
@@ -72,8 +72,9 @@ std::int64_t queryInt(const httplib::Request& req, const char* key, std::int64_t
     used = 0;
   }
   if (used != text.size() || text.empty() || v < lo || v > hi)
-    throw RequestError(400, key, std::string(key) + ": must be an integer in [" + std::to_string(lo) + ", " +
-                                     std::to_string(hi) + "] (got \"" + text.substr(0, 40) + "\")");
+    throw RequestError(400, key,
+                       std::string(key) + ": must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                           "] (got \"" + text.substr(0, 40) + "\")");
   return v;
 }
 
@@ -97,15 +98,17 @@ json parseBody(const httplib::Request& req) {
   if (req.body.empty()) return json::object();
   if (!isValidUtf8(req.body)) throw RequestError(400, "", "request body: not valid UTF-8 (JSON text is UTF-8)");
   if (const auto nul = req.body.find('\0'); nul != std::string::npos)
-    throw RequestError(400, "", "request body: a NUL byte at byte " + std::to_string(nul) +
-                                    " (JSON text is UTF-8; UTF-16 is not accepted)");
+    throw RequestError(
+        400, "",
+        "request body: a NUL byte at byte " + std::to_string(nul) + " (JSON text is UTF-8; UTF-16 is not accepted)");
   json body;
   try {
     body = engine::parseJsonStrict(req.body, "request body");
   } catch (const engine::InputError& e) {
     throw RequestError(400, "", e.what());
   }
-  if (!body.is_object()) throw RequestError(400, "", std::string("request body: must be a JSON object (got ") + body.type_name() + ")");
+  if (!body.is_object())
+    throw RequestError(400, "", std::string("request body: must be a JSON object (got ") + body.type_name() + ")");
   return body;
 }
 
@@ -219,7 +222,9 @@ class RouteTable {
 class Router {
  public:
   Router(httplib::Server& server, RouteTable& table) : m_server(server), m_table(table) {}
-  void get(const std::string& path, Handler h, const std::string& pattern = "") { add("GET", path, std::move(h), pattern); }
+  void get(const std::string& path, Handler h, const std::string& pattern = "") {
+    add("GET", path, std::move(h), pattern);
+  }
   void post(const std::string& path, Handler h) { add("POST", path, std::move(h), ""); }
   void del(const std::string& path, Handler h) { add("DELETE", path, std::move(h), ""); }
 
@@ -245,99 +250,107 @@ class Router {
 
 void sweepRoutes(Router& server, const Services& s) {
   server.post("/api/v1/sweeps", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
-    const SweepRequest sweep = parseSweepRequest(parseBody(req));
-    if (sweep.dry_run) {
-      StudyReader study(reader(s.database_path));
-      const auto speed = s.speed ? std::optional(s.speed->estimate(study)) : std::nullopt;
-      const auto jobs = sweep.submission.jobs.size();
-      const double parallel = static_cast<double>(std::max<std::size_t>(1, std::min<std::size_t>(jobs, s.workers)));
-      return reply(res, 200, {{"dry_run", true},
-                              {"jobs", jobs},
-                              {"planned_particle_steps", sweep.planned_particle_steps},
-                              {"workers", s.workers},
-                              {"threads_per_job", s.threads_per_job},
-                              {"job_particle_steps_per_s", speed ? json(speed->particle_steps_per_s) : json(nullptr)},
-                              {"speed_source", speed ? json(speed->source) : json(nullptr)},
-                              {"speed_basis", speed ? json(speed->basis) : json(nullptr)},
-                              {"estimated_wall_s", speed ? json(sweep.planned_particle_steps / (speed->particle_steps_per_s * parallel))
-                                                         : json(nullptr)}});
-    }
-    const queue::Submitted done = s.queue->submit(sweep.submission);
-    if (s.pool) s.pool->notify();
-    reply(res, 201, {{"sweep_id", done.sweep_id},
-                     {"job_ids", done.job_ids},
-                     {"created", done.created},
-                     {"attached", done.attached},
-                     {"reused", done.reused},
-                     {"planned_particle_steps", sweep.planned_particle_steps}});
-  }));
+                const SweepRequest sweep = parseSweepRequest(parseBody(req));
+                if (sweep.dry_run) {
+                  StudyReader study(reader(s.database_path));
+                  const auto speed = s.speed ? std::optional(s.speed->estimate(study)) : std::nullopt;
+                  const auto jobs = sweep.submission.jobs.size();
+                  const double parallel =
+                      static_cast<double>(std::max<std::size_t>(1, std::min<std::size_t>(jobs, s.workers)));
+                  return reply(res, 200,
+                               {{"dry_run", true},
+                                {"jobs", jobs},
+                                {"planned_particle_steps", sweep.planned_particle_steps},
+                                {"workers", s.workers},
+                                {"threads_per_job", s.threads_per_job},
+                                {"job_particle_steps_per_s", speed ? json(speed->particle_steps_per_s) : json(nullptr)},
+                                {"speed_source", speed ? json(speed->source) : json(nullptr)},
+                                {"speed_basis", speed ? json(speed->basis) : json(nullptr)},
+                                {"estimated_wall_s",
+                                 speed ? json(sweep.planned_particle_steps / (speed->particle_steps_per_s * parallel))
+                                       : json(nullptr)}});
+                }
+                const queue::Submitted done = s.queue->submit(sweep.submission);
+                if (s.pool) s.pool->notify();
+                reply(res, 201,
+                      {{"sweep_id", done.sweep_id},
+                       {"job_ids", done.job_ids},
+                       {"created", done.created},
+                       {"attached", done.attached},
+                       {"reused", done.reused},
+                       {"planned_particle_steps", sweep.planned_particle_steps}});
+              }));
   server.get("/api/v1/sweeps", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
-    onlyParams(req, {"limit", "offset", "name"});
-    const auto limit = queryInt(req, "limit", 100, 1, 1000);
-    const auto offset = queryInt(req, "offset", 0, 0, INT64_MAX);
-    const std::string name = req.has_param("name") ? req.get_param_value("name") : "";
-    reply(res, 200, StudyReader(reader(s.database_path)).sweeps(limit, offset, name));
-  }));
+               onlyParams(req, {"limit", "offset", "name"});
+               const auto limit = queryInt(req, "limit", 100, 1, 1000);
+               const auto offset = queryInt(req, "offset", 0, 0, INT64_MAX);
+               const std::string name = req.has_param("name") ? req.get_param_value("name") : "";
+               reply(res, 200, StudyReader(reader(s.database_path)).sweeps(limit, offset, name));
+             }));
   server.del("/api/v1/sweeps/{id}", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
-    const auto id = pathId(req, "sweep");
-    const auto cancelled = s.queue->deleteSweep(id);
-    if (!cancelled) throw RequestError(404, "id", "no sweep " + std::to_string(id));
-    reply(res, 200, {{"sweep_id", id}, {"deleted", true}, {"cancelled", *cancelled}});
-  }));
+               const auto id = pathId(req, "sweep");
+               const auto cancelled = s.queue->deleteSweep(id);
+               if (!cancelled) throw RequestError(404, "id", "no sweep " + std::to_string(id));
+               reply(res, 200, {{"sweep_id", id}, {"deleted", true}, {"cancelled", *cancelled}});
+             }));
   server.get("/api/v1/sweeps/{id}", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
-    const auto id = pathId(req, "sweep");
-    const auto sweep = StudyReader(reader(s.database_path)).sweep(id);
-    if (!sweep) throw RequestError(404, "id", "no sweep " + std::to_string(id));
-    reply(res, 200, *sweep);
-  }));
+               const auto id = pathId(req, "sweep");
+               const auto sweep = StudyReader(reader(s.database_path)).sweep(id);
+               if (!sweep) throw RequestError(404, "id", "no sweep " + std::to_string(id));
+               reply(res, 200, *sweep);
+             }));
   server.post("/api/v1/sweeps/{id}/cancel", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
-    const auto id = pathId(req, "sweep");
-    if (!StudyReader(reader(s.database_path)).sweep(id)) throw RequestError(404, "id", "no sweep " + std::to_string(id));
-    reply(res, 200, {{"sweep_id", id}, {"cancelled", s.queue->cancelSweep(id)}});
-  }));
+                const auto id = pathId(req, "sweep");
+                if (!StudyReader(reader(s.database_path)).sweep(id))
+                  throw RequestError(404, "id", "no sweep " + std::to_string(id));
+                reply(res, 200, {{"sweep_id", id}, {"cancelled", s.queue->cancelSweep(id)}});
+              }));
 }
 
 void sweepRetryRoute(Router& server, const Services& s) {
   server.post("/api/v1/sweeps/{id}/retry", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
-    const auto id = pathId(req, "sweep");
-    const bool fresh = freshOption(parseBody(req));
-    if (!StudyReader(reader(s.database_path)).sweep(id)) throw RequestError(404, "id", "no sweep " + std::to_string(id));
-    const int retried = s.queue->retrySweep(id, fresh);
-    if (s.pool && retried > 0) s.pool->notify();
-    reply(res, 200, {{"sweep_id", id}, {"retried", retried}});
-  }));
+                const auto id = pathId(req, "sweep");
+                const bool fresh = freshOption(parseBody(req));
+                if (!StudyReader(reader(s.database_path)).sweep(id))
+                  throw RequestError(404, "id", "no sweep " + std::to_string(id));
+                const int retried = s.queue->retrySweep(id, fresh);
+                if (s.pool && retried > 0) s.pool->notify();
+                reply(res, 200, {{"sweep_id", id}, {"retried", retried}});
+              }));
 }
 
 void jobRoutes(Router& server, const Services& s) {
   server.get("/api/v1/jobs", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
-    JobFilter f;
-    if (req.has_param("sweep")) f.sweep_id = queryInt(req, "sweep", 0, 1, INT64_MAX);
-    if (req.has_param("state")) {
-      f.state = req.get_param_value("state");
-      if (!queue::isJobState(*f.state)) throw RequestError(400, "state", "state: must be " + wordList(queue::kJobStates));
-    }
-    f.setup = querySetup(req);
-    // Axis ranges: D_over_dp_min=2&D_over_dp_max=4 (either end may be left open).
-    for (const char* axis : engine::experiment::kStudyAxes) {
-      const auto lo = queryNumber(req, std::string(axis) + "_min");
-      const auto hi = queryNumber(req, std::string(axis) + "_max");
-      if (!lo && !hi) continue;
-      if (lo && hi && *lo > *hi)
-        throw RequestError(400, std::string(axis) + "_min", std::string(axis) + "_min: must not exceed " + axis + "_max");
-      // The bounds widened by the canonical rounding, so that the ends are inclusive.
-      f.ranges[axis] = {lo ? *lo - 1e-9 * std::max(1.0, std::abs(*lo)) : -1e300,
-                        hi ? *hi + 1e-9 * std::max(1.0, std::abs(*hi)) : 1e300};
-    }
-    f.limit = queryInt(req, "limit", 100, 1, 1000);
-    f.offset = queryInt(req, "offset", 0, 0, INT64_MAX);
-    reply(res, 200, StudyReader(reader(s.database_path)).jobs(f));
-  }));
+               JobFilter f;
+               if (req.has_param("sweep")) f.sweep_id = queryInt(req, "sweep", 0, 1, INT64_MAX);
+               if (req.has_param("state")) {
+                 f.state = req.get_param_value("state");
+                 if (!queue::isJobState(*f.state))
+                   throw RequestError(400, "state", "state: must be " + wordList(queue::kJobStates));
+               }
+               f.setup = querySetup(req);
+               // Axis ranges: D_over_dp_min=2&D_over_dp_max=4 (either end may be left open).
+               for (const char* axis : engine::experiment::kStudyAxes) {
+                 const auto lo = queryNumber(req, std::string(axis) + "_min");
+                 const auto hi = queryNumber(req, std::string(axis) + "_max");
+                 if (!lo && !hi) continue;
+                 if (lo && hi && *lo > *hi)
+                   throw RequestError(400, std::string(axis) + "_min",
+                                      std::string(axis) + "_min: must not exceed " + axis + "_max");
+                 // The bounds widened by the canonical rounding, so that the ends are inclusive.
+                 f.ranges[axis] = {lo ? *lo - 1e-9 * std::max(1.0, std::abs(*lo)) : -1e300,
+                                   hi ? *hi + 1e-9 * std::max(1.0, std::abs(*hi)) : 1e300};
+               }
+               f.limit = queryInt(req, "limit", 100, 1, 1000);
+               f.offset = queryInt(req, "offset", 0, 0, INT64_MAX);
+               reply(res, 200, StudyReader(reader(s.database_path)).jobs(f));
+             }));
   server.get("/api/v1/jobs/{id}", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
-    const auto id = pathId(req, "job");
-    const auto job = StudyReader(reader(s.database_path)).job(id);
-    if (!job) throw RequestError(404, "id", "no job " + std::to_string(id));
-    reply(res, 200, *job);
-  }));
+               const auto id = pathId(req, "job");
+               const auto job = StudyReader(reader(s.database_path)).job(id);
+               if (!job) throw RequestError(404, "id", "no job " + std::to_string(id));
+               reply(res, 200, *job);
+             }));
   for (const bool series : {false, true}) {
     server.get(series ? "/api/v1/jobs/{id}/series" : "/api/v1/jobs/{id}/result",
                guarded(s, false, [&s, series](const httplib::Request& req, httplib::Response& res) {
@@ -351,112 +364,126 @@ void jobRoutes(Router& server, const Services& s) {
                }));
   }
   server.post("/api/v1/jobs/{id}/cancel", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
-    const auto id = pathId(req, "job");
-    if (!StudyReader(reader(s.database_path)).job(id)) throw RequestError(404, "id", "no job " + std::to_string(id));
-    if (!s.queue->cancel(id)) throw RequestError(409, "id", "job " + std::to_string(id) + " has already finished");
-    reply(res, 200, {{"job_id", id}, {"cancel", "requested"}});
-  }));
+                const auto id = pathId(req, "job");
+                if (!StudyReader(reader(s.database_path)).job(id))
+                  throw RequestError(404, "id", "no job " + std::to_string(id));
+                if (!s.queue->cancel(id))
+                  throw RequestError(409, "id", "job " + std::to_string(id) + " has already finished");
+                reply(res, 200, {{"job_id", id}, {"cancel", "requested"}});
+              }));
   server.post("/api/v1/jobs/{id}/retry", guarded(s, true, [&s](const httplib::Request& req, httplib::Response& res) {
-    const auto id = pathId(req, "job");
-    const bool fresh = freshOption(parseBody(req));
-    if (!StudyReader(reader(s.database_path)).job(id)) throw RequestError(404, "id", "no job " + std::to_string(id));
-    if (!s.queue->retry(id, fresh))
-      throw RequestError(409, "id", "job " + std::to_string(id) + " is not failed, lost or cancelled");
-    if (s.pool) s.pool->notify();
-    reply(res, 200, {{"job_id", id}, {"state", "queued"}});
-  }));
+                const auto id = pathId(req, "job");
+                const bool fresh = freshOption(parseBody(req));
+                if (!StudyReader(reader(s.database_path)).job(id))
+                  throw RequestError(404, "id", "no job " + std::to_string(id));
+                if (!s.queue->retry(id, fresh))
+                  throw RequestError(409, "id", "job " + std::to_string(id) + " is not failed, lost or cancelled");
+                if (s.pool) s.pool->notify();
+                reply(res, 200, {{"job_id", id}, {"state", "queued"}});
+              }));
 }
 
 void diagramRoutes(Router& server, const Services& s) {
-  server.get("/api/v1/phase-diagram", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
-    using engine::experiment::kStudyAxes;
-    onlyParams(req, withAxes({"x", "y", "sweep", "setup"}));
-    diagram::DiagramQuery q;
-    q.x = req.has_param("x") ? req.get_param_value("x") : kStudyAxes[0];
-    q.y = req.has_param("y") ? req.get_param_value("y") : kStudyAxes[1];
-    for (const auto* axis : {&q.x, &q.y})
-      if (!engine::experiment::isStudyAxis(*axis))
-        throw RequestError(400, axis == &q.x ? "x" : "y",
-                           std::string(axis == &q.x ? "x" : "y") + ": must be " + wordList(kStudyAxes));
-    if (q.x == q.y) throw RequestError(400, "y", "y: must differ from x");
-    for (const char* axis : kStudyAxes) {
-      if (axis == q.x || axis == q.y) {
-        if (req.has_param(axis))
-          throw RequestError(400, axis, std::string(axis) + ": is an axis of the diagram, not a fixed value");
-        continue;
-      }
-      const auto value = queryNumber(req, axis);
-      const auto fallback = engine::experiment::studyAxisDefault(axis);
-      if (!value && !fallback)
-        throw RequestError(400, axis, std::string(axis) + ": required when it is not an axis of the diagram");
-      q.fixed[axis] = value ? *value : *fallback;
-    }
-    if (req.has_param("sweep")) q.sweep_id = queryInt(req, "sweep", 0, 1, INT64_MAX);
-    q.setup = querySetup(req);
-    res.status = 200;
-    res.set_content(s.diagram->diagram(reader(s.database_path), q, s.queue->stateVersion()), "application/json");
-  }));
+  server.get(
+      "/api/v1/phase-diagram", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
+        using engine::experiment::kStudyAxes;
+        onlyParams(req, withAxes({"x", "y", "sweep", "setup"}));
+        diagram::DiagramQuery q;
+        q.x = req.has_param("x") ? req.get_param_value("x") : kStudyAxes[0];
+        q.y = req.has_param("y") ? req.get_param_value("y") : kStudyAxes[1];
+        for (const auto* axis : {&q.x, &q.y})
+          if (!engine::experiment::isStudyAxis(*axis))
+            throw RequestError(400, axis == &q.x ? "x" : "y",
+                               std::string(axis == &q.x ? "x" : "y") + ": must be " + wordList(kStudyAxes));
+        if (q.x == q.y) throw RequestError(400, "y", "y: must differ from x");
+        for (const char* axis : kStudyAxes) {
+          if (axis == q.x || axis == q.y) {
+            if (req.has_param(axis))
+              throw RequestError(400, axis, std::string(axis) + ": is an axis of the diagram, not a fixed value");
+            continue;
+          }
+          const auto value = queryNumber(req, axis);
+          const auto fallback = engine::experiment::studyAxisDefault(axis);
+          if (!value && !fallback)
+            throw RequestError(400, axis, std::string(axis) + ": required when it is not an axis of the diagram");
+          q.fixed[axis] = value ? *value : *fallback;
+        }
+        if (req.has_param("sweep")) q.sweep_id = queryInt(req, "sweep", 0, 1, INT64_MAX);
+        q.setup = querySetup(req);
+        res.status = 200;
+        res.set_content(s.diagram->diagram(reader(s.database_path), q, s.queue->stateVersion()), "application/json");
+      }));
   server.get("/api/v1/froude", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
-    onlyParams(req, {"mu_s", "e", "Lx_mm", "sweep", "setup"});
-    diagram::FroudeQuery q;
-    q.mu_s = queryNumber(req, "mu_s");
-    q.e = queryNumber(req, "e");
-    q.Lx_mm = queryNumber(req, "Lx_mm");
-    if (req.has_param("sweep")) q.sweep_id = queryInt(req, "sweep", 0, 1, INT64_MAX);
-    q.setup = querySetup(req);
-    reply(res, 200, s.diagram->froude(reader(s.database_path), q));
-  }));
+               onlyParams(req, {"mu_s", "e", "Lx_mm", "sweep", "setup"});
+               diagram::FroudeQuery q;
+               q.mu_s = queryNumber(req, "mu_s");
+               q.e = queryNumber(req, "e");
+               q.Lx_mm = queryNumber(req, "Lx_mm");
+               if (req.has_param("sweep")) q.sweep_id = queryInt(req, "sweep", 0, 1, INT64_MAX);
+               q.setup = querySetup(req);
+               reply(res, 200, s.diagram->froude(reader(s.database_path), q));
+             }));
 }
 
 /// GET /events: server-sent events, one "data: {json}" per change, from the one after ?after=N
 /// (or from now); a comment every 15 s keeps proxies from closing an idle stream.
 void eventRoutes(Router& server, const Services& s) {
-  server.get("/api/v1/events", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
-    onlyParams(req, {"after"});
-    queue::EventHub& hub = s.queue->events();
-    const auto start = static_cast<std::uint64_t>(queryInt(req, "after", static_cast<std::int64_t>(hub.last()), 0, INT64_MAX));
-    // A stream holds its connection for as long as the client stays: it takes a slot of the
-    // streams' own bounded pool, so held streams never take what requests need.
-    std::shared_ptr<void> slot;
-    if (s.streams && !(slot = s.streams->acquire(req.remote_addr)))
-      throw RequestError(503, "", "too many event streams open (the limit is per client and in all): close one, or "
-                                  "poll GET /api/v1/jobs instead");
-    auto seen = std::make_shared<std::uint64_t>(start);
-    res.set_header("Cache-Control", "no-cache");
-    res.set_chunked_content_provider("text/event-stream", [&hub, seen, slot](std::size_t, httplib::DataSink& sink) {
-      const auto events = hub.after(*seen, 15.0);
-      if (hub.closed()) return false;
-      std::string text = events.empty() ? ": keep-alive\n\n" : "";
-      for (const auto& e : events) {
-        *seen = e["seq"].get<std::uint64_t>();
-        text += "id: " + std::to_string(*seen) + "\nevent: " + e["type"].get<std::string>() + "\ndata: " + e.dump() + "\n\n";
-      }
-      return sink.write(text.data(), text.size());
-    });
-  }));
+  server.get(
+      "/api/v1/events", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
+        onlyParams(req, {"after"});
+        queue::EventHub& hub = s.queue->events();
+        const auto start =
+            static_cast<std::uint64_t>(queryInt(req, "after", static_cast<std::int64_t>(hub.last()), 0, INT64_MAX));
+        // A stream holds its connection for as long as the client stays: it takes a slot of the
+        // streams' own bounded pool, so held streams never take what requests need.
+        std::shared_ptr<void> slot;
+        if (s.streams && !(slot = s.streams->acquire(req.remote_addr)))
+          throw RequestError(503, "",
+                             "too many event streams open (the limit is per client and in all): close one, or "
+                             "poll GET /api/v1/jobs instead");
+        auto seen = std::make_shared<std::uint64_t>(start);
+        res.set_header("Cache-Control", "no-cache");
+        res.set_chunked_content_provider("text/event-stream", [&hub, seen, slot](std::size_t, httplib::DataSink& sink) {
+          const auto events = hub.after(*seen, 15.0);
+          if (hub.closed()) return false;
+          std::string text = events.empty() ? ": keep-alive\n\n" : "";
+          for (const auto& e : events) {
+            *seen = e["seq"].get<std::uint64_t>();
+            text += "id: " + std::to_string(*seen) + "\nevent: " + e["type"].get<std::string>() +
+                    "\ndata: " + e.dump() + "\n\n";
+          }
+          return sink.write(text.data(), text.size());
+        });
+      }));
 }
 
 /// GET /metrics: Prometheus text of the jobs by state, the queue depth, the running jobs'
 /// particle-steps per second, and the requests' counts and latencies.
 void metricsRoute(Router& server, const Services& s) {
   server.get("/api/v1/metrics", guarded(s, false, [&s](const httplib::Request&, httplib::Response& res) {
-    store::Database& db = reader(s.database_path);
-    const json counts = StudyReader(db).stateCounts();
-    std::string text = "# HELP poreflow_jobs Jobs by state.\n# TYPE poreflow_jobs gauge\n";
-    for (const auto& [state, n] : counts.items())
-      text += "poreflow_jobs{state=\"" + state + "\"} " + std::to_string(n.get<std::int64_t>()) + "\n";
-    text += "# HELP poreflow_queue_depth Jobs waiting for a worker (queued or lost).\n# TYPE poreflow_queue_depth gauge\n";
-    text += "poreflow_queue_depth " + std::to_string(counts["queued"].get<std::int64_t>() + counts["lost"].get<std::int64_t>()) + "\n";
-    auto q = db.prepare("SELECT COALESCE(SUM(json_extract(progress, '$.particle_steps_per_s')), 0) FROM jobs WHERE state = 'running'");
-    q.step();
-    text += "# HELP poreflow_running_particle_steps_per_second The running jobs' engine speed.\n"
-            "# TYPE poreflow_running_particle_steps_per_second gauge\n";
-    text += "poreflow_running_particle_steps_per_second " + std::to_string(q.getDouble(0)) + "\n";
-    q.run();
-    if (s.metrics) text += s.metrics->text();
-    res.status = 200;
-    res.set_content(text, "text/plain; version=0.0.4");
-  }));
+               store::Database& db = reader(s.database_path);
+               const json counts = StudyReader(db).stateCounts();
+               std::string text = "# HELP poreflow_jobs Jobs by state.\n# TYPE poreflow_jobs gauge\n";
+               for (const auto& [state, n] : counts.items())
+                 text += "poreflow_jobs{state=\"" + state + "\"} " + std::to_string(n.get<std::int64_t>()) + "\n";
+               text +=
+                   "# HELP poreflow_queue_depth Jobs waiting for a worker (queued or lost).\n# TYPE "
+                   "poreflow_queue_depth gauge\n";
+               text += "poreflow_queue_depth " +
+                       std::to_string(counts["queued"].get<std::int64_t>() + counts["lost"].get<std::int64_t>()) + "\n";
+               auto q = db.prepare(
+                   "SELECT COALESCE(SUM(json_extract(progress, '$.particle_steps_per_s')), 0) FROM jobs WHERE state = "
+                   "'running'");
+               q.step();
+               text +=
+                   "# HELP poreflow_running_particle_steps_per_second The running jobs' engine speed.\n"
+                   "# TYPE poreflow_running_particle_steps_per_second gauge\n";
+               text += "poreflow_running_particle_steps_per_second " + std::to_string(q.getDouble(0)) + "\n";
+               q.run();
+               if (s.metrics) text += s.metrics->text();
+               res.status = 200;
+               res.set_content(text, "text/plain; version=0.0.4");
+             }));
 }
 
 }  // namespace
@@ -472,33 +499,39 @@ std::vector<RouteInfo> registerRoutesWithTable(httplib::Server& http, const Serv
   auto table = std::make_shared<RouteTable>();
   Router server(http, *table);
   server.get("/api/v1/healthz", guarded(s, false, [&s](const httplib::Request&, httplib::Response& res) {
-    reply(res, 200, {{"status", "ok"},
-                     {"version", engine::experiment::poreflowVersion()},
-                     {"boot_id", s.queue->bootId()},
-                     {"jobs", StudyReader(reader(s.database_path)).stateCounts()}});
-  }));
+               reply(res, 200,
+                     {{"status", "ok"},
+                      {"version", engine::experiment::poreflowVersion()},
+                      {"boot_id", s.queue->bootId()},
+                      {"jobs", StudyReader(reader(s.database_path)).stateCounts()}});
+             }));
   // The study's vocabulary, for clients (the page) that would otherwise spell it again.
   server.get("/api/v1/study", guarded(s, false, [](const httplib::Request&, httplib::Response& res) {
-    namespace ex = engine::experiment;
-    json axes = json::array(), flow_states = json::array();
-    for (const char* axis : ex::kStudyAxes) {
-      const auto fallback = ex::studyAxisDefault(axis);
-      axes.push_back({{"name", axis}, {"default", fallback ? json(*fallback) : json(nullptr)}});
-    }
-    for (const auto state : ex::kFlowStates) flow_states.push_back(ex::toString(state));
-    reply(res, 200, {{"axes", axes},
-                     {"job_states", queue::kJobStates},
-                     {"result_states", flow_states},
-                     {"paper_setup", {{"hash", ex::fnv1a64Hex(ex::paperStudySetup().dump())}, {"setup", ex::paperStudySetup()}}}});
-  }));
-  server.get("/api/v1/schemas/{name}", guarded(s, false, [](const httplib::Request& req, httplib::Response& res) {
-    const std::string which = req.matches[1];
-    res.status = 200;
-    res.set_content(which == "job"     ? engine::experiment::jobSchemaText()
-                    : which == "sweep" ? sweepSchemaText()
-                                       : engine::experiment::resultSchemaText(),
-                    "application/schema+json");
-  }), R"(/api/v1/schemas/(job|sweep|result))");
+               namespace ex = engine::experiment;
+               json axes = json::array(), flow_states = json::array();
+               for (const char* axis : ex::kStudyAxes) {
+                 const auto fallback = ex::studyAxisDefault(axis);
+                 axes.push_back({{"name", axis}, {"default", fallback ? json(*fallback) : json(nullptr)}});
+               }
+               for (const auto state : ex::kFlowStates) flow_states.push_back(ex::toString(state));
+               reply(res, 200,
+                     {{"axes", axes},
+                      {"job_states", queue::kJobStates},
+                      {"result_states", flow_states},
+                      {"paper_setup",
+                       {{"hash", ex::fnv1a64Hex(ex::paperStudySetup().dump())}, {"setup", ex::paperStudySetup()}}}});
+             }));
+  server.get("/api/v1/schemas/{name}",
+             guarded(s, false,
+                     [](const httplib::Request& req, httplib::Response& res) {
+                       const std::string which = req.matches[1];
+                       res.status = 200;
+                       res.set_content(which == "job"     ? engine::experiment::jobSchemaText()
+                                       : which == "sweep" ? sweepSchemaText()
+                                                          : engine::experiment::resultSchemaText(),
+                                       "application/schema+json");
+                     }),
+             R"(/api/v1/schemas/(job|sweep|result))");
   sweepRoutes(server, s);
   sweepRetryRoute(server, s);
   jobRoutes(server, s);
@@ -536,7 +569,8 @@ std::vector<RouteInfo> registerRoutesWithTable(httplib::Server& http, const Serv
     if (res.status == 404)
       if (const std::string allow = table->methodsFor(req.path); !allow.empty()) {
         res.set_header("Allow", allow);
-        return replyError(res, 405, req.method + " is not a method of " + req.path + " (it has " + allow + ")", "method");
+        return replyError(res, 405, req.method + " is not a method of " + req.path + " (it has " + allow + ")",
+                          "method");
       }
     if (res.status == 404) return replyError(res, 404, "no route " + req.method + " " + req.path);
     replyError(res, res.status, "HTTP " + std::to_string(res.status));

@@ -39,12 +39,12 @@ struct Services {
   queue::JobQueue* queue = nullptr;
   workers::WorkerPool* pool = nullptr;  ///< woken on submit and retry; may be null
   diagram::PhaseDiagram* diagram = nullptr;
-  Metrics* metrics = nullptr;           ///< request counts and latencies; may be null
-  StreamSlots* streams = nullptr;       ///< bounds the event streams; null: unbounded
-  EngineSpeed* speed = nullptr;         ///< prices the dry run; null: no price
+  Metrics* metrics = nullptr;      ///< request counts and latencies; may be null
+  StreamSlots* streams = nullptr;  ///< bounds the event streams; null: unbounded
+  EngineSpeed* speed = nullptr;    ///< prices the dry run; null: no price
   std::filesystem::path data_dir;
-  std::string database_path;            ///< readers open it read-only, one connection per thread
-  std::string token;                    ///< empty: no token needed
+  std::string database_path;  ///< readers open it read-only, one connection per thread
+  std::string token;          ///< empty: no token needed
   int workers = 0, threads_per_job = 0;
 };
 

@@ -74,7 +74,8 @@ json StudyReader::sweeps(std::int64_t limit, std::int64_t offset, const std::str
   std::vector<std::tuple<std::int64_t, std::string, int, double>> rows;
   while (q.step()) rows.emplace_back(q.getInt(0), q.getText(1), static_cast<int>(q.getInt(2)), q.getDouble(3));
   json out = json::array();
-  for (const auto& [id, sweep_name, priority, created] : rows) out.push_back(sweepSummary(id, sweep_name, priority, created));
+  for (const auto& [id, sweep_name, priority, created] : rows)
+    out.push_back(sweepSummary(id, sweep_name, priority, created));
   return {{"sweeps", out}, {"total", n}, {"limit", limit}, {"offset", offset}};
 }
 
@@ -128,7 +129,8 @@ namespace {
 int filterSql(const JobFilter& f, std::string& sql) {
   sql += " WHERE 1";
   int param = 1;
-  if (f.sweep_id) sql += " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?" + std::to_string(param++) + ")";
+  if (f.sweep_id)
+    sql += " AND j.id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = ?" + std::to_string(param++) + ")";
   if (f.state) sql += " AND j.state = ?" + std::to_string(param++);
   if (f.setup) sql += " AND j.study_setup_hash = ?" + std::to_string(param++);
   for (const auto& [axis, range] : f.ranges) {  // axis names are checked by the route: columns
@@ -158,9 +160,9 @@ json StudyReader::jobs(const JobFilter& f) {
   total.step();
   const std::int64_t n = total.getInt(0);
   total.run();
-  Statement q = m_db.prepare(std::string("SELECT ") + kJobColumns + " FROM jobs j LEFT JOIN results r ON r.job_id = j.id" +
-                             where + " ORDER BY j.id LIMIT ?" + std::to_string(page) + " OFFSET ?" +
-                             std::to_string(page + 1));
+  Statement q =
+      m_db.prepare(std::string("SELECT ") + kJobColumns + " FROM jobs j LEFT JOIN results r ON r.job_id = j.id" +
+                   where + " ORDER BY j.id LIMIT ?" + std::to_string(page) + " OFFSET ?" + std::to_string(page + 1));
   bindFilter(q, f);
   q.bind(page, f.limit).bind(page + 1, f.offset);
   json items = json::array();

@@ -80,8 +80,9 @@ SweepRequest parseSweepRequest(const json& body) {
       axes.emplace_back(axis, axisValues(grid, axis));
       count *= axes.back().second.size();
       if (count > kMaxJobsPerSweep)
-        throw RequestError(400, "grid", "grid: more than " + std::to_string(kMaxJobsPerSweep) +
-                                            " jobs (the product of the lists times the replicas)");
+        throw RequestError(400, "grid",
+                           "grid: more than " + std::to_string(kMaxJobsPerSweep) +
+                               " jobs (the product of the lists times the replicas)");
     }
   // A packing seed that is no unsigned integer stays as given, so that the job spec's own check
   // refuses it by name (as `poreflow run` does) rather than a replica number replacing it.

@@ -4,9 +4,9 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/bench/BenchCases.hpp"
-#include "engine/core/Error.hpp"
 #include "engine/bench/FrameBench.hpp"
 #include "engine/bench/LiggghtsExport.hpp"
+#include "engine/core/Error.hpp"
 #include "orchestrator/cli/Commands.hpp"
 #include "orchestrator/cli/Options.hpp"
 
@@ -38,20 +38,20 @@ int benchCommand(const Args& args) {
   bool json = false;
   auto value = [&](std::size_t& k) -> const std::string& { return optionValue(args, k); };
   try {
-  for (std::size_t k = 0; k < args.size(); ++k) {
-    const std::string& a = args[k];
-    if (a == "--case") case_name = value(k);
-    else if (a == "--threads") threads = static_cast<int>(std::clamp(integerOption(a, value(k)), -1LL, 100000LL));
-    else if (a == "--steps") steps = integerOption(a, value(k));
-    else if (a == "--json") json = true;
-    else if (a == "--cache-dir") cache_dir = value(k);
-    else if (a == "--write-liggghts-data") liggghts_data = value(k);
-    else if (a == "--write-liggghts-mesh") liggghts_mesh = value(k);
-    else {
-      std::fprintf(stderr, "poreflow bench: unknown option '%s'\n", a.c_str());
-      return 2;
+    for (std::size_t k = 0; k < args.size(); ++k) {
+      const std::string& a = args[k];
+      if (a == "--case") case_name = value(k);
+      else if (a == "--threads") threads = static_cast<int>(std::clamp(integerOption(a, value(k)), -1LL, 100000LL));
+      else if (a == "--steps") steps = integerOption(a, value(k));
+      else if (a == "--json") json = true;
+      else if (a == "--cache-dir") cache_dir = value(k);
+      else if (a == "--write-liggghts-data") liggghts_data = value(k);
+      else if (a == "--write-liggghts-mesh") liggghts_mesh = value(k);
+      else {
+        std::fprintf(stderr, "poreflow bench: unknown option '%s'\n", a.c_str());
+        return 2;
+      }
     }
-  }
   } catch (const InputError& e) {
     std::fprintf(stderr, "poreflow bench: %s\n", e.what());
     return 2;
@@ -74,7 +74,8 @@ int benchCommand(const Args& args) {
   auto log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
   const bool has_mesh = case_name == "orifice" || case_name == "frame";
   if (!liggghts_mesh.empty() && !has_mesh) {
-    std::fprintf(stderr, "poreflow bench: --write-liggghts-mesh: the %s case has no frame or plate\n", case_name.c_str());
+    std::fprintf(stderr, "poreflow bench: --write-liggghts-mesh: the %s case has no frame or plate\n",
+                 case_name.c_str());
     return 2;
   }
   std::unique_ptr<Simulation> sim = case_name == "bed"       ? makeBedStart(pool, cache_dir, log)
@@ -101,11 +102,12 @@ int benchCommand(const Args& args) {
                         {"pairs", r.pairs}};
     std::cout << j.dump() << std::endl;
   } else {
-    std::printf("case %s: %zu particles, %llu steps, %d thread(s), dt %.3g s\n", r.case_name.c_str(),
-                r.particles, static_cast<unsigned long long>(r.steps), r.threads, r.dt_s);
-    std::printf("  %.3g particle-steps/s  (wall %.2f s: neighbour %.2f s, force %.2f s, integrate %.2f s; %llu rebuilds)\n",
-                r.particle_steps_per_second, r.wall_s, r.phases.neighbour_s, r.phases.force_s,
-                r.phases.integrate_s, static_cast<unsigned long long>(r.rebuilds));
+    std::printf("case %s: %zu particles, %llu steps, %d thread(s), dt %.3g s\n", r.case_name.c_str(), r.particles,
+                static_cast<unsigned long long>(r.steps), r.threads, r.dt_s);
+    std::printf(
+        "  %.3g particle-steps/s  (wall %.2f s: neighbour %.2f s, force %.2f s, integrate %.2f s; %llu rebuilds)\n",
+        r.particle_steps_per_second, r.wall_s, r.phases.neighbour_s, r.phases.force_s, r.phases.integrate_s,
+        static_cast<unsigned long long>(r.rebuilds));
   }
   return 0;
 }

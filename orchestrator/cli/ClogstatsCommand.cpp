@@ -44,13 +44,12 @@ std::vector<double> readInput(const std::string& path, ClogStatsOptions& o) {
   // A run's series.json (poreflow run): its exit times and window; its other series ignored.
   const bool series = j.contains("exit_times_s") && j.contains("spec_hash");
   for (const auto& [key, value] : j.items()) {
-    if (series && key != "exit_times_s" && key != "t_start_s" && key != "t_end_s" && key != "arrested" &&
-        key != "t_c") continue;
+    if (series && key != "exit_times_s" && key != "t_start_s" && key != "t_end_s" && key != "arrested" && key != "t_c")
+      continue;
     if (key == "exit_times" || (series && key == "exit_times_s")) {
       if (!value.is_array()) throw InputError(file + ": \"" + key + "\" must be an array of seconds");
       for (std::size_t i = 0; i < value.size(); ++i) {
-        if (!value[i].is_number())
-          throw InputError(file + ": " + key + "[" + std::to_string(i) + "] is not a number");
+        if (!value[i].is_number()) throw InputError(file + ": " + key + "[" + std::to_string(i) + "] is not a number");
         t.push_back(value[i].get<double>());
       }
       have_times = true;
@@ -64,8 +63,7 @@ std::vector<double> readInput(const std::string& path, ClogStatsOptions& o) {
       if (!value.is_boolean()) throw InputError(file + ": \"arrested\" must be true or false");
       o.arrested = value.get<bool>();
     } else {
-      throw InputError(file + ": unknown key '" + key +
-                       "' (known: exit_times, t_c, t_start_s, t_end_s, arrested)");
+      throw InputError(file + ": unknown key '" + key + "' (known: exit_times, t_c, t_start_s, t_end_s, arrested)");
     }
   }
   if (!have_times) throw InputError(file + ": missing \"exit_times\" (or a run's series.json)");
@@ -75,8 +73,8 @@ std::vector<double> readInput(const std::string& path, ClogStatsOptions& o) {
 int intIn(const std::string& option, const std::string& text, long long lo, long long hi) {
   const long long v = integerOption(option, text);
   if (v < lo || v > hi)
-    throw InputError(option + " must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                     "] (got " + text + ")");
+    throw InputError(option + " must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (got " + text +
+                     ")");
   return static_cast<int>(v);
 }
 
@@ -88,16 +86,13 @@ std::string orNone(const std::optional<double>& v, const char* fmt = "%.4g") {
 }
 
 void printSummary(const ClogStats& r) {
-  std::printf("exits               %zu in [%g, %g] s (lead-in %g s)\n", r.n_exits, r.t_start_s,
-              r.t_end_s, r.lead_in_s);
-  std::printf("t_c                 %s s (%s)\n", orNone(r.t_c_s).c_str(),
-              r.t_c_automatic ? "automatic" : "given");
+  std::printf("exits               %zu in [%g, %g] s (lead-in %g s)\n", r.n_exits, r.t_start_s, r.t_end_s, r.lead_in_s);
+  std::printf("t_c                 %s s (%s)\n", orNone(r.t_c_s).c_str(), r.t_c_automatic ? "automatic" : "given");
   std::printf("clogs               %zu complete, <tau> %s s; open at the end: %s s%s\n", r.nClogs(),
-              orNone(r.mean_clog_s).c_str(), orNone(r.censored_clog_s).c_str(),
-              r.arrested ? " (arrested)" : "");
+              orNone(r.mean_clog_s).c_str(), orNone(r.censored_clog_s).c_str(), r.arrested ? " (arrested)" : "");
   std::printf("avalanches          %zu complete, <s> %s; cut by the window: first %zu, last %zu\n",
-              r.avalanche_sizes.size(), orNone(r.mean_avalanche_size).c_str(),
-              r.first_avalanche_size, r.last_avalanche_size);
+              r.avalanche_sizes.size(), orNone(r.mean_avalanche_size).c_str(), r.first_avalanche_size,
+              r.last_avalanche_size);
   if (r.fit) {
     std::printf("alpha               %.3f", r.fit->alpha);
     if (r.alpha_ci) std::printf(", 95%% CI [%.3f, %.3f]", (*r.alpha_ci)[0], (*r.alpha_ci)[1]);
@@ -110,10 +105,8 @@ void printSummary(const ClogStats& r) {
   }
   std::printf("alpha at t_c/2, 2t_c %s, %s\n", orNone(r.alpha_at_half_t_c, "%.3f").c_str(),
               orNone(r.alpha_at_double_t_c, "%.3f").c_str());
-  std::printf("state               %s (%s)\n", toString(r.state).c_str(),
-              r.state_certain ? "certain" : "not certain");
+  std::printf("state               %s (%s)\n", toString(r.state).c_str(), r.state_certain ? "certain" : "not certain");
 }
-
 
 constexpr const char* kUsage =
     "usage: poreflow clogstats FILE|- [--t-c-s X] [--bootstrap N] [--gof-sets N] [--min-tail K]\n"

@@ -5,10 +5,10 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
-#include <optional>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -170,13 +170,15 @@ int submitCommand(const Args& args) {
                   r["jobs"].get<long long>(), r["planned_particle_steps"].get<double>(), r["workers"].get<long long>(),
                   r["threads_per_job"].get<long long>());
       if (!r.value("estimated_wall_s", json(nullptr)).is_null())
-        std::printf("estimated wall time %s, at %.3g particle-steps/s per job: %s\n", duration(r["estimated_wall_s"]).c_str(),
-                    r["job_particle_steps_per_s"].get<double>(), r["speed_basis"].get<std::string>().c_str());
+        std::printf("estimated wall time %s, at %.3g particle-steps/s per job: %s\n",
+                    duration(r["estimated_wall_s"]).c_str(), r["job_particle_steps_per_s"].get<double>(),
+                    r["speed_basis"].get<std::string>().c_str());
     } else {
-      std::printf("sweep %lld: %zu jobs (%lld new, %lld attached to queued or running ones, %lld reused), "
-                  "%.3g particle-steps\n",
-                  r["sweep_id"].get<long long>(), r["job_ids"].size(), r["created"].get<long long>(),
-                  r["attached"].get<long long>(), r["reused"].get<long long>(), r["planned_particle_steps"].get<double>());
+      std::printf(
+          "sweep %lld: %zu jobs (%lld new, %lld attached to queued or running ones, %lld reused), "
+          "%.3g particle-steps\n",
+          r["sweep_id"].get<long long>(), r["job_ids"].size(), r["created"].get<long long>(),
+          r["attached"].get<long long>(), r["reused"].get<long long>(), r["planned_particle_steps"].get<double>());
     }
     return 0;
   });
@@ -200,7 +202,8 @@ int statusCommand(const Args& args) {
     const json s = daemon.get("/sweeps/" + std::to_string(id));
     json jobs = json::array();
     for (std::int64_t offset = 0;; offset += 1000) {
-      const json page = daemon.get("/jobs?sweep=" + std::to_string(id) + "&limit=1000&offset=" + std::to_string(offset));
+      const json page =
+          daemon.get("/jobs?sweep=" + std::to_string(id) + "&limit=1000&offset=" + std::to_string(offset));
       for (const json& j : page["jobs"]) jobs.push_back(j);
       if (page["jobs"].size() < 1000) break;
     }
@@ -244,7 +247,8 @@ int diagramCommand(const Args& args) {
       "undecided, . pending, x failed; then alpha with its 95% CI and the clogs behind it. One\n"
       "setup is pooled (the paper's protocol where it has jobs): --setup chooses another.\n";
   return guardedRun("diagram", usage, args, [](Common& c) {
-    const std::string query = queryFrom(c.rest, {"--x", "--y", "--D_over_dp", "--mu_s", "--e", "--Lx_mm", "--sweep", "--setup"});
+    const std::string query =
+        queryFrom(c.rest, {"--x", "--y", "--D_over_dp", "--mu_s", "--e", "--Lx_mm", "--sweep", "--setup"});
     const json d = client::DaemonClient(c.url, c.token).get("/phase-diagram" + query);
     if (c.json) {
       std::cout << d.dump(2) << "\n";
@@ -258,8 +262,8 @@ int diagramCommand(const Args& args) {
       ys.insert(cell[y].get<double>());
       at[{cell[x].get<double>(), cell[y].get<double>()}] = cell;
     }
-    static const std::map<std::string, char> mark = {{"clogged", 'C'}, {"intermittent", 'I'}, {"continuous", 'F'},
-                                                     {"undecided", '?'}, {"pending", '.'}, {"failed", 'x'}};
+    static const std::map<std::string, char> mark = {{"clogged", 'C'},   {"intermittent", 'I'}, {"continuous", 'F'},
+                                                     {"undecided", '?'}, {"pending", '.'},      {"failed", 'x'}};
     std::printf("phase diagram, %s across, %s down (fixed: %s)\n", x.c_str(), y.c_str(), d["fixed"].dump().c_str());
     printSetups(d);
     std::printf("%10s", "");
@@ -276,12 +280,13 @@ int diagramCommand(const Args& args) {
     std::printf("\n%8s %8s  %-12s %7s %17s %6s %8s %7s\n", x.c_str(), y.c_str(), "state", "alpha", "95% CI", "clogs",
                 "replicas", "Fr_m");
     for (const json& cell : d["cells"]) {
-      const std::string ci = cell["alpha_ci"].is_array()
-                                 ? "[" + number(cell["alpha_ci"][0], "%.2f") + ", " + number(cell["alpha_ci"][1], "%.2f") + "]"
-                                 : "-";
+      const std::string ci = cell["alpha_ci"].is_array() ? "[" + number(cell["alpha_ci"][0], "%.2f") + ", " +
+                                                               number(cell["alpha_ci"][1], "%.2f") + "]"
+                                                         : "-";
       std::printf("%8s %8s  %-12s %7s %17s %6lld %8lld %7s\n", number(cell[x]).c_str(), number(cell[y]).c_str(),
                   cell["state"].get<std::string>().c_str(), number(cell["alpha"], "%.3f").c_str(), ci.c_str(),
-                  cell["n_clogs"].get<long long>(), cell["replicas"].get<long long>(), number(cell["Fr_m"], "%.3f").c_str());
+                  cell["n_clogs"].get<long long>(), cell["replicas"].get<long long>(),
+                  number(cell["Fr_m"], "%.3f").c_str());
     }
     return 0;
   });
@@ -313,10 +318,11 @@ int froudeCommand(const Args& args) {
                   number(fit["chi"]).c_str(), number(fit["chi_se"]).c_str(), number(fit["xi"]).c_str(),
                   number(fit["xi_se"]).c_str(), number(fit["rms_residual"]).c_str());
       if (fit["chi"].is_null())
-        std::printf("one mu_s only: chi mu_s + xi = %s +- %s\n", number(fit["offset"]).c_str(), number(fit["offset_se"]).c_str());
+        std::printf("one mu_s only: chi mu_s + xi = %s +- %s\n", number(fit["offset"]).c_str(),
+                    number(fit["offset_se"]).c_str());
     }
-    std::printf("paper: Theta %s, chi %s, xi %s\n", number(f["paper"]["Theta"]).c_str(), number(f["paper"]["chi"]).c_str(),
-                number(f["paper"]["xi"]).c_str());
+    std::printf("paper: Theta %s, chi %s, xi %s\n", number(f["paper"]["Theta"]).c_str(),
+                number(f["paper"]["chi"]).c_str(), number(f["paper"]["xi"]).c_str());
     return 0;
   });
 }
@@ -333,10 +339,11 @@ int cancelCommand(const Args& args) {
       r = daemon.post("/sweeps/" + std::to_string(idArgument(c.rest[1], "--sweep")) + "/cancel", json::object());
     else if (c.rest.size() == 1 && c.rest[0][0] != '-')
       r = daemon.post("/jobs/" + std::to_string(idArgument(c.rest[0], "JOB")) + "/cancel", json::object());
-    else
-      throw engine::InputError("give one JOB or --sweep N (poreflow cancel --help)");
+    else throw engine::InputError("give one JOB or --sweep N (poreflow cancel --help)");
     if (c.json) std::cout << r.dump(2) << "\n";
-    else if (r.contains("cancelled")) std::printf("sweep %lld: %lld job(s) cancelled\n", r["sweep_id"].get<long long>(), r["cancelled"].get<long long>());
+    else if (r.contains("cancelled"))
+      std::printf("sweep %lld: %lld job(s) cancelled\n", r["sweep_id"].get<long long>(),
+                  r["cancelled"].get<long long>());
     else std::printf("job %lld: cancel requested\n", r["job_id"].get<long long>());
     return 0;
   });
@@ -355,7 +362,8 @@ int retryCommand(const Args& args) {
       else throw engine::InputError("unexpected argument '" + a + "'");
     }
     if (!id) throw engine::InputError("no JOB (poreflow retry --help)");
-    const json r = client::DaemonClient(c.url, c.token).post("/jobs/" + std::to_string(*id) + "/retry", {{"fresh", fresh}});
+    const json r =
+        client::DaemonClient(c.url, c.token).post("/jobs/" + std::to_string(*id) + "/retry", {{"fresh", fresh}});
     if (c.json) std::cout << r.dump(2) << "\n";
     else std::printf("job %lld: queued%s\n", r["job_id"].get<long long>(), fresh ? " (fresh)" : "");
     return 0;

@@ -6,13 +6,13 @@
 #include <optional>
 #include <string>
 
+#include "engine/core/Constants.hpp"
 #include "engine/core/Error.hpp"
 #include "engine/frame/FrameMesh.hpp"
 #include "engine/frame/FrameVolume.hpp"
 #include "engine/frame/VoronoiFrame.hpp"
 #include "orchestrator/cli/Commands.hpp"
 #include "orchestrator/cli/Options.hpp"
-#include "engine/core/Constants.hpp"
 
 namespace poreflow::cli {
 
@@ -135,18 +135,17 @@ int frameCommand(const Args& args) {
   if (json) {
     std::printf("%s\n", out.dump().c_str());
   } else {
-    std::printf("frame %g x %g x %g mm, lattice spacing %g/%g/%g mm, seed %llu\n",
-                spec.box_m.x() * 1e3, spec.box_m.y() * 1e3, spec.box_m.z() * 1e3,
-                lattice.spacing_m[0] * 1e3, lattice.spacing_m[1] * 1e3, lattice.spacing_m[2] * 1e3,
-                static_cast<unsigned long long>(spec.seed));
+    std::printf("frame %g x %g x %g mm, lattice spacing %g/%g/%g mm, seed %llu\n", spec.box_m.x() * 1e3,
+                spec.box_m.y() * 1e3, spec.box_m.z() * 1e3, lattice.spacing_m[0] * 1e3, lattice.spacing_m[1] * 1e3,
+                lattice.spacing_m[2] * 1e3, static_cast<unsigned long long>(spec.seed));
     std::printf("cells N_D           %zu\n", v.cells);
-    std::printf("struts              %zu (%.1f mm in all), nodes %zu%s\n", f.strutCount(),
-                f.totalStrutLength_m() * 1e3, f.nodeCount(), spec.periodic_y ? ", periodic in y" : "");
+    std::printf("struts              %zu (%.1f mm in all), nodes %zu%s\n", f.strutCount(), f.totalStrutLength_m() * 1e3,
+                f.nodeCount(), spec.periodic_y ? ", periodic in y" : "");
     std::printf("V                   %.3f mm^3\n", v.box_m3 * mm3);
     std::printf("V_F                 %.3f +- %.3f mm^3 (struts alone %.3f mm^3)\n", v.frame_m3 * mm3,
                 v.frame_stderr_m3 * mm3, f.strutVolume_m3() * mm3);
-    std::printf("D                   %.4f mm (with V_F = S L, the nominal volume: %.4f mm)\n",
-                v.pore_size_m * 1e3, out["D_nominal_mm"].get<double>());
+    std::printf("D                   %.4f mm (with V_F = S L, the nominal volume: %.4f mm)\n", v.pore_size_m * 1e3,
+                out["D_nominal_mm"].get<double>());
     std::printf("<V_p>, std(V_p)     %.4f, %.4f mm^3\n", v.mean_pore_m3 * mm3, v.std_pore_m3 * mm3);
     if (!vtk_path.empty()) std::printf("wrote %s\n", vtk_path.c_str());
     if (!stl_path.empty()) std::printf("wrote %s\n", stl_path.c_str());

@@ -26,8 +26,7 @@ long long integerOption(const std::string& option, const std::string& text) {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used == 0 || used != text.size())
-    throw engine::InputError(option + " expects an integer, got '" + text + "'");
+  if (used == 0 || used != text.size()) throw engine::InputError(option + " expects an integer, got '" + text + "'");
   return v;
 }
 

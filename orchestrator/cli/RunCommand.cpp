@@ -1,20 +1,20 @@
 // `poreflow run JOB.json [options]`: one job of a study (engine/experiment/Experiment.hpp) in a
 // job directory (orchestrator/jobdir/JobDirectory.hpp), with progress lines, the result
 // document, the series and checkpoints; SIGINT / SIGTERM write a checkpoint and exit 75.
+#include <unistd.h>  // isatty
 #include <atomic>
 #include <csignal>
-#include <fstream>
 #include <cstdio>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <unistd.h>  // isatty
 
 #include "engine/bench/LiggghtsExport.hpp"
 #include "engine/core/Error.hpp"
 #include "engine/core/Simulation.hpp"
-#include "engine/io/JsonInput.hpp"
 #include "engine/experiment/Experiment.hpp"
 #include "engine/experiment/JobState.hpp"
+#include "engine/io/JsonInput.hpp"
 #include "orchestrator/cli/Commands.hpp"
 #include "orchestrator/cli/Options.hpp"
 #include "orchestrator/jobdir/JobDirectory.hpp"
@@ -77,14 +77,15 @@ std::string progressLine(const JobProgress& p) {
                     p.fill_round, p.fill_placed, p.fill_target, p.particle_steps_per_s);
       break;
     case JobPhase::Settling:
-      std::snprintf(line, sizeof line, "[settling] t = %.4f s  %zu particles  KE/(m g dp) %.3g -> %.3g  %.3g p-steps/s  ETA %s",
-                    p.sim_time_s, p.particles, p.ke_ratio, p.ke_target, p.particle_steps_per_s,
-                    clock(p.eta_s).c_str());
+      std::snprintf(line, sizeof line,
+                    "[settling] t = %.4f s  %zu particles  KE/(m g dp) %.3g -> %.3g  %.3g p-steps/s  ETA %s",
+                    p.sim_time_s, p.particles, p.ke_ratio, p.ke_target, p.particle_steps_per_s, clock(p.eta_s).c_str());
       break;
     case JobPhase::Flowing:
     case JobPhase::Done:
       std::snprintf(line, sizeof line,
-                    "[%s] t = %.4f / %.4g s  exits %llu  clogs %llu  Q %.3g kg/s over %.3g s  %zu particles  %.3g p-steps/s  ETA %s",
+                    "[%s] t = %.4f / %.4g s  exits %llu  clogs %llu  Q %.3g kg/s over %.3g s  %zu particles  %.3g "
+                    "p-steps/s  ETA %s",
                     phase, p.sim_time_s, p.target_s, static_cast<unsigned long long>(p.exits),
                     static_cast<unsigned long long>(p.clogs), p.Q_kg_per_s, p.Q_interval_s, p.particles,
                     p.particle_steps_per_s, clock(p.eta_s).c_str());
@@ -138,8 +139,10 @@ std::optional<std::string> checkedResume(const jobdir::JobDirectory& dir, const 
   if (!resume) return std::nullopt;
   std::optional<std::string> bytes = dir.readCheckpoint();
   if (!bytes) {
-    std::fprintf(stderr, "poreflow run: --resume: no checkpoint in %s (the run stopped during the fill); "
-                         "starting the job over\n", dir.path().c_str());
+    std::fprintf(stderr,
+                 "poreflow run: --resume: no checkpoint in %s (the run stopped during the fill); "
+                 "starting the job over\n",
+                 dir.path().c_str());
     return std::nullopt;
   }
   continuesFrom(spec, unpackJobCheckpoint(*bytes, dir.checkpointFile().string()));
@@ -153,13 +156,18 @@ void writeReleasedState(const Simulation& sim, const std::string& prefix) {
   if (sim.frame()) writeLiggghtsFrameMesh(sim, prefix + ".stl", "frame");
   const SimulationConfig& c = sim.config();
   const Material& m = c.materials.at(0);
-  const nlohmann::json settings = {
-      {"time_s", sim.time()}, {"dt_s", c.dt_s}, {"skin_m", c.skin_m},
-      {"box_lo_m", {c.box.lo_m.x(), c.box.lo_m.y(), c.box.lo_m.z()}},
-      {"box_hi_m", {c.box.hi_m.x(), c.box.hi_m.y(), c.box.hi_m.z()}},
-      {"particles", sim.particles().size()},
-      {"E_Pa", m.youngs_modulus_Pa}, {"nu", m.poisson_ratio}, {"e", m.restitution},
-      {"mu_s", m.sliding_friction}, {"mu_r", m.rolling_friction}, {"rho_kg_m3", m.density_kg_m3}};
+  const nlohmann::json settings = {{"time_s", sim.time()},
+                                   {"dt_s", c.dt_s},
+                                   {"skin_m", c.skin_m},
+                                   {"box_lo_m", {c.box.lo_m.x(), c.box.lo_m.y(), c.box.lo_m.z()}},
+                                   {"box_hi_m", {c.box.hi_m.x(), c.box.hi_m.y(), c.box.hi_m.z()}},
+                                   {"particles", sim.particles().size()},
+                                   {"E_Pa", m.youngs_modulus_Pa},
+                                   {"nu", m.poisson_ratio},
+                                   {"e", m.restitution},
+                                   {"mu_s", m.sliding_friction},
+                                   {"mu_r", m.rolling_friction},
+                                   {"rho_kg_m3", m.density_kg_m3}};
   std::ofstream out(prefix + ".json");
   out << settings.dump(2) << '\n';
   if (!out) throw IoError("cannot write " + prefix + ".json");
@@ -205,16 +213,15 @@ int runInDirectory(const RunArgs& a, const JobSpec& spec) {
     if (run.checkpointed)
       std::fprintf(stderr, "poreflow run: stopped; checkpoint in %s (continue with --resume)\n",
                    dir.checkpointFile().c_str());
-    else
-      std::fprintf(stderr, "poreflow run: stopped during the fill; nothing to keep, --resume starts it over\n");
+    else std::fprintf(stderr, "poreflow run: stopped during the fill; nothing to keep, --resume starts it over\n");
     return kExitStopped;
   }
   dir.writeResult(run.result, run.series);
   std::fprintf(stderr, "poreflow run: %s, %llu exits, %llu clogs, state %s; result in %s\n",
                run.result["window"]["ended_by"].get<std::string>().c_str(),
                run.result["exits"]["count"].get<unsigned long long>(),
-               run.result["clogs"]["n_clogs"].get<unsigned long long>(),
-               run.result["state"].get<std::string>().c_str(), dir.resultFile().c_str());
+               run.result["clogs"]["n_clogs"].get<unsigned long long>(), run.result["state"].get<std::string>().c_str(),
+               dir.resultFile().c_str());
   return 0;
 }
 

@@ -76,8 +76,8 @@ int simCommand(const Args& args) {
   try {
     runScene(scene, *out, [](const SceneProgress& p) {
       std::fprintf(stderr, "step %llu/%llu  t = %.6g s  wall %.1f s  ETA %.1f s\n",
-                   static_cast<unsigned long long>(p.step), static_cast<unsigned long long>(p.steps),
-                   p.time_s, p.wall_s, p.eta_s);
+                   static_cast<unsigned long long>(p.step), static_cast<unsigned long long>(p.steps), p.time_s,
+                   p.wall_s, p.eta_s);
     });
   } catch (const InputError& e) {
     std::fprintf(stderr, "poreflow sim: %s\n", e.what());

@@ -33,7 +33,8 @@ json DaemonClient::answer(const std::string& what, int status, const std::string
 
 json DaemonClient::get(const std::string& path) {
   const auto r = m_client->Get("/api/v1" + path);
-  if (!r) throw DaemonError(0, "no answer from " + m_url + " (" + httplib::to_string(r.error()) + "): is poreflowd running?");
+  if (!r)
+    throw DaemonError(0, "no answer from " + m_url + " (" + httplib::to_string(r.error()) + "): is poreflowd running?");
   return answer("GET " + path, r->status, r->body);
 }
 
@@ -41,7 +42,8 @@ json DaemonClient::post(const std::string& path, const json& body) {
   httplib::Headers headers;
   if (!m_token.empty()) headers.emplace("Authorization", "Bearer " + m_token);
   const auto r = m_client->Post("/api/v1" + path, headers, body.dump(), "application/json");
-  if (!r) throw DaemonError(0, "no answer from " + m_url + " (" + httplib::to_string(r.error()) + "): is poreflowd running?");
+  if (!r)
+    throw DaemonError(0, "no answer from " + m_url + " (" + httplib::to_string(r.error()) + "): is poreflowd running?");
   return answer("POST " + path, r->status, r->body);
 }
 

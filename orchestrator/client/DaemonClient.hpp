@@ -28,7 +28,7 @@ class DaemonClient {
   /// url: http://HOST:PORT (a trailing / or /api/v1 is allowed); token: "" for none.
   DaemonClient(const std::string& url, std::string token);
   ~DaemonClient();
-  nlohmann::json get(const std::string& path);                       ///< path under /api/v1
+  nlohmann::json get(const std::string& path);  ///< path under /api/v1
   nlohmann::json post(const std::string& path, const nlohmann::json& body);
 
  private:

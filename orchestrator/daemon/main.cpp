@@ -1,10 +1,10 @@
 // poreflowd: the study service. Keeps the SQLite queue in DATA/poreflow.sqlite and the jobs'
 // directories in DATA/jobs/<id>, runs jobs on worker threads with the embedded engine and
 // answers the HTTP/JSON API under /api/v1.
+#include <fcntl.h>
 #include <httplib.h>
 #include <sys/file.h>
 #include <sys/socket.h>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -89,14 +89,16 @@ bool httpOption(Config& c, const std::vector<std::string>& args, std::size_t& k)
   if (a == "--allow-host") c.http.allowed_hosts.push_back(cli::optionValue(args, k));
   else if (a == "--allow-origin") c.http.allowed_origins.push_back(cli::optionValue(args, k));
   else if (a == "--max-connections") c.http.max_connections = positiveInt(a, cli::optionValue(args, k));
-  else if (a == "--max-client-connections") c.http.max_connections_per_client = positiveInt(a, cli::optionValue(args, k));
+  else if (a == "--max-client-connections")
+    c.http.max_connections_per_client = positiveInt(a, cli::optionValue(args, k));
   else if (a == "--max-streams") {
     c.http.max_streams = positiveInt(a, cli::optionValue(args, k));
     c.http.max_streams_per_client = std::min(c.http.max_streams_per_client, c.http.max_streams);
   } else if (a == "--idle-timeout") c.http.idle_timeout_s = positiveSeconds(a, cli::optionValue(args, k));
   else if (a == "--request-timeout") c.http.request_timeout_s = positiveSeconds(a, cli::optionValue(args, k));
   else return false;
-  if ((a == "--allow-host" || a == "--allow-origin") && args[k].empty()) throw engine::InputError(a + " must not be empty");
+  if ((a == "--allow-host" || a == "--allow-origin") && args[k].empty())
+    throw engine::InputError(a + " must not be empty");
   return true;
 }
 
@@ -118,27 +120,25 @@ Config parseArgs(int argc, char** argv) {
     } else if (a == "--data") {
       c.data_dir = cli::optionValue(args, k);
       if (c.data_dir.empty()) throw engine::InputError("--data must name a directory (got an empty path)");
-    }
-    else if (a == "--workers") c.pool.workers = static_cast<int>(cli::integerOption(a, cli::optionValue(args, k)));
+    } else if (a == "--workers") c.pool.workers = static_cast<int>(cli::integerOption(a, cli::optionValue(args, k)));
     else if (a == "--threads-per-job")
       c.pool.threads_per_job = static_cast<int>(cli::integerOption(a, cli::optionValue(args, k)));
     else if (a == "--token") {
       c.http.token = cli::optionValue(args, k);
       if (c.http.token.empty()) throw engine::InputError("--token must not be empty (leave it out for no token)");
-    }
-    else if (a == "--progress-every") {
+    } else if (a == "--progress-every") {
       c.pool.heartbeat_every_s = cli::numberOption(a, cli::optionValue(args, k));
       if (c.pool.heartbeat_every_s <= 0 || c.pool.heartbeat_every_s > 60)
         throw engine::InputError("--progress-every must lie in (0, 60] (seconds)");
     } else if (a == "--worker-nice") {
       const long long nice = cli::integerOption(a, cli::optionValue(args, k));
-      if (nice < 0 || nice > 19) throw engine::InputError("--worker-nice must lie in [0, 19] (got " + std::to_string(nice) + ")");
+      if (nice < 0 || nice > 19)
+        throw engine::InputError("--worker-nice must lie in [0, 19] (got " + std::to_string(nice) + ")");
       c.pool.worker_nice = static_cast<int>(nice);
     } else if (a == "--checkpoint-every") {
       c.pool.checkpoint_every_s = cli::numberOption(a, cli::optionValue(args, k));
       if (c.pool.checkpoint_every_s <= 0) throw engine::InputError("--checkpoint-every must be > 0 (seconds)");
-    }
-    else if (!httpOption(c, args, k)) throw engine::InputError("unknown option '" + a + "'");
+    } else if (!httpOption(c, args, k)) throw engine::InputError("unknown option '" + a + "'");
   }
   c.pool.data_dir = c.data_dir;
   workers::checkCores(c.pool);
@@ -166,7 +166,8 @@ int serve(const Config& c) {
     throw engine::InputError("--data " + c.data_dir.string() + " is not a directory");
   std::error_code made;
   fs::create_directories(c.data_dir / "jobs", made);
-  if (made) throw engine::InputError("--data " + c.data_dir.string() + ": cannot make the directory: " + made.message());
+  if (made)
+    throw engine::InputError("--data " + c.data_dir.string() + ": cannot make the directory: " + made.message());
   const int lock_fd = lockDataDir(c.data_dir);
   api::HttpServer server(c.http);  // bound before any job is claimed: a refused address changes nothing
   const int port = server.bindListener(c.host, c.port);
@@ -188,12 +189,13 @@ int serve(const Config& c) {
   diagram::PhaseDiagram diagram(c.data_dir);
   api::Metrics metrics;
   api::EngineSpeed speed(c.pool.threads_per_job);
-  api::Services services{&queue,   &pool,     &diagram,    &metrics, &server.streams(), &speed, c.data_dir, db_path,
-                         c.http.token, c.pool.workers, c.pool.threads_per_job};
+  api::Services services{&queue,     &pool,   &diagram,     &metrics,       &server.streams(),     &speed,
+                         c.data_dir, db_path, c.http.token, c.pool.workers, c.pool.threads_per_job};
   api::registerRoutes(server, services);
   const std::string url = "http://" + c.host + ":" + std::to_string(port) + "/";
   std::ofstream(c.data_dir / "poreflowd.url") << url << "\n";
-  std::fprintf(stderr, "poreflowd: serving %s (data %s, schema v%d, %d worker(s) x %d thread(s), %d lost job(s) requeued)\n",
+  std::fprintf(stderr,
+               "poreflowd: serving %s (data %s, schema v%d, %d worker(s) x %d thread(s), %d lost job(s) requeued)\n",
                url.c_str(), c.data_dir.c_str(), version, c.pool.workers, c.pool.threads_per_job, lost);
   std::thread http([&] { server.serveConnections(); });
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));

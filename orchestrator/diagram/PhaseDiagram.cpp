@@ -66,9 +66,9 @@ json describeSetup(const std::string& hash, std::int64_t jobs, const json& setup
 /// one to pool: `requested` (even when it has none of them), else the first.
 std::pair<json, json> chooseSetup(store::Database& db, const std::string& from, const JobWhere& where,
                                   const std::optional<std::string>& requested) {
-  auto stmt = db.prepare("SELECT j.study_setup_hash, COUNT(*), s.setup FROM " + from +
-                         " JOIN study_setups s ON s.hash = j.study_setup_hash" + where.sql +
-                         " GROUP BY j.study_setup_hash");
+  auto stmt =
+      db.prepare("SELECT j.study_setup_hash, COUNT(*), s.setup FROM " + from +
+                 " JOIN study_setups s ON s.hash = j.study_setup_hash" + where.sql + " GROUP BY j.study_setup_hash");
   where.bind(stmt);
   std::vector<json> setups;
   while (stmt.step()) setups.push_back(describeSetup(stmt.getText(0), stmt.getInt(1), json::parse(stmt.getText(2))));
@@ -108,7 +108,8 @@ PooledClogs PhaseDiagram::pooled(const std::vector<std::int64_t>& ids, const std
 }
 
 std::string PhaseDiagram::diagram(store::Database& db, const DiagramQuery& q, std::uint64_t version) {
-  std::string key = q.x + "|" + q.y + "|" + (q.sweep_id ? std::to_string(*q.sweep_id) : "") + "|" + q.setup.value_or("");
+  std::string key =
+      q.x + "|" + q.y + "|" + (q.sweep_id ? std::to_string(*q.sweep_id) : "") + "|" + q.setup.value_or("");
   for (const auto& [axis, value] : q.fixed) key += "|" + axis + "=" + json(value).dump();
   // One assembly at a time: when the store moves, the requests that arrive meanwhile wait for
   // that one answer instead of each building their own on the same cores.
@@ -126,12 +127,15 @@ json PhaseDiagram::assemble(store::Database& db, const DiagramQuery& q) {
   for (const auto& [axis, value] : q.fixed) where.axis(axis, value);
   where.sweep(q.sweep_id);
   const auto [setup, setups] = chooseSetup(db, "jobs j", where, q.setup);
-  if (setup.is_null()) return {{"x", q.x}, {"y", q.y}, {"fixed", q.fixed}, {"setup", nullptr}, {"setups", setups}, {"cells", json::array()}};
+  if (setup.is_null())
+    return {{"x", q.x},         {"y", q.y},         {"fixed", q.fixed},
+            {"setup", nullptr}, {"setups", setups}, {"cells", json::array()}};
   const std::string setup_hash = setup["hash"];
   where.setup(setup_hash);
-  auto stmt = db.prepare("SELECT j.id, j." + q.x + ", j." + q.y + ", j.state, r.result_path, r.Fr_m FROM jobs j "
-                         "LEFT JOIN results r ON r.job_id = j.id" + where.sql +
-                         " ORDER BY j." + q.x + ", j." + q.y + ", j.id");
+  auto stmt = db.prepare("SELECT j.id, j." + q.x + ", j." + q.y +
+                         ", j.state, r.result_path, r.Fr_m FROM jobs j "
+                         "LEFT JOIN results r ON r.job_id = j.id" +
+                         where.sql + " ORDER BY j." + q.x + ", j." + q.y + ", j.id");
   where.bind(stmt);
 
   struct Cell {
@@ -159,16 +163,25 @@ json PhaseDiagram::assemble(store::Database& db, const DiagramQuery& q) {
   }
   json out_cells = json::array();
   for (const Cell& c : cells) {
-    json cell = {{q.x, c.x}, {q.y, c.y}, {"jobs", c.all.size()}, {"replicas", c.done.size()},
+    json cell = {{q.x, c.x},
+                 {q.y, c.y},
+                 {"jobs", c.all.size()},
+                 {"replicas", c.done.size()},
                  {"pending", c.all.size() - c.done.size() - static_cast<std::size_t>(c.failed)},
-                 {"failed", c.failed}, {"job_ids", c.all}, {"setup", setup_hash}};
+                 {"failed", c.failed},
+                 {"job_ids", c.all},
+                 {"setup", setup_hash}};
     double fr = 0;
     for (double f : c.Fr_m) fr += f / static_cast<double>(c.Fr_m.size());
     cell["Fr_m"] = c.Fr_m.empty() ? json(nullptr) : json(fr);
     if (c.done.empty()) {
       cell.update({{"state", c.failed == static_cast<int>(c.all.size()) ? "failed" : "pending"},
-                   {"alpha", nullptr}, {"alpha_ci", nullptr}, {"p_alpha_gt_1", nullptr}, {"state_certain", false},
-                   {"n_clogs", 0}, {"mean_avalanche_size", nullptr}});
+                   {"alpha", nullptr},
+                   {"alpha_ci", nullptr},
+                   {"p_alpha_gt_1", nullptr},
+                   {"state_certain", false},
+                   {"n_clogs", 0},
+                   {"mean_avalanche_size", nullptr}});
     } else {
       const PooledClogs p = pooled(c.done, c.paths);
       cell.update({{"state", toString(p.state)},
@@ -194,22 +207,32 @@ json PhaseDiagram::froude(store::Database& db, const FroudeQuery& q) {
   const char* from = "jobs j JOIN results r ON r.job_id = j.id";
   const auto [setup, setups] = chooseSetup(db, from, where, q.setup);
   where.setup(setup.is_null() ? std::string() : setup["hash"].get<std::string>());
-  auto stmt = db.prepare(std::string("SELECT j.id, j.D_over_dp, j.mu_s, j.e, j.Lx_mm, r.Fr_m FROM ") + from + where.sql +
-                         " ORDER BY j.mu_s, j.D_over_dp, j.id");
+  auto stmt = db.prepare(std::string("SELECT j.id, j.D_over_dp, j.mu_s, j.e, j.Lx_mm, r.Fr_m FROM ") + from +
+                         where.sql + " ORDER BY j.mu_s, j.D_over_dp, j.id");
   where.bind(stmt);
   json points = json::array();
   std::vector<FroudePoint> fit_points;
   while (stmt.step()) {
-    points.push_back({{"job_id", stmt.getInt(0)}, {"D_over_dp", stmt.getDouble(1)}, {"mu_s", stmt.getDouble(2)},
-                      {"e", stmt.getDouble(3)}, {"Lx_mm", stmt.getDouble(4)}, {"Fr_m", stmt.getDouble(5)}});
+    points.push_back({{"job_id", stmt.getInt(0)},
+                      {"D_over_dp", stmt.getDouble(1)},
+                      {"mu_s", stmt.getDouble(2)},
+                      {"e", stmt.getDouble(3)},
+                      {"Lx_mm", stmt.getDouble(4)},
+                      {"Fr_m", stmt.getDouble(5)}});
     fit_points.push_back({stmt.getDouble(1), stmt.getDouble(2), stmt.getDouble(5)});
   }
   json fit = nullptr;
   if (const auto f = fitFroude(fit_points))
-    fit = {{"points", f->points},     {"Theta", f->Theta},         {"Theta_se", opt(f->Theta_se)},
-           {"chi", opt(f->chi)},      {"chi_se", opt(f->chi_se)},  {"xi", opt(f->xi)},
-           {"xi_se", opt(f->xi_se)},  {"offset", f->chi ? json(nullptr) : json(f->offset)},
-           {"offset_se", opt(f->offset_se)}, {"rms_residual", f->rms_residual}};
+    fit = {{"points", f->points},
+           {"Theta", f->Theta},
+           {"Theta_se", opt(f->Theta_se)},
+           {"chi", opt(f->chi)},
+           {"chi_se", opt(f->chi_se)},
+           {"xi", opt(f->xi)},
+           {"xi_se", opt(f->xi_se)},
+           {"offset", f->chi ? json(nullptr) : json(f->offset)},
+           {"offset_se", opt(f->offset_se)},
+           {"rms_residual", f->rms_residual}};
   return {{"points", points},
           {"fit", fit},
           {"equation", "Fr_m = Theta (D/dp - chi mu_s - xi)"},

@@ -23,10 +23,10 @@
 namespace poreflow::diagram {
 
 struct DiagramQuery {
-  std::string x, y;                     ///< two distinct axes
-  std::map<std::string, double> fixed;  ///< the other two, by axis name
-  std::optional<std::int64_t> sweep_id; ///< only this sweep's jobs
-  std::optional<std::string> setup;     ///< a study setup's hash; else the default choice
+  std::string x, y;                      ///< two distinct axes
+  std::map<std::string, double> fixed;   ///< the other two, by axis name
+  std::optional<std::int64_t> sweep_id;  ///< only this sweep's jobs
+  std::optional<std::string> setup;      ///< a study setup's hash; else the default choice
 };
 
 struct FroudeQuery {

@@ -33,8 +33,7 @@ JobDirectory::JobDirectory(const fs::path& dir, bool create) : m_dir(dir) {
     const int err = errno;
     ::close(m_lock_fd);
     m_lock_fd = -1;
-    if (err == EWOULDBLOCK)
-      throw JobDirectoryBusy("the job directory " + m_dir.string() + " is in use by another run");
+    if (err == EWOULDBLOCK) throw JobDirectoryBusy("the job directory " + m_dir.string() + " is in use by another run");
     throw IoError("cannot lock " + lock.string() + ": " + std::strerror(err));
   }
 }

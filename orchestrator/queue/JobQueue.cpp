@@ -58,7 +58,11 @@ Submitted JobQueue::submit(const Submission& s) {
   const double now = m_clock();
   Submitted out;
   m_db.prepare("INSERT INTO sweeps (name, request, priority, created_at) VALUES (?, ?, ?, ?)")
-      .bind(1, s.name).bind(2, s.request.dump()).bind(3, s.priority).bind(4, now).run();
+      .bind(1, s.name)
+      .bind(2, s.request.dump())
+      .bind(3, s.priority)
+      .bind(4, now)
+      .run();
   out.sweep_id = m_db.lastInsertId();
   Statement find = m_db.prepare("SELECT id, state FROM jobs WHERE spec_hash = ?");
   Statement insert = m_db.prepare(
@@ -85,9 +89,18 @@ Submitted JobQueue::submit(const Submission& s) {
       setup.reset();
       setup.bind(1, j.study_setup_hash).bind(2, j.study_setup.dump()).run();
       insert.reset();
-      insert.bind(1, j.spec_hash).bind(2, j.spec.dump()).bind(3, j.D_over_dp).bind(4, j.mu_s).bind(5, j.e)
-          .bind(6, j.Lx_mm).bind(7, j.packing_seed).bind(8, s.priority).bind(9, now)
-          .bind(10, j.planned_particle_steps).bind(11, j.study_setup_hash).run();
+      insert.bind(1, j.spec_hash)
+          .bind(2, j.spec.dump())
+          .bind(3, j.D_over_dp)
+          .bind(4, j.mu_s)
+          .bind(5, j.e)
+          .bind(6, j.Lx_mm)
+          .bind(7, j.packing_seed)
+          .bind(8, s.priority)
+          .bind(9, now)
+          .bind(10, j.planned_particle_steps)
+          .bind(11, j.study_setup_hash)
+          .run();
       id = m_db.lastInsertId();
       ++out.created;
     }
@@ -142,13 +155,19 @@ std::optional<Lease> JobQueue::claim(const std::string& worker, double lease_s) 
   lease.resume = take.getInt(2) != 0;
   take.run();
   m_db.prepare("INSERT INTO attempts (job_id, worker, boot_id, started_at) VALUES (?, ?, ?, ?)")
-      .bind(1, lease.job_id).bind(2, worker).bind(3, m_boot_id).bind(4, now).run();
+      .bind(1, lease.job_id)
+      .bind(2, worker)
+      .bind(3, m_boot_id)
+      .bind(4, now)
+      .run();
   lease.attempt_id = m_db.lastInsertId();
   m_db.prepare("UPDATE jobs SET attempt_id = ? WHERE id = ?").bind(1, lease.attempt_id).bind(2, lease.job_id).run();
   if (!lease.resume)  // a fresh start was asked for: the old checkpoint no longer counts
-    m_db.prepare("UPDATE jobs SET fresh_requested = 0, checkpoint_path = NULL, checkpoint_hash = NULL, "
-                 "sim_time_s = NULL WHERE id = ?")
-        .bind(1, lease.job_id).run();
+    m_db.prepare(
+            "UPDATE jobs SET fresh_requested = 0, checkpoint_path = NULL, checkpoint_hash = NULL, "
+            "sim_time_s = NULL WHERE id = ?")
+        .bind(1, lease.job_id)
+        .run();
   tx.commit();
   publishState(lease.job_id, "running");
   return lease;
@@ -182,9 +201,15 @@ bool JobQueue::recordCheckpoint(const Lease& lease, const std::string& path, dou
                                 const std::string& hash) {
   std::lock_guard lock(m_mutex);
   Transaction tx(m_db);
-  m_db.prepare("UPDATE jobs SET checkpoint_path = ?, sim_time_s = ?, checkpoint_hash = ? WHERE id = ? "
-               "AND state = 'running' AND attempt_id = ?")
-      .bind(1, path).bind(2, sim_time_s).bind(3, hash).bind(4, lease.job_id).bind(5, lease.attempt_id).run();
+  m_db.prepare(
+          "UPDATE jobs SET checkpoint_path = ?, sim_time_s = ?, checkpoint_hash = ? WHERE id = ? "
+          "AND state = 'running' AND attempt_id = ?")
+      .bind(1, path)
+      .bind(2, sim_time_s)
+      .bind(3, hash)
+      .bind(4, lease.job_id)
+      .bind(5, lease.attempt_id)
+      .run();
   const bool held = m_db.changes() > 0;
   tx.commit();
   return held;
@@ -193,7 +218,12 @@ bool JobQueue::recordCheckpoint(const Lease& lease, const std::string& path, dou
 void JobQueue::endAttempt(const Lease& lease, const char* outcome, std::optional<double> sim_time_s,
                           const std::optional<std::string>& error) {
   m_db.prepare("UPDATE attempts SET ended_at = ?, outcome = ?, sim_time_s = ?, error = ? WHERE id = ?")
-      .bind(1, m_clock()).bind(2, outcome).bind(3, sim_time_s).bind(4, error).bind(5, lease.attempt_id).run();
+      .bind(1, m_clock())
+      .bind(2, outcome)
+      .bind(3, sim_time_s)
+      .bind(4, error)
+      .bind(5, lease.attempt_id)
+      .run();
 }
 
 bool JobQueue::complete(const Lease& lease, const ResultRow& r) {
@@ -205,15 +235,31 @@ bool JobQueue::complete(const Lease& lease, const ResultRow& r) {
           "INSERT OR IGNORE INTO results (job_id, state, alpha, alpha_lo, alpha_hi, n_clogs, n_exits, mean_avalanche, "
           "Fr_m, Q_mean_kg_per_s, t_end_s, result_path, result_hash, series_path, series_hash, stored_at) "
           "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
-      .bind(1, lease.job_id).bind(2, r.state).bind(3, r.alpha).bind(4, r.alpha_lo).bind(5, r.alpha_hi)
-      .bind(6, r.n_clogs).bind(7, r.n_exits).bind(8, r.mean_avalanche).bind(9, r.Fr_m).bind(10, r.Q_mean_kg_per_s)
-      .bind(11, r.t_end_s).bind(12, r.result_path).bind(13, r.result_hash).bind(14, r.series_path)
-      .bind(15, r.series_hash).bind(16, now).run();
+      .bind(1, lease.job_id)
+      .bind(2, r.state)
+      .bind(3, r.alpha)
+      .bind(4, r.alpha_lo)
+      .bind(5, r.alpha_hi)
+      .bind(6, r.n_clogs)
+      .bind(7, r.n_exits)
+      .bind(8, r.mean_avalanche)
+      .bind(9, r.Fr_m)
+      .bind(10, r.Q_mean_kg_per_s)
+      .bind(11, r.t_end_s)
+      .bind(12, r.result_path)
+      .bind(13, r.result_hash)
+      .bind(14, r.series_path)
+      .bind(15, r.series_hash)
+      .bind(16, now)
+      .run();
   if (m_db.changes() != 1) return false;  // a result is stored once: a job done is never running again
   endAttempt(lease, "done", r.t_end_s, std::nullopt);
-  m_db.prepare("UPDATE jobs SET state = 'done', lease_owner = NULL, lease_expires_at = NULL, error = NULL, "
-               "deferrals = 0, not_before = NULL, finished_at = ? WHERE id = ?")
-      .bind(1, now).bind(2, lease.job_id).run();
+  m_db.prepare(
+          "UPDATE jobs SET state = 'done', lease_owner = NULL, lease_expires_at = NULL, error = NULL, "
+          "deferrals = 0, not_before = NULL, finished_at = ? WHERE id = ?")
+      .bind(1, now)
+      .bind(2, lease.job_id)
+      .run();
   tx.commit();
   publishState(lease.job_id, "done");
   return true;
@@ -224,9 +270,13 @@ bool JobQueue::fail(const Lease& lease, const std::string& error) {
   Transaction tx(m_db);
   if (!holds(lease)) return false;
   endAttempt(lease, "failed", std::nullopt, error);
-  m_db.prepare("UPDATE jobs SET state = 'failed', error = ?, lease_owner = NULL, lease_expires_at = NULL, "
-               "finished_at = ? WHERE id = ?")
-      .bind(1, error).bind(2, m_clock()).bind(3, lease.job_id).run();
+  m_db.prepare(
+          "UPDATE jobs SET state = 'failed', error = ?, lease_owner = NULL, lease_expires_at = NULL, "
+          "finished_at = ? WHERE id = ?")
+      .bind(1, error)
+      .bind(2, m_clock())
+      .bind(3, lease.job_id)
+      .run();
   tx.commit();
   publishState(lease.job_id, "failed");
   return true;
@@ -244,7 +294,9 @@ bool JobQueue::stopped(const Lease& lease, std::optional<double> sim_time_s) {
   const char* next = cancelled ? "cancelled" : "queued";
   endAttempt(lease, cancelled ? "cancelled" : "stopped", sim_time_s, std::nullopt);
   m_db.prepare("UPDATE jobs SET state = ?, lease_owner = NULL, lease_expires_at = NULL WHERE id = ?")
-      .bind(1, next).bind(2, lease.job_id).run();
+      .bind(1, next)
+      .bind(2, lease.job_id)
+      .run();
   tx.commit();
   publishState(lease.job_id, next);
   return true;
@@ -259,11 +311,15 @@ std::optional<double> JobQueue::defer(const Lease& lease, const std::string& rea
   q.step();
   const auto deferrals = q.getInt(0);
   q.run();
-  const double wait_s = std::min(max_s, base_s * std::pow(2.0, static_cast<double>(std::min<std::int64_t>(deferrals, 30))));
+  const double wait_s =
+      std::min(max_s, base_s * std::pow(2.0, static_cast<double>(std::min<std::int64_t>(deferrals, 30))));
   endAttempt(lease, "stopped", std::nullopt, reason);
-  m_db.prepare("UPDATE jobs SET state = 'queued', lease_owner = NULL, lease_expires_at = NULL, not_before = ?, "
-               "deferrals = deferrals + 1 WHERE id = ?")
-      .bind(1, m_clock() + wait_s).bind(2, lease.job_id).run();
+  m_db.prepare(
+          "UPDATE jobs SET state = 'queued', lease_owner = NULL, lease_expires_at = NULL, not_before = ?, "
+          "deferrals = deferrals + 1 WHERE id = ?")
+      .bind(1, m_clock() + wait_s)
+      .bind(2, lease.job_id)
+      .run();
   tx.commit();
   publishState(lease.job_id, "queued");
   return wait_s;
@@ -277,11 +333,14 @@ int JobQueue::requeueLost() {
     const double now = m_clock();
     const char* lost = "state = 'running' AND (boot_id IS NOT ?1 OR lease_expires_at < ?2)";
     m_db.prepare(std::string("UPDATE attempts SET ended_at = ?2, outcome = 'lost' WHERE ended_at IS NULL AND id IN "
-                             "(SELECT attempt_id FROM jobs WHERE ") + lost + ")")
-        .bind(1, m_boot_id).bind(2, now).run();
-    Statement mark = m_db.prepare(
-        std::string("UPDATE jobs SET state = 'lost', lease_owner = NULL, lease_expires_at = NULL WHERE ") + lost +
-        " RETURNING id");
+                             "(SELECT attempt_id FROM jobs WHERE ") +
+                 lost + ")")
+        .bind(1, m_boot_id)
+        .bind(2, now)
+        .run();
+    Statement mark =
+        m_db.prepare(std::string("UPDATE jobs SET state = 'lost', lease_owner = NULL, lease_expires_at = NULL WHERE ") +
+                     lost + " RETURNING id");
     mark.bind(1, m_boot_id).bind(2, now);
     while (mark.step()) lost_ids.push_back(mark.getInt(0));
     tx.commit();
@@ -366,8 +425,9 @@ std::optional<int> JobQueue::deleteSweep(std::int64_t sweep_id) {
     if (!known.step()) return std::nullopt;
     known.run();
     std::vector<std::int64_t> own;
-    Statement q = m_db.prepare("SELECT job_id FROM sweep_jobs s WHERE sweep_id = ?1 AND NOT EXISTS "
-                               "(SELECT 1 FROM sweep_jobs o WHERE o.job_id = s.job_id AND o.sweep_id != ?1)");
+    Statement q = m_db.prepare(
+        "SELECT job_id FROM sweep_jobs s WHERE sweep_id = ?1 AND NOT EXISTS "
+        "(SELECT 1 FROM sweep_jobs o WHERE o.job_id = s.job_id AND o.sweep_id != ?1)");
     q.bind(1, sweep_id);
     while (q.step()) own.push_back(q.getInt(0));
     n = cancelLocked(own, now_cancelled);

@@ -62,9 +62,9 @@ struct Submission {
 struct Submitted {
   std::int64_t sweep_id = 0;
   std::vector<std::int64_t> job_ids;  ///< in the order of Submission::jobs
-  int created = 0;   ///< new points
-  int attached = 0;  ///< points already queued, running or requeued for this sweep
-  int reused = 0;    ///< points already done: their results serve this sweep
+  int created = 0;                    ///< new points
+  int attached = 0;                   ///< points already queued, running or requeued for this sweep
+  int reused = 0;                     ///< points already done: their results serve this sweep
 };
 
 /// A job handed to a worker.

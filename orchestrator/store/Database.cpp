@@ -65,7 +65,8 @@ std::int64_t Statement::getInt(int column) const { return sqlite3_column_int64(m
 
 std::string Statement::getText(int column) const {
   const auto* text = sqlite3_column_text(m_stmt, column);
-  return text ? std::string(reinterpret_cast<const char*>(text), static_cast<std::size_t>(sqlite3_column_bytes(m_stmt, column)))
+  return text ? std::string(reinterpret_cast<const char*>(text),
+                            static_cast<std::size_t>(sqlite3_column_bytes(m_stmt, column)))
               : std::string();
 }
 

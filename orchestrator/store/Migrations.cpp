@@ -5,8 +5,9 @@
 namespace poreflow::store {
 
 int migrate(Database& db) {
-  db.exec("CREATE TABLE IF NOT EXISTS schema_migrations (version INTEGER PRIMARY KEY, name TEXT NOT NULL, "
-          "applied_at REAL NOT NULL)");
+  db.exec(
+      "CREATE TABLE IF NOT EXISTS schema_migrations (version INTEGER PRIMARY KEY, name TEXT NOT NULL, "
+      "applied_at REAL NOT NULL)");
   const auto& known = knownMigrations();
   const int newest_known = known.empty() ? 0 : known.back().version;
   Transaction check(db, Transaction::Kind::Immediate);
@@ -22,7 +23,10 @@ int migrate(Database& db) {
     db.exec(m.sql);
     const double now = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
     db.prepare("INSERT INTO schema_migrations (version, name, applied_at) VALUES (?, ?, ?)")
-        .bind(1, m.version).bind(2, m.name).bind(3, now).run();
+        .bind(1, m.version)
+        .bind(2, m.name)
+        .bind(3, now)
+        .run();
     version = m.version;
   }
   check.commit();

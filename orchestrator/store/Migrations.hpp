@@ -10,8 +10,8 @@
 namespace poreflow::store {
 
 struct Migration {
-  int version;          ///< the file's number: 0001_initial.sql is 1
-  std::string name;     ///< the file's name
+  int version;       ///< the file's number: 0001_initial.sql is 1
+  std::string name;  ///< the file's name
   std::string sql;
 };
 

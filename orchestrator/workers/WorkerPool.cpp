@@ -4,8 +4,8 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <memory>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include "engine/core/Error.hpp"
@@ -148,7 +148,8 @@ JobHooks WorkerPool::hooksFor(const queue::Lease& lease, jobdir::JobDirectory& d
   hooks.progress = [this, &lease, &dir, &run, last_beat](const JobProgress& p) {
     run.last = p;
     const auto now = Clock::now();
-    if (std::chrono::duration<double>(now - *last_beat).count() < m_config.heartbeat_every_s && p.phase != JobPhase::Done)
+    if (std::chrono::duration<double>(now - *last_beat).count() < m_config.heartbeat_every_s &&
+        p.phase != JobPhase::Done)
       return;
     *last_beat = now;
     const nlohmann::json j = p.toJson();
@@ -209,8 +210,7 @@ void WorkerPool::runLease(const queue::Lease& lease) {
     if (running.lost) return;  // another attempt owns the job now
     if (!run.completed)
       m_queue.stopped(lease, run.checkpointed ? std::optional<double>(running.last.sim_time_s) : std::nullopt);
-    else
-      complete(lease, dir, run);
+    else complete(lease, dir, run);
   } catch (const jobdir::JobDirectoryBusy& e) {
     // An older run still holds the directory (an attempt the queue declared lost is still
     // going): leave the job to it, and do not claim it again before a growing wait.

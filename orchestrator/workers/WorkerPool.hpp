@@ -28,14 +28,14 @@ struct PoolConfig {
   std::filesystem::path data_dir;
   int workers = 1;
   int threads_per_job = 1;
-  double lease_s = 120.0;             ///< a job whose heartbeat stops this long is lost
-  double heartbeat_every_s = 2.0;     ///< wall clock between progress writes (heartbeats)
-  double checkpoint_every_s = 60.0;   ///< wall clock between checkpoints
-  double idle_poll_s = 1.0;           ///< how long an idle worker waits before asking again
-  double reap_every_s = 15.0;         ///< how often expired leases are requeued (0: never)
-  double busy_backoff_s = 5.0;        ///< first wait of a job whose directory is busy; doubles
+  double lease_s = 120.0;            ///< a job whose heartbeat stops this long is lost
+  double heartbeat_every_s = 2.0;    ///< wall clock between progress writes (heartbeats)
+  double checkpoint_every_s = 60.0;  ///< wall clock between checkpoints
+  double idle_poll_s = 1.0;          ///< how long an idle worker waits before asking again
+  double reap_every_s = 15.0;        ///< how often expired leases are requeued (0: never)
+  double busy_backoff_s = 5.0;       ///< first wait of a job whose directory is busy; doubles
   double busy_backoff_max_s = 300.0;
-  int worker_nice = 10;               ///< the workers' (and their engine threads') nice value
+  int worker_nice = 10;  ///< the workers' (and their engine threads') nice value
 };
 
 /// Checks a configuration against the CPUs this process may use; throws engine::InputError
@@ -72,7 +72,7 @@ class WorkerPool {
   std::atomic<bool> m_stopping{false};
   mutable std::mutex m_mutex;
   std::condition_variable m_wake;
-  std::uint64_t m_notified = 0;  ///< counts notify() calls, so that an idle worker wakes for one
+  std::uint64_t m_notified = 0;                         ///< counts notify() calls, so that an idle worker wakes for one
   std::map<std::int64_t, std::atomic<bool>*> m_cancel;  ///< running job -> its cancel flag
 };
 

@@ -17,7 +17,8 @@ int main() {
   valijson::SchemaParser parser(valijson::SchemaParser::kDraft7);
   valijson::adapters::NlohmannJsonAdapter sa(schema_json);
   parser.populateSchema(sa, schema);
-  const json good = json::parse(R"({"D_over_dp": 3.5, "Lz_mm": 3, "bed_height_mm": 2, "window": {"t_max_s": 0.1}, "seeds": {"packing": 2}})");
+  const json good = json::parse(
+      R"({"D_over_dp": 3.5, "Lz_mm": 3, "bed_height_mm": 2, "window": {"t_max_s": 0.1}, "seeds": {"packing": 2}})");
   const json bad = json::parse(R"({"D_over_dp": -1, "Lz_mm": 3, "window": {"t_max_s": "x"}, "thread": 2})");
   for (const json* doc : {&good, &bad}) {
     const int n = 20000;
@@ -33,12 +34,20 @@ int main() {
       valijson::adapters::NlohmannJsonAdapter ta(*doc);
       v.validate(schema, ta, &results);
       theirs += results.numErrors();
-      if (k == 0 && results.numErrors()) { valijson::ValidationResults::Error e; results.popError(e); first = e.description; for (auto& c : e.context) first.append(" @").append(c); }
+      if (k == 0 && results.numErrors()) {
+        valijson::ValidationResults::Error e;
+        results.popError(e);
+        first = e.description;
+        for (auto& c : e.context) first.append(" @").append(c);
+      }
     }
     auto t2 = std::chrono::steady_clock::now();
-    std::printf("%s: ours %.2f us/doc (%zu violations/doc), valijson %.2f us/doc (%zu errors/doc); valijson's first: %s\n",
-      doc == &good ? "valid spec" : "bad spec", std::chrono::duration<double>(t1-t0).count()/n*1e6, ours/n,
-      std::chrono::duration<double>(t2-t1).count()/n*1e6, theirs/n, first.c_str());
-    if (doc == &bad) { for (auto& p : schemaViolations(schema_json, *doc)) std::printf("  ours: %s\n", p.c_str()); }
+    std::printf(
+        "%s: ours %.2f us/doc (%zu violations/doc), valijson %.2f us/doc (%zu errors/doc); valijson's first: %s\n",
+        doc == &good ? "valid spec" : "bad spec", std::chrono::duration<double>(t1 - t0).count() / n * 1e6, ours / n,
+        std::chrono::duration<double>(t2 - t1).count() / n * 1e6, theirs / n, first.c_str());
+    if (doc == &bad) {
+      for (auto& p : schemaViolations(schema_json, *doc)) std::printf("  ours: %s\n", p.c_str());
+    }
   }
 }

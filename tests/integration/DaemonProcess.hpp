@@ -38,7 +38,7 @@ class DaemonProcess {
     fs::create_directories(m_data);
     fs::remove(m_data / "poreflowd.url");
     std::vector<std::string> args = {POREFLOWD_BINARY, "--listen", "127.0.0.1:0", "--data", m_data.string(),
-                                     "--workers", "1"};
+                                     "--workers",      "1"};
     args.insert(args.end(), m_extra.begin(), m_extra.end());
     const std::string log = (m_data / "poreflowd.log").string();
     m_pid = ::fork();

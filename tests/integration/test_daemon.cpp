@@ -1,10 +1,10 @@
 // poreflowd end to end: a real daemon process on loopback, a real SQLite file, real jobs of the
 // engine (D/dp ~ 2 under a 2 mm bed: ~430 spheres, arrested within ~0.1 s of flow, a few
 // seconds each), stopped with SIGTERM and killed with SIGKILL.
-#include <gtest/gtest.h>
-#include <sys/socket.h>
-#include <netinet/in.h>
 #include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 
 #include <atomic>
 #include <functional>
@@ -17,9 +17,9 @@
 #include "tests/integration/DaemonProcess.hpp"
 
 using namespace poreflow;
-using poreflow::testing::DaemonProcess;
 using poreflow::testing::body;
 using poreflow::testing::connectFrom;
+using poreflow::testing::DaemonProcess;
 using poreflow::testing::scalar;
 using json = nlohmann::json;
 namespace fs = std::filesystem;
@@ -48,7 +48,9 @@ bool waitFor(const std::function<bool()>& done, double seconds) {
   return done();
 }
 
-std::string jobState(const DaemonProcess& d, std::int64_t id) { return body(d.client().Get("/api/v1/jobs/" + std::to_string(id)))["state"]; }
+std::string jobState(const DaemonProcess& d, std::int64_t id) {
+  return body(d.client().Get("/api/v1/jobs/" + std::to_string(id)))["state"];
+}
 
 }  // namespace
 
@@ -73,16 +75,19 @@ TEST(Daemon, ASweepRunsToResultsWithProgressOnTheWay) {
   // Progress while it runs: a phase, and the counts never go down.
   std::set<std::string> phases;
   std::uint64_t exits_seen = 0;
-  ASSERT_TRUE(waitFor([&] {
-    const json j = body(c.Get("/api/v1/jobs/" + std::to_string(first)));
-    if (j["progress"].is_object()) {
-      phases.insert(j["progress"]["phase"].get<std::string>());
-      const auto exits = j["progress"].value("exits", std::uint64_t{0});
-      EXPECT_GE(exits, exits_seen);
-      exits_seen = exits;
-    }
-    return j["state"] == "done";
-  }, 120)) << d.log();
+  ASSERT_TRUE(waitFor(
+      [&] {
+        const json j = body(c.Get("/api/v1/jobs/" + std::to_string(first)));
+        if (j["progress"].is_object()) {
+          phases.insert(j["progress"]["phase"].get<std::string>());
+          const auto exits = j["progress"].value("exits", std::uint64_t{0});
+          EXPECT_GE(exits, exits_seen);
+          exits_seen = exits;
+        }
+        return j["state"] == "done";
+      },
+      120))
+      << d.log();
   EXPECT_TRUE(phases.contains("flowing") || phases.contains("filling") || phases.contains("settling")) << d.log();
   ASSERT_TRUE(waitFor([&] { return jobState(d, submitted["job_ids"][1]) == "done"; }, 120)) << d.log();
 
@@ -127,7 +132,8 @@ TEST(Daemon, ASweepRunsToResultsWithProgressOnTheWay) {
   }
   const json froude = body(c.Get("/api/v1/froude?sweep=" + std::to_string(sweep_id)));
   for (const json& p : froude["points"])
-    EXPECT_EQ(body(c.Get("/api/v1/jobs/" + std::to_string(p["job_id"].get<std::int64_t>())))["result"]["state"], "continuous");
+    EXPECT_EQ(body(c.Get("/api/v1/jobs/" + std::to_string(p["job_id"].get<std::int64_t>())))["result"]["state"],
+              "continuous");
   EXPECT_EQ(froude["paper"]["chi"], 8.72);
   EXPECT_EQ(c.Get("/api/v1/phase-diagram?x=D_over_dp&y=D_over_dp")->status, 400);
   EXPECT_EQ(body(c.Get("/api/v1/phase-diagram?x=mu_s&y=e"))["field"], "D_over_dp");
@@ -157,7 +163,8 @@ TEST(Daemon, ASweepRunsToResultsWithProgressOnTheWay) {
   EXPECT_EQ(study["setup"], diagram["setup"]);
   ASSERT_EQ(study["setups"].size(), 2u);
   EXPECT_EQ(study["setups"][1]["differences"][2]["field"], "model");
-  const std::string by_setup = "/api/v1/phase-diagram?x=D_over_dp&y=mu_s&setup=" + study["setups"][1]["hash"].get<std::string>();
+  const std::string by_setup =
+      "/api/v1/phase-diagram?x=D_over_dp&y=mu_s&setup=" + study["setups"][1]["hash"].get<std::string>();
   EXPECT_EQ(body(c.Get(by_setup))["cells"][0]["job_ids"], json::array({switched_job}));
   EXPECT_EQ(body(c.Get("/api/v1/phase-diagram?setup=ABC"))["field"], "setup");
   const json own = body(c.Get("/api/v1/phase-diagram?x=D_over_dp&y=mu_s&sweep=" + std::to_string(switched_sweep)));
@@ -165,19 +172,22 @@ TEST(Daemon, ASweepRunsToResultsWithProgressOnTheWay) {
   EXPECT_EQ(own["cells"][0]["job_ids"], json::array({switched_job}));
   // (The switched job never finishes here: tests/unit/test_phase_diagram.cpp checks the Froude
   // plot's filter on finished results.)
-  EXPECT_EQ(c.Post("/api/v1/sweeps/" + std::to_string(switched_sweep) + "/cancel", "", "application/json")->status, 200);
+  EXPECT_EQ(c.Post("/api/v1/sweeps/" + std::to_string(switched_sweep) + "/cancel", "", "application/json")->status,
+            200);
   EXPECT_EQ(d.kill(SIGTERM), 0);
   EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM jobs WHERE state = 'done'"), 2);
   // The store holds each file's path and the hash of its bytes.
   {
     store::Database db((data / "poreflow.sqlite").string(), store::Database::Mode::ReadOnly);
-    auto q = db.prepare("SELECT j.checkpoint_path, j.checkpoint_hash, r.result_path, r.result_hash, r.series_path, "
-                        "r.series_hash FROM jobs j JOIN results r ON r.job_id = j.id");
+    auto q = db.prepare(
+        "SELECT j.checkpoint_path, j.checkpoint_hash, r.result_path, r.result_hash, r.series_path, "
+        "r.series_hash FROM jobs j JOIN results r ON r.job_id = j.id");
     int rows = 0;
     while (q.step()) {
       ++rows;
       for (int k = 0; k < 6; k += 2)
-        EXPECT_EQ(q.getText(k + 1), engine::experiment::fnv1a64Hex(DaemonProcess::slurp(data / q.getText(k)))) << q.getText(k);
+        EXPECT_EQ(q.getText(k + 1), engine::experiment::fnv1a64Hex(DaemonProcess::slurp(data / q.getText(k))))
+            << q.getText(k);
     }
     EXPECT_EQ(rows, 2);
   }
@@ -191,8 +201,9 @@ TEST(Daemon, BadRequestsAreRefusedByNameAndChangeNothing) {
   DaemonProcess d(data);
   auto c = d.client();
   ASSERT_EQ(c.Post("/api/v1/sweeps", sweep("kept", {2.0}).dump(), "application/json")->status, 201);
-  const auto before = std::make_tuple(scalar(data, "SELECT COUNT(*) FROM sweeps"), scalar(data, "SELECT COUNT(*) FROM jobs"),
-                                      scalar(data, "SELECT COUNT(*) FROM sweep_jobs"));
+  const auto before =
+      std::make_tuple(scalar(data, "SELECT COUNT(*) FROM sweeps"), scalar(data, "SELECT COUNT(*) FROM jobs"),
+                      scalar(data, "SELECT COUNT(*) FROM sweep_jobs"));
   struct Case {
     std::string what, body;
     int status;
@@ -221,7 +232,9 @@ TEST(Daemon, BadRequestsAreRefusedByNameAndChangeNothing) {
       {"deep nesting", deep, 400, "nested"},
       {"not an object", "[1, 2]", 400, "must be a JSON object"},
       {"empty name", R"({"name": ""})", 400, "name: needs at least 1 characters"},
-      {"replica seeds past the schema's", R"({"name": "x", "base": {"D_over_dp": 4, "seeds": {"packing": 4294967295}}, "replicas": 2})", 400, "seeds.packing"},
+      {"replica seeds past the schema's",
+       R"({"name": "x", "base": {"D_over_dp": 4, "seeds": {"packing": 4294967295}}, "replicas": 2})", 400,
+       "seeds.packing"},
       {"negative D/dp", negative.dump(), 400, "D_over_dp"},
       {"unknown base field", unknown_base.dump(), 400, "threads"},
       {"huge grid", huge_grid.dump(), 400, "more than 10000 jobs"},
@@ -294,10 +307,14 @@ TEST(Daemon, CancelStopsARunningJobAndRetryFinishesIt) {
   json long_job = sweep("long", {2.0});
   long_job["base"]["window"] = {{"t_max_s", 0.4}, {"arrest_s", 5.0}};  // no arrest: the full window
   const std::int64_t id = body(c.Post("/api/v1/sweeps", long_job.dump(), "application/json"))["job_ids"][0];
-  ASSERT_TRUE(waitFor([&] {
-    const json j = body(c.Get("/api/v1/jobs/" + std::to_string(id)));
-    return j["progress"].is_object() && j["progress"]["phase"] == "flowing" && !j["checkpoint_sim_time_s"].is_null();
-  }, 60)) << d.log();
+  ASSERT_TRUE(waitFor(
+      [&] {
+        const json j = body(c.Get("/api/v1/jobs/" + std::to_string(id)));
+        return j["progress"].is_object() && j["progress"]["phase"] == "flowing" &&
+               !j["checkpoint_sim_time_s"].is_null();
+      },
+      60))
+      << d.log();
   ASSERT_EQ(c.Post("/api/v1/jobs/" + std::to_string(id) + "/cancel", "", "application/json")->status, 200);
   ASSERT_TRUE(waitFor([&] { return jobState(d, id) == "cancelled"; }, 30)) << d.log();
   EXPECT_EQ(c.Post("/api/v1/jobs/" + std::to_string(id) + "/cancel", "", "application/json")->status, 409);
@@ -440,17 +457,22 @@ TEST(Daemon, EventsStreamEveryChangeAndMetricsCountThem) {
   for (int k = 0; k < 3; ++k) c.Get("/api/v1/jobs/" + std::to_string(s["job_ids"][0].get<std::int64_t>()));
   // httplib records a request (its logger) just after sending the answer: the count may lag the
   // client by a moment.
-  const std::string counted = "poreflow_http_requests_total{method=\"GET\",route=\"/api/v1/jobs/{id}\",status=\"200\"} 3";
+  const std::string counted =
+      "poreflow_http_requests_total{method=\"GET\",route=\"/api/v1/jobs/{id}\",status=\"200\"} 3";
   std::string text;
-  ASSERT_TRUE(waitFor([&] {
-    const auto r = c.Get("/api/v1/metrics");
-    text = r && r->status == 200 ? r->body : "";
-    return text.find(counted) != std::string::npos;
-  }, 5)) << text;
+  ASSERT_TRUE(waitFor(
+      [&] {
+        const auto r = c.Get("/api/v1/metrics");
+        text = r && r->status == 200 ? r->body : "";
+        return text.find(counted) != std::string::npos;
+      },
+      5))
+      << text;
   EXPECT_NE(text.find("poreflow_jobs{state=\"done\"} 1"), std::string::npos) << text;
   EXPECT_NE(text.find("poreflow_queue_depth 0"), std::string::npos) << text;
   EXPECT_NE(text.find("poreflow_http_request_duration_seconds_bucket{route=\"/api/v1/jobs/{id}\",le=\"+Inf\"} 3"),
-            std::string::npos) << text;
+            std::string::npos)
+      << text;
   EXPECT_NE(text.find("poreflow_running_particle_steps_per_second"), std::string::npos);
   EXPECT_EQ(d.kill(SIGTERM), 0);
   fs::remove_all(data.parent_path());
@@ -476,7 +498,13 @@ TEST(Daemon, ServesItsPageAndTheSchemasItIsBuiltFrom) {
     EXPECT_EQ(r->status, 200) << name;
     EXPECT_EQ(r->body, DaemonProcess::slurp(entry.path())) << name;
     const std::string ext = entry.path().extension().string();
-    EXPECT_EQ(r->get_header_value("Content-Type").rfind(ext == ".js" ? "text/javascript" : ext == ".css" ? "text/css" : "text/html", 0), 0u) << name;
+    EXPECT_EQ(r->get_header_value("Content-Type")
+                  .rfind(ext == ".js"    ? "text/javascript"
+                         : ext == ".css" ? "text/css"
+                                         : "text/html",
+                         0),
+              0u)
+        << name;
     ++served;
   }
   EXPECT_GE(served, 10);
@@ -524,8 +552,9 @@ TEST(Daemon, ASweepIsRetriedAndTheDryRunTimesItByTheJobsDone) {
   q.step();
   const double steps = q.getDouble(0);
   q.run();
-  auto w = db.prepare("SELECT SUM(ended_at - started_at) FROM attempts WHERE ended_at IS NOT NULL AND job_id IN "
-                      "(SELECT id FROM jobs WHERE state = 'done')");
+  auto w = db.prepare(
+      "SELECT SUM(ended_at - started_at) FROM attempts WHERE ended_at IS NOT NULL AND job_id IN "
+      "(SELECT id FROM jobs WHERE state = 'done')");
   w.step();
   const double speed = steps / w.getDouble(0);
   w.run();

@@ -22,9 +22,8 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path scratch() {
-  return fs::temp_directory_path() /
-         ("poreflow-hostile-" + std::to_string(::getpid()) + "-" +
-          ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  return fs::temp_directory_path() / ("poreflow-hostile-" + std::to_string(::getpid()) + "-" +
+                                      ::testing::UnitTest::GetInstance()->current_test_info()->name());
 }
 
 /// What the daemon answers before closing, or within `seconds` ("" when nothing came).
@@ -86,21 +85,27 @@ TEST(DaemonHostile, BadBytesAndOddFramingsAreRefusedByName) {
       {"invalid UTF-8 in ?sweep", "GET /api/v1/jobs?sweep=%FF HTTP/1.1\r\n" + h + "\r\n", 400, "sweep:"},
       {"invalid UTF-8 in ?after", "GET /api/v1/events?after=%FF HTTP/1.1\r\n" + h + "\r\n", 400, "after:"},
       {"invalid UTF-8 in ?setup", "GET /api/v1/phase-diagram?setup=%FF%FE HTTP/1.1\r\n" + h + "\r\n", 400, "setup:"},
-      {"a setup that is no hash", "GET /api/v1/froude?setup=../../etc HTTP/1.1\r\n" + h + "\r\n", 400, "16 lower-case hex"},
+      {"a setup that is no hash", "GET /api/v1/froude?setup=../../etc HTTP/1.1\r\n" + h + "\r\n", 400,
+       "16 lower-case hex"},
       {"invalid UTF-8 in ?e", "GET /api/v1/phase-diagram?e=%FF HTTP/1.1\r\n" + h + "\r\n", 400, "e:"},
       {"a newline forged into a metrics label", "GET /api/v1/jobs/7%0aporeflow_jobs HTTP/1.1\r\n" + h + "\r\n", 400,
        "path"},
       {"a malformed escape", "GET /api/v1/jobs/%G1 HTTP/1.1\r\n" + h + "\r\n", 400, "path"},
-      {"invalid UTF-8 in a body", post("/api/v1/sweeps", "{\"name\":\"a\xff" "b\"}"), 400, "UTF-8"},
+      {"invalid UTF-8 in a body",
+       post("/api/v1/sweeps",
+            "{\"name\":\"a\xff"
+            "b\"}"),
+       400, "UTF-8"},
       {"a UTF-16 body", post("/api/v1/sweeps", std::string("{\0}\0", 4)), 400, "UTF-8"},
       {"a retry body of null", post("/api/v1/jobs/1/retry", "null"), 400, "JSON object"},
       {"a retry body of []", post("/api/v1/jobs/1/retry", "[]"), 400, "JSON object"},
       {"a packing seed of -1", post("/api/v1/sweeps", R"({"name":"x","base":{"D_over_dp":3,"seeds":{"packing":-1}}})"),
        400, "seeds.packing"},
-      {"a packing seed of 1.5", post("/api/v1/sweeps", R"({"name":"x","base":{"D_over_dp":3,"seeds":{"packing":1.5}}})"),
-       400, "seeds.packing"},
+      {"a packing seed of 1.5",
+       post("/api/v1/sweeps", R"({"name":"x","base":{"D_over_dp":3,"seeds":{"packing":1.5}}})"), 400, "seeds.packing"},
       {"a packing seed of \"abc\"",
-       post("/api/v1/sweeps", R"({"name":"x","base":{"D_over_dp":3,"seeds":{"packing":"abc"}}})"), 400, "seeds.packing"},
+       post("/api/v1/sweeps", R"({"name":"x","base":{"D_over_dp":3,"seeds":{"packing":"abc"}}})"), 400,
+       "seeds.packing"},
       {"a packing seed of null",
        post("/api/v1/sweeps", R"({"name":"x","base":{"D_over_dp":3,"seeds":{"packing":null}}})"), 400, "seeds.packing"},
       {"a packing seed of 2^64",
@@ -112,22 +117,24 @@ TEST(DaemonHostile, BadBytesAndOddFramingsAreRefusedByName) {
        413, "larger than"},
       {"a Content-Length over the limit",
        "POST /api/v1/sweeps HTTP/1.1\r\n" + h + json_type + "Content-Length: 99999999\r\n\r\n", 413, "larger than"},
-      {"Transfer-Encoding: gzip", "POST /api/v1/sweeps HTTP/1.1\r\n" + h + json_type + "Transfer-Encoding: gzip\r\n\r\n",
-       501, "chunked"},
+      {"Transfer-Encoding: gzip",
+       "POST /api/v1/sweeps HTTP/1.1\r\n" + h + json_type + "Transfer-Encoding: gzip\r\n\r\n", 501, "chunked"},
       {"Content-Encoding: gzip",
-       "POST /api/v1/sweeps HTTP/1.1\r\n" + h + json_type + "Content-Encoding: gzip\r\nContent-Length: 2\r\n\r\n{}", 415,
-       "Content-Encoding"},
-      {"two Content-Lengths", "POST /api/v1/sweeps HTTP/1.1\r\n" + h + json_type +
-                                  "Content-Length: 2\r\nContent-Length: 3\r\n\r\n{}",
-       400, "twice"},
+       "POST /api/v1/sweeps HTTP/1.1\r\n" + h + json_type + "Content-Encoding: gzip\r\nContent-Length: 2\r\n\r\n{}",
+       415, "Content-Encoding"},
+      {"two Content-Lengths",
+       "POST /api/v1/sweeps HTTP/1.1\r\n" + h + json_type + "Content-Length: 2\r\nContent-Length: 3\r\n\r\n{}", 400,
+       "twice"},
       {"Content-Length with chunked",
-       "POST /api/v1/sweeps HTTP/1.1\r\n" + h + json_type + "Content-Length: 2\r\nTransfer-Encoding: chunked\r\n\r\n", 400,
-       "together"},
+       "POST /api/v1/sweeps HTTP/1.1\r\n" + h + json_type + "Content-Length: 2\r\nTransfer-Encoding: chunked\r\n\r\n",
+       400, "together"},
       {"a malformed chunk size",
-       "POST /api/v1/sweeps HTTP/1.1\r\n" + h + json_type + "Transfer-Encoding: chunked\r\n\r\nzz\r\n", 400, "hexadecimal"},
+       "POST /api/v1/sweeps HTTP/1.1\r\n" + h + json_type + "Transfer-Encoding: chunked\r\n\r\nzz\r\n", 400,
+       "hexadecimal"},
       {"oversized headers", "GET /api/v1/healthz HTTP/1.1\r\n" + h + "X-Big: " + std::string(20000, 'a') + "\r\n\r\n",
        431, "larger than"},
-      {"NUL in a header", "GET /api/v1/healthz HTTP/1.1\r\n" + h + std::string("X-A: a\0b\r\n\r\n", 12), 400, "control"},
+      {"NUL in a header", "GET /api/v1/healthz HTTP/1.1\r\n" + h + std::string("X-A: a\0b\r\n\r\n", 12), 400,
+       "control"},
       {"a folded header", "GET /api/v1/healthz HTTP/1.1\r\n" + h + "X-A: a\r\n b\r\n\r\n", 400, "folded"},
       {"HTTP/2.0", "GET /api/v1/healthz HTTP/2.0\r\n" + h + "\r\n", 505, "HTTP/1.1"},
       {"no Host in HTTP/1.1", "GET /api/v1/healthz HTTP/1.1\r\n\r\n", 400, "Host"},
@@ -138,8 +145,8 @@ TEST(DaemonHostile, BadBytesAndOddFramingsAreRefusedByName) {
       {"a cross-origin cancel", "POST /api/v1/sweeps/1/cancel HTTP/1.1\r\n" + h + "Origin: http://evil.example\r\n\r\n",
        403, "Origin"},
       {"Origin null", "POST /api/v1/sweeps/1/cancel HTTP/1.1\r\n" + h + "Origin: null\r\n\r\n", 403, "Origin"},
-      {"Sec-Fetch-Site cross-site", "POST /api/v1/sweeps/1/cancel HTTP/1.1\r\n" + h + "Sec-Fetch-Site: cross-site\r\n\r\n",
-       403, "cross-site"},
+      {"Sec-Fetch-Site cross-site",
+       "POST /api/v1/sweeps/1/cancel HTTP/1.1\r\n" + h + "Sec-Fetch-Site: cross-site\r\n\r\n", 403, "cross-site"},
       {"a method a route does not have", "DELETE /api/v1/jobs/1 HTTP/1.1\r\n" + h + "\r\n", 405, "GET"},
   };
   for (const Case& k : cases) {
@@ -155,9 +162,9 @@ TEST(DaemonHostile, BadBytesAndOddFramingsAreRefusedByName) {
   EXPECT_EQ(statusOf(exchange(d.port(), "POST /api/v1/jobs/1/cancel HTTP/1.1\r\n" + h + "\r\n", "127.0.0.1", 5)), 404);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 3.0);
   // The page's own origin and a loopback name may mutate.
-  EXPECT_EQ(statusOf(exchange(d.port(), "POST /api/v1/sweeps/1/cancel HTTP/1.1\r\nHost: localhost:" +
-                                            std::to_string(d.port()) + "\r\nOrigin: http://localhost:" +
-                                            std::to_string(d.port()) + "\r\n\r\n")),
+  EXPECT_EQ(statusOf(exchange(d.port(),
+                              "POST /api/v1/sweeps/1/cancel HTTP/1.1\r\nHost: localhost:" + std::to_string(d.port()) +
+                                  "\r\nOrigin: http://localhost:" + std::to_string(d.port()) + "\r\n\r\n")),
             404);
   EXPECT_EQ(d.client().Get("/api/v1/healthz")->status, 200);
   EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM sweeps") + scalar(data, "SELECT COUNT(*) FROM jobs"), 0);
@@ -237,11 +244,16 @@ TEST(DaemonHostile, BadOptionsExit2NamingTheOption) {
   const fs::path data = scratch() / "data";
   fs::create_directories(scratch());
   const std::string log = (scratch() / "options.log").string();
-  for (const auto& [options, named] : std::vector<std::pair<std::string, std::string>>{
-           {"--worker-nice 20", "--worker-nice"}, {"--worker-nice -1", "--worker-nice"}, {"--token ''", "--token"},
-           {"--data ''", "--data"}, {"--workers 0", "--workers"}, {"--frobnicate", "--frobnicate"}}) {
+  for (const auto& [options, named] :
+       std::vector<std::pair<std::string, std::string>>{{"--worker-nice 20", "--worker-nice"},
+                                                        {"--worker-nice -1", "--worker-nice"},
+                                                        {"--token ''", "--token"},
+                                                        {"--data ''", "--data"},
+                                                        {"--workers 0", "--workers"},
+                                                        {"--frobnicate", "--frobnicate"}}) {
     const std::string command = std::string(POREFLOWD_BINARY) + " --listen 127.0.0.1:0 " +
-                                (options.rfind("--data", 0) == 0 ? "" : "--data " + data.string() + " ") + options + " 2>" + log;
+                                (options.rfind("--data", 0) == 0 ? "" : "--data " + data.string() + " ") + options +
+                                " 2>" + log;
     const int status = std::system(command.c_str());
     EXPECT_EQ(WEXITSTATUS(status), 2) << options;
     EXPECT_NE(DaemonProcess::slurp(log).find(named), std::string::npos) << options << ": " << DaemonProcess::slurp(log);
@@ -273,8 +285,9 @@ TEST(DaemonHostile, TheTokenIsCheckedBeforeTheBodyAndAllowedOriginsMutate) {
   DaemonProcess d(data, {"--token", "s3cret", "--allow-origin", "http://lab.example:9000"});
   const std::string h = host(d);
   const auto t0 = std::chrono::steady_clock::now();
-  EXPECT_EQ(statusOf(exchange(d.port(), "POST /api/v1/sweeps HTTP/1.1\r\n" + h +
-                                            "Content-Type: application/json\r\nContent-Length: 500\r\n\r\n",
+  EXPECT_EQ(statusOf(exchange(d.port(),
+                              "POST /api/v1/sweeps HTTP/1.1\r\n" + h +
+                                  "Content-Type: application/json\r\nContent-Length: 500\r\n\r\n",
                               "127.0.0.1", 5)),
             401);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.5);

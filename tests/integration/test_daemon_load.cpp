@@ -40,10 +40,15 @@ TEST(DaemonLoad, ConcurrentClientsWhileTheWorkerSimulates) {
               expected = 201;
               return http.Post("/api/v1/sweeps", s.dump(), "application/json");
             }
-            case 1: return http.Get("/api/v1/jobs?limit=50&offset=" + std::to_string(r));
-            case 2: expected = -1; return http.Get("/api/v1/jobs/" + std::to_string(1 + r));  // 200 or 404
-            case 3: return http.Get("/api/v1/phase-diagram?x=D_over_dp&y=mu_s");
-            default: return http.Get("/api/v1/sweeps");
+            case 1:
+              return http.Get("/api/v1/jobs?limit=50&offset=" + std::to_string(r));
+            case 2:
+              expected = -1;
+              return http.Get("/api/v1/jobs/" + std::to_string(1 + r));  // 200 or 404
+            case 3:
+              return http.Get("/api/v1/phase-diagram?x=D_over_dp&y=mu_s");
+            default:
+              return http.Get("/api/v1/sweeps");
           }
         };
         const httplib::Result res = request();
@@ -73,7 +78,8 @@ TEST(DaemonLoad, ConcurrentClientsWhileTheWorkerSimulates) {
   EXPECT_EQ(d.kill(SIGTERM), 0);
   EXPECT_EQ(d.log().find("locked"), std::string::npos) << d.log();
   store::Database db((root / "data" / "poreflow.sqlite").string(), store::Database::Mode::ReadOnly);
-  auto q = db.prepare("SELECT (SELECT COUNT(*) FROM sweeps), (SELECT COUNT(*) FROM jobs), (SELECT COUNT(*) FROM sweep_jobs)");
+  auto q = db.prepare(
+      "SELECT (SELECT COUNT(*) FROM sweeps), (SELECT COUNT(*) FROM jobs), (SELECT COUNT(*) FROM sweep_jobs)");
   q.step();
   EXPECT_EQ(q.getInt(0), kClients * kRounds / 5);
   EXPECT_EQ(q.getInt(1), 2 * kClients * kRounds / 5);
@@ -81,9 +87,10 @@ TEST(DaemonLoad, ConcurrentClientsWhileTheWorkerSimulates) {
   q.run();
   // SIGTERM came while the worker ran a job: it went back to the queue, none is left running,
   // and the stopped attempt kept the simulated time it reached.
-  auto states = db.prepare("SELECT (SELECT COUNT(*) FROM jobs WHERE state = 'running'), "
-                           "(SELECT COUNT(*) FROM attempts WHERE outcome = 'stopped'), "
-                           "(SELECT COUNT(*) FROM attempts WHERE outcome IS NULL)");
+  auto states = db.prepare(
+      "SELECT (SELECT COUNT(*) FROM jobs WHERE state = 'running'), "
+      "(SELECT COUNT(*) FROM attempts WHERE outcome = 'stopped'), "
+      "(SELECT COUNT(*) FROM attempts WHERE outcome IS NULL)");
   states.step();
   EXPECT_EQ(states.getInt(0), 0);
   EXPECT_EQ(states.getInt(1), 1);

@@ -56,8 +56,8 @@ bool bitwiseEqual(const std::vector<double>& a, const std::vector<double>& b) {
 
 class CheckpointThreads : public ::testing::TestWithParam<int> {
  protected:
-  fs::path dir = fs::temp_directory_path() / ("poreflow_ckpt_" + std::to_string(::getpid()) + "_" +
-                                              std::to_string(GetParam()));
+  fs::path dir =
+      fs::temp_directory_path() / ("poreflow_ckpt_" + std::to_string(::getpid()) + "_" + std::to_string(GetParam()));
   void SetUp() override { fs::create_directories(dir); }
   void TearDown() override { fs::remove_all(dir); }
 };

@@ -69,7 +69,8 @@ TEST(Cli, SimRunsASceneAndWritesCsv) {
 TEST(Cli, BadSceneGetsANamedErrorAndStatus2) {
   const fs::path dir = fs::temp_directory_path() / ("poreflow_cli_bad_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  std::ofstream(dir / "bad.json") << R"({"materials": [{"name": "g", "e": -1}], "box": {"lo_m": [0,0,0], "hi_m": [1,1,1]}, "steps": 1})";
+  std::ofstream(dir / "bad.json")
+      << R"({"materials": [{"name": "g", "e": -1}], "box": {"lo_m": [0,0,0], "hi_m": [1,1,1]}, "steps": 1})";
   const Result r = run("sim " + (dir / "bad.json").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.out.find("scene.materials[0]"), std::string::npos) << r.out;
@@ -100,8 +101,7 @@ TEST(Cli, BenchPourPrintsTheScriptInterface) {
   const Result r = run("bench --case pour --steps 20 --json");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
-  for (const char* key : {"case", "particles", "steps", "threads", "dt_s", "wall_s",
-                          "particle_steps_per_second"})
+  for (const char* key : {"case", "particles", "steps", "threads", "dt_s", "wall_s", "particle_steps_per_second"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["case"], "pour");
   EXPECT_EQ(j["particles"], 20000);
@@ -117,8 +117,8 @@ TEST(Cli, FramePrintsTheScriptInterfaceAndWritesMeshes) {
                        (dir / "f.vtk").string() + " --stl " + (dir / "f.stl").string());
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
-  for (const char* key : {"cells", "struts", "strut_length_mm", "V_mm3", "V_F_mm3", "V_F_stderr_mm3",
-                          "D_mm", "mean_Vp_mm3", "std_Vp_mm3"})
+  for (const char* key : {"cells", "struts", "strut_length_mm", "V_mm3", "V_F_mm3", "V_F_stderr_mm3", "D_mm",
+                          "mean_Vp_mm3", "std_Vp_mm3"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["cells"], 360);
   EXPECT_EQ(j["V_mm3"].get<double>(), 360.0);
@@ -153,11 +153,29 @@ TEST(Cli, ClogstatsCountsAHandMadeSequence) {
   const Result r = run("clogstats " + (dir / "exits.json").string() + " --json");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* key : {"n_exits", "n_clogs", "clog_durations_s", "avalanche_sizes", "censored_clog_s",
-                          "alpha", "alpha_ci", "x_min_s", "n_tail", "mean_avalanche_size", "state",
-                          "t_c_s", "t_c_automatic", "first_avalanche_size", "last_avalanche_size",
-                          "mean_clog_s", "ks_distance", "gof_p_value", "p_alpha_gt_1", "state_certain",
-                          "alpha_at_half_t_c", "alpha_at_double_t_c", "lead_in_s"})
+  for (const char* key : {"n_exits",
+                          "n_clogs",
+                          "clog_durations_s",
+                          "avalanche_sizes",
+                          "censored_clog_s",
+                          "alpha",
+                          "alpha_ci",
+                          "x_min_s",
+                          "n_tail",
+                          "mean_avalanche_size",
+                          "state",
+                          "t_c_s",
+                          "t_c_automatic",
+                          "first_avalanche_size",
+                          "last_avalanche_size",
+                          "mean_clog_s",
+                          "ks_distance",
+                          "gof_p_value",
+                          "p_alpha_gt_1",
+                          "state_certain",
+                          "alpha_at_half_t_c",
+                          "alpha_at_double_t_c",
+                          "lead_in_s"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["n_exits"], 10);
   EXPECT_EQ(j["n_clogs"], 3);
@@ -191,7 +209,8 @@ TEST(Cli, ClogstatsRejectsBadInputWithStatus2) {
   const Result a = run("clogstats " + (dir / "broken.json").string() + " --json");
   EXPECT_EQ(a.status, 2);
   EXPECT_NE(a.out.find("poreflow clogstats: " + (dir / "broken.json").string() + ": malformed JSON at byte"),
-            std::string::npos) << a.out;
+            std::string::npos)
+      << a.out;
   std::ofstream(dir / "typo.json") << R"({"exit_times": [1, 2], "t_end": 5})";
   const Result b = run("clogstats " + (dir / "typo.json").string() + " --json");
   EXPECT_EQ(b.status, 2);
@@ -246,7 +265,8 @@ TEST(Cli, RunPlanSizesTheJobAndRunRefusesBadJobs) {
   EXPECT_NEAR(dp, j["D_mm_estimate"].get<double>() / 4.5, 1e-12);
   // N = 0.58 (pores N_D pi D^3 / 6 + the 6 x 3 x 20 mm bed) / (pi dp^3 / 6): ~39,000 spheres.
   const double D = j["D_mm_estimate"].get<double>();
-  const double expected = 0.58 * (360 * 3.14159265358979 * D * D * D / 6.0 + 360.0) / (3.14159265358979 * dp * dp * dp / 6.0);
+  const double expected =
+      0.58 * (360 * 3.14159265358979 * D * D * D / 6.0 + 360.0) / (3.14159265358979 * dp * dp * dp / 6.0);
   EXPECT_NEAR(j["particles_estimate"].get<double>(), expected, 1.0);
   EXPECT_NEAR(j["steps_per_simulated_s"].get<double>() * j["dt_s"].get<double>(), 1.0, 1e-12);
   EXPECT_NEAR(j["window_steps"].get<double>() * j["dt_s"].get<double>(), 2.0, 1e-9);  // the default window
@@ -255,7 +275,8 @@ TEST(Cli, RunPlanSizesTheJobAndRunRefusesBadJobs) {
   const Result broken = run("run " + write("broken.json", R"({"D_over_dp": 4.5,)") + " --out " + (dir / "o1").string());
   EXPECT_EQ(broken.status, 2);
   EXPECT_NE(broken.out.find("malformed JSON"), std::string::npos) << broken.out;
-  const Result unknown = run("run " + write("unknown.json", R"({"D_over_dp": 4.5, "mu": 0.2})") + " --out " + (dir / "o2").string());
+  const Result unknown =
+      run("run " + write("unknown.json", R"({"D_over_dp": 4.5, "mu": 0.2})") + " --out " + (dir / "o2").string());
   EXPECT_EQ(unknown.status, 2);
   EXPECT_NE(unknown.out.find("mu: unknown field"), std::string::npos) << unknown.out;
   const Result negative = run("run " + write("negative.json", R"({"D_over_dp": -4})"));
@@ -299,11 +320,15 @@ TEST(Cli, RunExitCodesForInputARefusedDirectoryAndTheLargestBox) {
   EXPECT_NE(twice.out.find("appears twice"), std::string::npos) << twice.out;
   // The largest box the schema admits is refused at once by the frame's cell cap (the command
   // runs under `timeout`: a build of it would take minutes and gigabytes).
-  const Result largest = run("run " + write("largest.json", R"({"D_over_dp": 12, "Lx_mm": 60, "Ly_mm": 60, "Lz_mm": 100, "bed_height_mm": 200})") + " --plan");
+  const Result largest =
+      run("run " +
+          write("largest.json", R"({"D_over_dp": 12, "Lx_mm": 60, "Ly_mm": 60, "Lz_mm": 100, "bed_height_mm": 200})") +
+          " --plan");
   EXPECT_EQ(largest.status, 2) << largest.out;
   EXPECT_NE(largest.out.find("360000 cells"), std::string::npos) << largest.out;
   // Under the cell cap but past the particle cap: refused from the lattice, nothing built.
-  const Result many = run("run " + write("many.json", R"({"D_over_dp": 12, "Lx_mm": 40, "Ly_mm": 20, "Lz_mm": 40})") + " --out " + (dir / "many").string());
+  const Result many = run("run " + write("many.json", R"({"D_over_dp": 12, "Lx_mm": 40, "Ly_mm": 20, "Lz_mm": 40})") +
+                          " --out " + (dir / "many").string());
   EXPECT_EQ(many.status, 2) << many.out;
   EXPECT_NE(many.out.find("spheres"), std::string::npos) << many.out;
   EXPECT_FALSE(fs::exists(dir / "many" / "job.json"));
@@ -361,7 +386,8 @@ TEST(Cli, RunRefusesABusyOrForeignJobDirectoryAndChangesNothing) {
 
 // Every command answers --help on stdout with its usage and status 0, and names its units.
 TEST(Cli, EveryCommandHasHelp) {
-  for (const char* command : {"sim", "bench", "frame", "run", "clogstats", "submit", "status", "diagram", "froude", "cancel", "retry"}) {
+  for (const char* command :
+       {"sim", "bench", "frame", "run", "clogstats", "submit", "status", "diagram", "froude", "cancel", "retry"}) {
     const Result r = run(std::string(command) + " --help");
     EXPECT_EQ(r.status, 0) << command << ": " << r.out;
     EXPECT_EQ(r.out.rfind(std::string("usage: poreflow ") + command, 0), 0u) << r.out;
@@ -376,8 +402,9 @@ TEST(Cli, EveryCommandHasHelp) {
 TEST(Cli, FrameWritesTheMeshLiggghtsReads) {
   const fs::path dir = fs::temp_directory_path() / ("poreflow_cli_mesh_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  const Result r = run("frame --lz-mm 5 --periodic-y --samples 1000 --json --mesh-segments 6 --node-levels 0 --wrap-y --stl " +
-                       (dir / "f.stl").string());
+  const Result r =
+      run("frame --lz-mm 5 --periodic-y --samples 1000 --json --mesh-segments 6 --node-levels 0 --wrap-y --stl " +
+          (dir / "f.stl").string());
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
   EXPECT_EQ(j["triangles"], 2 * 2 * 6 * j["struts"].get<int>() + 8 * j["nodes"].get<int>());

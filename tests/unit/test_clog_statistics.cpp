@@ -18,15 +18,13 @@ using namespace poreflow::engine::experiment;
 
 namespace {
 
-double pareto(Rng& rng, double x_min, double alpha) {
-  return x_min * std::pow(1.0 - rng.uniform(), -1.0 / alpha);
-}
+double pareto(Rng& rng, double x_min, double alpha) { return x_min * std::pow(1.0 - rng.uniform(), -1.0 / alpha); }
 double exponential(Rng& rng, double mean) { return -mean * std::log(1.0 - rng.uniform()); }
 
 // Exit times: avalanches (geometric sizes, mean s_mean, >= 1) with exponential flowing gaps of
 // mean flow_gap_s, separated by the given clog durations; the first exit at t = 0.
-std::vector<double> exitsWithClogs(const std::vector<double>& clogs, Rng& rng,
-                                   double flow_gap_s = 1e-3, double s_mean = 20) {
+std::vector<double> exitsWithClogs(const std::vector<double>& clogs, Rng& rng, double flow_gap_s = 1e-3,
+                                   double s_mean = 20) {
   std::vector<double> t;
   double now = 0;
   for (std::size_t k = 0; k <= clogs.size(); ++k) {
@@ -71,12 +69,12 @@ TEST(ClogStatistics, RecoversParetoExponentWithinCi) {
     ASSERT_EQ(r.nClogs(), 300u);
     ASSERT_TRUE(r.fit && r.alpha_ci);
     const double se = alpha / std::sqrt(r.fit->n_tail);
-    std::printf("alpha true %.2f: fit %.3f (x_min %.4f s, n_tail %d), CI [%.3f, %.3f], KS %.4f, "
-                "gof p %.2f, P(alpha>1) %.3f, state %s%s\n",
-                alpha, r.fit->alpha, r.fit->x_min_s, r.fit->n_tail, (*r.alpha_ci)[0],
-                (*r.alpha_ci)[1], r.fit->ks_distance, r.gof_p_value.value_or(-1),
-                r.p_alpha_gt_1.value_or(-1), toString(r.state).c_str(),
-                r.state_certain ? " (certain)" : "");
+    std::printf(
+        "alpha true %.2f: fit %.3f (x_min %.4f s, n_tail %d), CI [%.3f, %.3f], KS %.4f, "
+        "gof p %.2f, P(alpha>1) %.3f, state %s%s\n",
+        alpha, r.fit->alpha, r.fit->x_min_s, r.fit->n_tail, (*r.alpha_ci)[0], (*r.alpha_ci)[1], r.fit->ks_distance,
+        r.gof_p_value.value_or(-1), r.p_alpha_gt_1.value_or(-1), toString(r.state).c_str(),
+        r.state_certain ? " (certain)" : "");
     EXPECT_NEAR(r.fit->alpha, alpha, 4 * se);
     EXPECT_LE((*r.alpha_ci)[0], alpha);
     EXPECT_GE((*r.alpha_ci)[1], alpha);
@@ -112,8 +110,7 @@ TEST(ClogStatistics, BootstrapCiCoversTheTruthAt95Percent) {
     mean_alpha += r.fit->alpha;
     if ((*r.alpha_ci)[0] <= alpha && alpha <= (*r.alpha_ci)[1]) ++covered;
   }
-  std::printf("coverage %d / %d, mean alpha %.3f (truth %.2f)\n", covered, fitted,
-              mean_alpha / fitted, alpha);
+  std::printf("coverage %d / %d, mean alpha %.3f (truth %.2f)\n", covered, fitted, mean_alpha / fitted, alpha);
   EXPECT_EQ(fitted, 200);
   EXPECT_GE(covered, 176);
   EXPECT_LE(covered, 199);
@@ -140,8 +137,8 @@ TEST(ClogStatistics, FindsXminAtTheBodyTailTransition) {
   }
   const auto f = fitPowerLawTail(d, std::nullopt, 10);
   ASSERT_TRUE(f);
-  std::printf("mixture: x_min %.3f (x0 1.0), alpha %.3f (1.5), n_tail %d, KS %.4f\n", f->x_min_s,
-              f->alpha, f->n_tail, f->ks_distance);
+  std::printf("mixture: x_min %.3f (x0 1.0), alpha %.3f (1.5), n_tail %d, KS %.4f\n", f->x_min_s, f->alpha, f->n_tail,
+              f->ks_distance);
   EXPECT_GE(f->x_min_s, 0.8);
   EXPECT_LE(f->x_min_s, 1.6);
   EXPECT_NEAR(f->alpha, 1.5, 0.3);
@@ -242,8 +239,8 @@ TEST(ClogStatistics, PoissonFlowIsContinuous) {
     EXPECT_EQ(r.last_avalanche_size, 0u);
     EXPECT_FALSE(r.fit);
     if (seed == 1)
-      std::printf("Poisson n=%zu: automatic t_c %.4f s = %.1f x mean gap, largest gap %.4f s\n", n,
-                  *r.t_c_s, *r.t_c_s / 1e-3, max_gap);
+      std::printf("Poisson n=%zu: automatic t_c %.4f s = %.1f x mean gap, largest gap %.4f s\n", n, *r.t_c_s,
+                  *r.t_c_s / 1e-3, max_gap);
   }
 }
 
@@ -291,16 +288,15 @@ TEST(ClogStatistics, AutomaticThresholdSeparatesFlowFromBlockages) {
   o.gof_sets = 0;
   const ClogStats r = analyseExits(t, o);
   ASSERT_TRUE(r.t_c_s);
-  std::printf("automatic t_c %.4f s between flowing max %.4f s and blockage min %.4f s\n", *r.t_c_s,
-              max_flow, *std::min_element(blocks.begin(), blocks.end()));
+  std::printf("automatic t_c %.4f s between flowing max %.4f s and blockage min %.4f s\n", *r.t_c_s, max_flow,
+              *std::min_element(blocks.begin(), blocks.end()));
   EXPECT_TRUE(r.t_c_automatic);
   EXPECT_GT(*r.t_c_s, max_flow);
   EXPECT_LT(*r.t_c_s, *std::min_element(blocks.begin(), blocks.end()));
   // The same durations in the same order; they come back as differences of exit times, so equal
   // to rounding (1e-9 s: the exit times reach ~1e3 s, where an ulp is ~1e-13 s).
   ASSERT_EQ(r.clog_durations_s.size(), blocks.size());
-  for (std::size_t k = 0; k < blocks.size(); ++k)
-    EXPECT_NEAR(r.clog_durations_s[k], blocks[k], 1e-9) << k;
+  for (std::size_t k = 0; k < blocks.size(); ++k) EXPECT_NEAR(r.clog_durations_s[k], blocks[k], 1e-9) << k;
   ASSERT_TRUE(r.fit && r.alpha_at_half_t_c && r.alpha_at_double_t_c);
   EXPECT_EQ(*r.alpha_at_half_t_c, r.fit->alpha);
   EXPECT_EQ(*r.alpha_at_double_t_c, r.fit->alpha);
@@ -322,8 +318,8 @@ TEST(ClogStatistics, AutomaticThresholdFindsRareShortBlockages) {
   o.gof_sets = 0;
   const ClogStats r = analyseExits(t, o);
   ASSERT_TRUE(r.t_c_s);
-  std::printf("%zu exits: automatic t_c %.4f s between flowing max %.4f s and blockage min %.4f s\n",
-              t.size(), *r.t_c_s, max_flow, *std::min_element(blocks.begin(), blocks.end()));
+  std::printf("%zu exits: automatic t_c %.4f s between flowing max %.4f s and blockage min %.4f s\n", t.size(),
+              *r.t_c_s, max_flow, *std::min_element(blocks.begin(), blocks.end()));
   EXPECT_GT(*r.t_c_s, max_flow);
   EXPECT_LT(*r.t_c_s, *std::min_element(blocks.begin(), blocks.end()));
   EXPECT_EQ(r.nClogs(), blocks.size());
@@ -416,8 +412,7 @@ TEST(ClogStatistics, AvalancheInvariantHolds) {
     if (rep % 3 == 0) o.t_end_s = t.back() + 1.0;
     o.arrested = rep % 5 == 0;
     const ClogStats r = analyseExits(t, o);
-    const std::size_t sum =
-        std::accumulate(r.avalanche_sizes.begin(), r.avalanche_sizes.end(), std::size_t{0});
+    const std::size_t sum = std::accumulate(r.avalanche_sizes.begin(), r.avalanche_sizes.end(), std::size_t{0});
     EXPECT_EQ(r.n_exits, sum + r.first_avalanche_size + r.last_avalanche_size) << "rep " << rep;
     const std::size_t bounds = r.nClogs() + (r.censored_clog_s ? 1 : 0);
     EXPECT_EQ(r.avalanche_sizes.size(), bounds > 0 ? bounds - 1 : 0) << "rep " << rep;
@@ -449,22 +444,31 @@ TEST(ClogStatistics, BadInputIsNamed) {
   no_t_c.t_c_s = 0.0;
   EXPECT_NE(errorOf([&] { analyseExits({}, no_t_c); }).find("t_c_s (the clog threshold t_c) must be"),
             std::string::npos);
-  EXPECT_NE(errorOf([&] { analyseExits({0.0, 2.0, 1.0}, none); })
-                .find("exit_times[2] = 1 is before exit_times[1] = 2"),
+  EXPECT_NE(errorOf([&] {
+              analyseExits({0.0, 2.0, 1.0}, none);
+            }).find("exit_times[2] = 1 is before exit_times[1] = 2"),
             std::string::npos);
-  EXPECT_NE(errorOf([&] { analyseExits({-1.0, 2.0}, none); }).find("exit_times[0] = -1 is negative"),
+  EXPECT_NE(errorOf([&] {
+              analyseExits({-1.0, 2.0}, none);
+            }).find("exit_times[0] = -1 is negative"),
             std::string::npos);
-  EXPECT_NE(errorOf([&] { analyseExits({0.0, nan}, none); }).find("exit_times[1] = nan is not a finite"),
+  EXPECT_NE(errorOf([&] {
+              analyseExits({0.0, nan}, none);
+            }).find("exit_times[1] = nan is not a finite"),
             std::string::npos);
   ClogStatsOptions o;
   o.t_c_s = 0.0;
-  EXPECT_NE(errorOf([&] { analyseExits({0.0, 1.0}, o); }).find("t_c_s (the clog threshold t_c) must be finite and > 0 (got 0)"),
+  EXPECT_NE(errorOf([&] {
+              analyseExits({0.0, 1.0}, o);
+            }).find("t_c_s (the clog threshold t_c) must be finite and > 0 (got 0)"),
             std::string::npos);
   o.t_c_s = -2.0;
   EXPECT_NE(errorOf([&] { analyseExits({0.0, 1.0}, o); }).find("t_c_s"), std::string::npos);
   o = {};
   o.t_end_s = 0.5;
-  EXPECT_NE(errorOf([&] { analyseExits({0.0, 1.0}, o); }).find("t_end_s = 0.5 must be finite and >= the last exit (1)"),
+  EXPECT_NE(errorOf([&] {
+              analyseExits({0.0, 1.0}, o);
+            }).find("t_end_s = 0.5 must be finite and >= the last exit (1)"),
             std::string::npos);
   o = {};
   o.t_start_s = 0.5;
@@ -475,7 +479,9 @@ TEST(ClogStatistics, BadInputIsNamed) {
   o = {};
   o.bootstrap = -1;
   EXPECT_NE(errorOf([&] { analyseExits({0.0, 1.0}, o); }).find("bootstrap must be >= 0"), std::string::npos);
-  EXPECT_NE(errorOf([&] { fitPowerLawTail({1.0, -2.0}, std::nullopt, 2); }).find("durations[1] = -2"),
+  EXPECT_NE(errorOf([&] {
+              fitPowerLawTail({1.0, -2.0}, std::nullopt, 2);
+            }).find("durations[1] = -2"),
             std::string::npos);
 }
 
@@ -505,8 +511,8 @@ TEST(ClogStatistics, GoodnessOfFitRejectsLifetimesThatAreNoPowerLaw) {
       const ClogStats r = analyseExits(exitsWithClogs(clogs, rng), o);
       ASSERT_TRUE(r.fit && r.gof_p_value) << "seed " << seed;
       std::printf("%s lifetimes, seed %llu: alpha %.2f (x_min %.3f s, n_tail %d), KS %.4f, gof p %.3f\n",
-                  uniform ? "uniform" : "Pareto ", static_cast<unsigned long long>(seed), r.fit->alpha,
-                  r.fit->x_min_s, r.fit->n_tail, r.fit->ks_distance, *r.gof_p_value);
+                  uniform ? "uniform" : "Pareto ", static_cast<unsigned long long>(seed), r.fit->alpha, r.fit->x_min_s,
+                  r.fit->n_tail, r.fit->ks_distance, *r.gof_p_value);
       if (uniform) {
         EXPECT_LT(*r.gof_p_value, 0.01) << "seed " << seed;
       }

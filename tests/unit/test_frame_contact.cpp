@@ -24,8 +24,8 @@ namespace {
 // The engine checkpoint's magic: its first eight bytes (Checkpoint.cpp).
 constexpr ContainerMagic kEngineMagic = {'P', 'F', 'C', 'K', 'P', 'T', '\0', '\n'};
 
-constexpr double kR = 1.5e-4;       // particle radius, dp = 0.3 mm
-constexpr double kRho = 0.06e-3;    // straight strut radius
+constexpr double kR = 1.5e-4;     // particle radius, dp = 0.3 mm
+constexpr double kRho = 0.06e-3;  // straight strut radius
 constexpr double kDt = 2.32e-6;
 
 SimulationConfig openBox() {
@@ -176,7 +176,8 @@ TEST(FrameContact, SphereRestingOnAStrutHasTheHertzOverlapOfItsRadius) {
   const double overlap = 1e-3 + kRho + kR - p.z[0];
   const PairProperties pp = PairTable(config.materials)(0, 0);
   const double r_e = std::sqrt(kR / (1.0 + kR / kRho) * kR);
-  const double expected = std::pow(3.0 * p.mass[0] * 9.81 / (4.0 * pp.effective_modulus_Pa * std::sqrt(r_e)), 2.0 / 3.0);
+  const double expected =
+      std::pow(3.0 * p.mass[0] * 9.81 / (4.0 * pp.effective_modulus_Pa * std::sqrt(r_e)), 2.0 / 3.0);
   EXPECT_NEAR(overlap, expected, 0.005 * expected);
 }
 
@@ -295,7 +296,8 @@ TEST(FrameContact, CheckpointWithAFrameContinuesBitwise) {
   for (double& vz : sim.mutableParticles().vz) vz = -0.5;  // thrown down into the frame
   sim.run(6000);
   int touching = 0;
-  for (std::size_t i = 0; i < sim.particles().size(); ++i) touching += sim.frameContactCount(static_cast<ParticleIndex>(i));
+  for (std::size_t i = 0; i < sim.particles().size(); ++i)
+    touching += sim.frameContactCount(static_cast<ParticleIndex>(i));
   EXPECT_GT(touching, 0);  // the checkpoint holds frame contacts with history
   const std::string bytes = checkpointBytes(sim);
   sim.run(3000);
@@ -417,7 +419,7 @@ TEST(FrameContact, RollingAcrossThePeriodicFaceMatchesRollingAcrossAnInnerJoint)
     }
     return std::make_tuple(vy, wx, travelled);
   };
-  const auto [vy_wrap, wx_wrap, path_wrap] = roll(frame, 2.6e-3);    // crosses y = 3 mm = 0
+  const auto [vy_wrap, wx_wrap, path_wrap] = roll(frame, 2.6e-3);     // crosses y = 3 mm = 0
   const auto [vy_inner, wx_inner, path_inner] = roll(frame, 1.1e-3);  // crosses y = 1.5 mm
   const auto [vy_plain, wx_plain, path_plain] = roll(plain, 1.1e-3);  // no joint at all
   ASSERT_EQ(vy_wrap.size(), vy_inner.size());
@@ -429,10 +431,11 @@ TEST(FrameContact, RollingAcrossThePeriodicFaceMatchesRollingAcrossAnInnerJoint)
     return d;
   };
   const double v_end = std::abs(vy_plain.back()), w_end = std::abs(wx_plain.back());
-  std::printf("over %zu steps: speed %.3e m/s, spin %.3e rad/s at the end; largest difference from the inner joint "
-              "%.2e m/s, %.2e rad/s, from the plain strut %.2e m/s, %.2e rad/s\n",
-              vy_wrap.size(), v_end, w_end, largest(vy_wrap, vy_inner), largest(wx_wrap, wx_inner),
-              largest(vy_wrap, vy_plain), largest(wx_wrap, wx_plain));
+  std::printf(
+      "over %zu steps: speed %.3e m/s, spin %.3e rad/s at the end; largest difference from the inner joint "
+      "%.2e m/s, %.2e rad/s, from the plain strut %.2e m/s, %.2e rad/s\n",
+      vy_wrap.size(), v_end, w_end, largest(vy_wrap, vy_inner), largest(wx_wrap, wx_inner), largest(vy_wrap, vy_plain),
+      largest(wx_wrap, wx_plain));
   ASSERT_GT(v_end, 0.0);
   EXPECT_LT(largest(vy_wrap, vy_inner), 1e-9 * v_end);
   EXPECT_LT(largest(wx_wrap, wx_inner), 1e-9 * w_end);

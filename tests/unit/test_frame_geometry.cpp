@@ -2,6 +2,7 @@
 // paper's Appendix A, the Monte Carlo against exact volumes, bad parameters, mesh output.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -9,7 +10,6 @@
 #include <fstream>
 #include <numeric>
 #include <string>
-#include <unistd.h>
 
 #include "engine/core/Error.hpp"
 #include "engine/core/Rng.hpp"
@@ -296,7 +296,7 @@ TEST(FrameVolume, MonteCarloVolumeOfALatticeFrameMatchesTheAnalyticVolume) {
         // Half-struts at this node along each axis: c[axis] in {1, 2} (one or both senses).
         const int c[3] = {(i > 0) + (i + 1 < n), (j > 0) + (j + 1 < n), (k > 0) + (k + 1 < n)};
         pairs += c[0] * c[1] + c[1] * c[2] + c[0] * c[2];  // perpendicular pairs
-        triples += c[0] * c[1] * c[2];                       // mutually perpendicular triples
+        triples += c[0] * c[1] * c[2];                     // mutually perpendicular triples
       }
   const double pi = 3.14159265358979323846, r3 = r * r * r;
   const double pair_overlap = (16.0 / 3.0 - 4.0 * pi / 3.0) / 4.0 * r3;
@@ -306,8 +306,9 @@ TEST(FrameVolume, MonteCarloVolumeOfALatticeFrameMatchesTheAnalyticVolume) {
                           pairs * pair_overlap + triples * triple_overlap;
   const FrameVolumes v = measureFrameVolumes(f, 16000000, 11);
   const double without_overlaps = analytic + pairs * pair_overlap - triples * triple_overlap;
-  std::printf("lattice frame: V_F Monte Carlo %.5f +- %.5f mm^3, analytic %.5f mm^3 (%.5f without the joints' overlaps)\n",
-              1e9 * v.frame_m3, 1e9 * v.frame_stderr_m3, 1e9 * analytic, 1e9 * without_overlaps);
+  std::printf(
+      "lattice frame: V_F Monte Carlo %.5f +- %.5f mm^3, analytic %.5f mm^3 (%.5f without the joints' overlaps)\n",
+      1e9 * v.frame_m3, 1e9 * v.frame_stderr_m3, 1e9 * analytic, 1e9 * without_overlaps);
   // Within 3 standard errors; leaving out the overlaps would be several times that off (the
   // figures: docs/engine.md, "Contact with the frame", Tests).
   EXPECT_NEAR(v.frame_m3, analytic, 3.0 * v.frame_stderr_m3);

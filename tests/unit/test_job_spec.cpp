@@ -48,8 +48,12 @@ TEST(JobSpec, DefaultsAreThePapers) {
   EXPECT_FALSE(s.canonical.contains("Do_over_dp"));  // only for the orifice
   const JobSpec wide = parseJobSpec({{"D_over_dp", 4.0}, {"Lx_mm", 12}});
   EXPECT_DOUBLE_EQ(wide.Ly_m, 6e-3);
-  const JobSpec plate = parseJobSpec({{"D_over_dp", 4.0}, {"U0_m_per_s", 0.05}, {"t_c_s", 0.01},
-                                      {"geometry", "orifice"}, {"Do_over_dp", 4.5}, {"window", {{"t_max_s", 0.5}}}});
+  const JobSpec plate = parseJobSpec({{"D_over_dp", 4.0},
+                                      {"U0_m_per_s", 0.05},
+                                      {"t_c_s", 0.01},
+                                      {"geometry", "orifice"},
+                                      {"Do_over_dp", 4.5},
+                                      {"window", {{"t_max_s", 0.5}}}});
   EXPECT_EQ(*plate.U0_m_per_s, 0.05);
   EXPECT_EQ(*plate.t_c_s, 0.01);
   EXPECT_EQ(plate.Do_over_dp, 4.5);
@@ -61,14 +65,16 @@ TEST(JobSpec, DefaultsAreThePapers) {
 TEST(JobSpec, AStudySetupIsTheSpecWithoutItsAxesAndSeeds) {
   const auto setup = [](const char* text) { return parseJobSpec(json::parse(text)).study_setup_hash; };
   const std::string paper = setup(R"({"D_over_dp": 4})");
-  EXPECT_EQ(setup(R"({"D_over_dp": 5.6, "mu_s": 0.2, "e": 0.9, "Lx_mm": 8, "seeds": {"packing": 7, "frame": 3}})"), paper);
+  EXPECT_EQ(setup(R"({"D_over_dp": 5.6, "mu_s": 0.2, "e": 0.9, "Lx_mm": 8, "seeds": {"packing": 7, "frame": 3}})"),
+            paper);
   EXPECT_EQ(setup(R"({"D_over_dp": 4, "Lx_mm": 8, "Ly_mm": 4})"), paper);
   EXPECT_NE(setup(R"({"D_over_dp": 4, "Lx_mm": 8, "Ly_mm": 3})"), paper);
-  for (const char* other : {R"({"D_over_dp": 4, "Lz_mm": 5})", R"({"D_over_dp": 4, "bed_height_mm": 10})",
-                            R"({"D_over_dp": 4, "mu_r": 0.1})", R"({"D_over_dp": 4, "strut_section_mm2": 0.02})",
-                            R"({"D_over_dp": 4, "U0_m_per_s": 0.01})", R"({"D_over_dp": 4, "window": {"t_max_s": 3}})",
-                            R"({"D_over_dp": 4, "reinsert": false})", R"({"D_over_dp": 4, "model": {"rolling_guard": false}})",
-                            R"({"D_over_dp": 4, "geometry": "orifice"})"})
+  for (const char* other :
+       {R"({"D_over_dp": 4, "Lz_mm": 5})", R"({"D_over_dp": 4, "bed_height_mm": 10})",
+        R"({"D_over_dp": 4, "mu_r": 0.1})", R"({"D_over_dp": 4, "strut_section_mm2": 0.02})",
+        R"({"D_over_dp": 4, "U0_m_per_s": 0.01})", R"({"D_over_dp": 4, "window": {"t_max_s": 3}})",
+        R"({"D_over_dp": 4, "reinsert": false})", R"({"D_over_dp": 4, "model": {"rolling_guard": false}})",
+        R"({"D_over_dp": 4, "geometry": "orifice"})"})
     EXPECT_NE(setup(other), paper) << other;
   EXPECT_EQ(fnv1a64Hex(paperStudySetup().dump()), paper);
   EXPECT_FALSE(paperStudySetup().contains("D_over_dp"));
@@ -115,17 +121,21 @@ TEST(JobSpec, BadSpecsNameTheField) {
   EXPECT_NE(errorOf({{"D_over_dp", -1}}).find("D_over_dp: must be >= 1.5"), std::string::npos);
   EXPECT_NE(errorOf({{"D_over_dp", "four"}}).find("D_over_dp: must be number"), std::string::npos);
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"mu_k", 0.2}}).find("mu_k: unknown field"), std::string::npos);
-  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"window", {{"t_max_s", -1}}}}).find("window.t_max_s: must be > 0"), std::string::npos);
-  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"window", {{"tmax", 1}}}}).find("window.tmax: unknown field"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"window", {{"t_max_s", -1}}}}).find("window.t_max_s: must be > 0"),
+            std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"window", {{"tmax", 1}}}}).find("window.tmax: unknown field"),
+            std::string::npos);
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"U0_m_per_s", "fast"}}).find("U0_m_per_s: must be one of"), std::string::npos);
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"U0_m_per_s", 0}}).find("U0_m_per_s"), std::string::npos);
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"t_c_s", -0.1}}).find("t_c_s"), std::string::npos);
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"e", 1.5}}).find("e: must be <= 1"), std::string::npos);
-  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"window", {{"target_clogs", 1.5}}}}).find("window.target_clogs: must be integer"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf({{"D_over_dp", 4}, {"window", {{"target_clogs", 1.5}}}}).find("window.target_clogs: must be integer"),
+      std::string::npos);
   // Run options are not the job's: the spec refuses them.
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"threads", 2}}).find("threads"), std::string::npos);
-  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"seeds", {{"frame", -3}}}}).find("seeds.frame: must be >= 0"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"seeds", {{"frame", -3}}}}).find("seeds.frame: must be >= 0"),
+            std::string::npos);
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"geometry", "sieve"}}).find("geometry: must be one of"), std::string::npos);
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"Do_over_dp", 5}}).find("Do_over_dp: only for geometry"), std::string::npos);
   EXPECT_NE(errorOf({{"D_over_dp", 2}, {"geometry", "orifice"}, {"Do_over_dp", 20}}).find("must fit in the box"),
@@ -142,8 +152,10 @@ TEST(JobSpec, BadSpecsNameTheField) {
 // another setup, named in the differences.
 TEST(JobSpec, ModelSwitchesAreOptionalAndOnlyANonDefaultOneChangesThePoint) {
   const JobSpec plain = parseJobSpec({{"D_over_dp", 4.0}});
-  const JobSpec spelled = parseJobSpec({{"D_over_dp", 4.0}, {"model", {{"coulomb_cap", "total"}, {"frame_nodes", true}}}});
-  const JobSpec liggghts = parseJobSpec({{"D_over_dp", 4.0}, {"model", {{"rolling_normal_force", "elastic"}, {"rolling_guard", false}}}});
+  const JobSpec spelled =
+      parseJobSpec({{"D_over_dp", 4.0}, {"model", {{"coulomb_cap", "total"}, {"frame_nodes", true}}}});
+  const JobSpec liggghts =
+      parseJobSpec({{"D_over_dp", 4.0}, {"model", {{"rolling_normal_force", "elastic"}, {"rolling_guard", false}}}});
   EXPECT_FALSE(plain.canonical.contains("model"));
   EXPECT_EQ(plain.model, contact::ModelSwitches{});
   EXPECT_EQ(spelled.hash, plain.hash);
@@ -157,7 +169,8 @@ TEST(JobSpec, ModelSwitchesAreOptionalAndOnlyANonDefaultOneChangesThePoint) {
   EXPECT_NE(std::find(diff.begin(), diff.end(), "model"), diff.end());
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"model", {{"coulomb_cap", "both"}}}}).find("model.coulomb_cap: must be one of"),
             std::string::npos);
-  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"model", {{"guard", false}}}}).find("model.guard: unknown field"), std::string::npos);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"model", {{"guard", false}}}}).find("model.guard: unknown field"),
+            std::string::npos);
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"model", {{"frame_nodes", 1}}}}).find("model.frame_nodes: must be boolean"),
             std::string::npos);
 }
@@ -189,7 +202,8 @@ TEST(JsonSchema, TheSubsetItChecks) {
       "u": {"oneOf": [{"type": "number"}, {"const": "open"}]},
       "o": {"type": "object", "properties": {"d": {"type": "number", "default": 7}}}
     }})");
-  EXPECT_TRUE(schemaViolations(schema, json::parse(R"({"n": 3, "x": null, "v": [1, 2], "k": "a", "u": "open"})")).empty());
+  EXPECT_TRUE(
+      schemaViolations(schema, json::parse(R"({"n": 3, "x": null, "v": [1, 2], "k": "a", "u": "open"})")).empty());
   EXPECT_TRUE(schemaViolations(schema, json::parse(R"({"n": 3.0, "u": 2.5})")).empty());  // 3.0 is an integer
   auto first = [&](const char* text) {
     const auto v = schemaViolations(schema, json::parse(text));

@@ -20,10 +20,26 @@ namespace {
 
 const fs::path kSuite = "/usr/share/json-schema-test-suite/tests/draft7";
 
-const std::set<std::string> kKeywords = {
-    "type", "properties", "required", "additionalProperties", "items", "minItems", "maxItems", "minLength",
-    "maxLength", "enum", "const", "minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum", "oneOf",
-    "anyOf", "default", "description", "title"};
+const std::set<std::string> kKeywords = {"type",
+                                         "properties",
+                                         "required",
+                                         "additionalProperties",
+                                         "items",
+                                         "minItems",
+                                         "maxItems",
+                                         "minLength",
+                                         "maxLength",
+                                         "enum",
+                                         "const",
+                                         "minimum",
+                                         "maximum",
+                                         "exclusiveMinimum",
+                                         "exclusiveMaximum",
+                                         "oneOf",
+                                         "anyOf",
+                                         "default",
+                                         "description",
+                                         "title"};
 
 /// Whether every keyword of `schema`, at every depth, is one the validator implements (and
 /// "items" is a schema, not draft 7's tuple form).
@@ -52,9 +68,9 @@ bool onlyImplemented(const json& schema) {
 TEST(JsonSchemaSuite, TheImplementedKeywordsPassTheOfficialTests) {
   if (!fs::exists(kSuite)) GTEST_SKIP() << kSuite << " missing: apt-get install json-schema-test-suite";
   int run = 0, groups = 0;
-  for (const char* file : {"type", "properties", "required", "additionalProperties", "items", "minItems",
-                           "maxItems", "minLength", "maxLength", "enum", "const", "minimum", "maximum",
-                           "exclusiveMinimum", "exclusiveMaximum", "oneOf", "anyOf", "default"}) {
+  for (const char* file : {"type", "properties", "required", "additionalProperties", "items", "minItems", "maxItems",
+                           "minLength", "maxLength", "enum", "const", "minimum", "maximum", "exclusiveMinimum",
+                           "exclusiveMaximum", "oneOf", "anyOf", "default"}) {
     std::ifstream in(kSuite / (std::string(file) + ".json"));
     ASSERT_TRUE(in) << file;
     for (const json& group : json::parse(in)) {

@@ -90,8 +90,7 @@ TEST(NeighbourList, SmallPeriodicGridFindsEachPairOnce) {
 TEST(NeighbourList, HistorySurvivesRebuildKeyedById) {
   Box box;
   box.hi_m = Vec3(1, 1, 1);
-  std::vector<double> x = {0.5, 0.52, 0.9}, y = {0.5, 0.5, 0.9}, z = {0.5, 0.5, 0.9},
-                      r = {0.011, 0.011, 0.01};
+  std::vector<double> x = {0.5, 0.52, 0.9}, y = {0.5, 0.5, 0.9}, z = {0.5, 0.5, 0.9}, r = {0.011, 0.011, 0.01};
   ThreadPool pool(1);
   NeighbourList list;
   list.build(x.data(), y.data(), z.data(), r.data(), 3, box, 0.01, pool);

@@ -5,9 +5,9 @@
 // with an Fr_m, so a missing filter shows in both answers.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "orchestrator/api/SweepRequest.hpp"
 #include "orchestrator/diagram/PhaseDiagram.hpp"
@@ -35,9 +35,11 @@ queue::ResultRow continuous(const fs::path& data, std::int64_t job_id, double Fr
   r.t_end_s = 0.2;
   r.result_path = r.series_path = "result-" + std::to_string(job_id) + ".json";
   r.result_hash = r.series_hash = "0";
-  std::ofstream(data / r.result_path) << json{
-      {"clogs", {{"clog_durations_s", json::array()}, {"censored_clog_s", nullptr}, {"arrested", false},
-                 {"avalanche_sizes", json::array({1000})}}}};
+  std::ofstream(data / r.result_path) << json{{"clogs",
+                                               {{"clog_durations_s", json::array()},
+                                                {"censored_clog_s", nullptr},
+                                                {"arrested", false},
+                                                {"avalanche_sizes", json::array({1000})}}}};
   return r;
 }
 

@@ -2,6 +2,7 @@
 // the queue's invariants, named as such.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <atomic>
 #include <filesystem>
 #include <map>
@@ -9,7 +10,6 @@
 #include <mutex>
 #include <set>
 #include <thread>
-#include <unistd.h>
 
 #include "orchestrator/api/SweepRequest.hpp"
 #include "orchestrator/queue/JobQueue.hpp"
@@ -38,7 +38,8 @@ struct TempDb {
 };
 
 queue::NewJob point(double D_over_dp, std::int64_t seed = 1) {
-  return api::newJobOf(engine::experiment::parseJobSpec({{"D_over_dp", D_over_dp}, {"seeds", {{"packing", seed}}}}), 1e6);
+  return api::newJobOf(engine::experiment::parseJobSpec({{"D_over_dp", D_over_dp}, {"seeds", {{"packing", seed}}}}),
+                       1e6);
 }
 
 queue::Submission sweepOf(int points, int priority = 0) {
@@ -65,7 +66,8 @@ TEST(Store, MigrationsAreAppliedOnceAndANewerDatabaseIsRefused) {
     Database db(t.path, Database::Mode::ReadWrite);
     EXPECT_EQ(store::migrate(db), store::knownMigrations().back().version);
     EXPECT_EQ(store::migrate(db), store::knownMigrations().back().version);  // again: nothing to do
-    EXPECT_EQ(count(db, "SELECT COUNT(*) FROM schema_migrations"), static_cast<std::int64_t>(store::knownMigrations().size()));
+    EXPECT_EQ(count(db, "SELECT COUNT(*) FROM schema_migrations"),
+              static_cast<std::int64_t>(store::knownMigrations().size()));
     auto mode = db.prepare("PRAGMA journal_mode");
     mode.step();
     EXPECT_EQ(mode.getText(0), "wal");

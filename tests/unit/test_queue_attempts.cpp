@@ -43,11 +43,10 @@ struct TempData {
 
 /// A real job of the engine, small enough to run in about a second.
 queue::NewJob tinyJob(double D_over_dp) {
-  const auto spec = engine::experiment::parseJobSpec(
-      {{"D_over_dp", D_over_dp},
-       {"Lz_mm", 3},
-       {"bed_height_mm", 1},
-       {"window", {{"t_max_s", 0.02}, {"arrest_s", 0.01}}}});
+  const auto spec = engine::experiment::parseJobSpec({{"D_over_dp", D_over_dp},
+                                                      {"Lz_mm", 3},
+                                                      {"bed_height_mm", 1},
+                                                      {"window", {{"t_max_s", 0.02}, {"arrest_s", 0.01}}}});
   return api::newJobOf(spec, 1e6);
 }
 
@@ -79,8 +78,9 @@ struct PoolStore {
 
 /// Everything a transition could change, as one text: the job row, its attempts, the results.
 std::string snapshot(Database& db) {
-  return text(db, "SELECT json_array(state, attempt_id, lease_owner, lease_expires_at, progress, checkpoint_path, "
-                  "checkpoint_hash, sim_time_s, error, finished_at, not_before, deferrals, cancel_requested) FROM jobs") +
+  return text(db,
+              "SELECT json_array(state, attempt_id, lease_owner, lease_expires_at, progress, checkpoint_path, "
+              "checkpoint_hash, sim_time_s, error, finished_at, not_before, deferrals, cancel_requested) FROM jobs") +
          text(db, "SELECT json_array(id, ended_at, outcome, sim_time_s, error) FROM attempts ORDER BY id") +
          text(db, "SELECT json_array(job_id, state) FROM results");
 }
@@ -180,8 +180,9 @@ TEST(JobQueueAttempts, ExpiredLeasesAreRequeuedWhileTheDaemonRuns) {
   EXPECT_FALSE(stalled.complete(*stale, resultRow()));
   EXPECT_FALSE(stalled.fail(*stale, "late"));
   EXPECT_EQ(count(look, "SELECT COUNT(*) FROM results"), 2);
-  auto outcomes = look.prepare("SELECT group_concat(outcome, ',') FROM (SELECT outcome FROM attempts WHERE job_id = ? "
-                                 "ORDER BY id)");
+  auto outcomes = look.prepare(
+      "SELECT group_concat(outcome, ',') FROM (SELECT outcome FROM attempts WHERE job_id = ? "
+      "ORDER BY id)");
   outcomes.bind(1, stale->job_id);
   outcomes.step();
   EXPECT_EQ(outcomes.getText(0), "lost,done");
@@ -223,8 +224,9 @@ TEST(JobQueueAttempts, AWorkerSurvivesAStoreThatCannotRecordTheFailure) {
   bad.spec["mu_s"] = "not a number";
   bad.spec_hash = "bad";
   q.submit(sweepOf({bad}));
-  look.exec("CREATE TRIGGER refuse BEFORE UPDATE OF state ON jobs WHEN NEW.state = 'failed' "
-              "BEGIN SELECT RAISE(ABORT, 'disk I/O error (injected)'); END");
+  look.exec(
+      "CREATE TRIGGER refuse BEFORE UPDATE OF state ON jobs WHEN NEW.state = 'failed' "
+      "BEGIN SELECT RAISE(ABORT, 'disk I/O error (injected)'); END");
   workers::PoolConfig c = quickPool(t.dir, 1);
   c.lease_s = 0.3;
   workers::WorkerPool pool(c, q);
@@ -232,7 +234,8 @@ TEST(JobQueueAttempts, AWorkerSurvivesAStoreThatCannotRecordTheFailure) {
   EXPECT_EQ(count(look, "SELECT COUNT(*) FROM jobs WHERE state = 'failed'"), 0);
   look.exec("DROP TRIGGER refuse");
   ASSERT_TRUE(waitFor([&] { return count(look, "SELECT COUNT(*) FROM jobs WHERE state = 'failed'") == 1; }, 30));
-  EXPECT_NE(text(look, "SELECT error FROM jobs").find("mu_s"), std::string::npos) << text(look, "SELECT error FROM jobs");
+  EXPECT_NE(text(look, "SELECT error FROM jobs").find("mu_s"), std::string::npos)
+      << text(look, "SELECT error FROM jobs");
 }
 
 // A job whose directory is held by an older run is deferred with a doubling wait instead of

@@ -6,8 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "engine/experiment/JobSpec.hpp"
 #include "engine/experiment/JsonSchema.hpp"
@@ -57,8 +57,8 @@ ResultInputs inputsFor(const JobSpec& spec, const Measurements& m, double T_s) {
 // With a plate speed the warm-up is the plate's 1.5 dp of travel (the layer ordered against the
 // plate), Q counts the exits after it, and Eq. 1 is rho_p phi Lx Ly U0 with the bed's mean phi.
 TEST(ResultDocument, PlateSpeedWarmUpSkipsTheOrderedLayerAndEq1UsesTheBedsPhi) {
-  const JobSpec spec = parseJobSpec({{"D_over_dp", 5.0}, {"Lz_mm", 3}, {"U0_m_per_s", 0.001},
-                                     {"window", {{"t_max_s", 1.5}}}});
+  const JobSpec spec =
+      parseJobSpec({{"D_over_dp", 5.0}, {"Lz_mm", 3}, {"U0_m_per_s", 0.001}, {"window", {{"t_max_s", 1.5}}}});
   const double T = 1.5, rate = 2000.0;
   Measurements m = steadyExits(rate, 0.0, T);
   m.plate_column_phi_sum = 2.6;  // 5 samples of the column on the plate
@@ -70,8 +70,7 @@ TEST(ResultDocument, PlateSpeedWarmUpSkipsTheOrderedLayerAndEq1UsesTheBedsPhi) {
   const double warmup = 1.5 * in.dp_m / 0.001;  // 0.366 s, more than min(0.1, T/5)
   EXPECT_NEAR(f["warmup_s"].get<double>(), warmup, 1e-12);
   // One exit of slack: the count after the warm-up is a whole number.
-  EXPECT_NEAR(f["Q_mean_kg_per_s"].get<double>(), rate * in.particle_mass_kg,
-              in.particle_mass_kg / (T - warmup));
+  EXPECT_NEAR(f["Q_mean_kg_per_s"].get<double>(), rate * in.particle_mass_kg, in.particle_mass_kg / (T - warmup));
   EXPECT_NEAR(f["bed_phi"].get<double>(), 0.57, 1e-12);
   EXPECT_NEAR(f["plate_column_phi"].get<double>(), 0.52, 1e-12);
   EXPECT_NEAR(f["Q_eq1_kg_per_s"].get<double>(), 2000.0 * 0.57 * 6e-3 * 3e-3 * 0.001, 1e-15);
@@ -79,8 +78,8 @@ TEST(ResultDocument, PlateSpeedWarmUpSkipsTheOrderedLayerAndEq1UsesTheBedsPhi) {
   EXPECT_TRUE(f["Fr_m"].is_null());
 
   // A window shorter than two warm-ups keeps half of itself.
-  const JobSpec slow = parseJobSpec({{"D_over_dp", 5.0}, {"Lz_mm", 3}, {"U0_m_per_s", 0.0002},
-                                     {"window", {{"t_max_s", 1.5}}}});
+  const JobSpec slow =
+      parseJobSpec({{"D_over_dp", 5.0}, {"Lz_mm", 3}, {"U0_m_per_s", 0.0002}, {"window", {{"t_max_s", 1.5}}}});
   const json rs = buildResultDocument(inputsFor(slow, m, T));
   EXPECT_NEAR(rs["flow_rate"]["warmup_s"].get<double>(), 0.75, 1e-12);
   // No sample of the column (the plate never went a slab of dp below the outlet): null.
@@ -132,10 +131,12 @@ TEST(ResultDocument, AWindowWithoutExitsIsAResult) {
 // each lag's ratio is the mean of exp(-lag / tau) over the clogs still blocked at that lag. The
 // samples are 0.5 ms apart, so linear interpolation errs by at most h^2 / (8 tau^2) < 1e-4.
 TEST(ResultDocument, KineticEnergyAfterAClogIsTheMeanDecayOverTheClogsStillBlocked) {
-  const JobSpec spec = parseJobSpec({{"D_over_dp", 5.0}, {"Lz_mm", 3}, {"t_c_s", 0.01},
-                                     {"window", {{"t_max_s", 0.6}}}});
+  const JobSpec spec =
+      parseJobSpec({{"D_over_dp", 5.0}, {"Lz_mm", 3}, {"t_c_s", 0.01}, {"window", {{"t_max_s", 0.6}}}});
   const double T = 0.6, E0 = 1e-9, rate = 1000.0;
-  struct Clog { double start, duration, tau; };
+  struct Clog {
+    double start, duration, tau;
+  };
   std::vector<Clog> clogs;
   Measurements m;
   auto flow = [&](double from, double to) {
@@ -200,8 +201,8 @@ TEST(ResultDocument, OrificeProfileGivesBackTheDensityAndSpeedOfEachAnnulus) {
   crossings(0.0, 0.25 * R, 1e9, 0.05);  // and a slow population: phi 0.6 in all
   crossings(0.25 * R, 0.5 * R, 4e9, 0.15);
   crossings(0.75 * R, R, 2e9, 0.1);
-  t.push_back(0.05), vz.push_back(0.3), r.push_back(0.1 * R);  // before the window
-  t.push_back(0.3), vz.push_back(-0.01), r.push_back(0.6 * R); // moving up at the step's end
+  t.push_back(0.05), vz.push_back(0.3), r.push_back(0.1 * R);   // before the window
+  t.push_back(0.3), vz.push_back(-0.01), r.push_back(0.6 * R);  // moving up at the step's end
   const OrificeProfileResult p = orificeProfile(t, vz, r, t0, T, R, V_p, 4);
   ASSERT_EQ(p.bins.size(), 4u);
   EXPECT_EQ(p.exits_not_downward, 1u);
@@ -222,11 +223,16 @@ TEST(ResultDocument, OrificeProfileGivesBackTheDensityAndSpeedOfEachAnnulus) {
 }
 
 // In the document: present for an orifice job with the per-exit lists (v0 and phi0 from the
-// innermost annulus, v0 / sqrt(g D_o)), valid under the schema, its lists in the series; absent for a frame job and when
-// the lists do not match the exits (a job resumed from an older checkpoint).
+// innermost annulus, v0 / sqrt(g D_o)), valid under the schema, its lists in the series; absent for a frame job and
+// when the lists do not match the exits (a job resumed from an older checkpoint).
 TEST(ResultDocument, OrificeJobsCarryTheirProfile) {
-  const JobSpec spec = parseJobSpec({{"D_over_dp", 2.5}, {"Lz_mm", 3}, {"geometry", "orifice"}, {"Do_over_dp", 6},
-                                     {"Lx_mm", 10}, {"Ly_mm", 10}, {"window", {{"t_max_s", 0.3}}}});
+  const JobSpec spec = parseJobSpec({{"D_over_dp", 2.5},
+                                     {"Lz_mm", 3},
+                                     {"geometry", "orifice"},
+                                     {"Do_over_dp", 6},
+                                     {"Lx_mm", 10},
+                                     {"Ly_mm", 10},
+                                     {"window", {{"t_max_s", 0.3}}}});
   const double T = 0.3;
   Measurements m = steadyExits(4000.0, 0.0, T);
   ResultInputs in = inputsFor(spec, m, T);

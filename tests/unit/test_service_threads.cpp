@@ -46,9 +46,10 @@ TEST(ServiceThreads, WorkersAndHttpThreadsShareTheStore) {
   std::thread http([&] { server.listen_after_bind(); });
 
   httplib::Client client("127.0.0.1", port);
-  const json sweep = {{"name", "threads"},
-                      {"base", {{"Lz_mm", 3}, {"bed_height_mm", 1}, {"window", {{"t_max_s", 0.02}, {"arrest_s", 0.01}}}}},
-                      {"grid", {{"D_over_dp", {2.0, 2.1}}}}};
+  const json sweep = {
+      {"name", "threads"},
+      {"base", {{"Lz_mm", 3}, {"bed_height_mm", 1}, {"window", {{"t_max_s", 0.02}, {"arrest_s", 0.01}}}}},
+      {"grid", {{"D_over_dp", {2.0, 2.1}}}}};
   const auto posted = client.Post("/api/v1/sweeps", sweep.dump(), "application/json");
   ASSERT_TRUE(posted);
   ASSERT_EQ(posted->status, 201) << posted->body;

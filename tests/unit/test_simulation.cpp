@@ -42,20 +42,24 @@ std::string expectInputError(const std::function<void()>& f) {
 TEST(Simulation, RejectsBadParticlesAndSteps) {
   ThreadPool pool(1);
   Simulation sim(paperBox(), pool);
-  EXPECT_NE(expectInputError([&] { sim.addParticle(Vec3(1e-3, 1e-3, 1e-3), Vec3::Zero(), Vec3::Zero(), -1e-4, 0); })
-                .find("radius"),
+  EXPECT_NE(expectInputError([&] {
+              sim.addParticle(Vec3(1e-3, 1e-3, 1e-3), Vec3::Zero(), Vec3::Zero(), -1e-4, 0);
+            }).find("radius"),
             std::string::npos);
-  EXPECT_NE(expectInputError([&] { sim.addParticle(Vec3(1e-3, std::nan(""), 1e-3), Vec3::Zero(), Vec3::Zero(), 1e-4, 0); })
-                .find("finite"),
+  EXPECT_NE(expectInputError([&] {
+              sim.addParticle(Vec3(1e-3, std::nan(""), 1e-3), Vec3::Zero(), Vec3::Zero(), 1e-4, 0);
+            }).find("finite"),
             std::string::npos);
-  EXPECT_NE(expectInputError([&] { sim.addParticle(Vec3(1e-3, 1e-3, 1e-3), Vec3::Zero(), Vec3::Zero(), 1e-4, 3); })
-                .find("material"),
+  EXPECT_NE(expectInputError([&] {
+              sim.addParticle(Vec3(1e-3, 1e-3, 1e-3), Vec3::Zero(), Vec3::Zero(), 1e-4, 3);
+            }).find("material"),
             std::string::npos);
   SimulationConfig c = paperBox();
   c.dt_s = 1e-4;  // far above the Rayleigh time of a 0.3 mm sphere (1.16e-5 s)
   Simulation big(c, pool);
-  EXPECT_NE(expectInputError([&] { big.addParticle(Vec3(1e-3, 1e-3, 1e-3), Vec3::Zero(), Vec3::Zero(), kRadius, 0); })
-                .find("stability limit"),
+  EXPECT_NE(expectInputError([&] {
+              big.addParticle(Vec3(1e-3, 1e-3, 1e-3), Vec3::Zero(), Vec3::Zero(), kRadius, 0);
+            }).find("stability limit"),
             std::string::npos);
   c.dt_s = -1;
   EXPECT_NE(expectInputError([&] { Simulation s(c, pool); }).find("dt_s"), std::string::npos);
@@ -147,7 +151,7 @@ ShearRun shearRun(double y0, double skin_m) {
 }  // namespace
 
 TEST(Simulation, TangentialHistorySurvivesRebuildsAndPeriodicWrap) {
-  const ShearRun wrapping = shearRun(1.49e-3, 1e-6);   // crosses y = L, rebuilds often
+  const ShearRun wrapping = shearRun(1.49e-3, 1e-6);  // crosses y = L, rebuilds often
   const ShearRun reference = shearRun(0.5e-3, 1e-4);  // far from the face, never rebuilds
   ASSERT_TRUE(wrapping.contact_seen);
   EXPECT_TRUE(wrapping.wrapped);
@@ -275,8 +279,7 @@ std::vector<double> pourState(int threads, double mu_r, const contact::ModelSwit
   sim.run(2000);
   const auto& p = sim.particles();
   std::vector<double> s;
-  for (const auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.wx, &p.fz})
-    s.insert(s.end(), a->begin(), a->end());
+  for (const auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.wx, &p.fz}) s.insert(s.end(), a->begin(), a->end());
   return s;
 }
 }  // namespace

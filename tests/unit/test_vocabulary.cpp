@@ -5,11 +5,11 @@
 // fails this test until it is added to the others.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
-#include <unistd.h>
 
 #include "engine/experiment/JobSpec.hpp"
 #include "orchestrator/api/SweepRequest.hpp"
@@ -41,7 +41,8 @@ std::vector<std::vector<std::string>> enumsOn(const std::string& text, const std
     if (!std::regex_search(l, line) || !std::regex_search(l, m, std::regex(R"(enum: \[([^\]]*)\])"))) continue;
     std::vector<std::string> names;
     std::istringstream items(m[1].str());
-    for (std::string item; std::getline(items, item, ',');) names.push_back(std::regex_replace(item, std::regex(R"(^\s+|\s+$)"), ""));
+    for (std::string item; std::getline(items, item, ',');)
+      names.push_back(std::regex_replace(item, std::regex(R"(^\s+|\s+$)"), ""));
     out.push_back(names);
   }
   return out;

@@ -7,10 +7,10 @@
 #include <cmath>
 #include <numbers>
 
+#include "ReferenceIntegrator.hpp"
 #include "engine/core/Material.hpp"
 #include "engine/core/Simulation.hpp"
 #include "engine/core/ThreadPool.hpp"
-#include "ReferenceIntegrator.hpp"
 
 namespace poreflow::validation {
 
@@ -20,9 +20,7 @@ namespace eng = poreflow::engine;
 inline constexpr double kRadius = 0.15e-3;
 inline constexpr double kE = 1e7, kNu = 0.3, kRho = 2000.0;
 
-inline double sphereMass(double r = kRadius) {
-  return kRho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
-}
+inline double sphereMass(double r = kRadius) { return kRho * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 /// E* of two like spheres (or a sphere on a wall of the same material), written out:
 /// 1/E* = 2 (1 - nu^2)/E.
 inline double effectiveModulus() { return 1.0 / (2.0 * (1.0 - kNu * kNu) / kE); }
@@ -71,16 +69,16 @@ struct EngineImpact {
   double vx_out = 0, omega_out = 0;  ///< wall impacts: tangential centre velocity, spin about y
   double vt_out = 0;                 ///< contact-point tangential velocity after, vx - r omega_y
   double delta_max_m = 0, force_max_N = 0;
-  double duration_s = 0;             ///< by linear interpolation of the overlap at entry and exit
+  double duration_s = 0;  ///< by linear interpolation of the overlap at entry and exit
   long contact_steps = 0;
   double ke_in = 0, ke_out = 0;
   double px_in = 0, px_out = 0;      ///< pair impacts: total momentum along the line of centres
   double normal_impulse_Ns = 0;      ///< sum of F_N dt over the contact
   double abs_normal_impulse_Ns = 0;  ///< sum of |F_N| dt
   // Wall impacts, tangential: per step of contact, with v_t = vx - (r - delta) omega_y.
-  double vt_min = 0;                 ///< smallest contact-point tangential velocity in contact
-  long slide_steps = 0;              ///< steps with |F_t| at the Coulomb cap mu_s |F_N|
-  long driving_steps = 0;            ///< steps with F_t v_t > 0 (friction pushing the slip on)
+  double vt_min = 0;       ///< smallest contact-point tangential velocity in contact
+  long slide_steps = 0;    ///< steps with |F_t| at the Coulomb cap mu_s |F_N|
+  long driving_steps = 0;  ///< steps with F_t v_t > 0 (friction pushing the slip on)
   double restitution() const { return vn_out / vn_in; }
 };
 
@@ -99,9 +97,8 @@ inline eng::SimulationConfig impactConfig(const eng::Material& m, double dt, boo
 
 /// Sphere (radius kRadius) hitting a fixed wall z = 0 (normal +z) with velocity
 /// (vx, 0, -vn) and spin (0, omega_y, 0). dt = Hertz duration at vn / steps_per_contact.
-inline EngineImpact runWallImpact(const eng::Material& m, bool tensile, double vn, double vx,
-                                  double steps_per_contact, double omega_y = 0.0,
-                                  bool tangential_dashpot = true) {
+inline EngineImpact runWallImpact(const eng::Material& m, bool tensile, double vn, double vx, double steps_per_contact,
+                                  double omega_y = 0.0, bool tangential_dashpot = true) {
   const HertzTheory th = hertzTheory(effectiveModulus(), kRadius, sphereMass(), vn);
   const double dt = th.duration_s / steps_per_contact;
   eng::SimulationConfig cfg = impactConfig(m, dt, tensile);
@@ -162,8 +159,7 @@ inline EngineImpact runWallImpact(const eng::Material& m, bool tensile, double v
 }
 
 /// Two spheres meeting head on along x, each at half the relative speed v.
-inline EngineImpact runPairImpact(const eng::Material& m, bool tensile, double v,
-                                  double steps_per_contact) {
+inline EngineImpact runPairImpact(const eng::Material& m, bool tensile, double v, double steps_per_contact) {
   const HertzTheory th = hertzTheory(effectiveModulus(), 0.5 * kRadius, 0.5 * sphereMass(), v);
   const double dt = th.duration_s / steps_per_contact;
   eng::SimulationConfig cfg = impactConfig(m, dt, tensile);
@@ -171,10 +167,10 @@ inline EngineImpact runPairImpact(const eng::Material& m, bool tensile, double v
   eng::Simulation sim(cfg, pool);
   const double gap = 2.5 * v * dt;
   const double x0 = 1e-3;
-  const eng::ParticleId a = sim.addParticle(eng::Vec3(x0 - kRadius - 0.5 * gap, 0, 0),
-                                            eng::Vec3(0.5 * v, 0, 0), eng::Vec3::Zero(), kRadius, 0);
-  const eng::ParticleId b = sim.addParticle(eng::Vec3(x0 + kRadius + 0.5 * gap, 0, 0),
-                                            eng::Vec3(-0.5 * v, 0, 0), eng::Vec3::Zero(), kRadius, 0);
+  const eng::ParticleId a = sim.addParticle(eng::Vec3(x0 - kRadius - 0.5 * gap, 0, 0), eng::Vec3(0.5 * v, 0, 0),
+                                            eng::Vec3::Zero(), kRadius, 0);
+  const eng::ParticleId b = sim.addParticle(eng::Vec3(x0 + kRadius + 0.5 * gap, 0, 0), eng::Vec3(-0.5 * v, 0, 0),
+                                            eng::Vec3::Zero(), kRadius, 0);
   EngineImpact r;
   r.vn_in = v;
   r.ke_in = sim.kineticEnergy();

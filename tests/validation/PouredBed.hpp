@@ -18,26 +18,24 @@
 #include <utility>
 #include <vector>
 
+#include "ImpactHarness.hpp"
 #include "engine/core/Insertion.hpp"
 #include "engine/core/Simulation.hpp"
-#include "ImpactHarness.hpp"
 
 namespace poreflow::validation {
 
 using namespace poreflow::engine;
 
-
 // kRadius (0.15 mm, dp = 0.3 mm) is the impact harness's paper sphere.
 inline constexpr double kDp = 2 * kRadius;
-inline constexpr double kDt = 2.32e-6;     // 0.2 Rayleigh time
+inline constexpr double kDt = 2.32e-6;  // 0.2 Rayleigh time
 inline constexpr double kLx = 3e-3, kLy = 3e-3;
 
 /// Area of the disc of radius rho centred at 0 with abscissa below u.
 inline double discBelow(double rho, double u) {
   if (u >= rho) return std::numbers::pi * rho * rho;
   if (u <= -rho) return 0.0;
-  return u * std::sqrt(rho * rho - u * u) + rho * rho * std::asin(u / rho) +
-         0.5 * std::numbers::pi * rho * rho;
+  return u * std::sqrt(rho * rho - u * u) + rho * rho * std::asin(u / rho) + 0.5 * std::numbers::pi * rho * rho;
 }
 
 /// Volume of the sphere (centre xc, zc; radius r) inside a <= x <= b, c <= z <= d (y unbounded).
@@ -97,7 +95,7 @@ inline PouredBed pour(double mu_r, std::uint64_t seed) {
   insertRandom(sim, ins);
   EXPECT_EQ(sim.particles().size(), count);
 
-  SettleSpec ss;  // defaults: KE per particle < 1e-6 m g dp, checked every 100 steps
+  SettleSpec ss;          // defaults: KE per particle < 1e-6 m g dp, checked every 100 steps
   ss.max_steps = 200000;  // 0.46 s, several times the fall time of the column
   PouredBed bed;
   bed.settle = settle(sim, ss);
@@ -111,12 +109,13 @@ inline PouredBed pour(double mu_r, std::uint64_t seed) {
     bed.z_top = std::max(bed.z_top, p.z[i]);
     bed.inside = bed.inside && p.x[i] > 0 && p.x[i] < kLx && p.z[i] > 0 && p.z[i] < c.box.hi_m.z();
   }
-  std::printf("  mu_r %.2f, seed %llu: settled %d after %llu steps (%.4f s simulated, %.1f s wall); KE/particle "
-              "%.2e J = %.2e m g dp; max speed %.2e m/s = %.2e sqrt(g dp)\n",
-              mu_r, static_cast<unsigned long long>(seed), bed.settle.settled,
-              static_cast<unsigned long long>(bed.settle.steps), bed.settle.steps * kDt, bed.run_s,
-              bed.settle.ke_per_particle_J, bed.settle.ke_per_particle_J / (mass * g * kDp), bed.v_max,
-              bed.v_max / std::sqrt(g * kDp));
+  std::printf(
+      "  mu_r %.2f, seed %llu: settled %d after %llu steps (%.4f s simulated, %.1f s wall); KE/particle "
+      "%.2e J = %.2e m g dp; max speed %.2e m/s = %.2e sqrt(g dp)\n",
+      mu_r, static_cast<unsigned long long>(seed), bed.settle.settled,
+      static_cast<unsigned long long>(bed.settle.steps), bed.settle.steps * kDt, bed.run_s,
+      bed.settle.ke_per_particle_J, bed.settle.ke_per_particle_J / (mass * g * kDp), bed.v_max,
+      bed.v_max / std::sqrt(g * kDp));
   // Profile over the full width, for the record.
   std::printf("  phi(z), full width, bins of 1 dp:");
   for (double z = 0; z < bed.z_top + kDp; z += kDp) std::printf(" %.3f", packingFraction(p, 0, kLx, z, z + kDp));
@@ -129,11 +128,12 @@ inline PouredBed pour(double mu_r, std::uint64_t seed) {
   bed.phi = packingFraction(p, x_lo, x_hi, z_lo, z_hi);
   const double phi_full_width = packingFraction(p, 0, kLx, z_lo, z_hi);
   const double phi_bed = v_solid / (kLx * kLy * (bed.z_top + kRadius));
-  std::printf("  bed top (highest centre) %.3f mm = %.1f dp; phi central slab x [%.2f, %.2f] mm, "
-              "z [%.2f, %.2f] mm: %.4f; same z, full width (wall layers included): %.4f; whole "
-              "bed to the top surface: %.4f\n",
-              bed.z_top * 1e3, bed.z_top / kDp, x_lo * 1e3, x_hi * 1e3, z_lo * 1e3, z_hi * 1e3, bed.phi,
-              phi_full_width, phi_bed);
+  std::printf(
+      "  bed top (highest centre) %.3f mm = %.1f dp; phi central slab x [%.2f, %.2f] mm, "
+      "z [%.2f, %.2f] mm: %.4f; same z, full width (wall layers included): %.4f; whole "
+      "bed to the top surface: %.4f\n",
+      bed.z_top * 1e3, bed.z_top / kDp, x_lo * 1e3, x_hi * 1e3, z_lo * 1e3, z_hi * 1e3, bed.phi, phi_full_width,
+      phi_bed);
   return bed;
 }
 

@@ -48,17 +48,17 @@ inline HertzTheory hertzTheory(double e_star, double r_star, double m_star, doub
 
 /// Parameters of one contact.
 struct ReferenceContact {
-  double e_star_Pa;         ///< E*
-  double g_star_Pa = 0.0;   ///< G* (oblique only)
-  double r_star_m;          ///< R (reduced radius; the sphere radius for a wall)
-  double m_star_kg;         ///< m* (the sphere mass for a wall)
-  double restitution;       ///< input e, gives beta
-  double mu_s = 0.0;        ///< sliding friction (oblique only)
-  bool tensile = true;      ///< false: F_N clamped at >= 0
+  double e_star_Pa;        ///< E*
+  double g_star_Pa = 0.0;  ///< G* (oblique only)
+  double r_star_m;         ///< R (reduced radius; the sphere radius for a wall)
+  double m_star_kg;        ///< m* (the sphere mass for a wall)
+  double restitution;      ///< input e, gives beta
+  double mu_s = 0.0;       ///< sliding friction (oblique only)
+  bool tensile = true;     ///< false: F_N clamped at >= 0
   bool tangential_dashpot = true;
   // Oblique impact of a sphere on a fixed wall only:
-  double sphere_radius_m = 0.0;  ///< r (lever arm r - delta)
-  double sphere_mass_kg = 0.0;   ///< m
+  double sphere_radius_m = 0.0;       ///< r (lever arm r - delta)
+  double sphere_mass_kg = 0.0;        ///< m
   double sphere_inertia_kg_m2 = 0.0;  ///< I = 2/5 m r^2
 };
 
@@ -78,16 +78,15 @@ inline double referenceNormalForce(const ReferenceContact& c, double delta, doub
 
 /// Result of a head-on impact.
 struct NormalImpactResult {
-  double rebound_speed;   ///< |d(delta)/dt| when delta returns to 0
-  double restitution;     ///< rebound_speed / impact speed
-  double delta_max_m;     ///< largest overlap
-  double force_max_N;     ///< largest F_N
-  double duration_s;      ///< time from delta = 0 to delta = 0
+  double rebound_speed;  ///< |d(delta)/dt| when delta returns to 0
+  double restitution;    ///< rebound_speed / impact speed
+  double delta_max_m;    ///< largest overlap
+  double force_max_N;    ///< largest F_N
+  double duration_s;     ///< time from delta = 0 to delta = 0
 };
 
 /// Head-on impact: m* d2(delta)/dt2 = -F_N(delta, d(delta)/dt), delta(0) = 0, d(delta)/dt(0) = v.
-inline NormalImpactResult integrateNormalImpact(const ReferenceContact& c, double v,
-                                                double steps_per_contact = 5e4) {
+inline NormalImpactResult integrateNormalImpact(const ReferenceContact& c, double v, double steps_per_contact = 5e4) {
   const HertzTheory th = hertzTheory(c.e_star_Pa, c.r_star_m, c.m_star_kg, v);
   const double h = th.duration_s / steps_per_contact;
   auto acc = [&](double d, double u) { return -referenceNormalForce(c, d, u) / c.m_star_kg; };
@@ -127,9 +126,9 @@ struct ObliqueImpactResult {
   double omega_out;  ///< spin about the axis n x t (the engine's +y for n = +z, t = +x)
   double vt_out;     ///< contact-point tangential velocity after, vx - r omega
   double duration_s;
-  double slide_fraction;  ///< fraction of the contact time spent at the Coulomb cap
+  double slide_fraction;    ///< fraction of the contact time spent at the Coulomb cap
   double driving_fraction;  ///< fraction of the contact time at the cap with F_t v_t > 0
-  double vt_min;     ///< smallest contact-point tangential velocity during the contact
+  double vt_min;            ///< smallest contact-point tangential velocity during the contact
 };
 
 /// 2-D oblique impact of a sphere on a fixed wall with normal +z, moving along +x, spin about y.
@@ -150,9 +149,8 @@ struct ObliqueImpactResult {
 /// slip) for the first few % of the contact. Where later sliding overwrites it (tan(angle) well
 /// above the threshold) the result still converges; near the threshold (about 18-30 degrees for
 /// mu_s = 0.3, e = 0.6) it does not converge in h. See test_oblique_impact.cpp.
-inline ObliqueImpactResult integrateObliqueImpact(const ReferenceContact& c, double vn_in,
-                                                  double vx_in, double omega_in = 0.0,
-                                                  double steps_per_contact = 5e4) {
+inline ObliqueImpactResult integrateObliqueImpact(const ReferenceContact& c, double vn_in, double vx_in,
+                                                  double omega_in = 0.0, double steps_per_contact = 5e4) {
   const HertzTheory th = hertzTheory(c.e_star_Pa, c.r_star_m, c.m_star_kg, vn_in);
   const double h = th.duration_s / steps_per_contact;
   const double beta = referenceBeta(c.restitution);
@@ -168,9 +166,7 @@ inline ObliqueImpactResult integrateObliqueImpact(const ReferenceContact& c, dou
     const double lever = c.sphere_radius_m - s.d;
     tg.v_t = s.vx - lever * s.w;
     tg.k_t = 8.0 * c.g_star_Pa * std::sqrt(c.r_star_m * s.d);
-    tg.eta_t = c.tangential_dashpot
-                   ? -referenceDampingPrefactor() * beta * std::sqrt(tg.k_t * c.m_star_kg)
-                   : 0.0;
+    tg.eta_t = c.tangential_dashpot ? -referenceDampingPrefactor() * beta * std::sqrt(tg.k_t * c.m_star_kg) : 0.0;
     tg.trial = -tg.k_t * s.dt + tg.eta_t * tg.v_t;
     tg.cap = c.mu_s * std::abs(referenceNormalForce(c, s.d, s.u));
     tg.force = std::clamp(tg.trial, -tg.cap, tg.cap);

@@ -5,6 +5,8 @@
 // SIGTERM) ends with the same document as an unbroken one, an orifice job with its profile.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -15,9 +17,7 @@
 #include <functional>
 #include <numeric>
 #include <sstream>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 
 #include "engine/core/Error.hpp"
 #include "engine/core/Simulation.hpp"
@@ -42,9 +42,7 @@ struct Unbroken {
   std::vector<double> released_z;        ///< the bed at the release (the `released` hook)
 };
 
-std::vector<double> heights(const Simulation& sim) {
-  return {sim.particles().z.begin(), sim.particles().z.end()};
-}
+std::vector<double> heights(const Simulation& sim) { return {sim.particles().z.begin(), sim.particles().z.end()}; }
 
 /// The unbroken run, once for all tests.
 const Unbroken& unbroken() {
@@ -228,9 +226,8 @@ TEST(Experiment, AResumedOrificeJobKeepsItsProfile) {
   ASSERT_TRUE(unbroken.completed);
   ASSERT_TRUE(unbroken.result.contains("orifice_profile"));
   ASSERT_GT(unbroken.result["exits"]["count"].get<std::size_t>(), 50u);
-  const std::string saved = checkpointWhen(spec, release.front(), [](const JobProgress& p) {
-    return p.phase == JobPhase::Flowing && p.exits > 20;
-  });
+  const std::string saved = checkpointWhen(
+      spec, release.front(), [](const JobProgress& p) { return p.phase == JobPhase::Flowing && p.exits > 20; });
   ASSERT_FALSE(saved.empty());
   const JobRun resumed = runJob(spec, RunOptions{}, JobHooks{}, saved);
   ASSERT_TRUE(resumed.completed);
@@ -272,8 +269,8 @@ TEST(Experiment, PoreflowRunStopsOnSigtermAndResumes) {
   const pid_t pid = ::fork();
   if (pid == 0) {
     std::freopen(err.c_str(), "w", stderr);
-    ::execl(POREFLOW_BINARY, POREFLOW_BINARY, "run", (dir / "job.json").c_str(), "--out", dir.c_str(),
-            "--resume", "--progress-every", "0.2", static_cast<char*>(nullptr));
+    ::execl(POREFLOW_BINARY, POREFLOW_BINARY, "run", (dir / "job.json").c_str(), "--out", dir.c_str(), "--resume",
+            "--progress-every", "0.2", static_cast<char*>(nullptr));
     std::_Exit(127);
   }
   // Wait until it flows past 0.01 s, then SIGTERM.
@@ -281,7 +278,8 @@ TEST(Experiment, PoreflowRunStopsOnSigtermAndResumes) {
   for (int k = 0; k < 1200 && !flowing; ++k) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     const std::string text = slurp(err);
-    for (std::size_t at = text.find("[flowing] t = "); at != std::string::npos; at = text.find("[flowing] t = ", at + 1))
+    for (std::size_t at = text.find("[flowing] t = "); at != std::string::npos;
+         at = text.find("[flowing] t = ", at + 1))
       flowing = flowing || std::stod(text.substr(at + 14)) > 0.01;
   }
   ASSERT_TRUE(flowing) << slurp(err);
@@ -442,7 +440,8 @@ TEST(Experiment, PoreflowRunWritesTheReleasedBedForLiggghts) {
   // The Atoms section: "id type diameter density x y z", in the released order.
   std::istringstream data(slurp(prefix + ".data"));
   std::string line;
-  while (std::getline(data, line) && line != "Atoms") {}
+  while (std::getline(data, line) && line != "Atoms") {
+  }
   std::vector<double> z;
   while (std::getline(data, line) && line != "Velocities") {
     std::istringstream row(line);

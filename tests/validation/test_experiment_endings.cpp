@@ -75,8 +75,8 @@ TEST(ExperimentEndings, AnOrificeJobEndsAtItsTargetClogsAndDischargesAsBeverloo)
   const double W = static_cast<double>(first - 1 - first / 5) * mass_kg / (t1 - t0);
   const double rho_b = 2000.0 * res["flow_rate"]["bed_phi"].get<double>();
   const double beverloo = 0.58 * rho_b * std::sqrt(9.81) * std::pow(6.0 * dp_m - 1.5 * dp_m, 2.5);
-  std::fprintf(stderr, "orifice 6 dp: %zu exits before the first clog, W %.3g kg/s, Beverloo %.3g kg/s (%.2f)\n",
-               first, W, beverloo, W / beverloo);
+  std::fprintf(stderr, "orifice 6 dp: %zu exits before the first clog, W %.3g kg/s, Beverloo %.3g kg/s (%.2f)\n", first,
+               W, beverloo, W / beverloo);
   EXPECT_GT(W / beverloo, 0.3);
   EXPECT_LT(W / beverloo, 1.4);
 

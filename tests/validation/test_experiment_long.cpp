@@ -60,7 +60,8 @@ static void expectEq1(double U0_m_per_s, double layers, int threads) {
   const json& f = r["flow_rate"];
   const double Q = f["Q_mean_kg_per_s"], Q1 = f["Q_eq1_kg_per_s"];
   const double plate_phi = f["plate_column_phi"].is_number() ? f["plate_column_phi"].get<double>() : -1.0;
-  std::fprintf(stderr, "Eq. 1: U0 %.4f m/s: %zu exits, Q %.4g kg/s (after %.3f s), rho phi Lx Ly U0 %.4g kg/s"
+  std::fprintf(stderr,
+               "Eq. 1: U0 %.4f m/s: %zu exits, Q %.4g kg/s (after %.3f s), rho phi Lx Ly U0 %.4g kg/s"
                " (phi %.4f): ratio %.4f; on the plate phi %.4f; near the outlet phi %.4f;"
                " %zu re-insertions pending\n",
                U0_m_per_s, r["exits"]["count"].get<std::size_t>(), Q, f["warmup_s"].get<double>(), Q1,
@@ -139,7 +140,8 @@ std::array<double, 4> fitBeverloo(const std::vector<BeverlooPoint>& pts) {
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) J[a][b] += g[a] * g[b];
   }
-  const double det = J[0][0] * (J[1][1] * J[2][2] - J[1][2] * J[2][1]) - J[0][1] * (J[1][0] * J[2][2] - J[1][2] * J[2][0]) +
+  const double det = J[0][0] * (J[1][1] * J[2][2] - J[1][2] * J[2][1]) -
+                     J[0][1] * (J[1][0] * J[2][2] - J[1][2] * J[2][0]) +
                      J[0][2] * (J[1][0] * J[2][1] - J[1][1] * J[2][0]);
   const double inv_nn = (J[0][0] * J[2][2] - J[0][2] * J[2][0]) / det;
   best[3] = std::sqrt(best_rss / static_cast<double>(pts.size() - 3) * inv_nn);
@@ -150,24 +152,35 @@ std::array<double, 4> fitBeverloo(const std::vector<BeverlooPoint>& pts) {
 
 TEST(ExperimentLong, OrificeDischargeFollowsBeverloosExponent) {
   std::vector<BeverlooPoint> pts;
-  for (const auto& [x, t_max_s] : std::vector<std::pair<double, double>>{{6, 0.8}, {8, 0.4}, {10, 0.25}, {13, 0.2}, {16, 0.2}}) {
+  for (const auto& [x, t_max_s] :
+       std::vector<std::pair<double, double>>{{6, 0.8}, {8, 0.4}, {10, 0.25}, {13, 0.2}, {16, 0.2}}) {
     const double dp_mm = 0.489;  // the default frame's D over 2.5, to size the box
     const double L_mm = std::round(10.0 * std::max(2.5 * x, 20.0) * dp_mm) / 10.0;
     const double bed_mm = std::round(10.0 * ((1.5 * x + 4.0) * dp_mm - 3.0)) / 10.0;
-    const json r = run({{"D_over_dp", 2.5}, {"geometry", "orifice"}, {"Do_over_dp", x}, {"Lx_mm", L_mm}, {"Ly_mm", L_mm},
-                        {"Lz_mm", 3}, {"bed_height_mm", bed_mm}, {"window", {{"t_max_s", t_max_s}}}});
+    const json r = run({{"D_over_dp", 2.5},
+                        {"geometry", "orifice"},
+                        {"Do_over_dp", x},
+                        {"Lx_mm", L_mm},
+                        {"Ly_mm", L_mm},
+                        {"Lz_mm", 3},
+                        {"bed_height_mm", bed_mm},
+                        {"window", {{"t_max_s", t_max_s}}}});
     const double dp = 1e-3 * r["dp_mm"].get<double>();
     const double W = r["flow_rate"]["Q_mean_kg_per_s"];
     const double phi = r["flow_rate"]["bed_phi"];
     const json& o = r["orifice_profile"];
     pts.push_back({x, W / (2000.0 * phi * std::sqrt(9.81) * std::pow(dp, 2.5)), o["v0_m_per_s"], x * dp});
-    std::fprintf(stderr, "Beverloo: D_o = %g dp = %.3f mm in %.1f mm: %zu exits, %zu clogs, W %.4g kg/s, phi %.4f, "
-                 "w %.4g, re-insertions pending %zu\n", x, 1e3 * x * dp, L_mm, r["exits"]["count"].get<std::size_t>(),
+    std::fprintf(stderr,
+                 "Beverloo: D_o = %g dp = %.3f mm in %.1f mm: %zu exits, %zu clogs, W %.4g kg/s, phi %.4f, "
+                 "w %.4g, re-insertions pending %zu\n",
+                 x, 1e3 * x * dp, L_mm, r["exits"]["count"].get<std::size_t>(),
                  r["clogs"]["n_clogs"].get<std::size_t>(), W, phi, pts.back().w,
                  r["exits"]["reinsert_pending"].get<std::size_t>());
-    std::fprintf(stderr, "  at the hole: v0 %.4f m/s = %.3f sqrt(g D_o), phi0 %.4f; W / (rho_p v0 pi R_o^2) %.4f;"
-                 " %zu exits not downward\n", pts.back().v0_m_per_s, o["v0_over_sqrt_g_Do"].get<double>(),
-                 o["phi0"].get<double>(), W / (2000.0 * pts.back().v0_m_per_s * M_PI / 4.0 * std::pow(x * dp, 2)),
+    std::fprintf(stderr,
+                 "  at the hole: v0 %.4f m/s = %.3f sqrt(g D_o), phi0 %.4f; W / (rho_p v0 pi R_o^2) %.4f;"
+                 " %zu exits not downward\n",
+                 pts.back().v0_m_per_s, o["v0_over_sqrt_g_Do"].get<double>(), o["phi0"].get<double>(),
+                 W / (2000.0 * pts.back().v0_m_per_s * M_PI / 4.0 * std::pow(x * dp, 2)),
                  o["exits_not_downward"].get<std::size_t>());
     for (const json& b : o["bins"])
       std::fprintf(stderr, "    r/R_o %.2f-%.2f: %zu exits, v_z %.4f m/s, phi %.4f\n", b["r_over_R_o"][0].get<double>(),
@@ -216,8 +229,8 @@ TEST(ExperimentLong, SmallPoresArrestLargePoresFlow) {
   EXPECT_EQ(small["state"], "clogged");
   const json large = run(json::parse(R"({"D_over_dp": 7.0, "Lz_mm": 3, "bed_height_mm": 2,
                                          "window": {"t_max_s": 0.08}})"));
-  std::fprintf(stderr, "D/dp 7: %zu exits, %zu clogs, state %s, Fr_m %.3f\n", large["exits"]["count"].get<std::size_t>(),
-               large["clogs"]["n_clogs"].get<std::size_t>(), large["state"].get<std::string>().c_str(),
-               large["flow_rate"]["Fr_m"].get<double>());
+  std::fprintf(stderr, "D/dp 7: %zu exits, %zu clogs, state %s, Fr_m %.3f\n",
+               large["exits"]["count"].get<std::size_t>(), large["clogs"]["n_clogs"].get<std::size_t>(),
+               large["state"].get<std::string>().c_str(), large["flow_rate"]["Fr_m"].get<double>());
   EXPECT_EQ(large["state"], "continuous");
 }

@@ -4,11 +4,11 @@
 // (D/dp = 2, ~430 spheres, ends by arrest in ~0.1 s of flow).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
-#include <unistd.h>
 
 #include "engine/experiment/Experiment.hpp"
 

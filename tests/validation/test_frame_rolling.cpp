@@ -28,11 +28,11 @@
 #include <memory>
 #include <numbers>
 
+#include "ImpactHarness.hpp"
 #include "engine/core/Material.hpp"
 #include "engine/core/Simulation.hpp"
 #include "engine/core/ThreadPool.hpp"
 #include "engine/core/frame/Frame.hpp"
-#include "ImpactHarness.hpp"
 
 using namespace poreflow::engine;
 
@@ -91,7 +91,8 @@ Trace launch(double mu_s, double mu_r, const contact::ModelSwitches& model = {})
 }
 
 double rate(const Trace& r, const std::vector<double>& y, double t0, double t1) {
-  const auto k0 = static_cast<std::size_t>(std::llround(t0 / kDt)), k1 = static_cast<std::size_t>(std::llround(t1 / kDt));
+  const auto k0 = static_cast<std::size_t>(std::llround(t0 / kDt)),
+             k1 = static_cast<std::size_t>(std::llround(t1 / kDt));
   return (y[k1] - y[k0]) / (r.t[k1] - r.t[k0]);
 }
 
@@ -112,10 +113,11 @@ void expectSlideSpinUpAndRoll(const contact::ModelSwitches& model, double R_over
     const Trace r = launch(mu_s, mu_r, model);
     const double slide = rate(r, r.v, 0.2 * t_s, 0.8 * t_s), spin = rate(r, r.spin_r, 0.2 * t_s, 0.8 * t_s);
     const double roll = rate(r, r.v, t_s + 0.1 * (t_stop - t_s), t_stop - 0.1 * (t_stop - t_s));
-    std::printf("mu_r %.1f: sliding %.5f (closed form %.5f) m/s^2, spin-up %.5f (%.5f), rolling %.5f (%.5f); "
-                "v at 1.05 t_stop %.2e m/s\n",
-                mu_r, slide, -mu_s * kG, spin, spin_up, roll, a_roll,
-                r.v[static_cast<std::size_t>(std::llround(1.05 * t_stop / kDt))]);
+    std::printf(
+        "mu_r %.1f: sliding %.5f (closed form %.5f) m/s^2, spin-up %.5f (%.5f), rolling %.5f (%.5f); "
+        "v at 1.05 t_stop %.2e m/s\n",
+        mu_r, slide, -mu_s * kG, spin, spin_up, roll, a_roll,
+        r.v[static_cast<std::size_t>(std::llround(1.05 * t_stop / kDt))]);
     EXPECT_NEAR(slide, -mu_s * kG, 1e-3 * mu_s * kG);
     EXPECT_NEAR(spin, spin_up, 3e-3 * spin_up);
     EXPECT_NEAR(roll, a_roll, 5e-3 * -a_roll);

@@ -30,8 +30,7 @@ namespace eng = poreflow::engine;
 namespace {
 
 /// Exact Hertz duration constant 2 * integral_0^1 dx / sqrt(1 - x^(5/2)) = (4/5) B(2/5, 1/2).
-const double kHertzDurationExact =
-    0.8 * std::tgamma(0.4) * std::tgamma(0.5) / std::tgamma(0.9);  // 2.9432752
+const double kHertzDurationExact = 0.8 * std::tgamma(0.4) * std::tgamma(0.5) / std::tgamma(0.9);  // 2.9432752
 
 constexpr double kSpeeds[] = {0.05, 0.2, 1.0};
 constexpr double kRestitutions[] = {0.3, 0.6, 0.9};
@@ -107,8 +106,7 @@ TEST(ReferenceIntegrator, ScaleInvariantAndConverged) {
 // ---------------------------------------------------------------------------------------------
 
 namespace {
-void expectHertz(const pv::EngineImpact& r, const pv::HertzTheory& th, double n, const char* what,
-                 double v) {
+void expectHertz(const pv::EngineImpact& r, const pv::HertzTheory& th, double n, const char* what, double v) {
   const double tol = std::numbers::pi * std::numbers::pi / (4.0 * n * n);
   SCOPED_TRACE(::testing::Message() << what << " v = " << v << " N = " << n);
   EXPECT_NEAR(r.delta_max_m / th.delta_max_m, 1.0, tol);
@@ -128,10 +126,10 @@ TEST(NormalImpactElastic, SphereWallMatchesHertz) {
       const auto th = pv::hertzTheory(pv::effectiveModulus(), pv::kRadius, pv::sphereMass(), v);
       const auto r = pv::runWallImpact(m, true, v, 0.0, n);
       expectHertz(r, th, n, "sphere-wall", v);
-      std::cout << "[hertz] wall v=" << v << " N=" << n << "  delta_max/theory-1 = "
-                << r.delta_max_m / th.delta_max_m - 1 << "  F_max/theory-1 = "
-                << r.force_max_N / th.force_max_N - 1 << "  t_c/theory-1 = "
-                << r.duration_s / (kHertzDurationExact * th.delta_max_m / v) - 1
+      std::cout << "[hertz] wall v=" << v << " N=" << n
+                << "  delta_max/theory-1 = " << r.delta_max_m / th.delta_max_m - 1
+                << "  F_max/theory-1 = " << r.force_max_N / th.force_max_N - 1
+                << "  t_c/theory-1 = " << r.duration_s / (kHertzDurationExact * th.delta_max_m / v) - 1
                 << "  KE_out/KE_in-1 = " << r.ke_out / r.ke_in - 1 << "\n";
     }
 }
@@ -140,17 +138,16 @@ TEST(NormalImpactElastic, SphereSphereMatchesHertzAndConserves) {
   const auto m = pv::paperMaterial(1.0);
   for (double n : {50.0, 100.0})
     for (double v : kSpeeds) {
-      const auto th =
-          pv::hertzTheory(pv::effectiveModulus(), 0.5 * pv::kRadius, 0.5 * pv::sphereMass(), v);
+      const auto th = pv::hertzTheory(pv::effectiveModulus(), 0.5 * pv::kRadius, 0.5 * pv::sphereMass(), v);
       const auto r = pv::runPairImpact(m, true, v, n);
       expectHertz(r, th, n, "sphere-sphere", v);
       // Momentum: the pair force is applied as +F / -F, so the total is conserved to round-off
       // (the initial total is zero; compare with the momentum of one sphere, m v / 2).
       EXPECT_NEAR(r.px_out - r.px_in, 0.0, 1e-12 * pv::sphereMass() * v);
-      std::cout << "[hertz] pair v=" << v << " N=" << n << "  delta_max/theory-1 = "
-                << r.delta_max_m / th.delta_max_m - 1 << "  F_max/theory-1 = "
-                << r.force_max_N / th.force_max_N - 1 << "  t_c/theory-1 = "
-                << r.duration_s / (kHertzDurationExact * th.delta_max_m / v) - 1
+      std::cout << "[hertz] pair v=" << v << " N=" << n
+                << "  delta_max/theory-1 = " << r.delta_max_m / th.delta_max_m - 1
+                << "  F_max/theory-1 = " << r.force_max_N / th.force_max_N - 1
+                << "  t_c/theory-1 = " << r.duration_s / (kHertzDurationExact * th.delta_max_m / v) - 1
                 << "  KE_out/KE_in-1 = " << r.ke_out / r.ke_in - 1
                 << "  dp/(m v) = " << (r.px_out - r.px_in) / (pv::sphereMass() * v) << "\n";
     }
@@ -192,14 +189,14 @@ std::vector<TableRow> measureTable(bool tensile) {
 void printTable(const char* setting, const std::vector<TableRow>& rows) {
   std::ostringstream os;
   os << std::fixed << std::setprecision(4);
-  os << "\nRealised restitution, model.tensile_normal_force = " << setting
-     << " (engine at " << static_cast<int>(kStepsPerContact) << " steps per contact)\n"
+  os << "\nRealised restitution, model.tensile_normal_force = " << setting << " (engine at "
+     << static_cast<int>(kStepsPerContact) << " steps per contact)\n"
      << "| e input | e realised (reference) | engine wall 0.05 m/s | 0.2 m/s | 1 m/s |"
         " engine pair 0.2 m/s |\n"
      << "|---|---|---|---|---|---|\n";
   for (const auto& r : rows)
-    os << "| " << r.e_in << " | " << r.e_ref << " | " << r.e_wall[0] << " | " << r.e_wall[1]
-       << " | " << r.e_wall[2] << " | " << r.e_pair << " |\n";
+    os << "| " << r.e_in << " | " << r.e_ref << " | " << r.e_wall[0] << " | " << r.e_wall[1] << " | " << r.e_wall[2]
+       << " | " << r.e_pair << " |\n";
   std::cout << os.str();
 }
 }  // namespace
@@ -269,12 +266,11 @@ TEST(NormalImpactDamped, TensileDefaultRealisesInputRestitution) {
   // e_realised = e_input to the reference's accuracy (|difference| < 1e-6 over e = 0.05..0.95),
   // i.e. the beta(e) relation is exact for this damped Hertz law.
   for (double e : {0.05, 0.1, 0.3, 0.5, 0.6, 0.75, 0.9, 0.95})
-    EXPECT_NEAR(pv::integrateNormalImpact(pv::wallContact(e, true), 0.2).restitution, e, 1e-6)
-        << "e = " << e;
+    EXPECT_NEAR(pv::integrateNormalImpact(pv::wallContact(e, true), 0.2).restitution, e, 1e-6) << "e = " << e;
   // The engine at 100 steps per contact: within the O(dt) tolerance of the input e.
   for (double e : kRestitutions)
-    EXPECT_NEAR(pv::runWallImpact(pv::paperMaterial(e), true, 0.2, 0.0, kStepsPerContact).restitution(),
-                e, kRestitutionTol);
+    EXPECT_NEAR(pv::runWallImpact(pv::paperMaterial(e), true, 0.2, 0.0, kStepsPerContact).restitution(), e,
+                kRestitutionTol);
   // Clamped at F_N >= 0 the rebound is livelier: about 0.40 / 0.63 / 0.90 (docs/validation.md,
   // the table of realised restitution).
   const double quoted[] = {0.40, 0.63, 0.90};

@@ -67,8 +67,7 @@ pv::ObliqueImpactResult reference(const Case& c, double steps = 5e4) {
 }
 
 pv::EngineImpact engine(const Case& c, double n) {
-  return pv::runWallImpact(pv::paperMaterial(c.e, kMu, 0.0), c.tensile, kVn, vxFor(c.angle_deg), n,
-                           0.0, c.dashpot);
+  return pv::runWallImpact(pv::paperMaterial(c.e, kMu, 0.0), c.tensile, kVn, vxFor(c.angle_deg), n, 0.0, c.dashpot);
 }
 
 /// Dimensionless outcomes: v_x'/v_x, omega' r / v_n, v_t'/v_t (v_t = v_x before the impact).
@@ -145,8 +144,7 @@ TEST(ObliqueImpact, GrossSlidingMatchesRigidBody) {
         if (!tensile) {
           EXPECT_NEAR(j / (m * (1 + e_n) * kVn), 1.0, 1e-9) << describe(c);
         }
-        const Outcome rigid{1.0 - kMu * j / (m * vx), 2.5 * kMu * j / (m * kVn),
-                            1.0 - 3.5 * kMu * j / (m * vx)};
+        const Outcome rigid{1.0 - kMu * j / (m * vx), 2.5 * kMu * j / (m * kVn), 1.0 - 3.5 * kMu * j / (m * vx)};
         ASSERT_GT(rigid.vt, 0.0) << "not gross sliding: " << describe(c);
         const double impulse_ratio = (1.0 - eo.vx) / (kMu * j / (m * vx));
         EXPECT_GT(impulse_ratio, 0.98) << describe(c);
@@ -154,9 +152,9 @@ TEST(ObliqueImpact, GrossSlidingMatchesRigidBody) {
         EXPECT_GT(eo.omega / rigid.omega, 1.0 - lever_deficit - 0.01) << describe(c);
         EXPECT_LT(eo.omega / rigid.omega, 1.002) << describe(c);
         EXPECT_NEAR(eo.vt, rigid.vt, 0.02) << describe(c);
-        table << "| " << e << " | " << tensile << " | " << a << " | " << eo.vx << " | " << ro.vx
-              << " | " << rigid.vx << " | " << eo.omega << " | " << ro.omega << " | "
-              << rigid.omega << " | " << eo.vt << " | " << ro.vt << " | " << rigid.vt << " |\n";
+        table << "| " << e << " | " << tensile << " | " << a << " | " << eo.vx << " | " << ro.vx << " | " << rigid.vx
+              << " | " << eo.omega << " | " << ro.omega << " | " << rigid.omega << " | " << eo.vt << " | " << ro.vt
+              << " | " << rigid.vt << " |\n";
       }
   std::cout << table.str();
 }
@@ -193,8 +191,7 @@ TEST(ObliqueImpact, PaperLawGrossSlidingGivesFullFrictionImpulse) {
         const auto e800 = engine(c, 800);
         // The reference's J: clamped, J_n = m (1 + e_n) v_n; tensile, the engine's sum |F_N| dt
         // at N = 800 (the same normal law; its sum converges like e_n, to ~1e-4).
-        const double j_ref =
-            tensile ? e800.abs_normal_impulse_Ns : m * (1.0 + rr.vn_out / kVn) * kVn;
+        const double j_ref = tensile ? e800.abs_normal_impulse_Ns : m * (1.0 + rr.vn_out / kVn) * kVn;
         const double r_ref = m * (vx - rr.vx_out) / (kMu * j_ref);
         const double r100 = m * (vx - e100.vx_out) / (kMu * e100.abs_normal_impulse_Ns);
         const double r800 = m * (vx - e800.vx_out) / (kMu * e800.abs_normal_impulse_Ns);
@@ -227,8 +224,7 @@ TEST(ObliqueImpact, EngineMatchesReference) {
     for (bool tensile : {true, false}) {
       for (double a : {2.0, 5.0, 10.0, 45.0, 50.0, 55.0, 60.0, 65.0, 70.0, 75.0, 80.0, 85.0})
         cases.push_back({e, tensile, true, a});
-      for (double a : {5.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 85.0})
-        cases.push_back({e, tensile, false, a});
+      for (double a : {5.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 85.0}) cases.push_back({e, tensile, false, a});
     }
   std::ostringstream table;
   table << std::fixed << std::setprecision(4)
@@ -243,8 +239,7 @@ TEST(ObliqueImpact, EngineMatchesReference) {
     EXPECT_NEAR(e800.vx, ro.vx, 2e-3);
     EXPECT_NEAR(e800.omega, ro.omega, 4e-3);
     EXPECT_NEAR(e800.vt, ro.vt, 5e-3);
-    const double t_vx = c.dashpot ? 0.03 : 0.012, t_w = c.dashpot ? 0.1 : 0.008,
-                 t_vt = c.dashpot ? 0.1 : 0.04;
+    const double t_vx = c.dashpot ? 0.03 : 0.012, t_w = c.dashpot ? 0.1 : 0.008, t_vt = c.dashpot ? 0.1 : 0.04;
     EXPECT_NEAR(e100.vx, ro.vx, t_vx);
     EXPECT_NEAR(e100.omega, ro.omega, t_w);
     EXPECT_NEAR(e100.vt, ro.vt, t_vt);
@@ -252,10 +247,9 @@ TEST(ObliqueImpact, EngineMatchesReference) {
     if (d100 > 1e-3) {
       EXPECT_LT(d800, 0.5 * d100);
     }
-    table << "| " << c.e << " | " << c.tensile << " | " << c.dashpot << " | " << c.angle_deg
-          << " | " << ro.vx << " / " << e100.vx << " / " << e800.vx << " | " << ro.omega << " / "
-          << e100.omega << " / " << e800.omega << " | " << ro.vt << " / " << e100.vt << " / "
-          << e800.vt << " |\n";
+    table << "| " << c.e << " | " << c.tensile << " | " << c.dashpot << " | " << c.angle_deg << " | " << ro.vx << " / "
+          << e100.vx << " / " << e800.vx << " | " << ro.omega << " / " << e100.omega << " / " << e800.omega << " | "
+          << ro.vt << " / " << e100.vt << " / " << e800.vt << " |\n";
   }
   std::cout << table.str();
 }
@@ -294,9 +288,8 @@ TEST(ObliqueImpact, SmallAngleTangentialCompliance) {
       // back, so v_x' lies above that (reference 0.75 at e = 0.6, 0.90 at e = 0.9) and below v_x.
       EXPECT_GT(er.vx_out / vx, 5.0 / 7.0);
       EXPECT_LT(er.vx_out / vx, 1.0);
-      std::cout << "[compliance] e=" << e << " angle=" << a << "  vt_min/vt ref "
-                << rr.vt_min / vx << " engine " << er.vt_min / vx << "  vt'/vt ref "
-                << rr.vt_out / vx << " engine " << er.vt_out / vx << "\n";
+      std::cout << "[compliance] e=" << e << " angle=" << a << "  vt_min/vt ref " << rr.vt_min / vx << " engine "
+                << er.vt_min / vx << "  vt'/vt ref " << rr.vt_out / vx << " engine " << er.vt_out / vx << "\n";
     }
 }
 
@@ -309,10 +302,9 @@ TEST(ObliqueImpact, SmallAngleTangentialCompliance) {
 // reversal: docs/validation.md).
 // ---------------------------------------------------------------------------------------------
 TEST(ObliqueImpact, ReboundReversal) {
-  const std::vector<Case> cases = {
-      {0.9, true, true, 45.0}, {0.9, true, true, 50.0}, {0.9, false, true, 45.0},
-      {0.6, true, false, 20.0}, {0.6, true, false, 30.0}, {0.6, true, false, 40.0},
-      {0.9, true, false, 30.0}, {0.9, true, false, 40.0}};
+  const std::vector<Case> cases = {{0.9, true, true, 45.0},  {0.9, true, true, 50.0},  {0.9, false, true, 45.0},
+                                   {0.6, true, false, 20.0}, {0.6, true, false, 30.0}, {0.6, true, false, 40.0},
+                                   {0.9, true, false, 30.0}, {0.9, true, false, 40.0}};
   for (const Case& c : cases) {
     const double vx = vxFor(c.angle_deg);
     const auto rr = reference(c);
@@ -321,8 +313,8 @@ TEST(ObliqueImpact, ReboundReversal) {
     EXPECT_LT(rr.vt_out / vx, -0.15);
     EXPECT_LT(er.vt_out / vx, -0.1);
     EXPECT_NEAR(er.vt_out / vx, rr.vt_out / vx, 0.04);
-    std::cout << "[reversal] " << describe(c) << "  vt'/vt ref " << rr.vt_out / vx << " engine "
-              << er.vt_out / vx << "\n";
+    std::cout << "[reversal] " << describe(c) << "  vt'/vt ref " << rr.vt_out / vx << " engine " << er.vt_out / vx
+              << "\n";
   }
 }
 

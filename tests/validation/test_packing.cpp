@@ -25,10 +25,8 @@ TEST(PackingVolume, SlabVolumeIsExact) {
   EXPECT_NEAR(sphereInSlab(0, 0, r, 0, 1, 0, 1), 0.25 * v, 1e-5 * v);
   // A cap of height h = r/2 cut by z: pi h^2 (3r - h)/3.
   const double h = 0.5 * r;
-  EXPECT_NEAR(sphereInSlab(0, 0, r, -1, 1, r - h, 1), std::numbers::pi * h * h * (3 * r - h) / 3,
-              1e-10 * v);
+  EXPECT_NEAR(sphereInSlab(0, 0, r, -1, 1, r - h, 1), std::numbers::pi * h * h * (3 * r - h) / 3, 1e-10 * v);
 }
-
 
 namespace {
 void expectSettledAndInside(const PouredBed& bed) {

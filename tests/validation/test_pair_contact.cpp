@@ -36,11 +36,11 @@ using namespace poreflow::validation;
 namespace {
 
 struct PairOutcome {
-  double dvx_a = 0;                 // a's change of velocity along x (J = -m dvx_a: a bounces back)
-  double dvz_a = 0, dvz_b = 0;      // tangential
-  double dwy_a = 0, dwy_b = 0;      // spins about y
+  double dvx_a = 0;             // a's change of velocity along x (J = -m dvx_a: a bounces back)
+  double dvz_a = 0, dvz_b = 0;  // tangential
+  double dwy_a = 0, dwy_b = 0;  // spins about y
   double delta_max_m = 0;
-  double tilt = 0;                  // z component of the unit normal (b to a) when they part
+  double tilt = 0;  // z component of the unit normal (b to a) when they part
 };
 
 /// Spheres a (left, +x at v/2) and b (right, -x at v/2) with spins about y; the velocities and
@@ -90,16 +90,17 @@ TEST(PairContact, TheOtherSpheresSpinDrivesFrictionOnBoth) {
     const PairOutcome o = collide(v, 0.0, sign * 5 * v / kRadius, mu_s);
     const double J = -m * o.dvx_a, friction = mu_s * J;
     const double spin = kRadius * friction / inertia;
-    std::printf("w_b %+.0f rad/s: J %.4g N s, m dv_az / (mu_s J) %.5f, m dv_bz / (mu_s J) %.5f, "
-                "dw_a / rigid %.5f, dw_b / rigid %.5f, delta_max/r %.4f, tilt %.2e\n",
-                sign * 5 * v / kRadius, J, m * o.dvz_a / friction, m * o.dvz_b / friction,
-                -o.dwy_a / (sign * spin), -o.dwy_b / (sign * spin), o.delta_max_m / kRadius, o.tilt);
+    std::printf(
+        "w_b %+.0f rad/s: J %.4g N s, m dv_az / (mu_s J) %.5f, m dv_bz / (mu_s J) %.5f, "
+        "dw_a / rigid %.5f, dw_b / rigid %.5f, delta_max/r %.4f, tilt %.2e\n",
+        sign * 5 * v / kRadius, J, m * o.dvz_a / friction, m * o.dvz_b / friction, -o.dwy_a / (sign * spin),
+        -o.dwy_b / (sign * spin), o.delta_max_m / kRadius, o.tilt);
     ASSERT_GT(J, 0.0);
     const double lever = 1 - o.delta_max_m / kRadius - 0.01;
-    EXPECT_GE(sign * m * o.dvz_a / friction, 0.98);   // a is dragged along the slip
+    EXPECT_GE(sign * m * o.dvz_a / friction, 0.98);  // a is dragged along the slip
     EXPECT_LE(sign * m * o.dvz_a / friction, 1.002 + std::abs(o.tilt) / mu_s);
-    EXPECT_NEAR(o.dvz_a, -o.dvz_b, 1e-12 * v);         // momentum: equal and opposite
-    for (const double dw : {o.dwy_a, o.dwy_b}) {       // both spins turn the same way
+    EXPECT_NEAR(o.dvz_a, -o.dvz_b, 1e-12 * v);    // momentum: equal and opposite
+    for (const double dw : {o.dwy_a, o.dwy_b}) {  // both spins turn the same way
       EXPECT_GE(-dw / (sign * spin), lever);
       EXPECT_LE(-dw / (sign * spin), 1.002);
     }
@@ -134,8 +135,8 @@ TEST(PairContact, RollingTorqueIsMuRTimesTheNormalForceTimesTheReducedRadius) {
     const double x0 = 1e-3, overlap = 1e-3 * kRadius;
     const auto a = sim.addParticle(eng::Vec3(x0 - kRadius + 0.5 * overlap, 0, 0), eng::Vec3::Zero(),
                                    eng::Vec3(0, 1000.0, 0), kRadius, 0);
-    const auto b = sim.addParticle(eng::Vec3(x0 + kRadius - 0.5 * overlap, 0, 0), eng::Vec3::Zero(),
-                                   eng::Vec3::Zero(), kRadius, 0);
+    const auto b = sim.addParticle(eng::Vec3(x0 + kRadius - 0.5 * overlap, 0, 0), eng::Vec3::Zero(), eng::Vec3::Zero(),
+                                   kRadius, 0);
     sim.step();
     const auto& p = sim.particles();
     const auto ia = *sim.indexOf(a), ib = *sim.indexOf(b);

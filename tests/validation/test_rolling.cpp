@@ -88,8 +88,7 @@ Material paperMaterial(double mu_s, double mu_r) {
 /// Hertz overlap that carries the weight component m g_n: 4/3 E* sqrt(r) delta^(3/2) = m g_n.
 double equilibriumOverlap(const Material& m, double g_normal) {
   const PairProperties pp = mixMaterials(m, m);
-  return std::pow(3.0 * sphereMass() * g_normal / (4.0 * pp.effective_modulus_Pa * std::sqrt(kRadius)),
-                  2.0 / 3.0);
+  return std::pow(3.0 * sphereMass() * g_normal / (4.0 * pp.effective_modulus_Pa * std::sqrt(kRadius)), 2.0 / 3.0);
 }
 
 /// One sphere on the floor z = 0, gravity tilted by `tilt` about y (down-slope is +x).
@@ -117,8 +116,8 @@ struct SphereOnFloor {
     delta_eq = equilibriumOverlap(c.materials[0], kG * std::cos(tilt_rad));
     // spin_ratio 1: rolling without slip at the contact point, v = omega (r - delta).
     const double wy0 = spin_ratio * vx0 / (kRadius - delta_eq);
-    sim->addParticle(Vec3(0.0, 0.0, kRadius - delta_eq), Vec3(vx0, 0.0, 0.0),
-                     omega.value_or(Vec3(0.0, wy0, 0.0)), kRadius, 0);
+    sim->addParticle(Vec3(0.0, 0.0, kRadius - delta_eq), Vec3(vx0, 0.0, 0.0), omega.value_or(Vec3(0.0, wy0, 0.0)),
+                     kRadius, 0);
   }
 };
 
@@ -242,15 +241,15 @@ TEST_P(SlidingToRolling, MatchesTheConstantTorqueClosedForms) {
   // Expected spin-up with the simulated lever (friction torque mu_s N (r - delta)); the rolling
   // torque mu_r N r with R = r.
   const double wdot_expected =
-      std::max(lc.mu_s * lever - lc.mu_r * kRadius, 0.0) * sphereMass() * kG /
-      (0.4 * sphereMass() * kRadius * kRadius);
+      std::max(lc.mu_s * lever - lc.mu_r * kRadius, 0.0) * sphereMass() * kG / (0.4 * sphereMass() * kRadius * kRadius);
   EXPECT_NEAR(a_slide, cf.a_slide, 0.001 * std::abs(cf.a_slide));
   EXPECT_NEAR(wdot, wdot_expected, 0.002 * std::max(std::abs(wdot_expected), 2.5 * lc.mu_s * kG / kRadius));
   EXPECT_NEAR(wdot_expected, cf.omega_dot, 1e-3 * 2.5 * lc.mu_s * kG / kRadius);
 
-  std::printf("  mu_s %.2f mu_r %.2f v0 %.3f: sliding a = %.5f m/s^2 (closed form %.5f), "
-              "omega' = %.1f rad/s^2 (closed form %.1f)\n",
-              lc.mu_s, lc.mu_r, lc.v0, a_slide, cf.a_slide, wdot, cf.omega_dot);
+  std::printf(
+      "  mu_s %.2f mu_r %.2f v0 %.3f: sliding a = %.5f m/s^2 (closed form %.5f), "
+      "omega' = %.1f rad/s^2 (closed form %.1f)\n",
+      lc.mu_s, lc.mu_r, lc.v0, a_slide, cf.a_slide, wdot, cf.omega_dot);
 
   // Transition: the slip crosses zero (with mu_r >= mu_s it does so at rest).
   const auto [k_s, t_s] = firstCrossing(tr, 1, [&](std::size_t k) { return tr.slip(k); });
@@ -258,9 +257,10 @@ TEST_P(SlidingToRolling, MatchesTheConstantTorqueClosedForms) {
   const double v_s = lerp(tr.vx, k_s, t_s, tr);
   EXPECT_NEAR(t_s, cf.t_s, 0.005 * cf.t_s);
   EXPECT_NEAR(v_s, cf.v_s, 0.005 * lc.v0);
-  std::printf("  transition t_s = %.6f s (closed form %.6f, rel %.2e), v_s = %.6f m/s (closed "
-              "form %.6f, rel to v0 %.2e)\n",
-              t_s, cf.t_s, t_s / cf.t_s - 1, v_s, cf.v_s, (v_s - cf.v_s) / lc.v0);
+  std::printf(
+      "  transition t_s = %.6f s (closed form %.6f, rel %.2e), v_s = %.6f m/s (closed "
+      "form %.6f, rel to v0 %.2e)\n",
+      t_s, cf.t_s, t_s / cf.t_s - 1, v_s, cf.v_s, (v_s - cf.v_s) / lc.v0);
 
   if (cf.v_s > 1e-3 * lc.v0) {
     // Rolling without slip after the transition, once the spring has taken up the force change.
@@ -278,23 +278,24 @@ TEST_P(SlidingToRolling, MatchesTheConstantTorqueClosedForms) {
       EXPECT_NEAR(tr.wy[k_end] * kRadius, 5.0 / 7.0 * lc.v0, 0.005 * lc.v0);
       const double a_roll = slope(tr.t, tr.vx, tr.indexAt(t_after), k_end);
       EXPECT_LT(std::abs(a_roll), 1e-3 * lc.mu_s * kG) << "decelerates without rolling resistance";
-      std::printf("  rolling: v = %.6f m/s, omega r = %.6f m/s (closed form 5/7 v0 = %.6f), "
-                  "worst slip/v %.1e, a = %.2e m/s^2\n",
-                  tr.vx[k_end], tr.wy[k_end] * kRadius, 5.0 / 7.0 * lc.v0, worst_slip, a_roll);
+      std::printf(
+          "  rolling: v = %.6f m/s, omega r = %.6f m/s (closed form 5/7 v0 = %.6f), "
+          "worst slip/v %.1e, a = %.2e m/s^2\n",
+          tr.vx[k_end], tr.wy[k_end] * kRadius, 5.0 / 7.0 * lc.v0, worst_slip, a_roll);
     } else {
       const std::size_t r_lo = tr.indexAt(t_s + 0.1 * (cf.t_stop - cf.t_s));
       const std::size_t r_hi = tr.indexAt(t_s + 0.9 * (cf.t_stop - cf.t_s));
       const double a_roll = slope(tr.t, tr.vx, r_lo, r_hi);
       EXPECT_NEAR(a_roll, cf.a_roll, 0.002 * std::abs(cf.a_roll));
-      std::printf("  rolling: a = %.5f m/s^2 (closed form -(5/7) mu_r g = %.5f, rel %.2e), worst "
-                  "slip/v %.1e\n",
-                  a_roll, cf.a_roll, a_roll / cf.a_roll - 1, worst_slip);
+      std::printf(
+          "  rolling: a = %.5f m/s^2 (closed form -(5/7) mu_r g = %.5f, rel %.2e), worst "
+          "slip/v %.1e\n",
+          a_roll, cf.a_roll, a_roll / cf.a_roll - 1, worst_slip);
     }
   }
 
   if (lc.mu_r > 0) {
-    const auto [k_stop, t_stop] = firstCrossing(tr, k_s > 1 ? k_s - 1 : 1,
-                                                [&](std::size_t k) { return tr.vx[k]; });
+    const auto [k_stop, t_stop] = firstCrossing(tr, k_s > 1 ? k_s - 1 : 1, [&](std::size_t k) { return tr.vx[k]; });
     ASSERT_NE(k_stop, std::string::npos) << "never stopped";
     const double x_stop = lerp(tr.x, k_stop, t_stop, tr);
     EXPECT_NEAR(t_stop, cf.t_stop, 0.005 * cf.t_stop);
@@ -304,26 +305,25 @@ TEST_P(SlidingToRolling, MatchesTheConstantTorqueClosedForms) {
     EXPECT_NEAR(tr.x[k_end], x_stop, 1e-4 * kRadius);
     EXPECT_LT(std::abs(tr.vx[k_end]), 1e-6 * lc.v0);
     EXPECT_LT(std::abs(tr.wy[k_end]) * kRadius, 1e-6 * lc.v0);
-    std::printf("  stop: t = %.6f s (closed form %.6f, rel %.2e), x = %.4e m (closed form %.4e, "
-                "rel %.2e); at the end v = %.1e m/s, omega r = %.1e m/s, creep %.1e m\n",
-                t_stop, cf.t_stop, t_stop / cf.t_stop - 1, x_stop, cf.x_stop,
-                x_stop / cf.x_stop - 1, tr.vx[k_end], tr.wy[k_end] * kRadius,
-                tr.x[k_end] - x_stop);
+    std::printf(
+        "  stop: t = %.6f s (closed form %.6f, rel %.2e), x = %.4e m (closed form %.4e, "
+        "rel %.2e); at the end v = %.1e m/s, omega r = %.1e m/s, creep %.1e m\n",
+        t_stop, cf.t_stop, t_stop / cf.t_stop - 1, x_stop, cf.x_stop, x_stop / cf.x_stop - 1, tr.vx[k_end],
+        tr.wy[k_end] * kRadius, tr.x[k_end] - x_stop);
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Launch, SlidingToRolling,
-    ::testing::Values(LaunchCase{0.3, 0.0, 0.1},    // the classic 2 v0/(7 mu_s g), 5/7 v0
-                      LaunchCase{0.3, 0.1, 0.1},    // slide, then roll to rest
-                      LaunchCase{0.3, 0.2, 0.15},
-                      LaunchCase{0.3, 0.3, 0.1}),   // paper: mu_r = mu_s, slides unspun to rest
-    [](const ::testing::TestParamInfo<LaunchCase>& info) {
-      const auto& c = info.param;
-      return "mus" + std::to_string(static_cast<int>(std::lround(c.mu_s * 100))) + "_mur" +
-             std::to_string(static_cast<int>(std::lround(c.mu_r * 100))) + "_v" +
-             std::to_string(static_cast<int>(std::lround(c.v0 * 1000))) + "mm_s";
-    });
+INSTANTIATE_TEST_SUITE_P(Launch, SlidingToRolling,
+                         ::testing::Values(LaunchCase{0.3, 0.0, 0.1},  // the classic 2 v0/(7 mu_s g), 5/7 v0
+                                           LaunchCase{0.3, 0.1, 0.1},  // slide, then roll to rest
+                                           LaunchCase{0.3, 0.2, 0.15},
+                                           LaunchCase{0.3, 0.3, 0.1}),  // paper: mu_r = mu_s, slides unspun to rest
+                         [](const ::testing::TestParamInfo<LaunchCase>& info) {
+                           const auto& c = info.param;
+                           return "mus" + std::to_string(static_cast<int>(std::lround(c.mu_s * 100))) + "_mur" +
+                                  std::to_string(static_cast<int>(std::lround(c.mu_r * 100))) + "_v" +
+                                  std::to_string(static_cast<int>(std::lround(c.v0 * 1000))) + "mm_s";
+                         });
 
 namespace {
 struct RollCase {
@@ -363,22 +363,19 @@ TEST_P(RollingResistance, DeceleratesAtFiveSeventhsMuRG) {
   const std::size_t k_end = tr.size() - 1;
   EXPECT_NEAR(tr.x[k_end] - tr.x[0], x_cross, 1e-4 * kRadius) << "creeps after stopping";
   EXPECT_LT(std::abs(tr.wy[k_end]) * kRadius, 1e-6 * rc.v0);
-  std::printf("  mu_r %.2f v0 %.3f: a = %.5f m/s^2 (closed form %.5f, rel %.2e), r alpha = %.5f; "
-              "stop t = %.6f s (closed form %.6f, rel %.2e), distance %.5e m (closed form %.5e, "
-              "rel %.2e); worst slip/v %.1e\n",
-              rc.mu_r, rc.v0, a_fit, -a, -a_fit / a - 1, alpha_fit * kRadius, t_cross, t_stop,
-              t_cross / t_stop - 1, x_cross, x_stop, x_cross / x_stop - 1, worst_slip);
+  std::printf(
+      "  mu_r %.2f v0 %.3f: a = %.5f m/s^2 (closed form %.5f, rel %.2e), r alpha = %.5f; "
+      "stop t = %.6f s (closed form %.6f, rel %.2e), distance %.5e m (closed form %.5e, "
+      "rel %.2e); worst slip/v %.1e\n",
+      rc.mu_r, rc.v0, a_fit, -a, -a_fit / a - 1, alpha_fit * kRadius, t_cross, t_stop, t_cross / t_stop - 1, x_cross,
+      x_stop, x_cross / x_stop - 1, worst_slip);
 }
 
 INSTANTIATE_TEST_SUITE_P(Roll, RollingResistance,
-                         ::testing::Values(RollCase{0.3, 0.1}, RollCase{0.1, 0.1},
-                                           RollCase{0.3, 0.05}),
+                         ::testing::Values(RollCase{0.3, 0.1}, RollCase{0.1, 0.1}, RollCase{0.3, 0.05}),
                          [](const ::testing::TestParamInfo<RollCase>& info) {
-                           return "mur" +
-                                  std::to_string(static_cast<int>(std::lround(info.param.mu_r * 100))) +
-                                  "_v" +
-                                  std::to_string(static_cast<int>(std::lround(info.param.v0 * 1000))) +
-                                  "mm_s";
+                           return "mur" + std::to_string(static_cast<int>(std::lround(info.param.mu_r * 100))) + "_v" +
+                                  std::to_string(static_cast<int>(std::lround(info.param.v0 * 1000))) + "mm_s";
                          });
 
 namespace {
@@ -417,11 +414,12 @@ TEST_P(RestOnIncline, StaysAtRestWithoutSpinChatter) {
     disp_max = std::max(disp_max, (sim.particles().position(0) - x0).norm());
   }
   const Vec3 v_end = sim.particles().velocity(0);
-  std::printf("  theta %.1f deg: max |omega| = %.2e rad/s (full-strength chatter would be %.2e), "
-              "sign flips above %.0e rad/s: %llu; max displacement %.2e m (spring stretch %.2e m, "
-              "%.1e r); final |v| = %.1e m/s\n",
-              GetParam(), w_max, chatter, noise, static_cast<unsigned long long>(flips), disp_max,
-              stretch, disp_max / kRadius, v_end.norm());
+  std::printf(
+      "  theta %.1f deg: max |omega| = %.2e rad/s (full-strength chatter would be %.2e), "
+      "sign flips above %.0e rad/s: %llu; max displacement %.2e m (spring stretch %.2e m, "
+      "%.1e r); final |v| = %.1e m/s\n",
+      GetParam(), w_max, chatter, noise, static_cast<unsigned long long>(flips), disp_max, stretch, disp_max / kRadius,
+      v_end.norm());
   EXPECT_EQ(flips, 0u) << "spin chatter";
   EXPECT_LT(w_max, 1e-6 * chatter);
   // Settling into the stretched spring moves the centre by ~stretch (plus the normal
@@ -450,9 +448,10 @@ TEST(RollDownIncline, AcceleratesAsTheClosedFormWhenTanThetaExceedsMuR) {
       worst_slip = std::max(worst_slip, std::abs(tr.slip(k)) / tr.vx[k]);
     EXPECT_NEAR(a_fit, a, 0.002 * a) << "mu_r " << mu_r;
     EXPECT_LT(worst_slip, 1e-3) << "mu_r " << mu_r;
-    std::printf("  theta 5 deg, mu_r %.2f: a = %.5f m/s^2 (closed form %.5f, rel %.2e), worst "
-                "slip/v %.1e\n",
-                mu_r, a_fit, a, a_fit / a - 1, worst_slip);
+    std::printf(
+        "  theta 5 deg, mu_r %.2f: a = %.5f m/s^2 (closed form %.5f, rel %.2e), worst "
+        "slip/v %.1e\n",
+        mu_r, a_fit, a, a_fit / a - 1, worst_slip);
   }
 }
 

@@ -11,9 +11,9 @@ inline constexpr double kDampingPrefactor = 1.8257418583505538;
 
 /// Normal force of one contact.
 struct NormalForce {
-  double elastic;     ///< F_NE = 4/3 E* sqrt(R) delta_n^(3/2) [N]            (Eq. B2a)
-  double damping;     ///< F_ND = eta_N (v_ij . n_ij) [N], eta_N <= 0          (Eq. B2b, B4)
-  double total;       ///< F_N = F_NE + F_ND [N]; clamped at 0 when tensile is not allowed
+  double elastic;       ///< F_NE = 4/3 E* sqrt(R) delta_n^(3/2) [N]            (Eq. B2a)
+  double damping;       ///< F_ND = eta_N (v_ij . n_ij) [N], eta_N <= 0          (Eq. B2b, B4)
+  double total;         ///< F_N = F_NE + F_ND [N]; clamped at 0 when tensile is not allowed
   double sqrt_r_delta;  ///< sqrt(R delta_n) [m], reused by the tangential law
   double eta_n;         ///< eta_N [kg/s], Eq. B4
 };
@@ -25,9 +25,9 @@ struct NormalForce {
 /// @param overlap_m delta_n > 0
 /// @param normal_velocity_m_per_s v_ij . n_ij, negative while approaching
 /// @param allow_tensile whether F_N may become negative (pulling) near the end of a contact
-inline NormalForce hertzNormal(double effective_modulus_Pa, double damping_ratio,
-                               double reduced_radius_m, double effective_mass_kg, double overlap_m,
-                               double normal_velocity_m_per_s, bool allow_tensile) {
+inline NormalForce hertzNormal(double effective_modulus_Pa, double damping_ratio, double reduced_radius_m,
+                               double effective_mass_kg, double overlap_m, double normal_velocity_m_per_s,
+                               bool allow_tensile) {
   const double sqrt_rd = std::sqrt(reduced_radius_m * overlap_m);
   const double k_n = 2.0 * effective_modulus_Pa * sqrt_rd;  // k_n = 2 E* sqrt(R delta_n)
   const double elastic = (2.0 / 3.0) * k_n * overlap_m;     // = 4/3 E* sqrt(R) delta^(3/2)

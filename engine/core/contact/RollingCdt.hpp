@@ -31,8 +31,7 @@ inline constexpr double kNoGuard = std::numeric_limits<double>::infinity();
 /// @param predicted_relative_omega omega* [rad/s]
 /// @param stop_gain_Nms I_stop / dt [N m s]: the torque per unit of relative spin that stops it
 ///        within one step
-inline Vec3 rollingTorqueCdt(double max_torque_Nm, const Vec3& predicted_relative_omega,
-                             double stop_gain_Nms) {
+inline Vec3 rollingTorqueCdt(double max_torque_Nm, const Vec3& predicted_relative_omega, double stop_gain_Nms) {
   const double w2 = predicted_relative_omega.squaredNorm();
   if (w2 == 0.0) return Vec3::Zero();
   // Guarded (the stopping torque k |omega*| is below the capacity): M = -k omega*, no sqrt.

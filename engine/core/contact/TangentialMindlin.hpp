@@ -14,14 +14,13 @@ namespace poreflow::engine::contact {
 /// delta_T is first projected onto the current tangent plane (as docs/engine.md's contact law
 /// and LIGGGHTS do; a normal turning by theta per step shortens it by theta^2/2, a loss that
 /// vanishes as dt -> 0),
-/// then integrated with the tangential contact-point velocity: delta_T += v_t dt. The force is F_S = -k_T delta_T + eta_T v_t with
-/// k_T = 8 G* sqrt(R delta_n) and eta_T = -2 sqrt(5/6) beta sqrt(k_T m*). When |F_S| exceeds
-/// Coulomb (Eq. B2c, F_S = min[k_T delta_T + eta_T v_t, mu_s F_N]): when the spring alone exceeds
-/// mu_s |F_N| the contact slides and delta_T is scaled back so that |k_T delta_T| = mu_s |F_N|;
-/// the total, spring plus dashpot, is then capped at mu_s |F_N| too. The spring alone decides
-/// sliding: resetting delta_T to make spring plus dashpot equal the cap (as a literal reading
-/// would) stores, at the onset of a sliding contact where F_N is nearly all damping, an
-/// elongation ~ dt^(-1/4) along the slip, and the rebound then depends on dt without converging
+/// then integrated with the tangential contact-point velocity: delta_T += v_t dt. The force is F_S = -k_T delta_T +
+/// eta_T v_t with k_T = 8 G* sqrt(R delta_n) and eta_T = -2 sqrt(5/6) beta sqrt(k_T m*). When |F_S| exceeds Coulomb
+/// (Eq. B2c, F_S = min[k_T delta_T + eta_T v_t, mu_s F_N]): when the spring alone exceeds mu_s |F_N| the contact slides
+/// and delta_T is scaled back so that |k_T delta_T| = mu_s |F_N|; the total, spring plus dashpot, is then capped at
+/// mu_s |F_N| too. The spring alone decides sliding: resetting delta_T to make spring plus dashpot equal the cap (as a
+/// literal reading would) stores, at the onset of a sliding contact where F_N is nearly all damping, an elongation ~
+/// dt^(-1/4) along the slip, and the rebound then depends on dt without converging
 /// (tests/validation/test_oblique_impact.cpp, PartialSlipOnsetConvergesWithStep).
 ///
 /// @param effective_shear_Pa G*
@@ -34,8 +33,8 @@ namespace poreflow::engine::contact {
 ///        sliding contact's force is the capped spring alone, a sticking one's is not capped
 /// @param history delta_T [m], in and out
 inline Vec3 mindlinTangential(double effective_shear_Pa, double sqrt_r_delta_m, double eta_t,
-                              const Vec3& tangential_velocity, const Vec3& normal, double dt_s,
-                              double coulomb_limit_N, bool cap_total, Vec3& history) {
+                              const Vec3& tangential_velocity, const Vec3& normal, double dt_s, double coulomb_limit_N,
+                              bool cap_total, Vec3& history) {
   history -= history.dot(normal) * normal;
   history += tangential_velocity * dt_s;
 

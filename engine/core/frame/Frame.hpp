@@ -21,9 +21,9 @@ namespace poreflow::engine::frame {
 inline constexpr double kPaperMidToEndAreaRatio = 0.6;
 
 struct Strut {
-  Vec3 a_m, b_m;          ///< centreline end points [m]
-  double end_radius_m;    ///< radius at both ends, r_end [m]
-  double mid_radius_m;    ///< radius at the middle, r_mid [m]
+  Vec3 a_m, b_m;        ///< centreline end points [m]
+  double end_radius_m;  ///< radius at both ends, r_end [m]
+  double mid_radius_m;  ///< radius at the middle, r_mid [m]
 
   double length_m() const { return (b_m - a_m).norm(); }
   /// Radius at axial distance t from a, 0 <= t <= length [m].
@@ -46,9 +46,9 @@ struct FrameNode {
 /// at z_top and z_top - t, and a rim rounded as a half torus (tube radius t/2), so the hole is
 /// D_o wide at mid-thickness and every point of the surface has a tangent plane.
 struct OrificePlate {
-  Vec3 centre_m;            ///< hole axis at the top face: (x, y, z_top)
-  double hole_diameter_m;   ///< D_o, at mid-thickness
-  double thickness_m;       ///< t > 0
+  Vec3 centre_m;           ///< hole axis at the top face: (x, y, z_top)
+  double hole_diameter_m;  ///< D_o, at mid-thickness
+  double thickness_m;      ///< t > 0
 };
 
 /// How far from a y face a part of a periodic frame gets an image beyond the other face [m]:
@@ -64,11 +64,11 @@ struct Frame {
   std::size_t frame_struts = ~std::size_t{0}, frame_nodes = ~std::size_t{0};
   std::size_t strutCount() const { return std::min(frame_struts, struts.size()); }
   std::size_t nodeCount() const { return std::min(frame_nodes, nodes.size()); }
-  std::vector<Vec3> seeds_m;       ///< Voronoi seeds: one cell each
+  std::vector<Vec3> seeds_m;            ///< Voronoi seeds: one cell each
   std::vector<double> cell_volumes_m3;  ///< volume of each seed's cell, clipped to the box
-  std::vector<Strut> struts;       ///< Voronoi edges clipped to the box
-  std::vector<FrameNode> nodes;    ///< Voronoi vertices inside the box
-  std::vector<OrificePlate> plates;  ///< orifice plates (with or instead of struts)
+  std::vector<Strut> struts;            ///< Voronoi edges clipped to the box
+  std::vector<FrameNode> nodes;         ///< Voronoi vertices inside the box
+  std::vector<OrificePlate> plates;     ///< orifice plates (with or instead of struts)
 
   double boxVolume_m3() const {
     const Vec3 d = hi_m - lo_m;

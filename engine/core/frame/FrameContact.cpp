@@ -33,7 +33,7 @@ std::optional<FrameTouch> touchStrut(const Strut& s, const Vec3& c, double r) {
     const double dt = seg_t[k][1] - seg_t[k][0], dr = seg_r[k][1] - seg_r[k][0];
     const double seg_len = std::sqrt(dt * dt + dr * dr);
     const double along = ((t - seg_t[k][0]) * dt + (rho - seg_r[k][0]) * dr) / (seg_len * seg_len);
-    if (along < 0.0 || along > 1.0) continue;  // the nearest point is not on this segment
+    if (along < 0.0 || along > 1.0) continue;                // the nearest point is not on this segment
     const double n_t = -dr / seg_len, n_rho = dt / seg_len;  // outward normal of the segment
     const double gap = (t - seg_t[k][0]) * n_t + (rho - seg_r[k][0]) * n_rho;  // signed distance
     if (gap >= r || (best && gap >= best_gap)) continue;
@@ -76,7 +76,7 @@ std::optional<FrameTouch> touchClosedStrut(const Strut& s, const Vec3& c, double
   const Vec3 from_end = c - (beyond_a ? s.a_m : s.b_m);
   const Vec3 radial = from_end - from_end.dot(u) * u;
   const double rho = radial.norm();
-  if (rho <= s.end_radius_m) return FrameTouch{r - beyond, out, r};  // over the disc's face
+  if (rho <= s.end_radius_m) return FrameTouch{r - beyond, out, r};             // over the disc's face
   const double d_rho = rho - s.end_radius_m, dist = std::hypot(d_rho, beyond);  // to the rim
   if (dist >= r) return std::nullopt;
   return FrameTouch{r - dist, (d_rho / dist) * (radial / rho) + (beyond / dist) * out, r};
@@ -98,7 +98,7 @@ std::optional<FrameTouch> touchPlate(const OrificePlate& plate, const Vec3& c, d
   const Vec3 radial(c.x() - plate.centre_m.x(), c.y() - plate.centre_m.y(), 0.0);
   const double rho = radial.norm();
   const double rim = 0.5 * plate.hole_diameter_m + half_t;  // the tube's centre circle
-  if (rho >= rim) {  // over a face
+  if (rho >= rim) {                                         // over a face
     const double overlap = half_t + r - std::abs(dz);
     return FrameTouch{overlap, Vec3(0, 0, dz >= 0.0 ? 1.0 : -1.0), r};
   }

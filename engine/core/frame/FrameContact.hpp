@@ -9,8 +9,8 @@
 namespace poreflow::engine::frame {
 
 struct FrameTouch {
-  double overlap_m;         ///< > 0
-  Vec3 normal;              ///< unit, from the frame surface towards the sphere's centre
+  double overlap_m;  ///< > 0
+  Vec3 normal;       ///< unit, from the frame surface towards the sphere's centre
   /// Hertz radius of the contact. Sphere (radius r) on a node (radius r_n): r r_n / (r + r_n).
   /// Sphere on a strut: the strut's surface is curved around its axis only (radius of
   /// curvature rho / cos(alpha) for local radius rho and taper angle alpha; a frustum's

@@ -34,7 +34,8 @@ void fill(std::size_t count, BoxOf boxOf, Keep keep, const Vec3& grid_lo, double
       for (int y = c0[1]; y <= c1[1]; ++y)
         for (int x = c0[0]; x <= c1[0]; ++x) {
           const Vec3 centre = grid_lo + (Vec3(x, y, z) + Vec3::Constant(0.5)) / inv_cell;
-          if (keep(k, centre)) per[(static_cast<std::size_t>(z) * n[1] + y) * n[0] + x].push_back(static_cast<std::uint32_t>(k));
+          if (keep(k, centre))
+            per[(static_cast<std::size_t>(z) * n[1] + y) * n[0] + x].push_back(static_cast<std::uint32_t>(k));
         }
   }
   // One more, empty, range: the cell of every point outside the grid.
@@ -69,29 +70,30 @@ FrameGrid::FrameGrid(const Frame& frame, double cell_m, double margin_m) : m_fra
   m_lo = lo;
   for (int a = 0; a < 3; ++a) m_n[a] = std::max(1, static_cast<int>(std::ceil((hi[a] - lo[a]) * m_inv_cell)));
   m_empty_cell = static_cast<std::size_t>(m_n[0]) * m_n[1] * m_n[2];
-  fill(frame.struts.size(),
-       [&](std::size_t k, Vec3& lo, Vec3& hi) {
-         const Strut& s = frame.struts[k];
-         const Vec3 r = Vec3::Constant(std::max(s.end_radius_m, s.mid_radius_m) + margin_m);
-         lo = s.a_m.cwiseMin(s.b_m) - r;
-         hi = s.a_m.cwiseMax(s.b_m) + r;
-       },
-       // A long diagonal strut's box holds many cells it does not come near: keep a cell only
-       // if its centre is within reach (radius, margin and half the cell's diagonal) of the axis.
-       [&](std::size_t k, const Vec3& centre) {
-         const Strut& s = frame.struts[k];
-         const double reach = std::max(s.end_radius_m, s.mid_radius_m) + margin_m + 0.8660254037844386 * cell_m;
-         return segmentDistance(centre, s.a_m, s.b_m) <= reach;
-       },
-       m_lo, m_inv_cell, m_n, m_strut_start, m_struts);
-  fill(frame.nodes.size(),
-       [&](std::size_t k, Vec3& lo, Vec3& hi) {
-         const FrameNode& nd = frame.nodes[k];
-         lo = nd.centre_m - Vec3::Constant(nd.radius_m + margin_m);
-         hi = nd.centre_m + Vec3::Constant(nd.radius_m + margin_m);
-       },
-       [](std::size_t, const Vec3&) { return true; },
-       m_lo, m_inv_cell, m_n, m_node_start, m_nodes);
+  fill(
+      frame.struts.size(),
+      [&](std::size_t k, Vec3& lo, Vec3& hi) {
+        const Strut& s = frame.struts[k];
+        const Vec3 r = Vec3::Constant(std::max(s.end_radius_m, s.mid_radius_m) + margin_m);
+        lo = s.a_m.cwiseMin(s.b_m) - r;
+        hi = s.a_m.cwiseMax(s.b_m) + r;
+      },
+      // A long diagonal strut's box holds many cells it does not come near: keep a cell only
+      // if its centre is within reach (radius, margin and half the cell's diagonal) of the axis.
+      [&](std::size_t k, const Vec3& centre) {
+        const Strut& s = frame.struts[k];
+        const double reach = std::max(s.end_radius_m, s.mid_radius_m) + margin_m + 0.8660254037844386 * cell_m;
+        return segmentDistance(centre, s.a_m, s.b_m) <= reach;
+      },
+      m_lo, m_inv_cell, m_n, m_strut_start, m_struts);
+  fill(
+      frame.nodes.size(),
+      [&](std::size_t k, Vec3& lo, Vec3& hi) {
+        const FrameNode& nd = frame.nodes[k];
+        lo = nd.centre_m - Vec3::Constant(nd.radius_m + margin_m);
+        hi = nd.centre_m + Vec3::Constant(nd.radius_m + margin_m);
+      },
+      [](std::size_t, const Vec3&) { return true; }, m_lo, m_inv_cell, m_n, m_node_start, m_nodes);
 }
 
 std::size_t FrameGrid::cellOf(const Vec3& p) const {

@@ -42,7 +42,7 @@ class FrameGrid {
   Vec3 m_lo;
   double m_inv_cell;
   int m_n[3];
-  std::size_t m_empty_cell = 0;  ///< the index of the empty range, for points outside the grid
+  std::size_t m_empty_cell = 0;                        ///< the index of the empty range, for points outside the grid
   std::vector<std::uint32_t> m_strut_start, m_struts;  ///< CSR by cell
   std::vector<std::uint32_t> m_node_start, m_nodes;
 };
