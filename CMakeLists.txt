@@ -20,7 +20,12 @@ option(POREFLOW_TSAN "Build with ThreadSanitizer" OFF)
 # runs would take hours under them and exercise no code the unit tier does not.
 option(POREFLOW_UNIT_TIER_ONLY "Register only the unit tier's tests" OFF)
 
-add_compile_options(-Wall -Wextra -Wpedantic)
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+# Implicit conversions that can lose a value (double to int, 64 to 32 bits), for g++; clang's
+# -Wconversion also flags every signed/unsigned mix, which the fuzz build need not hear about.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wconversion)
+endif()
 if(POREFLOW_NATIVE)
   add_compile_options(-march=native)
 endif()

@@ -106,7 +106,7 @@ std::unique_ptr<Simulation> makeOrificeStart(ThreadPool& pool, const std::string
   plate->plates = {{Vec3(3e-3, 1.5e-3, 0.0), 8.0 * kBenchDiameter_m, 0.1e-3}};
   sim->setFrame(plate, 0);
   const ParticleStore& p = bed->particles();
-  for (std::size_t i = 0; i < p.size(); ++i)
+  for (ParticleIndex i = 0; i < p.size(); ++i)
     sim->addParticle(p.position(i), p.velocity(i), p.omega(i), p.radius[i], p.material[i]);
   return sim;
 }

@@ -100,7 +100,7 @@ std::unique_ptr<Simulation> makeFrameStart(ThreadPool& pool, const std::string& 
   auto sim = std::make_unique<Simulation>(c, pool);
   sim->setFrame(bed->sharedFrame(), 0);
   const ParticleStore& p = bed->particles();
-  for (std::size_t i = 0; i < p.size(); ++i)
+  for (ParticleIndex i = 0; i < p.size(); ++i)
     sim->addParticle(p.position(i), p.velocity(i), p.omega(i), p.radius[i], p.material[i]);
   return sim;
 }

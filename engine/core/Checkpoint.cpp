@@ -239,8 +239,8 @@ std::string checkpointBytes(const Simulation& sim) {
   Writer w;
   SimulationConfig config = sim.config();
   writeConfig(w, config);
-  const auto st = sim.rng().state();
-  for (auto v : st) w.pod(v);
+  const auto rng_state = sim.rng().state();
+  for (auto v : rng_state) w.pod(v);
   const auto raw = sim.rawState();
   w.pod(raw.time_s);
   w.pod(raw.step);
@@ -342,9 +342,9 @@ std::unique_ptr<Simulation> restoreFromBytes(const std::string& bytes, ThreadPoo
   } catch (const InputError& e) {
     r.fail(std::string("invalid configuration: ") + e.what());
   }
-  std::array<std::uint64_t, 4> st;
-  for (auto& v : st) v = r.pod<std::uint64_t>("rng");
-  sim->rng().setState(st);
+  std::array<std::uint64_t, 4> rng_state;
+  for (auto& v : rng_state) v = r.pod<std::uint64_t>("rng");
+  sim->rng().setState(rng_state);
   Simulation::RawState raw;
   raw.time_s = r.pod<double>("time");
   raw.step = r.pod<std::uint64_t>("step");

@@ -26,7 +26,7 @@ Measurements steadyExits(double rate_per_s, double t0_s, double T_s) {
   Measurements m;
   for (double t = t0_s; t < T_s; t += 1.0 / rate_per_s) {
     m.exit_times_s.push_back(t);
-    m.exit_ids.push_back(m.exit_ids.size());
+    m.exit_ids.push_back(static_cast<unsigned>(m.exit_ids.size()));
   }
   m.bed_phi_sum = 5.7;
   m.bed_phi_samples = 10;
@@ -147,7 +147,7 @@ TEST(ResultDocument, KineticEnergyAfterAClogIsTheMeanDecayOverTheClogsStillBlock
   flow(clogs[0].start + 0.25, 0.45);
   clogs.push_back({m.exit_times_s.back(), 0.03, 0.04});
   flow(clogs[1].start + 0.03, T);
-  for (std::size_t k = 0; k < m.exit_times_s.size(); ++k) m.exit_ids.push_back(k);
+  for (unsigned k = 0; k < m.exit_times_s.size(); ++k) m.exit_ids.push_back(k);
   for (double t = 0.0; t <= T + 1e-12; t += 0.0005) {
     double e = E0;
     for (const Clog& c : clogs)
@@ -192,9 +192,10 @@ TEST(ResultDocument, OrificeProfileGivesBackTheDensityAndSpeedOfEachAnnulus) {
     const double A = kPi * (r_hi * r_hi - r_lo * r_lo);
     const long count = std::lround(n_per_m3 * v * A * T);
     for (long k = 0; k < count; ++k) {
-      t.push_back(t0 + T * (k + 0.5) / count);
+      const double at = (static_cast<double>(k) + 0.5) / static_cast<double>(count);
+      t.push_back(t0 + T * at);
       vz.push_back(v);
-      r.push_back(r_lo + (r_hi - r_lo) * (k + 0.5) / count);
+      r.push_back(r_lo + (r_hi - r_lo) * at);
     }
   };
   crossings(0.0, 0.25 * R, 5e9, 0.2);   // phi 0.5
@@ -239,7 +240,7 @@ TEST(ResultDocument, OrificeJobsCarryTheirProfile) {
   const double R_o = 3.0 * in.dp_m;
   for (std::size_t k = 0; k < m.exit_times_s.size(); ++k) {
     m.exit_vz_m_per_s.push_back(0.12);
-    m.exit_r_m.push_back(R_o * std::sqrt((k % 97 + 0.5) / 97.0));  // uniform over the area
+    m.exit_r_m.push_back(R_o * std::sqrt((static_cast<double>(k % 97) + 0.5) / 97.0));  // uniform over the area
   }
   const json r = buildResultDocument(in);
   EXPECT_TRUE(schemaViolations(json::parse(resultSchemaText()), r).empty()) << r.dump(1);

@@ -113,7 +113,7 @@ inline PouredBed pour(double mu_r, std::uint64_t seed) {
       "  mu_r %.2f, seed %llu: settled %d after %llu steps (%.4f s simulated, %.1f s wall); KE/particle "
       "%.2e J = %.2e m g dp; max speed %.2e m/s = %.2e sqrt(g dp)\n",
       mu_r, static_cast<unsigned long long>(seed), bed.settle.settled,
-      static_cast<unsigned long long>(bed.settle.steps), bed.settle.steps * kDt, bed.run_s,
+      static_cast<unsigned long long>(bed.settle.steps), static_cast<double>(bed.settle.steps) * kDt, bed.run_s,
       bed.settle.ke_per_particle_J, bed.settle.ke_per_particle_J / (mass * g * kDp), bed.v_max,
       bed.v_max / std::sqrt(g * kDp));
   // Profile over the full width, for the record.

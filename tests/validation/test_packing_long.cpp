@@ -12,11 +12,12 @@ TEST(PackingLong, SeveralSeedsWithAndWithoutRollingResistance) {
     std::vector<double> phi;
     for (std::uint64_t seed = 1; seed <= 4; ++seed) phi.push_back(pour(mu_r, seed).phi);
     double mean = 0, var = 0;
-    for (const double f : phi) mean += f / phi.size();
-    for (const double f : phi) var += (f - mean) * (f - mean) / (phi.size() - 1);
+    const double n = static_cast<double>(phi.size());
+    for (const double f : phi) mean += f / n;
+    for (const double f : phi) var += (f - mean) * (f - mean) / (n - 1);
     std::printf("mu_r %.1f: phi %.4f %.4f %.4f %.4f, mean %.4f, sd %.4f\n", mu_r, phi[0], phi[1], phi[2], phi[3], mean,
                 std::sqrt(var));
-    (mu_r > 0 ? resisting : free) = {mean, var / phi.size()};
+    (mu_r > 0 ? resisting : free) = {mean, var / n};
   }
   EXPECT_GT(resisting.first, 0.559);
   EXPECT_LT(resisting.first, 0.584);

@@ -318,8 +318,8 @@ INSTANTIATE_TEST_SUITE_P(Launch, SlidingToRolling,
                                            LaunchCase{0.3, 0.1, 0.1},  // slide, then roll to rest
                                            LaunchCase{0.3, 0.2, 0.15},
                                            LaunchCase{0.3, 0.3, 0.1}),  // paper: mu_r = mu_s, slides unspun to rest
-                         [](const ::testing::TestParamInfo<LaunchCase>& info) {
-                           const auto& c = info.param;
+                         [](const ::testing::TestParamInfo<LaunchCase>& param_info) {
+                           const auto& c = param_info.param;
                            return "mus" + std::to_string(static_cast<int>(std::lround(c.mu_s * 100))) + "_mur" +
                                   std::to_string(static_cast<int>(std::lround(c.mu_r * 100))) + "_v" +
                                   std::to_string(static_cast<int>(std::lround(c.v0 * 1000))) + "mm_s";
@@ -373,9 +373,10 @@ TEST_P(RollingResistance, DeceleratesAtFiveSeventhsMuRG) {
 
 INSTANTIATE_TEST_SUITE_P(Roll, RollingResistance,
                          ::testing::Values(RollCase{0.3, 0.1}, RollCase{0.1, 0.1}, RollCase{0.3, 0.05}),
-                         [](const ::testing::TestParamInfo<RollCase>& info) {
-                           return "mur" + std::to_string(static_cast<int>(std::lround(info.param.mu_r * 100))) + "_v" +
-                                  std::to_string(static_cast<int>(std::lround(info.param.v0 * 1000))) + "mm_s";
+                         [](const ::testing::TestParamInfo<RollCase>& param_info) {
+                           return "mur" + std::to_string(static_cast<int>(std::lround(param_info.param.mu_r * 100))) +
+                                  "_v" + std::to_string(static_cast<int>(std::lround(param_info.param.v0 * 1000))) +
+                                  "mm_s";
                          });
 
 namespace {
@@ -429,8 +430,8 @@ TEST_P(RestOnIncline, StaysAtRestWithoutSpinChatter) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Incline, RestOnIncline, ::testing::Values(2.0, 5.0),
-                         [](const ::testing::TestParamInfo<double>& info) {
-                           return std::to_string(static_cast<int>(info.param)) + "deg";
+                         [](const ::testing::TestParamInfo<double>& param_info) {
+                           return std::to_string(static_cast<int>(param_info.param)) + "deg";
                          });
 
 // The control for the rest test: where tan(theta) > mu_r the same sphere rolls down without slip

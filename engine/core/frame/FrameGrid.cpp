@@ -72,11 +72,11 @@ FrameGrid::FrameGrid(const Frame& frame, double cell_m, double margin_m) : m_fra
   m_empty_cell = static_cast<std::size_t>(m_n[0]) * m_n[1] * m_n[2];
   fill(
       frame.struts.size(),
-      [&](std::size_t k, Vec3& lo, Vec3& hi) {
+      [&](std::size_t k, Vec3& box_lo, Vec3& box_hi) {
         const Strut& s = frame.struts[k];
         const Vec3 r = Vec3::Constant(std::max(s.end_radius_m, s.mid_radius_m) + margin_m);
-        lo = s.a_m.cwiseMin(s.b_m) - r;
-        hi = s.a_m.cwiseMax(s.b_m) + r;
+        box_lo = s.a_m.cwiseMin(s.b_m) - r;
+        box_hi = s.a_m.cwiseMax(s.b_m) + r;
       },
       // A long diagonal strut's box holds many cells it does not come near: keep a cell only
       // if its centre is within reach (radius, margin and half the cell's diagonal) of the axis.
@@ -88,10 +88,10 @@ FrameGrid::FrameGrid(const Frame& frame, double cell_m, double margin_m) : m_fra
       m_lo, m_inv_cell, m_n, m_strut_start, m_struts);
   fill(
       frame.nodes.size(),
-      [&](std::size_t k, Vec3& lo, Vec3& hi) {
+      [&](std::size_t k, Vec3& box_lo, Vec3& box_hi) {
         const FrameNode& nd = frame.nodes[k];
-        lo = nd.centre_m - Vec3::Constant(nd.radius_m + margin_m);
-        hi = nd.centre_m + Vec3::Constant(nd.radius_m + margin_m);
+        box_lo = nd.centre_m - Vec3::Constant(nd.radius_m + margin_m);
+        box_hi = nd.centre_m + Vec3::Constant(nd.radius_m + margin_m);
       },
       [](std::size_t, const Vec3&) { return true; }, m_lo, m_inv_cell, m_n, m_node_start, m_nodes);
 }
