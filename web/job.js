@@ -15,7 +15,8 @@ function progressRows(j) {
   const rows = [['State', h('span', {class: `state ${j.state}`, 'data-role': 'state'}, j.state)]];
   if (j.error) rows.push(['Error', j.error]);
   if (j.progress) {
-    rows.push(['Phase', p.phase], ['Simulated time', `${num(p.sim_time_s)} s${p.target_s ? ` of ${num(p.target_s)} s` : ''}`]);
+    rows.push(['Phase', p.phase], ['Simulated time', `${num(p.sim_time_s)} s`]);
+    if (p.flow_time_s !== undefined) rows.push(['Since the release', `${num(p.flow_time_s)} s of ${num(p.target_s)} s`]);
     if (p.exits !== undefined) rows.push(['Exits', p.exits], ['Clogs', p.clogs]);
     if (p.fill) rows.push(['Fill', `${p.fill.placed} of ${p.fill.target} spheres (round ${p.fill.round})`]);
     rows.push(['Speed', `${num(p.particle_steps_per_s)} particle-steps/s`]);

@@ -80,7 +80,7 @@ function jobProgress(j) {
   if (j.state === 'done' && j.result) return `${j.result.state}`;
   if (j.state === 'failed') return j.error ?? 'failed';
   if (!p) return j.checkpoint_sim_time_s ? `checkpoint at ${num(j.checkpoint_sim_time_s)} s` : '';
-  const parts = [p.phase, `t ${num(p.sim_time_s)} s`];
+  const parts = [p.phase, p.flow_time_s !== undefined ? `${num(p.flow_time_s)} of ${num(p.target_s)} s flowing` : `t ${num(p.sim_time_s)} s`];
   if (p.exits !== undefined) parts.push(`${p.exits} exits`, `${p.clogs} clogs`);
   if (p.phase === 'flowing' && p.eta_s !== null && p.eta_s !== undefined && j.state === 'running') parts.push(`ETA ${duration(p.eta_s)}`);
   return parts.join(' · ');

@@ -33,6 +33,7 @@ json JobProgress::toJson() const {
       break;
     case JobPhase::Flowing:
     case JobPhase::Done:
+      j["flow_time_s"] = flow_time_s;
       j["target_s"] = target_s;
       j["exits"] = exits;
       j["clogs"] = clogs;

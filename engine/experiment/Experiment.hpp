@@ -43,9 +43,10 @@ const char* phaseName(JobPhase phase);
 /// Where a job stands, for a progress line, the daemon and the API. Counts never decrease.
 struct JobProgress {
   JobPhase phase = JobPhase::Frame;
-  /// Simulated time [s]: since the release when flowing or done, since the fill before.
+  /// The simulation's clock [s], from the start of the fill: what a checkpoint records.
   double sim_time_s = 0.0;
-  double target_s = 0.0;        ///< the window's t_max_s (flowing, done)
+  double flow_time_s = 0.0;     ///< flowing, done: simulated time since the release [s]
+  double target_s = 0.0;        ///< the window's t_max_s (flowing, done), for flow_time_s
   int fill_round = 0;           ///< filling: rounds of insertion into the frame so far
   std::size_t fill_placed = 0;  ///< filling: spheres placed in the frame so far
   std::size_t fill_target = 0;  ///< filling: spheres the frame takes at most

@@ -334,7 +334,8 @@ JobRun JobRunner::result() {
   // The last state, so that a longer window can continue from it.
   checkpoint();
   report({.phase = JobPhase::Done,
-          .sim_time_s = in.window_s,
+          .sim_time_s = m_sim->time(),
+          .flow_time_s = in.window_s,
           .target_s = m_spec.t_max_s,
           .exits = m.exit_times_s.size(),
           .clogs = run.result["clogs"]["n_clogs"].get<std::uint64_t>(),
@@ -400,7 +401,8 @@ void JobRunner::reportFlow() {
   m_reported_phase = JobPhase::Flowing;
   m_last_progress = Clock::now();
   m_hooks.progress({.phase = JobPhase::Flowing,
-                    .sim_time_s = t_now,
+                    .sim_time_s = m_sim->time(),
+                    .flow_time_s = t_now,
                     .target_s = m_spec.t_max_s,
                     .ke_ratio = keRatio(),
                     .exits = m.exit_times_s.size(),

@@ -86,7 +86,7 @@ std::string progressLine(const JobProgress& p) {
       std::snprintf(line, sizeof line,
                     "[%s] t = %.4f / %.4g s  exits %llu  clogs %llu  Q %.3g kg/s over %.3g s  %zu particles  %.3g "
                     "p-steps/s  ETA %s",
-                    phase, p.sim_time_s, p.target_s, static_cast<unsigned long long>(p.exits),
+                    phase, p.flow_time_s, p.target_s, static_cast<unsigned long long>(p.exits),
                     static_cast<unsigned long long>(p.clogs), p.Q_kg_per_s, p.Q_interval_s, p.particles,
                     p.particle_steps_per_s, clock(p.eta_s).c_str());
       break;

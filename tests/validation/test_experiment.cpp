@@ -187,7 +187,7 @@ TEST(Experiment, AStoppedAndResumedRunEndsWithTheSameResult) {
   const JobSpec spec = parseJobSpec(kJob);
   // From the release, stopped a third of the way through the window...
   const std::string saved = checkpointWhen(spec, u.checkpoints.front(), [](const JobProgress& p) {
-    return p.phase == JobPhase::Flowing && p.sim_time_s > 0.013;
+    return p.phase == JobPhase::Flowing && p.flow_time_s > 0.013;
   });
   ASSERT_FALSE(saved.empty());
   // ... then resumed to the end, on two threads: the same document (the engine's results do not

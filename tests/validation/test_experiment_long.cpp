@@ -29,8 +29,9 @@ json run(const json& job, int threads = 1) {
   options.progress_every_s = 30.0;
   options.threads = threads;
   hooks.progress = [](const JobProgress& p) {
-    std::fprintf(stderr, "  [%s] t = %.4f s, exits %llu, %zu particles, %.3g p-steps/s\n", phaseName(p.phase),
-                 p.sim_time_s, static_cast<unsigned long long>(p.exits), p.particles, p.particle_steps_per_s);
+    std::fprintf(stderr, "  [%s] t = %.4f s (%.4f s flowing), exits %llu, %zu particles, %.3g p-steps/s\n",
+                 phaseName(p.phase), p.sim_time_s, p.flow_time_s, static_cast<unsigned long long>(p.exits), p.particles,
+                 p.particle_steps_per_s);
   };
   const JobRun r = runJob(parseJobSpec(job), options, hooks);
   EXPECT_TRUE(r.completed);
