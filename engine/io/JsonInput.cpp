@@ -1,5 +1,6 @@
 #include "engine/io/JsonInput.hpp"
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -11,6 +12,32 @@
 namespace poreflow::engine {
 
 using json = nlohmann::json;
+
+namespace {
+/// The first number of `text` (outside strings) that is not zero but reads as zero: nlohmann
+/// would store 1e-400 as 0 without a word.
+std::string firstUnderflow(std::string_view text) {
+  bool in_string = false;
+  for (std::size_t k = 0; k < text.size(); ++k) {
+    const char c = text[k];
+    if (in_string) {
+      if (c == '\\') ++k;
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') in_string = true;
+    if (c != '-' && (c < '0' || c > '9')) continue;
+    std::size_t end = k;
+    while (end < text.size() && std::string_view("0123456789+-.eE").find(text[end]) != std::string_view::npos) ++end;
+    const std::string token(text.substr(k, end - k));
+    const auto exponent = token.find_first_of("eE");
+    const bool nonzero = token.substr(0, exponent).find_first_of("123456789") != std::string::npos;
+    if (nonzero && std::strtod(token.c_str(), nullptr) == 0.0) return token;
+    k = end - 1;
+  }
+  return "";
+}
+}  // namespace
 
 json parseJsonStrict(std::string_view text, const std::string& source) {
   std::vector<std::set<std::string>> keys;  // one set per object open now
@@ -27,8 +54,9 @@ json parseJsonStrict(std::string_view text, const std::string& source) {
         if (!keys.empty()) keys.pop_back();
         break;
       case json::parse_event_t::key:
-        if (!keys.empty() && !keys.back().insert(parsed.get<std::string>()).second)
-          problem = "the key \"" + parsed.get<std::string>() + "\" appears twice in one object";
+        if (!keys.empty() && !keys.back().insert(parsed.get<std::string>()).second)  // dumped: a NUL stays visible
+          problem =
+              "the key " + parsed.dump(-1, ' ', false, json::error_handler_t::replace) + " appears twice in one object";
         break;
       default:
         break;
@@ -46,6 +74,8 @@ json parseJsonStrict(std::string_view text, const std::string& source) {
     throw InputError(source + ": malformed JSON: " + e.what());
   }
   if (!problem.empty()) throw InputError(source + ": " + problem);
+  if (const std::string tiny = firstUnderflow(text); !tiny.empty())
+    throw InputError(source + ": the number " + tiny.substr(0, 40) + " is too small for a double (it would read as 0)");
   return j;
 }
 

@@ -20,9 +20,9 @@ SpeedEstimate EngineSpeed::estimate(StudyReader& reader) {
   if (const auto done = reader.jobParticleStepsPerSecond())
     return {*done, "finished_jobs",
             "the planned particle-steps of the jobs finished here over their attempts' wall time"};
-  if (const auto [speed, jobs] = reader.runningParticleStepsPerSecond(); jobs > 0)
-    return {speed, "running_jobs",
-            format("the mean live speed of the %.0f running job(s) (no job has finished yet)", jobs)};
+  if (const auto running = reader.runningSpeed(); running.jobs > 0)
+    return {running.particle_steps_per_s / running.jobs, "running_jobs",
+            format("the mean live speed of the %.0f running job(s) (no job has finished yet)", running.jobs)};
   std::lock_guard lock(m_mutex);
   if (!m_calibration) m_calibration = engine::calibrateSpeed(m_threads, m_calibration_s);
   const auto& c = *m_calibration;

@@ -457,33 +457,30 @@ void eventRoutes(Router& server, const Services& s) {
       }));
 }
 
-/// GET /metrics: Prometheus text of the jobs by state, the queue depth, the running jobs'
-/// particle-steps per second, and the requests' counts and latencies.
+/// The Prometheus text of the store: jobs by state, the queue depth, the running jobs' speed.
+std::string storeMetrics(StudyReader& study) {
+  const json counts = study.stateCounts();
+  std::string text = "# HELP poreflow_jobs Jobs by state.\n# TYPE poreflow_jobs gauge\n";
+  for (const auto& [state, n] : counts.items())
+    text += "poreflow_jobs{state=\"" + state + "\"} " + std::to_string(n.get<std::int64_t>()) + "\n";
+  const auto waiting = counts["queued"].get<std::int64_t>() + counts["lost"].get<std::int64_t>();
+  text += "# HELP poreflow_queue_depth Jobs waiting for a worker (queued or lost).\n";
+  text += "# TYPE poreflow_queue_depth gauge\nporeflow_queue_depth " + std::to_string(waiting) + "\n";
+  text += "# HELP poreflow_running_particle_steps_per_second The running jobs' engine speed.\n";
+  text += "# TYPE poreflow_running_particle_steps_per_second gauge\n";
+  text +=
+      "poreflow_running_particle_steps_per_second " + std::to_string(study.runningSpeed().particle_steps_per_s) + "\n";
+  return text;
+}
+
+/// GET /metrics: the store's figures, then the requests' counts and latencies.
 void metricsRoute(Router& server, const Services& s) {
-  server.get("/api/v1/metrics", guarded(s, false, [&s](const httplib::Request&, httplib::Response& res) {
-               store::Database& db = reader(s.database_path);
-               const json counts = StudyReader(db).stateCounts();
-               std::string text = "# HELP poreflow_jobs Jobs by state.\n# TYPE poreflow_jobs gauge\n";
-               for (const auto& [state, n] : counts.items())
-                 text += "poreflow_jobs{state=\"" + state + "\"} " + std::to_string(n.get<std::int64_t>()) + "\n";
-               text +=
-                   "# HELP poreflow_queue_depth Jobs waiting for a worker (queued or lost).\n# TYPE "
-                   "poreflow_queue_depth gauge\n";
-               text += "poreflow_queue_depth " +
-                       std::to_string(counts["queued"].get<std::int64_t>() + counts["lost"].get<std::int64_t>()) + "\n";
-               auto q = db.prepare(
-                   "SELECT COALESCE(SUM(json_extract(progress, '$.particle_steps_per_s')), 0) FROM jobs WHERE state = "
-                   "'running'");
-               q.step();
-               text +=
-                   "# HELP poreflow_running_particle_steps_per_second The running jobs' engine speed.\n"
-                   "# TYPE poreflow_running_particle_steps_per_second gauge\n";
-               text += "poreflow_running_particle_steps_per_second " + std::to_string(q.getDouble(0)) + "\n";
-               q.run();
-               if (s.metrics) text += s.metrics->text();
-               res.status = 200;
-               res.set_content(text, "text/plain; version=0.0.4");
-             }));
+  const auto handler = [&s](const httplib::Request&, httplib::Response& res) {
+    StudyReader study(reader(s.database_path));
+    res.status = 200;
+    res.set_content(storeMetrics(study) + (s.metrics ? s.metrics->text() : ""), "text/plain; version=0.0.4");
+  };
+  server.get("/api/v1/metrics", guarded(s, false, handler));
 }
 
 }  // namespace

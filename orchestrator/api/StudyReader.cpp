@@ -221,12 +221,12 @@ std::optional<double> StudyReader::jobParticleStepsPerSecond() {
   return speed;
 }
 
-std::pair<double, double> StudyReader::runningParticleStepsPerSecond() {
+StudyReader::RunningSpeed StudyReader::runningSpeed() {
   Statement q = m_db.prepare(
-      "SELECT COALESCE(AVG(v), 0), COUNT(v) FROM (SELECT json_extract(progress, '$.particle_steps_per_s') AS v "
+      "SELECT COALESCE(SUM(v), 0), COUNT(v) FROM (SELECT json_extract(progress, '$.particle_steps_per_s') AS v "
       "FROM jobs WHERE state = 'running') WHERE v > 0");
   q.step();
-  const std::pair<double, double> out{q.getDouble(0), static_cast<double>(q.getInt(1))};
+  const RunningSpeed out{q.getDouble(0), static_cast<int>(q.getInt(1))};
   q.run();
   return out;
 }

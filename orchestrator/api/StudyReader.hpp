@@ -37,9 +37,13 @@ class StudyReader {
   /// The speed of one job on this store's workers: the planned particle-steps of the finished
   /// jobs over the wall time of their attempts; nullopt before a job has finished.
   std::optional<double> jobParticleStepsPerSecond();
-  /// The running jobs' mean live speed (their progress's particle_steps_per_s) and how many
+  /// The running jobs' live speed (their progress's particle_steps_per_s): the sum, and how many
   /// report one.
-  std::pair<double, double> runningParticleStepsPerSecond();
+  struct RunningSpeed {
+    double particle_steps_per_s = 0;
+    int jobs = 0;
+  };
+  RunningSpeed runningSpeed();
   /// Jobs per state over the whole store.
   nlohmann::json stateCounts();
 

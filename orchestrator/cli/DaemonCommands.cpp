@@ -95,14 +95,14 @@ int guardedRun(const char* name, const char* usage, const Args& args, const std:
 }
 
 void printSweepTable(const json& sweeps) {
-  std::printf("%5s  %-28s %6s %7s %8s %6s %7s %10s  %s\n", "sweep", "name", "jobs", "queued", "running", "done",
-              "failed", "p-steps/s", "ETA");
+  std::printf("%5s  %-28s %6s %7s %8s %6s %7s %9s %10s  %s\n", "sweep", "name", "jobs", "queued", "running", "done",
+              "failed", "cancelled", "p-steps/s", "ETA");
   for (const json& s : sweeps) {
     const json& n = s["counts"];
-    std::printf("%5lld  %-28.28s %6lld %7lld %8lld %6lld %7lld %10s  %s\n", s["id"].get<long long>(),
+    std::printf("%5lld  %-28.28s %6lld %7lld %8lld %6lld %7lld %9lld %10s  %s\n", s["id"].get<long long>(),
                 s["name"].get<std::string>().c_str(), s["jobs"].get<long long>(),
                 n["queued"].get<long long>() + n["lost"].get<long long>(), n["running"].get<long long>(),
-                n["done"].get<long long>(), n["failed"].get<long long>() + n["cancelled"].get<long long>(),
+                n["done"].get<long long>(), n["failed"].get<long long>(), n["cancelled"].get<long long>(),
                 number(s["particle_steps_per_s"], "%.3g").c_str(), duration(s["eta_s"]).c_str());
   }
 }
@@ -116,7 +116,9 @@ void printJobTable(const json& jobs) {
     std::string t = "-", phase = "-", exits = "-", clogs = "-", eta = "-";
     if (p.is_object()) {
       phase = p.value("phase", "-");
-      t = number(p["sim_time_s"], "%.3f") + "/" + number(p.value("target_s", json(nullptr)), "%.3f");
+      t = p.contains("flow_time_s")
+              ? number(p["flow_time_s"], "%.3f") + "/" + number(p.value("target_s", json(nullptr)), "%.3f")
+              : number(p["sim_time_s"], "%.3f");
       exits = number(p.value("exits", json(nullptr)), "%.0f");
       clogs = number(p.value("clogs", json(nullptr)), "%.0f");
       if (j["state"] == "running") eta = duration(p.value("eta_s", json(nullptr)));
@@ -351,20 +353,28 @@ int cancelCommand(const Args& args) {
 
 int retryCommand(const Args& args) {
   static const char* usage =
-      "usage: poreflow retry JOB [--fresh] [--url URL] [--token T] [--json]\n"
-      "Queues a failed, lost or cancelled job again: from its checkpoint, or with --fresh from the start.\n";
+      "usage: poreflow retry JOB | --sweep N [--fresh] [--url URL] [--token T] [--json]\n"
+      "Queues a failed, lost or cancelled job again (or every such job of sweep N): from its\n"
+      "checkpoint, or with --fresh from the start.\n";
   return guardedRun("retry", usage, args, [](Common& c) {
-    std::optional<std::int64_t> id;
+    std::optional<std::int64_t> id, sweep;
     bool fresh = false;
-    for (const auto& a : c.rest) {
+    for (std::size_t k = 0; k < c.rest.size(); ++k) {
+      const std::string& a = c.rest[k];
       if (a == "--fresh") fresh = true;
+      else if (a == "--sweep" && !sweep && k + 1 < c.rest.size()) sweep = idArgument(c.rest[++k], "--sweep");
       else if (!id && !a.empty() && a[0] != '-') id = idArgument(a, "JOB");
       else throw engine::InputError("unexpected argument '" + a + "'");
     }
-    if (!id) throw engine::InputError("no JOB (poreflow retry --help)");
-    const json r =
-        client::DaemonClient(c.url, c.token).post("/jobs/" + std::to_string(*id) + "/retry", {{"fresh", fresh}});
+    if (id.has_value() == sweep.has_value())
+      throw engine::InputError("name one JOB or --sweep N (poreflow retry --help)");
+    const std::string path =
+        sweep ? "/sweeps/" + std::to_string(*sweep) + "/retry" : "/jobs/" + std::to_string(*id) + "/retry";
+    const json r = client::DaemonClient(c.url, c.token).post(path, {{"fresh", fresh}});
     if (c.json) std::cout << r.dump(2) << "\n";
+    else if (sweep)
+      std::printf("sweep %lld: %lld job(s) queued again%s\n", r["sweep_id"].get<long long>(),
+                  r["retried"].get<long long>(), fresh ? " (fresh)" : "");
     else std::printf("job %lld: queued%s\n", r["job_id"].get<long long>(), fresh ? " (fresh)" : "");
     return 0;
   });

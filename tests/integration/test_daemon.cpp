@@ -122,11 +122,11 @@ TEST(Daemon, ASweepRunsToResultsWithProgressOnTheWay) {
   EXPECT_EQ(diagram["fixed"]["e"], 0.6);
   for (const json& cell : diagram["cells"]) {
     ASSERT_EQ(cell["job_ids"].size(), 1u);
-    const json r = body(c.Get("/api/v1/jobs/" + std::to_string(cell["job_ids"][0].get<std::int64_t>()) + "/result"));
-    EXPECT_EQ(cell["state"], r["state"]);
-    EXPECT_EQ(cell["n_clogs"], r["clogs"]["n_clogs"]);
-    EXPECT_EQ(cell["alpha"], r["clogs"]["alpha"]);
-    EXPECT_EQ(cell["D_over_dp"], r["spec"]["D_over_dp"]);
+    const json doc = body(c.Get("/api/v1/jobs/" + std::to_string(cell["job_ids"][0].get<std::int64_t>()) + "/result"));
+    EXPECT_EQ(cell["state"], doc["state"]);
+    EXPECT_EQ(cell["n_clogs"], doc["clogs"]["n_clogs"]);
+    EXPECT_EQ(cell["alpha"], doc["clogs"]["alpha"]);
+    EXPECT_EQ(cell["D_over_dp"], doc["spec"]["D_over_dp"]);
     EXPECT_EQ(cell["replicas"], 1);
     EXPECT_EQ(cell["pending"], 0);
   }
@@ -228,6 +228,10 @@ TEST(Daemon, BadRequestsAreRefusedByNameAndChangeNothing) {
       {"malformed", "{\"name\": ", 400, "malformed JSON"},
       {"NaN", R"({"name": "x", "grid": {"D_over_dp": [NaN]}})", 400, "malformed JSON"},
       {"1e400", R"({"name": "x", "grid": {"D_over_dp": [1e400]}})", 400, "malformed JSON"},
+      {"1e-400", R"({"name": "x", "grid": {"D_over_dp": [4]}, "base": {"mu_s": 1e-400}})", 400,
+       "too small for a double"},
+      {"a value listed twice", R"({"name": "x", "grid": {"D_over_dp": [4], "mu_s": [0.3, 0.2, 0.30000000000000004]}})",
+       400, "grid.mu_s[2]: 0.3 is listed already, as grid.mu_s[0]"},
       {"duplicate keys", R"({"name": "x", "name": "y"})", 400, "appears twice"},
       {"deep nesting", deep, 400, "nested"},
       {"not an object", "[1, 2]", 400, "must be a JSON object"},
@@ -400,6 +404,13 @@ TEST(Daemon, TheCliSubmitsWatchesAndQueries) {
             json::parse(diagram)["cells"]);
   EXPECT_EQ(run("froude" + url).first, 0);
   // Refused by the daemon (a done job cannot be retried; a bad axis): 2, with its message.
+  auto [sweep_retry_status, sweep_retried] =
+      run("retry --sweep " + std::to_string(s["sweep_id"].get<std::int64_t>()) + url);
+  EXPECT_EQ(sweep_retry_status, 0) << sweep_retried;
+  EXPECT_NE(sweep_retried.find("0 job(s) queued again"), std::string::npos) << sweep_retried;  // its one job is done
+  EXPECT_EQ(run("retry 1 --sweep 1" + url).first, 2);
+  const std::string sweeps_table = run("status" + url).second;
+  EXPECT_NE(sweeps_table.find("cancelled"), std::string::npos) << sweeps_table;  // a column of its own
   auto [retry_status, retried] = run("retry " + std::to_string(job) + url);
   EXPECT_EQ(retry_status, 2);
   EXPECT_NE(retried.find("is not failed, lost or cancelled"), std::string::npos) << retried;

@@ -50,3 +50,21 @@ TEST(JsonInput, RefusesDuplicateKeysOverflowAndMalformedText) {
   EXPECT_NE(errorOf("").find("malformed JSON"), std::string::npos);
   EXPECT_NE(errorOf("{\"a\": NaN}").find("malformed JSON"), std::string::npos);
 }
+
+// A number too small for a double would read as 0 (a friction of 1e-400 becoming frictionless);
+// it is refused by name. Zero written any way, small normal numbers, and the text of a string are not.
+TEST(JsonInput, RefusesNumbersThatUnderflowToZero) {
+  EXPECT_NE(errorOf(R"({"mu_s": 1e-400})").find("the number 1e-400 is too small"), std::string::npos)
+      << errorOf(R"({"mu_s": 1e-400})");
+  EXPECT_NE(errorOf(R"({"grid": [0.5, -2.5E-999]})").find("-2.5E-999"), std::string::npos);
+  for (const char* fine : {R"({"a": 0})", R"({"a": 0.0e-400})", R"({"a": -0.0})", R"({"a": 1e-300})",
+                           R"({"a": "1e-400"})", R"({"a\"1e-400": 2})", R"({"a": [10, 2e5]})"})
+    EXPECT_EQ(errorOf(fine), "") << fine;
+}
+
+// A key holding a NUL is named with it escaped, so the message is not cut at the NUL.
+TEST(JsonInput, ARepeatedKeyWithANulIsNamedWhole) {
+  const std::string e = errorOf(R"({"a\u0000b": 1, "a\u0000b": 2})");
+  EXPECT_NE(e.find(R"("a\u0000b" appears twice)"), std::string::npos) << e;
+  EXPECT_EQ(e.find('\0'), std::string::npos);
+}
