@@ -428,33 +428,38 @@ void diagramRoutes(Router& server, const Services& s) {
 /// GET /events: server-sent events, one "data: {json}" per change, from the one after ?after=N
 /// (or from now); a comment every 15 s keeps proxies from closing an idle stream.
 void eventRoutes(Router& server, const Services& s) {
-  server.get(
-      "/api/v1/events", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
-        onlyParams(req, {"after"});
-        queue::EventHub& hub = s.queue->events();
-        const auto start =
-            static_cast<std::uint64_t>(queryInt(req, "after", static_cast<std::int64_t>(hub.last()), 0, INT64_MAX));
-        // A stream holds its connection for as long as the client stays: it takes a slot of the
-        // streams' own bounded pool, so held streams never take what requests need.
-        std::shared_ptr<void> slot;
-        if (s.streams && !(slot = s.streams->acquire(req.remote_addr)))
-          throw RequestError(503, "",
-                             "too many event streams open (the limit is per client and in all): close one, or "
-                             "poll GET /api/v1/jobs instead");
-        auto seen = std::make_shared<std::uint64_t>(start);
-        res.set_header("Cache-Control", "no-cache");
-        res.set_chunked_content_provider("text/event-stream", [&hub, seen, slot](std::size_t, httplib::DataSink& sink) {
-          const auto events = hub.after(*seen, 15.0);
-          if (hub.closed()) return false;
-          std::string text = events.empty() ? ": keep-alive\n\n" : "";
-          for (const auto& e : events) {
-            *seen = e["seq"].get<std::uint64_t>();
-            text += "id: " + std::to_string(*seen) + "\nevent: " + e["type"].get<std::string>() +
-                    "\ndata: " + e.dump() + "\n\n";
-          }
-          return sink.write(text.data(), text.size());
-        });
-      }));
+  server.get("/api/v1/events", guarded(s, false, [&s](const httplib::Request& req, httplib::Response& res) {
+               onlyParams(req, {"after"});
+               queue::EventHub& hub = s.queue->events();
+               auto start = static_cast<std::uint64_t>(
+                   queryInt(req, "after", static_cast<std::int64_t>(hub.last()), 0, INT64_MAX));
+               // The numbers restart with each run of the daemon: one beyond this run's last is an
+               // earlier run's, and this run's events are all news to that client.
+               if (start > hub.last()) start = 0;
+               // A stream holds its connection for as long as the client stays: it takes a slot of the
+               // streams' own bounded pool, so held streams never take what requests need.
+               std::shared_ptr<void> slot;
+               if (s.streams && !(slot = s.streams->acquire(req.remote_addr)))
+                 throw RequestError(503, "",
+                                    "too many event streams open (the limit is per client and in all): close one, or "
+                                    "poll GET /api/v1/jobs instead");
+               auto seen = std::make_shared<std::uint64_t>(start);
+               res.set_header("Cache-Control", "no-cache");
+               const std::string boot_id = s.queue->bootId();
+               res.set_chunked_content_provider(
+                   "text/event-stream", [&hub, seen, slot, boot_id](std::size_t, httplib::DataSink& sink) {
+                     const auto events = hub.after(*seen, 15.0);
+                     if (hub.closed()) return false;
+                     std::string text = events.empty() ? ": keep-alive\n\n" : "";
+                     for (json e : events) {
+                       *seen = e["seq"].get<std::uint64_t>();
+                       e["boot_id"] = boot_id;  // whose numbering the id is
+                       text += "id: " + std::to_string(*seen) + "\nevent: " + e["type"].get<std::string>() +
+                               "\ndata: " + e.dump() + "\n\n";
+                     }
+                     return sink.write(text.data(), text.size());
+                   });
+             }));
 }
 
 /// The Prometheus text of the store: jobs by state, the queue depth, the running jobs' speed.

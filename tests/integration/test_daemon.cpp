@@ -464,6 +464,20 @@ TEST(Daemon, EventsStreamEveryChangeAndMetricsCountThem) {
   EXPECT_TRUE(progress);
   EXPECT_EQ(events.back()["state"], "done");
   EXPECT_EQ(events.back()["job_id"], s["job_ids"][0]);
+  const json health = body(c.Get("/api/v1/healthz"));
+  for (const json& e : events) EXPECT_EQ(e["boot_id"], health["boot_id"]);
+
+  // A number from an earlier run of the daemon (beyond this run's last) replays this run's.
+  json replayed;
+  std::string stream;
+  c.Get("/api/v1/events?after=999999999", [&](const char* bytes, std::size_t n) {
+    stream.append(bytes, n);
+    const auto at = stream.find("data: "), end = stream.find("\n\n", at == std::string::npos ? 0 : at);
+    if (at != std::string::npos && end != std::string::npos)
+      replayed = json::parse(stream.substr(at + 6, end - at - 6));
+    return replayed.is_null();
+  });
+  EXPECT_EQ(replayed["seq"], events.front()["seq"]) << replayed.dump();
 
   for (int k = 0; k < 3; ++k) c.Get("/api/v1/jobs/" + std::to_string(s["job_ids"][0].get<std::int64_t>()));
   // httplib records a request (its logger) just after sending the answer: the count may lag the
