@@ -466,6 +466,7 @@ void HttpServer::serveConnections() {
                            ""});
       [[maybe_unused]] const auto n = ::send(fd, busy.data(), busy.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
       ::close(fd);
+      if (m_on_refused) m_on_refused(503);
       continue;
     }
     {
@@ -491,7 +492,10 @@ void HttpServer::serveConnection(int fd, const std::string& client, int client_p
     const double wait_s = n == 0 ? m_limits.request_timeout_s : m_limits.idle_timeout_s;
     const auto got = connection.readRequest(wait_s, at, request, refusal);
     if (got == Connection::Got::Closed) return;
-    if (got == Connection::Got::Refused) return connection.refuseAndClose(refusal);
+    if (got == Connection::Got::Refused) {
+      if (m_on_refused) m_on_refused(refusal.status);
+      return connection.refuseAndClose(refusal);
+    }
     connection.setRequest(std::move(request));
     const bool close = connection.wantsClose() || n + 1 == m_limits.max_requests_per_connection;
     bool closed = false;

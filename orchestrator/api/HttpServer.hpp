@@ -17,6 +17,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -73,6 +74,8 @@ class HttpServer : public httplib::Server {
 
   StreamSlots& streams() { return m_streams; }
   int openConnections() const;
+  /// Told the status of each request refused before routing (for /metrics); set before serving.
+  void onRefused(std::function<void(int status)> count) { m_on_refused = std::move(count); }
 
  private:
   class Connection;
@@ -82,6 +85,7 @@ class HttpServer : public httplib::Server {
 
   HttpLimits m_limits;
   StreamSlots m_streams;
+  std::function<void(int)> m_on_refused;
   int m_listen_fd = -1;
   int m_wake[2] = {-1, -1};
   std::string m_host;

@@ -20,9 +20,18 @@ void Metrics::record(const std::string& method_sent, const std::string& route, i
   h.sum += seconds;
 }
 
+void Metrics::refused(int status) {
+  std::lock_guard lock(m_mutex);
+  ++m_refused[status];
+}
+
 std::string Metrics::text() const {
   std::lock_guard lock(m_mutex);
   std::ostringstream out;
+  out << "# HELP poreflow_http_refused_total Requests the HTTP front refused before routing, by status.\n"
+      << "# TYPE poreflow_http_refused_total counter\n";
+  for (const auto& [status, n] : m_refused)
+    out << "poreflow_http_refused_total{status=\"" << status << "\"} " << n << "\n";
   out << "# HELP poreflow_http_requests_total HTTP requests by method, route and status.\n"
       << "# TYPE poreflow_http_requests_total counter\n";
   for (const auto& [key, n] : m_requests)

@@ -19,6 +19,9 @@ class Metrics {
   /// One request: `route` is the route's own pattern ("/api/v1/jobs/{id}", or "other"), never
   /// the client's path; a method outside HTTP's usual few counts as "other".
   void record(const std::string& method, const std::string& route, int status, double seconds);
+  /// One request the HTTP front refused before any route saw it (HttpServer: 503 at the
+  /// connection limit, 408, 413, 431, 403, ...), by its status.
+  void refused(int status);
   /// The counters and histograms as Prometheus text.
   std::string text() const;
 
@@ -31,6 +34,7 @@ class Metrics {
   mutable std::mutex m_mutex;
   std::map<std::tuple<std::string, std::string, int>, std::uint64_t> m_requests;  ///< method, route, status
   std::map<std::string, Histogram> m_latency;                                     ///< by route
+  std::map<int, std::uint64_t> m_refused;                                         ///< by status
 };
 
 }  // namespace poreflow::api

@@ -188,6 +188,7 @@ int serve(const Config& c) {
 
   diagram::PhaseDiagram diagram(c.data_dir);
   api::Metrics metrics;
+  server.onRefused([&metrics](int status) { metrics.refused(status); });
   api::EngineSpeed speed(c.pool.threads_per_job);
   api::Services services{&queue,     &pool,   &diagram,     &metrics,       &server.streams(),     &speed,
                          c.data_dir, db_path, c.http.token, c.pool.workers, c.pool.threads_per_job};

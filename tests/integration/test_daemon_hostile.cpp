@@ -171,6 +171,11 @@ TEST(DaemonHostile, BadBytesAndOddFramingsAreRefusedByName) {
   // The path never reaches the metrics' labels.
   const auto metrics = d.client().Get("/api/v1/metrics")->body;
   EXPECT_EQ(metrics.find("evil"), std::string::npos);
+  // What the front refused before any route is counted by status, once per request.
+  for (const char* refused :
+       {"poreflow_http_refused_total{status=\"431\"} 1\n", "poreflow_http_refused_total{status=\"505\"} 1\n",
+        "poreflow_http_refused_total{status=\"403\"} "})
+    EXPECT_NE(metrics.find(refused), std::string::npos) << refused << metrics.substr(0, 600);
   EXPECT_EQ(d.kill(SIGTERM), 0);
   fs::remove_all(data.parent_path());
 }
