@@ -252,7 +252,11 @@ TailFit fitTailWithBootstrap(std::vector<double> u, std::vector<double> c, int m
   return t;
 }
 
-ClogStats analyseExits(const std::vector<double>& t, const ClogStatsOptions& o) {
+namespace {
+
+/// The exit times (finite, >= 0, non-decreasing) and t_c; checked before a window without exits
+/// is answered, as both apply to it.
+void checkExitTimesAndThreshold(const std::vector<double>& t, const ClogStatsOptions& o) {
   if (t.empty() && !(o.t_start_s && o.t_end_s))
     throw InputError("exit_times is empty: no exit to analyse (a window without exits needs t_start_s and t_end_s)");
   for (std::size_t i = 0; i < t.size(); ++i) {
@@ -265,7 +269,10 @@ ClogStats analyseExits(const std::vector<double>& t, const ClogStatsOptions& o) 
   }
   if (o.t_c_s && (!std::isfinite(*o.t_c_s) || !(*o.t_c_s > 0)))
     throw InputError("t_c_s (the clog threshold t_c) must be finite and > 0 (got " + num(*o.t_c_s) + ")");
-  if (t.empty()) return noExits(o);
+}
+
+/// The window against the (non-empty) exits, and the fit's options.
+void checkWindowAndFitOptions(const std::vector<double>& t, const ClogStatsOptions& o) {
   if (o.t_start_s && (!std::isfinite(*o.t_start_s) || *o.t_start_s > t.front()))
     throw InputError("t_start_s = " + num(*o.t_start_s) + " must be finite and <= the first exit (" + num(t.front()) +
                      ")");
@@ -274,17 +281,10 @@ ClogStats analyseExits(const std::vector<double>& t, const ClogStatsOptions& o) 
   if (o.min_tail < 2) throw InputError("min_tail must be >= 2 (got " + std::to_string(o.min_tail) + ")");
   if (o.bootstrap < 0) throw InputError("bootstrap must be >= 0 (got " + std::to_string(o.bootstrap) + ")");
   if (o.gof_sets < 0) throw InputError("gof_sets must be >= 0 (got " + std::to_string(o.gof_sets) + ")");
+}
 
-  ClogStats r;
-  r.n_exits = t.size();
-  r.t_start_s = o.t_start_s.value_or(t.front());
-  r.t_end_s = o.t_end_s.value_or(t.back());
-  r.lead_in_s = t.front() - r.t_start_s;
-  r.arrested = o.arrested;
-  r.t_c_automatic = !o.t_c_s;
-  r.t_c_s = o.t_c_s ? o.t_c_s : automaticClogThreshold(t);
-
-  const Segmentation s = segment(t, r.t_end_s, r.t_c_s, o.arrested);
+/// The clogs tau and avalanches s of the segmentation, with their means <tau> and <s>.
+void recordClogsAndAvalanches(const Segmentation& s, ClogStats& r) {
   r.clog_durations_s = s.clogs;
   r.censored_clog_s = s.censored;
   r.avalanche_sizes = s.avalanches;
@@ -300,58 +300,45 @@ ClogStats analyseExits(const std::vector<double>& t, const ClogStatsOptions& o) 
     for (std::size_t a : s.avalanches) sum += static_cast<double>(a);
     r.mean_avalanche_size = sum / static_cast<double>(s.avalanches.size());
   }
+}
 
-  // The tail fit. An arrest recorded with t_end at the last exit has a censored length 0: it
-  // says nothing about the tail and is left out of the fit (the state is clogged anyway).
-  std::vector<double> u = s.clogs, c;
-  std::sort(u.begin(), u.end());
-  if (s.censored && *s.censored > 0) c.push_back(*s.censored);
-  {
-    TailFit tail = fitTailWithBootstrap(u, c, o.min_tail, o.bootstrap, o.seed);
-    r.fit = tail.fit;
-    r.alpha_ci = tail.alpha_ci;
-    r.p_alpha_gt_1 = tail.p_alpha_gt_1;
-    r.bootstrap_fitted = tail.bootstrap_fitted;
-  }
-
-  if (r.fit && o.gof_sets > 0) {
-    // CSN 2009 sec. 4.1: synthetic sets of the same size, drawn from the fitted power law above
-    // x_min with the observed tail share, from the observed values below it otherwise; each
-    // refitted (x_min included); p = share with a KS distance >= the observed one.
-    // Approximation: the synthetic sets are uncensored (how the censoring time arises is not
-    // modelled); with one censored clog among >= min_tail this moves p little.
-    const PowerLawFit& f = *r.fit;
-    std::vector<double> body;
-    for (double d : u)
-      if (d < f.x_min_s) body.push_back(d);
-    const std::size_t n = u.size() + c.size();
-    const auto in_tail = static_cast<std::size_t>(f.n_tail) +
-                         static_cast<std::size_t>(c.end() - std::lower_bound(c.begin(), c.end(), f.x_min_s));
-    const double tail_share = body.empty() ? 1.0 : static_cast<double>(in_tail) / static_cast<double>(n);
-    Rng rng(o.seed ^ 0x5851f42d4c957f2dULL);  // its own stream: changing `bootstrap` leaves p alone
-    std::vector<double> syn(n);
-    const std::vector<double> none;
-    int fitted = 0, worse = 0;
-    for (int k = 0; k < o.gof_sets; ++k) {
-      for (double& x : syn) {
-        if (rng.uniform() < tail_share) x = f.x_min_s * std::pow(1.0 - rng.uniform(), -1.0 / f.alpha);
-        else x = body[drawIndex(rng, body.size())];
-      }
-      std::sort(syn.begin(), syn.end());
-      if (const auto g = fitSorted(syn, none, o.min_tail)) {
-        ++fitted;
-        if (g->ks_distance >= f.ks_distance) ++worse;
-      }
+/// CSN 2009 sec. 4.1: synthetic sets of the same size, drawn from the fitted power law above
+/// x_min with the observed tail share, from the observed values below it otherwise; each
+/// refitted (x_min included); p = share with a KS distance >= the observed one. nullopt when no
+/// synthetic set could be fitted. u, c: the sorted uncensored and censored clogs fitted.
+/// Approximation: the synthetic sets are uncensored (how the censoring time arises is not
+/// modelled); with one censored clog among >= min_tail this moves p little.
+std::optional<double> gofPValue(const PowerLawFit& f, const std::vector<double>& u, const std::vector<double>& c,
+                                const ClogStatsOptions& o) {
+  std::vector<double> body;
+  for (double d : u)
+    if (d < f.x_min_s) body.push_back(d);
+  const std::size_t n = u.size() + c.size();
+  const auto in_tail = static_cast<std::size_t>(f.n_tail) +
+                       static_cast<std::size_t>(c.end() - std::lower_bound(c.begin(), c.end(), f.x_min_s));
+  const double tail_share = body.empty() ? 1.0 : static_cast<double>(in_tail) / static_cast<double>(n);
+  Rng rng(o.seed ^ 0x5851f42d4c957f2dULL);  // its own stream: changing `bootstrap` leaves p alone
+  std::vector<double> syn(n);
+  const std::vector<double> none;
+  int fitted = 0, worse = 0;
+  for (int k = 0; k < o.gof_sets; ++k) {
+    for (double& x : syn) {
+      if (rng.uniform() < tail_share) x = f.x_min_s * std::pow(1.0 - rng.uniform(), -1.0 / f.alpha);
+      else x = body[drawIndex(rng, body.size())];
     }
-    if (fitted > 0) r.gof_p_value = static_cast<double>(worse) / static_cast<double>(fitted);
+    std::sort(syn.begin(), syn.end());
+    if (const auto g = fitSorted(syn, none, o.min_tail)) {
+      ++fitted;
+      if (g->ks_distance >= f.ks_distance) ++worse;
+    }
   }
+  if (fitted == 0) return std::nullopt;
+  return static_cast<double>(worse) / static_cast<double>(fitted);
+}
 
-  if (r.t_c_s) {
-    r.alpha_at_half_t_c = alphaAt(t, r.t_end_s, 0.5 * *r.t_c_s, o.arrested, o.min_tail);
-    r.alpha_at_double_t_c = alphaAt(t, r.t_end_s, 2.0 * *r.t_c_s, o.arrested, o.min_tail);
-  }
-
-  if (o.arrested) {
+/// The flow state from the arrest, the clogs and alpha, and whether the CI of alpha settles it.
+void decideFlowState(const Segmentation& s, bool arrested, ClogStats& r) {
+  if (arrested) {
     r.state = FlowState::Clogged;
     r.state_certain = true;
   } else if (!r.t_c_s) {
@@ -371,6 +358,48 @@ ClogStats analyseExits(const std::vector<double>& t, const ClogStatsOptions& o) 
     r.state = FlowState::Intermittent;
     r.state_certain = r.alpha_ci && (*r.alpha_ci)[0] > 1;
   }
+}
+
+}  // namespace
+
+ClogStats analyseExits(const std::vector<double>& t, const ClogStatsOptions& o) {
+  checkExitTimesAndThreshold(t, o);
+  if (t.empty()) return noExits(o);
+  checkWindowAndFitOptions(t, o);
+
+  ClogStats r;
+  r.n_exits = t.size();
+  r.t_start_s = o.t_start_s.value_or(t.front());
+  r.t_end_s = o.t_end_s.value_or(t.back());
+  r.lead_in_s = t.front() - r.t_start_s;
+  r.arrested = o.arrested;
+  r.t_c_automatic = !o.t_c_s;
+  r.t_c_s = o.t_c_s ? o.t_c_s : automaticClogThreshold(t);
+
+  const Segmentation s = segment(t, r.t_end_s, r.t_c_s, o.arrested);
+  recordClogsAndAvalanches(s, r);
+
+  // The tail fit. An arrest recorded with t_end at the last exit has a censored length 0: it
+  // says nothing about the tail and is left out of the fit (the state is clogged anyway).
+  std::vector<double> u = s.clogs, c;
+  std::sort(u.begin(), u.end());
+  if (s.censored && *s.censored > 0) c.push_back(*s.censored);
+  {
+    TailFit tail = fitTailWithBootstrap(u, c, o.min_tail, o.bootstrap, o.seed);
+    r.fit = tail.fit;
+    r.alpha_ci = tail.alpha_ci;
+    r.p_alpha_gt_1 = tail.p_alpha_gt_1;
+    r.bootstrap_fitted = tail.bootstrap_fitted;
+  }
+  if (r.fit && o.gof_sets > 0) r.gof_p_value = gofPValue(*r.fit, u, c, o);
+
+  // alpha with t_c halved and doubled: whether the choice of t_c matters.
+  if (r.t_c_s) {
+    r.alpha_at_half_t_c = alphaAt(t, r.t_end_s, 0.5 * *r.t_c_s, o.arrested, o.min_tail);
+    r.alpha_at_double_t_c = alphaAt(t, r.t_end_s, 2.0 * *r.t_c_s, o.arrested, o.min_tail);
+  }
+
+  decideFlowState(s, o.arrested, r);
   return r;
 }
 
