@@ -57,34 +57,39 @@ json orificeProfileJson(const ResultInputs& in, double warmup_s) {
           {"phi0", p.bins.front().phi}};
 }
 
-}  // namespace
+/// The clog statistics of the window [0, max(T, last exit)].
+ClogStats analyseWindow(const ResultInputs& in) {
+  const Measurements& m = *in.measurements;
+  ClogStatsOptions opt;
+  opt.t_c_s = in.spec->t_c_s;
+  opt.t_start_s = 0.0;
+  opt.t_end_s = std::max(in.window_s, m.exit_times_s.empty() ? 0.0 : m.exit_times_s.back());
+  opt.arrested = in.arrested;
+  return analyseExits(m.exit_times_s, opt);
+}
 
-double flowBinWidth(double window_s) { return window_s < 0.5 ? window_s / 50.0 : 0.01; }
+/// The release's transient, left out of the flow rate. With a plate speed the warm-up lasts until
+/// the plate has carried the layer ordered against it (denser than the bed: docs/validation.md,
+/// "Eq. 1, plate-controlled flow") past the outlet, 1.5 dp of travel.
+double flowWarmup_s(const JobSpec& s, double dp_m, double window_s) {
+  double warmup = std::min(0.1, 0.2 * window_s);
+  if (s.U0_m_per_s) warmup = std::min(std::max(warmup, 1.5 * dp_m / *s.U0_m_per_s), 0.5 * window_s);
+  return warmup;
+}
 
-json buildResultDocument(const ResultInputs& in) {
+/// The mean flow rate over the window after the warm-up, with the paper's Eq. 1 for it (plate
+/// speed U0) or Q_m and Fr_m (gravity-limited).
+json flowRateJson(const ResultInputs& in, double warmup_s) {
   const JobSpec& s = *in.spec;
   const Measurements& m = *in.measurements;
   const double T = in.window_s;
-
-  ClogStatsOptions opt;
-  opt.t_c_s = s.t_c_s;
-  opt.t_start_s = 0.0;
-  opt.t_end_s = std::max(T, m.exit_times_s.empty() ? 0.0 : m.exit_times_s.back());
-  opt.arrested = in.arrested;
-  const ClogStats cs = analyseExits(m.exit_times_s, opt);
-
-  // Flow rate over the window after a warm-up (the release's transient). With a plate speed the
-  // warm-up lasts until the plate has carried the layer ordered against it (denser than the bed:
-  // docs/validation.md, "Eq. 1, plate-controlled flow") past the outlet, 1.5 dp of travel.
-  double warmup = std::min(0.1, 0.2 * T);
-  if (s.U0_m_per_s) warmup = std::min(std::max(warmup, 1.5 * in.dp_m / *s.U0_m_per_s), 0.5 * T);
-  const auto after = std::lower_bound(m.exit_times_s.begin(), m.exit_times_s.end(), warmup);
+  const auto after = std::lower_bound(m.exit_times_s.begin(), m.exit_times_s.end(), warmup_s);
   const double n_after = static_cast<double>(m.exit_times_s.end() - after);
-  const double Q_mean = T > warmup ? n_after * in.particle_mass_kg / (T - warmup) : 0.0;
+  const double Q_mean = T > warmup_s ? n_after * in.particle_mass_kg / (T - warmup_s) : 0.0;
   const double S_P = s.Lx_m * s.Ly_m;
   const double bed_phi = m.bed_phi_samples ? m.bed_phi_sum / static_cast<double>(m.bed_phi_samples) : 0.0;
   json flow = {{"Q_mean_kg_per_s", Q_mean},
-               {"warmup_s", warmup},
+               {"warmup_s", warmup_s},
                {"S_P_mm2", 1e6 * S_P},
                {"bed_phi", bed_phi},
                {"plate_column_phi", nullptr}};
@@ -103,10 +108,14 @@ json buildResultDocument(const ResultInputs& in) {
     flow["Q_m_kg_per_s"] = Q_mean;
     flow["Fr_m"] = Q_mean / (S_P * s.rho_p_kg_m3 * std::sqrt(kG_m_per_s2 * in.dp_m));
   }
+  return flow;
+}
 
-  // Near the outlet: T_g = (m/3) sum_c (<v_c^2> - <v_c>^2), <> over time and the slab; phi the
-  // mean sphere volume in the slab over the slab's volume (frame included in the volume).
-  const NearOutletSums& no = m.near_outlet;
+/// Near the outlet: T_g = (m/3) sum_c (<v_c^2> - <v_c>^2), <> over time and the slab; phi the
+/// mean sphere volume in the slab over the slab's volume (frame included in the volume).
+json nearOutletJson(const ResultInputs& in) {
+  const NearOutletSums& no = in.measurements->near_outlet;
+  const double S_P = in.spec->Lx_m * in.spec->Ly_m;
   json near = {{"height_mm", 1e3 * in.near_outlet_height_m}, {"samples", no.samples}};
   if (no.particle_count > 0) {
     double var = 0.0;
@@ -121,29 +130,61 @@ json buildResultDocument(const ResultInputs& in) {
     near["mean_particles"] = 0.0;
   }
   near["phi"] = no.samples ? no.volume_sum_m3 / static_cast<double>(no.samples) / (S_P * in.near_outlet_height_m) : 0.0;
+  return near;
+}
 
-  // Mean KE after each blockage relative to its value at the blockage (Fig. 3c): clogs start at
-  // the exit before each gap above t_c; a lag counts for the clogs still blocked then.
+/// The clogs as (start, duration tau): each starts at the exit before a gap above t_c; the
+/// censored one, if any, at the last exit.
+std::vector<std::pair<double, double>> clogStartsAndDurations(const std::vector<double>& t, const ClogStats& cs) {
+  std::vector<std::pair<double, double>> clogs;
+  for (std::size_t k = 1; k < t.size(); ++k)
+    if (t[k] - t[k - 1] > *cs.t_c_s) clogs.push_back({t[k - 1], t[k] - t[k - 1]});
+  if (cs.censored_clog_s && !t.empty()) clogs.push_back({t.back(), *cs.censored_clog_s});
+  return clogs;
+}
+
+/// Mean KE after each blockage relative to its value at the blockage (Fig. 3c); a lag counts for
+/// the clogs still blocked then. Empty without a threshold t_c.
+json keAfterClogJson(const Measurements& m, const ClogStats& cs) {
   json decay = json::array();
-  if (cs.t_c_s) {
-    std::vector<std::pair<double, double>> clogs;  // start, duration
-    const auto& t = m.exit_times_s;
-    for (std::size_t k = 1; k < t.size(); ++k)
-      if (t[k] - t[k - 1] > *cs.t_c_s) clogs.push_back({t[k - 1], t[k] - t[k - 1]});
-    if (cs.censored_clog_s && !t.empty()) clogs.push_back({t.back(), *cs.censored_clog_s});
-    for (double lag : kKeLags_s) {
-      double sum = 0.0;
-      int n = 0;
-      for (const auto& [start, duration] : clogs) {
-        if (lag > duration) continue;
-        const auto e0 = keAt(m, start), e = keAt(m, start + lag);
-        if (!e0 || !e || *e0 <= 0.0) continue;
-        sum += *e / *e0;
-        ++n;
-      }
-      if (n > 0) decay.push_back({{"lag_s", lag}, {"mean_ke_ratio", sum / n}, {"clogs", n}});
+  if (!cs.t_c_s) return decay;
+  const auto clogs = clogStartsAndDurations(m.exit_times_s, cs);
+  for (double lag : kKeLags_s) {
+    double sum = 0.0;
+    int n = 0;
+    for (const auto& [start, duration] : clogs) {
+      if (lag > duration) continue;
+      const auto e0 = keAt(m, start), e = keAt(m, start + lag);
+      if (!e0 || !e || *e0 <= 0.0) continue;
+      sum += *e / *e0;
+      ++n;
     }
+    if (n > 0) decay.push_back({{"lag_s", lag}, {"mean_ke_ratio", sum / n}, {"clogs", n}});
   }
+  return decay;
+}
+
+json provenanceJson(const ResultInputs& in) {
+  json provenance = {{"poreflow_version", in.version},
+                     {"threads", in.threads},
+                     {"wall_s", in.wall_s},
+                     {"particle_steps", in.particle_steps},
+                     {"particle_steps_per_s", in.wall_s > 0 ? in.particle_steps / in.wall_s : 0.0},
+                     {"seeds", {{"frame", in.spec->frame_seed}, {"packing", in.spec->packing_seed}}}};
+  if (!in.extended_from.is_null()) provenance["extended_from"] = in.extended_from;
+  return provenance;
+}
+
+}  // namespace
+
+double flowBinWidth(double window_s) { return window_s < 0.5 ? window_s / 50.0 : 0.01; }
+
+json buildResultDocument(const ResultInputs& in) {
+  const JobSpec& s = *in.spec;
+  const Measurements& m = *in.measurements;
+  const double T = in.window_s;
+  const ClogStats cs = analyseWindow(in);
+  const double warmup = flowWarmup_s(s, in.dp_m, T);
 
   const double bin = flowBinWidth(T);
   json doc;
@@ -164,17 +205,11 @@ json buildResultDocument(const ResultInputs& in) {
                   {"Q_kg_per_s", binnedFlow(m.exit_times_s, T, bin, in.particle_mass_kg)}};
   doc["clogs"] = json::parse(toJson(cs).dump());
   doc["state"] = toString(cs.state);
-  doc["flow_rate"] = flow;
-  doc["near_outlet"] = near;
+  doc["flow_rate"] = flowRateJson(in, warmup);
+  doc["near_outlet"] = nearOutletJson(in);
   if (json profile = orificeProfileJson(in, warmup); !profile.is_null()) doc["orifice_profile"] = profile;
-  doc["ke_after_clog"] = decay;
-  doc["provenance"] = {{"poreflow_version", in.version},
-                       {"threads", in.threads},
-                       {"wall_s", in.wall_s},
-                       {"particle_steps", in.particle_steps},
-                       {"particle_steps_per_s", in.wall_s > 0 ? in.particle_steps / in.wall_s : 0.0},
-                       {"seeds", {{"frame", s.frame_seed}, {"packing", s.packing_seed}}}};
-  if (!in.extended_from.is_null()) doc["provenance"]["extended_from"] = in.extended_from;
+  doc["ke_after_clog"] = keAfterClogJson(m, cs);
+  doc["provenance"] = provenanceJson(in);
   return doc;
 }
 
