@@ -12,84 +12,133 @@
 
 namespace poreflow::engine {
 
-ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec) {
+namespace {
+
+/// The box where the sphere centres may lie: the region shrunk by r, except across a periodic
+/// axis, where the region may span the whole box.
+struct CentreRegion {
+  Vec3 lo_m, hi_m;
+};
+
+CentreRegion centreRegion(const InsertionSpec& spec, const Box& box) {
   const double r = spec.radius_m;
-  if (!(std::isfinite(r) && r > 0)) throw InputError("insert: radius_m must be a positive number");
-  if (!(spec.gap_fraction >= 0)) throw InputError("insert: gap_fraction must be >= 0");
-  Vec3 lo = spec.region_lo_m + Vec3::Constant(r);
-  Vec3 hi = spec.region_hi_m - Vec3::Constant(r);
-  const Box& box = sim.config().box;
+  CentreRegion c{spec.region_lo_m + Vec3::Constant(r), spec.region_hi_m - Vec3::Constant(r)};
   for (int a = 0; a < 3; ++a) {
-    if (box.periodic(a)) {  // across a periodic axis the region may span the whole box
-      lo[a] = std::max(spec.region_lo_m[a], box.lo_m[a]);
-      hi[a] = std::min(spec.region_hi_m[a], box.hi_m[a]);
+    if (box.periodic(a)) {
+      c.lo_m[a] = std::max(spec.region_lo_m[a], box.lo_m[a]);
+      c.hi_m[a] = std::min(spec.region_hi_m[a], box.hi_m[a]);
     }
-    if (!(hi[a] > lo[a]))
+    if (!(c.hi_m[a] > c.lo_m[a]))
       throw InputError("insert: the region is smaller than one sphere along axis " + std::to_string(a));
   }
-  // Hash grid of cell size min_dist over all spheres present (existing ones included).
-  const ParticleStore& p = sim.particles();
-  double r_max = r;
-  for (double q : p.radius) r_max = std::max(r_max, q);
-  const double cell = r + r_max + 2.0 * r * spec.gap_fraction;
-  const double len[3] = {box.length(0), box.length(1), box.length(2)};
-  int ncell[3];
-  for (int a = 0; a < 3; ++a) ncell[a] = std::max(1, static_cast<int>(std::floor(len[a] / cell)));
-  auto cellIndex = [&](const Vec3& q, int a) {
-    int k = static_cast<int>(std::floor((q[a] - box.lo_m[a]) / len[a] * ncell[a]));
-    if (box.periodic(a)) return ((k % ncell[a]) + ncell[a]) % ncell[a];
-    return std::clamp(k, -1, ncell[a]);  // outside the box: one shell of extra cells
-  };
-  auto key = [](int i, int j, int k) {
-    return (static_cast<std::int64_t>(k + 2) << 42) | (static_cast<std::int64_t>(j + 2) << 21) |
-           static_cast<std::int64_t>(i + 2);
-  };
-  struct Entry {
-    Vec3 x;
-    double radius;
-  };
-  std::unordered_map<std::int64_t, std::vector<Entry>> grid;
-  auto put = [&](const Vec3& q, double rad) {
-    grid[key(cellIndex(q, 0), cellIndex(q, 1), cellIndex(q, 2))].push_back({q, rad});
-  };
-  for (std::size_t i = 0; i < p.size(); ++i) put(p.position(static_cast<ParticleIndex>(i)), p.radius[i]);
+  return c;
+}
 
-  auto overlapsWall = [&](const Vec3& q) {
-    for (const auto& w : sim.walls())
-      if ((q - w.point_m).dot(w.normal) < r) return true;
-    return false;
-  };
-  // The frame, if any: a sphere must not start inside a strut (it would be shot out).
-  // The simulation's grid serves when it reaches this far (re-insertion during a run); else one
-  // is built for this call.
-  const frame::Frame* frame_parts = sim.frame();
-  std::unique_ptr<frame::FrameGrid> own_grid;
-  const frame::FrameGrid* frame_grid = frame_parts ? sim.frameGridCovering(r) : nullptr;
-  if (frame_parts && !frame_grid) {
-    own_grid = std::make_unique<frame::FrameGrid>(*frame_parts, std::max(4.0 * r, 0.5e-3), r);
-    frame_grid = own_grid.get();
+/// Hash grid of all spheres present (existing ones included), of a cell size at least the
+/// largest centre distance that needs checking, so a candidate looks at its 27 neighbour cells.
+class SphereHashGrid {
+ public:
+  SphereHashGrid(const Box& box, double cell_m) : m_box(box), m_len{box.length(0), box.length(1), box.length(2)} {
+    for (int a = 0; a < 3; ++a) m_ncell[a] = std::max(1, static_cast<int>(std::floor(m_len[a] / cell_m)));
   }
-  auto free = [&](const Vec3& q) {
-    if (overlapsWall(q)) return false;
-    if (frame_grid && frame::sphereOverlapsFrame(*frame_parts, *frame_grid, q, r)) return false;
+
+  void put(const Vec3& q, double radius_m) {
+    m_cells[key(cellIndex(q, 0), cellIndex(q, 1), cellIndex(q, 2))].push_back({q, radius_m});
+  }
+
+  /// Whether a sphere of radius r at q comes within gap_fraction r of a sphere in the grid
+  /// (minimum image across periodic axes).
+  bool overlaps(const Vec3& q, double r, double gap_fraction) const {
     const int c[3] = {cellIndex(q, 0), cellIndex(q, 1), cellIndex(q, 2)};
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           int k[3] = {c[0] + dx, c[1] + dy, c[2] + dz};
           for (int a = 0; a < 3; ++a)
-            if (box.periodic(a)) k[a] = ((k[a] % ncell[a]) + ncell[a]) % ncell[a];
-          auto it = grid.find(key(k[0], k[1], k[2]));
-          if (it == grid.end()) continue;
+            if (m_box.periodic(a)) k[a] = ((k[a] % m_ncell[a]) + m_ncell[a]) % m_ncell[a];
+          auto it = m_cells.find(key(k[0], k[1], k[2]));
+          if (it == m_cells.end()) continue;
           for (const Entry& e : it->second) {
             Vec3 d = q - e.x;
             for (int a = 0; a < 3; ++a)
-              if (box.periodic(a)) d[a] -= len[a] * std::round(d[a] / len[a]);
-            const double need = r + e.radius + spec.gap_fraction * r;
-            if (d.squaredNorm() < need * need) return false;
+              if (m_box.periodic(a)) d[a] -= m_len[a] * std::round(d[a] / m_len[a]);
+            const double need = r + e.radius + gap_fraction * r;
+            if (d.squaredNorm() < need * need) return true;
           }
         }
-    return true;
+    return false;
+  }
+
+ private:
+  struct Entry {
+    Vec3 x;
+    double radius;
+  };
+
+  int cellIndex(const Vec3& q, int a) const {
+    int k = static_cast<int>(std::floor((q[a] - m_box.lo_m[a]) / m_len[a] * m_ncell[a]));
+    if (m_box.periodic(a)) return ((k % m_ncell[a]) + m_ncell[a]) % m_ncell[a];
+    return std::clamp(k, -1, m_ncell[a]);  // outside the box: one shell of extra cells
+  }
+
+  static std::int64_t key(int i, int j, int k) {
+    return (static_cast<std::int64_t>(k + 2) << 42) | (static_cast<std::int64_t>(j + 2) << 21) |
+           static_cast<std::int64_t>(i + 2);
+  }
+
+  const Box& m_box;
+  const double m_len[3];
+  int m_ncell[3];
+  std::unordered_map<std::int64_t, std::vector<Entry>> m_cells;
+};
+
+bool overlapsWall(const std::vector<Wall>& walls, const Vec3& q, double r) {
+  for (const auto& w : walls)
+    if ((q - w.point_m).dot(w.normal) < r) return true;
+  return false;
+}
+
+/// The frame, if any: a sphere must not start inside a strut (it would be shot out). The
+/// simulation's grid serves when it reaches this far (re-insertion during a run); else one is
+/// built for this insertion.
+class FrameClearance {
+ public:
+  FrameClearance(const Simulation& sim, double r) : m_frame(sim.frame()), m_r(r) {
+    m_grid = m_frame ? sim.frameGridCovering(r) : nullptr;
+    if (m_frame && !m_grid) {
+      m_own_grid = std::make_unique<frame::FrameGrid>(*m_frame, std::max(4.0 * r, 0.5e-3), r);
+      m_grid = m_own_grid.get();
+    }
+  }
+
+  bool overlaps(const Vec3& q) const { return m_grid && frame::sphereOverlapsFrame(*m_frame, *m_grid, q, m_r); }
+
+ private:
+  const frame::Frame* m_frame;
+  double m_r;
+  std::unique_ptr<frame::FrameGrid> m_own_grid;
+  const frame::FrameGrid* m_grid = nullptr;
+};
+
+}  // namespace
+
+ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec) {
+  const double r = spec.radius_m;
+  if (!(std::isfinite(r) && r > 0)) throw InputError("insert: radius_m must be a positive number");
+  if (!(spec.gap_fraction >= 0)) throw InputError("insert: gap_fraction must be >= 0");
+  const Box& box = sim.config().box;
+  const CentreRegion region = centreRegion(spec, box);
+  const Vec3& lo = region.lo_m;
+  const Vec3& hi = region.hi_m;
+
+  const ParticleStore& p = sim.particles();
+  double r_max = r;
+  for (double q : p.radius) r_max = std::max(r_max, q);
+  SphereHashGrid grid(box, r + r_max + 2.0 * r * spec.gap_fraction);
+  for (std::size_t i = 0; i < p.size(); ++i) grid.put(p.position(static_cast<ParticleIndex>(i)), p.radius[i]);
+  const FrameClearance frame_clearance(sim, r);
+  auto free = [&](const Vec3& q) {
+    return !overlapsWall(sim.walls(), q, r) && !frame_clearance.overlaps(q) && !grid.overlaps(q, r, spec.gap_fraction);
   };
 
   Rng& rng = sim.rng();
@@ -100,7 +149,7 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec) {
       const Vec3 q(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(lo.z(), hi.z()));
       if (!free(q)) continue;
       sim.addParticle(q, Vec3::Zero(), Vec3::Zero(), r, spec.material);
-      put(q, r);
+      grid.put(q, r);
       ok = true;
       break;
     }
