@@ -118,9 +118,9 @@ components:
 paths:
   /healthz:
     get:
-      summary: 200 once the daemon serves
+      summary: 200 once the daemon serves and its store takes a write; 503 with the store's error when it does not
       responses:
-        '200': {description: 'status, version, boot id, jobs per state'}
+        '200': {description: 'status, error (null), version, boot id, jobs per state'}
         '403': {$ref: '#/components/responses/Error'}
         '431': {$ref: '#/components/responses/Error'}
         '503': {$ref: '#/components/responses/Error'}

@@ -500,9 +500,12 @@ std::vector<RouteInfo> registerRoutesWithTable(httplib::Server& http, const Serv
   http.set_tcp_nodelay(true);    // else Nagle and delayed ACKs slow each answer (docs/benchmarks.md)
   auto table = std::make_shared<RouteTable>();
   Router server(http, *table);
+  // Healthy only while the store takes a write: a full disk must not read as "ok".
   server.get("/api/v1/healthz", guarded(s, false, [&s](const httplib::Request&, httplib::Response& res) {
-               reply(res, 200,
-                     {{"status", "ok"},
+               const auto write_error = s.queue->probeWrite();
+               reply(res, write_error ? 503 : 200,
+                     {{"status", write_error ? "failing" : "ok"},
+                      {"error", write_error ? json("the store takes no write: " + *write_error) : json(nullptr)},
                       {"version", engine::experiment::poreflowVersion()},
                       {"boot_id", s.queue->bootId()},
                       {"jobs", StudyReader(reader(s.database_path)).stateCounts()}});

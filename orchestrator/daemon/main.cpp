@@ -176,6 +176,8 @@ int serve(const Config& c) {
   const int version = store::migrate(writer);
   queue::JobQueue queue(writer, newBootId());
   const int lost = queue.requeueLost();
+  if (const auto refused = queue.probeWrite(0.0))  // this run's row; a store that takes no write says so now
+    std::fprintf(stderr, "poreflowd: the store takes no write: %s\n", refused->c_str());
   queue.backfillStudySetups([](const nlohmann::json& spec) -> std::optional<std::pair<std::string, nlohmann::json>> {
     try {
       const auto s = engine::experiment::parseJobSpec(spec);

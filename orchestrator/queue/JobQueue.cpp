@@ -114,6 +114,28 @@ Submitted JobQueue::submit(const Submission& s) {
   return out;
 }
 
+std::optional<std::string> JobQueue::probeWrite(double every_s) {
+  std::lock_guard probe(m_probe_mutex);
+  const double now = m_clock();
+  if (now - m_probe_at < every_s) return m_probe_error;
+  m_probe_at = now;
+  try {
+    std::lock_guard lock(m_mutex);
+    Transaction tx(m_db);
+    m_db.prepare(
+            "INSERT INTO daemon_runs (boot_id, started_at, written_at) VALUES (?1, ?2, ?2) "
+            "ON CONFLICT (boot_id) DO UPDATE SET written_at = ?2")
+        .bind(1, m_boot_id)
+        .bind(2, now)
+        .run();
+    tx.commit();
+    m_probe_error.reset();
+  } catch (const std::exception& e) {
+    m_probe_error = e.what();
+  }
+  return m_probe_error;
+}
+
 int JobQueue::backfillStudySetups(const SetupOf& setup_of) {
   std::lock_guard lock(m_mutex);
   Transaction tx(m_db);

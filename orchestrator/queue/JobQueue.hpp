@@ -103,6 +103,11 @@ class JobQueue {
 
   const std::string& bootId() const { return m_boot_id; }
 
+  /// Whether the store takes a write now: this run's row of daemon_runs written in one
+  /// transaction, at most every `every_s` (a fresher answer is the last one); nullopt when it
+  /// did, else the store's error.
+  std::optional<std::string> probeWrite(double every_s = 2.0);
+
   /// Stores the sweep and its points in one transaction: new points are queued; points
   /// already known attach to this sweep (a cancelled one is queued again). Throws
   /// std::invalid_argument for a job without its study setup.
@@ -179,6 +184,9 @@ class JobQueue {
   EventHub m_events;
   std::atomic<std::uint64_t> m_state_version{0};
   std::string m_boot_id;
+  std::mutex m_probe_mutex;
+  double m_probe_at = -1e300;
+  std::optional<std::string> m_probe_error;
   Clock m_clock;
   std::mutex m_mutex;  ///< the connection is used by one thread at a time
 };

@@ -338,3 +338,32 @@ TEST(DaemonHostile, SweepsArePagedFilteredAndDeletedKeepingSharedJobs) {
   EXPECT_EQ(d.kill(SIGTERM), 0);
   fs::remove_all(data.parent_path());
 }
+
+// A store that takes no write (a full disk, an I/O error; here a trigger that refuses the health
+// row's write, as SQLite refuses a write to a full disk) makes /healthz a 503 with the store's
+// error instead of "ok" while every job's write fails; once writes pass again it is ok.
+TEST(DaemonHostile, HealthzFailsWhileTheStoreTakesNoWrite) {
+  const fs::path data = scratch() / "data";
+  DaemonProcess d(data);
+  auto c = d.client();
+  EXPECT_EQ(c.Get("/api/v1/healthz")->status, 200);
+  EXPECT_EQ(scalar(data, "SELECT COUNT(*) FROM daemon_runs"), 1);
+  {
+    poreflow::store::Database db((data / "poreflow.sqlite").string(), poreflow::store::Database::Mode::ReadWrite);
+    db.exec(
+        "CREATE TRIGGER refuse_writes BEFORE UPDATE ON daemon_runs BEGIN SELECT RAISE(ABORT, 'disk I/O error'); END");
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(2200));  // past the probe's 2 s
+  const auto failing = c.Get("/api/v1/healthz");
+  EXPECT_EQ(failing->status, 503);
+  EXPECT_EQ(body(failing)["status"], "failing");
+  EXPECT_NE(body(failing)["error"].get<std::string>().find("disk I/O error"), std::string::npos) << failing->body;
+  {
+    poreflow::store::Database db((data / "poreflow.sqlite").string(), poreflow::store::Database::Mode::ReadWrite);
+    db.exec("DROP TRIGGER refuse_writes");
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(2200));
+  EXPECT_EQ(c.Get("/api/v1/healthz")->status, 200);
+  EXPECT_EQ(d.kill(SIGTERM), 0);
+  fs::remove_all(data.parent_path());
+}
