@@ -87,18 +87,20 @@ json flowRateJson(const ResultInputs& in, double warmup_s) {
   const double n_after = static_cast<double>(m.exit_times_s.end() - after);
   const double Q_mean = T > warmup_s ? n_after * in.particle_mass_kg / (T - warmup_s) : 0.0;
   const double S_P = s.Lx_m * s.Ly_m;
-  const double bed_phi = m.bed_phi_samples ? m.bed_phi_sum / static_cast<double>(m.bed_phi_samples) : 0.0;
+  // No sample: the bed is thinner than the 4 dp its slab leaves out; nothing was measured.
+  const bool bed_measured = m.bed_phi_samples > 0;
+  const double bed_phi = bed_measured ? m.bed_phi_sum / static_cast<double>(m.bed_phi_samples) : 0.0;
   json flow = {{"Q_mean_kg_per_s", Q_mean},
                {"warmup_s", warmup_s},
                {"S_P_mm2", 1e6 * S_P},
-               {"bed_phi", bed_phi},
+               {"bed_phi", bed_measured ? json(bed_phi) : json(nullptr)},
                {"plate_column_phi", nullptr}};
   if (m.plate_column_phi_samples > 0)
     flow["plate_column_phi"] = m.plate_column_phi_sum / static_cast<double>(m.plate_column_phi_samples);
   if (s.U0_m_per_s) {
     // The paper's Eq. 1, Q = rho_p phi Lx Ly U0, with the bed's measured phi.
     flow["U0_m_per_s"] = *s.U0_m_per_s;
-    flow["Q_eq1_kg_per_s"] = s.rho_p_kg_m3 * bed_phi * S_P * *s.U0_m_per_s;
+    flow["Q_eq1_kg_per_s"] = bed_measured ? json(s.rho_p_kg_m3 * bed_phi * S_P * *s.U0_m_per_s) : json(nullptr);
     flow["Q_m_kg_per_s"] = nullptr;
     flow["Fr_m"] = nullptr;
   } else {
@@ -129,7 +131,8 @@ json nearOutletJson(const ResultInputs& in) {
     near["T_g_J"] = nullptr;
     near["mean_particles"] = 0.0;
   }
-  near["phi"] = no.samples ? no.volume_sum_m3 / static_cast<double>(no.samples) / (S_P * in.near_outlet_height_m) : 0.0;
+  near["phi"] = no.samples ? json(no.volume_sum_m3 / static_cast<double>(no.samples) / (S_P * in.near_outlet_height_m))
+                           : json(nullptr);
   return near;
 }
 

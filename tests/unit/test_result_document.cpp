@@ -54,6 +54,21 @@ ResultInputs inputsFor(const JobSpec& spec, const Measurements& m, double T_s) {
 
 }  // namespace
 
+// A bed thinner than the 4 dp its slab leaves out was never measured: its phi, and Eq. 1's Q with
+// it, are null, not 0 (as a near-outlet slab never sampled is); the document still validates.
+TEST(ResultDocument, AMeasuringRegionNeverSampledIsNullNotZero) {
+  const JobSpec spec = parseJobSpec({{"D_over_dp", 2.0}, {"Lz_mm", 3}, {"bed_height_mm", 2}, {"U0_m_per_s", 0.001}});
+  Measurements m = steadyExits(2000.0, 0.0, 1.0);
+  m.bed_phi_sum = 0;
+  m.bed_phi_samples = 0;
+  const json r = buildResultDocument(inputsFor(spec, m, 1.0));
+  EXPECT_TRUE(schemaViolations(json::parse(resultSchemaText()), r).empty()) << r["flow_rate"].dump();
+  EXPECT_TRUE(r["flow_rate"]["bed_phi"].is_null());
+  EXPECT_TRUE(r["flow_rate"]["Q_eq1_kg_per_s"].is_null());
+  EXPECT_EQ(r["near_outlet"]["samples"], 0);
+  EXPECT_TRUE(r["near_outlet"]["phi"].is_null());
+}
+
 // With a plate speed the warm-up is the plate's 1.5 dp of travel (the layer ordered against the
 // plate), Q counts the exits after it, and Eq. 1 is rho_p phi Lx Ly U0 with the bed's mean phi.
 TEST(ResultDocument, PlateSpeedWarmUpSkipsTheOrderedLayerAndEq1UsesTheBedsPhi) {
