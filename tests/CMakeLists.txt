@@ -45,6 +45,9 @@ add_dependencies(test_cli poreflow)
 if(NOT POREFLOW_UNIT_TIER_ONLY)
   include(${CMAKE_CURRENT_SOURCE_DIR}/validation/tests.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/integration/tests.cmake)
+  # The physics against committed references (tests/regression/physics_reference.json).
+  poreflow_test(test_physics_reference validation regression/test_physics_reference.cpp)
+  target_link_libraries(test_physics_reference PRIVATE poreflow_bench)
 endif()
 
 # The porous frame (engine/frame/, CGAL).
