@@ -61,13 +61,18 @@ void pourInto(Simulation& sim, double z_lo_m, double stir = 1.0) {
   spec.region_lo_m = Vec3(0.0, 0.0, z_lo_m);
   spec.region_hi_m = Vec3(6e-3, 3e-3, z_lo_m + 6e-3);
   insertRandom(sim, spec);
+  // The pattern from integer hashes, not libm: sin and cos may differ in the last bit between
+  // glibc's variants for CPUs with and without FMA, and the references must not.
+  const auto pattern = [](std::size_t i, std::uint64_t salt) {  // in [-0.5, 0.5)
+    const std::uint64_t h = (static_cast<std::uint64_t>(i) + 1) * 0x9e3779b97f4a7c15ULL ^ salt;
+    return static_cast<double>((h >> 11) % 1000) / 1000.0 - 0.5;
+  };
   auto& p = sim.mutableParticles();
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const double s = static_cast<double>(i);
-    p.vx[i] = stir * 0.2 * std::sin(1.7 * s);
-    p.vy[i] = stir * 0.2 * std::cos(2.3 * s);
-    p.vz[i] = -stir * 0.3 * std::abs(std::sin(0.7 * s));
-    p.wx[i] = stir * 200.0 * std::sin(1.1 * s);
+    p.vx[i] = stir * 0.4 * pattern(i, 1);
+    p.vy[i] = stir * 0.4 * pattern(i, 2);
+    p.vz[i] = -stir * 0.3 * (pattern(i, 3) + 0.5);
+    p.wx[i] = stir * 400.0 * pattern(i, 4);
   }
 }
 
