@@ -109,13 +109,18 @@ std::unique_ptr<Simulation> frameCase(ThreadPool& pool) {
   f->hi_m = Vec3(c.box.hi_m.x(), c.box.hi_m.y(), 2e-3);
   f->periodic_y = true;  // its parts keep 0.9 mm from the y faces: no contact needs an image
   const double z = 1e-3, r_end = 0.12e-3, r_mid = 0.09e-3;
-  for (const double y : {0.9e-3, 2.1e-3}) f->struts.push_back({Vec3(0.2e-3, y, z), Vec3(5.8e-3, y, z), r_end, r_mid});
+  // Every strut end at a node, as in a Voronoi frame (each cell vertex is one): with nodes on,
+  // a strut's ends are open, and a sphere beside a bare end would cross into it unopposed.
+  for (const double y : {0.9e-3, 2.1e-3}) {
+    f->struts.push_back({Vec3(0.2e-3, y, z), Vec3(5.8e-3, y, z), r_end, r_mid});
+    for (const double x : {0.2e-3, 5.8e-3}) f->nodes.push_back({Vec3(x, y, z), 0.15e-3});
+  }
   for (const double x : {1.5e-3, 3.0e-3, 4.5e-3}) {
     f->struts.push_back({Vec3(x, 0.9e-3, z), Vec3(x, 2.1e-3, z), r_end, r_mid});
     for (const double y : {0.9e-3, 2.1e-3}) f->nodes.push_back({Vec3(x, y, z), 0.15e-3});
   }
   sim->setFrame(f, 0);
-  pourInto(*sim, 0.0, 0.5);  // among, below and above the struts, placed clear of them
+  pourInto(*sim, 0.0);  // among, below and above the struts, placed clear of them
   return sim;
 }
 
