@@ -92,9 +92,7 @@ std::unique_ptr<Simulation> makeBedStart(ThreadPool& pool, const std::string& ca
   return sim;
 }
 
-std::unique_ptr<Simulation> makeOrificeStart(ThreadPool& pool, const std::string& cache_dir,
-                                             const std::function<void(const std::string&)>& log) {
-  const auto bed = makeBedStart(pool, cache_dir, log);
+std::unique_ptr<Simulation> makeOrificeBox(ThreadPool& pool, double hole_diameter_m) {
   SimulationConfig c = benchConfig();
   c.walls.clear();
   c.box.lo_m.z() = -3e-3;
@@ -103,8 +101,15 @@ std::unique_ptr<Simulation> makeOrificeStart(ThreadPool& pool, const std::string
   plate->lo_m = c.box.lo_m;
   plate->hi_m = c.box.hi_m;
   plate->periodic_y = true;  // a plate has no struts to wrap
-  plate->plates = {{Vec3(3e-3, 1.5e-3, 0.0), 8.0 * kBenchDiameter_m, 0.1e-3}};
+  plate->plates = {{Vec3(3e-3, 1.5e-3, 0.0), hole_diameter_m, 0.1e-3}};
   sim->setFrame(plate, 0);
+  return sim;
+}
+
+std::unique_ptr<Simulation> makeOrificeStart(ThreadPool& pool, const std::string& cache_dir,
+                                             const std::function<void(const std::string&)>& log) {
+  const auto bed = makeBedStart(pool, cache_dir, log);
+  auto sim = makeOrificeBox(pool, 8.0 * kBenchDiameter_m);
   const ParticleStore& p = bed->particles();
   for (ParticleIndex i = 0; i < p.size(); ++i)
     sim->addParticle(p.position(i), p.velocity(i), p.omega(i), p.radius[i], p.material[i]);

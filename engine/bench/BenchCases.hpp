@@ -33,6 +33,10 @@ std::unique_ptr<Simulation> makePourStart(ThreadPool& pool);
 std::unique_ptr<Simulation> makeBedStart(ThreadPool& pool, const std::string& cache_dir,
                                          const std::function<void(const std::string&)>& log);
 
+/// The orifice case's box without spheres: the bench's box lowered to z = -3 mm, no floor, a
+/// 0.1 mm plate at z = 0 with a hole of `hole_diameter_m` at its middle.
+std::unique_ptr<Simulation> makeOrificeBox(ThreadPool& pool, double hole_diameter_m);
+
 /// The orifice case's start: the settled bed's spheres (positions, velocities, spins; contact
 /// history starts afresh) on a 0.1 mm plate at z = 0 with a hole of 8 dp, nothing below.
 std::unique_ptr<Simulation> makeOrificeStart(ThreadPool& pool, const std::string& cache_dir,

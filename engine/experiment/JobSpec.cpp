@@ -19,6 +19,12 @@ std::string fnv1a64Hex(std::string_view text) {
   return buf;
 }
 
+double canonicalNumber(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.12g", v);
+  return std::strtod(text, nullptr);
+}
+
 JobSpec parseJobSpec(const json& spec) {
   static const json schema = json::parse(jobSchemaText());
   if (!spec.is_object()) throw InputError("job spec: must be a JSON object");
@@ -48,10 +54,7 @@ JobSpec parseJobSpec(const json& spec) {
   // a double (the "integer" ones, seeds and target_clogs, stay integers), rounded to 12
   // significant digits, so that 0.3 and 0.1 + 0.2 (0.30000000000000004) are one point.
   auto asDouble = [](json& v) {
-    if (!v.is_number()) return;
-    char text[32];
-    std::snprintf(text, sizeof text, "%.12g", v.get<double>());
-    v = std::strtod(text, nullptr);
+    if (v.is_number()) v = canonicalNumber(v.get<double>());
   };
   for (auto& [key, v] : c.items())
     if (key != "seeds" && key != "window") asDouble(v);
@@ -117,16 +120,19 @@ json studySetupOf(const json& canonical) {
   setup.erase("seeds");
   // The paper's box is as deep as half its width at every width: the ratio is the setup.
   setup.erase("Ly_mm");
-  char text[32];
-  std::snprintf(text, sizeof text, "%.12g", canonical.at("Ly_mm").get<double>() / canonical.at("Lx_mm").get<double>());
-  setup["Ly_over_Lx"] = std::strtod(text, nullptr);
+  setup["Ly_over_Lx"] = canonicalNumber(canonical.at("Ly_mm").get<double>() / canonical.at("Lx_mm").get<double>());
   return setup;
 }
 
-const json& paperStudySetup() {
-  static const json paper = parseJobSpec({{"D_over_dp", 4.0}}).study_setup;
+namespace {
+const JobSpec& paperSpec() {
+  static const JobSpec paper = parseJobSpec({{"D_over_dp", 4.0}});
   return paper;
 }
+}  // namespace
+
+const json& paperStudySetup() { return paperSpec().study_setup; }
+const std::string& paperStudySetupHash() { return paperSpec().study_setup_hash; }
 
 std::vector<std::string> specDifferences(const json& a, const json& b) {
   std::vector<std::string> out;

@@ -64,10 +64,15 @@ bool isStudyAxis(std::string_view name);
 /// The job schema's default of an axis (nullopt for D_over_dp, which has none).
 std::optional<double> studyAxisDefault(std::string_view axis);
 
+/// A number as the canonical spec spells it: rounded to 12 significant digits, so that 0.3 and
+/// 0.1 + 0.2 are one value.
+double canonicalNumber(double v);
+
 /// The study setup of a canonical spec (JobSpec::study_setup), for specs stored before it was.
 nlohmann::json studySetupOf(const nlohmann::json& canonical);
-/// The paper's protocol: the study setup of a spec that gives nothing but the axes.
+/// The paper's protocol: the study setup of a spec that gives nothing but the axes, and its hash.
 const nlohmann::json& paperStudySetup();
+const std::string& paperStudySetupHash();
 
 /// Checks `spec` against the job schema and the rules a schema cannot say (Ly defaults to
 /// Lx / 2; the orifice fits the box). Throws InputError listing what is wrong, each item named

@@ -9,9 +9,10 @@ namespace {
 /// job of the project's machine (docs/service.md, "The dry run's price").
 constexpr double kJobOverCalibration = 0.55;
 
-std::string format(const char* pattern, double a, double b = 0, double c = 0) {
-  char text[200];
-  std::snprintf(text, sizeof text, pattern, a, b, c);
+template <class... Args>
+std::string format(const char* pattern, Args... args) {
+  char text[240];
+  std::snprintf(text, sizeof text, pattern, args...);
   return text;
 }
 }  // namespace
@@ -22,14 +23,14 @@ SpeedEstimate EngineSpeed::estimate(StudyReader& reader) {
             "the planned particle-steps of the jobs finished here over their attempts' wall time"};
   if (const auto running = reader.runningSpeed(); running.jobs > 0)
     return {running.particle_steps_per_s / running.jobs, "running_jobs",
-            format("the mean live speed of the %.0f running job(s) (no job has finished yet)", running.jobs)};
+            format("the mean live speed of the %d running job(s) (no job has finished yet)", running.jobs)};
   std::lock_guard lock(m_mutex);
   if (!m_calibration) m_calibration = engine::calibrateSpeed(m_threads, m_calibration_s);
   const auto& c = *m_calibration;
   return {kJobOverCalibration * c.particle_steps_per_s, "calibration",
-          format("no job has run yet: the engine timed on this machine (%.0f spheres of a bed at rest, %.0f steps on "
-                 "%.0f thread(s)) times 0.55, what a whole job ran at against it (docs/service.md)",
-                 static_cast<double>(c.particles), static_cast<double>(c.steps), c.threads)};
+          format("no job has run yet: the engine timed on this machine (%zu spheres of a bed at rest, %llu steps on "
+                 "%d thread(s)) times %.2f, what a whole job ran at against it (docs/service.md)",
+                 c.particles, static_cast<unsigned long long>(c.steps), c.threads, kJobOverCalibration)};
 }
 
 }  // namespace poreflow::api

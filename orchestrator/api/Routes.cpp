@@ -523,8 +523,7 @@ std::vector<RouteInfo> registerRoutesWithTable(httplib::Server& http, const Serv
                      {{"axes", axes},
                       {"job_states", queue::kJobStates},
                       {"result_states", flow_states},
-                      {"paper_setup",
-                       {{"hash", ex::fnv1a64Hex(ex::paperStudySetup().dump())}, {"setup", ex::paperStudySetup()}}}});
+                      {"paper_setup", {{"hash", ex::paperStudySetupHash()}, {"setup", ex::paperStudySetup()}}}});
              }));
   server.get("/api/v1/schemas/{name}",
              guarded(s, false,

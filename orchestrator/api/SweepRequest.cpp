@@ -1,7 +1,6 @@
 #include "orchestrator/api/SweepRequest.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <map>
 
 #include "engine/core/Error.hpp"
@@ -19,15 +18,14 @@ namespace {
 /// is refused by name, since it would be one point counted twice.
 std::vector<double> axisValues(const json& grid, const char* axis) {
   std::vector<double> out;
-  std::map<std::string, std::size_t> seen;
+  std::map<double, std::size_t> seen;
   for (const json& v : grid[axis]) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.12g", v.get<double>());
+    const double value = canonicalNumber(v.get<double>());
     const std::string at = std::string("grid.") + axis + "[" + std::to_string(out.size()) + "]";
-    if (const auto [it, fresh] = seen.emplace(text, out.size()); !fresh)
+    if (const auto [it, fresh] = seen.emplace(value, out.size()); !fresh)
       throw RequestError(400, at,
-                         at + ": " + text + " is listed already, as grid." + axis + "[" + std::to_string(it->second) +
-                             "] (values equal to 12 significant digits are one point)");
+                         at + ": " + json(value).dump() + " is listed already, as grid." + axis + "[" +
+                             std::to_string(it->second) + "] (values equal to 12 significant digits are one point)");
     out.push_back(v.get<double>());
   }
   return out;

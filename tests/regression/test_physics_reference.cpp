@@ -85,16 +85,7 @@ std::unique_ptr<Simulation> bedCase(ThreadPool& pool) {
 /// The bed on a 0.1 mm plate at z = 0 with a hole of 5 dp, no floor; spheres below -1 mm are
 /// removed every 100 steps (their histories compacted away).
 std::unique_ptr<Simulation> orificeCase(ThreadPool& pool) {
-  SimulationConfig c = benchConfig();
-  c.walls.clear();
-  c.box.lo_m.z() = -3e-3;
-  auto sim = std::make_unique<Simulation>(c, pool);
-  auto plate = std::make_shared<frame::Frame>();
-  plate->lo_m = c.box.lo_m;
-  plate->hi_m = c.box.hi_m;
-  plate->periodic_y = true;
-  plate->plates = {{Vec3(3e-3, 1.5e-3, 0.0), 5.0 * kBenchDiameter_m, 0.1e-3}};
-  sim->setFrame(plate, 0);
+  auto sim = makeOrificeBox(pool, 5.0 * kBenchDiameter_m);
   pourInto(*sim, 0.0);
   return sim;
 }
