@@ -1,4 +1,5 @@
 add_library(poreflow_core STATIC
+  CellGrid.cpp
   Checkpoint.cpp
   Domain.cpp
   ForceLoop.cpp

@@ -5,46 +5,39 @@
 
 namespace poreflow::engine {
 
-std::size_t NeighbourList::Grid::cellOf(double x, double y, double z) const {
-  const double p[3] = {x, y, z};
-  std::size_t c[3];
-  for (int a = 0; a < 3; ++a) {
-    int k = static_cast<int>(std::floor((p[a] - lo_m[a]) * inv_cell_m[a]));
-    k = std::clamp(k, 0, cells[static_cast<std::size_t>(a)] - 1);
-    c[a] = static_cast<std::size_t>(k);
-  }
-  return (c[2] * static_cast<std::size_t>(cells[1]) + c[1]) * static_cast<std::size_t>(cells[0]) + c[0];
+namespace {
+
+/// The cells around cell c (itself included), wrapped on periodic axes, each once even when an
+/// axis has fewer than three cells, so that no pair is found twice.
+void stencil(const CellGrid& grid, const std::array<std::int64_t, 3>& c, const bool per[3],
+             std::vector<CellGrid::CellKey>& out) {
+  out.clear();
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const std::int64_t d[3] = {dx, dy, dz};
+        std::array<std::int64_t, 3> k{};
+        bool inside = true;
+        for (std::size_t a = 0; a < 3 && inside; ++a) {
+          const std::int64_t nc = grid.cells(static_cast<int>(a));
+          k[a] = c[a] + d[a];
+          if (k[a] >= 0 && k[a] < nc) continue;
+          if (per[a] && nc >= 3) k[a] = (k[a] + nc) % nc;
+          else inside = false;
+        }
+        if (!inside) continue;
+        const CellGrid::CellKey cell = grid.key(k);
+        if (std::find(out.begin(), out.end(), cell) == out.end()) out.push_back(cell);
+      }
 }
 
-NeighbourList::Grid NeighbourList::makeGrid(const Box& box, double cell_size_m) {
-  Grid g;
-  g.lo_m = box.lo_m;
-  for (int a = 0; a < 3; ++a) {
-    const double len = box.length(a);
-    // Cap the grid so that a tiny cell size in a huge box cannot exhaust memory; without
-    // particles (cell size 0) one cell will do.
-    const double fit = cell_size_m > 0.0 ? std::floor(len / cell_size_m) : 1.0;
-    const int n = static_cast<int>(std::clamp(fit, 1.0, 1024.0));
-    g.cells[static_cast<std::size_t>(a)] = n;
-    g.inv_cell_m[a] = n / len;
-  }
-  return g;
-}
+}  // namespace
 
-std::vector<ParticleIndex> NeighbourList::cellOrder(const Grid& grid, const double* x, const double* y, const double* z,
-                                                    std::size_t n) {
-  auto& cell = m_scratch_cell;
-  auto& start = m_scratch_start;
-  cell.resize(n);
-  start.assign(grid.count() + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    cell[i] = grid.cellOf(x[i], y[i], z[i]);
-    ++start[cell[i] + 1];
-  }
-  for (std::size_t c = 0; c < grid.count(); ++c) start[c + 1] += start[c];
-  std::vector<ParticleIndex> order(n);
-  for (std::size_t i = 0; i < n; ++i) order[start[cell[i]]++] = static_cast<ParticleIndex>(i);
-  return order;
+std::vector<ParticleIndex> NeighbourList::cellOrder(const Box& box, double cell_size_m, const double* x,
+                                                    const double* y, const double* z, std::size_t n) {
+  m_grid.shape(box, cell_size_m);
+  m_grid.bin(x, y, z, n);
+  return m_grid.members();
 }
 
 void NeighbourList::build(const double* x, const double* y, const double* z, const double* radius, std::size_t n,
@@ -56,28 +49,10 @@ void NeighbourList::build(const double* x, const double* y, const double* z, con
 
   double r_max = 0.0;
   for (std::size_t i = 0; i < n; ++i) r_max = std::max(r_max, radius[i]);
-  const Grid grid = makeGrid(box, 2.0 * r_max + skin_m);
+  m_grid.shape(box, 2.0 * r_max + skin_m);
+  m_grid.bin(x, y, z, n);
+  const CellGrid& grid = m_grid;
 
-  // Bin (counting sort) without moving particles.
-  auto& cell_start = m_scratch_start;
-  auto& cell_of = m_scratch_cell_of;
-  cell_start.assign(grid.count() + 1, 0);
-  cell_of.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    cell_of[i] = static_cast<std::uint32_t>(grid.cellOf(x[i], y[i], z[i]));
-    ++cell_start[cell_of[i] + 1];
-  }
-  for (std::size_t c = 0; c < grid.count(); ++c) cell_start[c + 1] += cell_start[c];
-  auto& cell_members = m_scratch_members;
-  cell_members.resize(n);
-  {
-    auto& fill = m_scratch_fill;
-    fill.assign(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) cell_members[fill[cell_of[i]]++] = static_cast<ParticleIndex>(i);
-  }
-
-  // Neighbour cell offsets per axis: wrapped on periodic axes, deduplicated when the grid has
-  // fewer than three cells so that no pair is found twice.
   const bool per[3] = {box.periodic(0), box.periodic(1), box.periodic(2)};
   const double len[3] = {box.length(0), box.length(1), box.length(2)};
 
@@ -87,44 +62,16 @@ void NeighbourList::build(const double* x, const double* y, const double* z, con
   pool.parallelFor(n, [&](std::size_t b, std::size_t e, int t) {
     auto& out = local[static_cast<std::size_t>(t)];
     out.clear();
-    std::vector<std::size_t> neighbour_cells;
+    std::vector<CellGrid::CellKey> neighbour_cells;
     neighbour_cells.reserve(27);
     for (std::size_t i = b; i < e; ++i) {
-      const std::size_t ci = cell_of[i];
-      int c[3];
-      c[0] = static_cast<int>(ci % static_cast<std::size_t>(grid.cells[0]));
-      c[1] = static_cast<int>((ci / static_cast<std::size_t>(grid.cells[0])) % static_cast<std::size_t>(grid.cells[1]));
-      c[2] = static_cast<int>(ci / (static_cast<std::size_t>(grid.cells[0]) * static_cast<std::size_t>(grid.cells[1])));
-      neighbour_cells.clear();
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int d[3] = {dx, dy, dz};
-            int k[3];
-            bool ok = true;
-            for (int a = 0; a < 3; ++a) {
-              const int nc = grid.cells[static_cast<std::size_t>(a)];
-              k[a] = c[a] + d[a];
-              if (k[a] < 0 || k[a] >= nc) {
-                if (per[a] && nc >= 3) k[a] = (k[a] + nc) % nc;
-                else {
-                  ok = false;
-                  break;
-                }
-              }
-            }
-            if (!ok) continue;
-            const std::size_t cell = (static_cast<std::size_t>(k[2]) * static_cast<std::size_t>(grid.cells[1]) +
-                                      static_cast<std::size_t>(k[1])) *
-                                         static_cast<std::size_t>(grid.cells[0]) +
-                                     static_cast<std::size_t>(k[0]);
-            if (std::find(neighbour_cells.begin(), neighbour_cells.end(), cell) == neighbour_cells.end())
-              neighbour_cells.push_back(cell);
-          }
+      const auto c = grid.coords(grid.cellOfParticle()[i]);
+      stencil(grid, c, per, neighbour_cells);
       const std::size_t before = out.size();
-      for (std::size_t cell : neighbour_cells) {
-        for (std::size_t m = cell_start[cell]; m < cell_start[cell + 1]; ++m) {
-          const ParticleIndex j = cell_members[m];
+      for (const CellGrid::CellKey cell : neighbour_cells) {
+        const auto [first, last] = grid.range(cell);
+        for (std::size_t m = first; m < last; ++m) {
+          const ParticleIndex j = grid.members()[m];
           if (j <= i) continue;
           double d[3] = {x[i] - x[j], y[i] - y[j], z[i] - z[j]};
           for (int a = 0; a < 3; ++a)

@@ -1,10 +1,11 @@
 #pragma once
 /// @file NeighbourList.hpp
-/// Cell list plus Verlet list with a skin, as a half list in CSR form (pairs i<j by index), with
+/// Cell list (CellGrid) plus Verlet list with a skin, as a half list in CSR form (pairs i<j by index), with
 /// the tangential contact history stored parallel to the pairs and a transposed index (the pairs
 /// in which a particle is the second one).
 #include <vector>
 
+#include "engine/core/CellGrid.hpp"
 #include "engine/core/Domain.hpp"
 #include "engine/core/ThreadPool.hpp"
 #include "engine/core/Types.hpp"
@@ -25,26 +26,11 @@ inline std::uint64_t pairKey(ParticleId a, ParticleId b) {
 
 class NeighbourList {
  public:
-  /// Grid of cells of at least `cell_size_m` spanning the box; particles outside the box along
-  /// an open or walled axis are clamped to the edge cells, which keeps the search exact.
-  struct Grid {
-    std::array<int, 3> cells{1, 1, 1};
-    Vec3 lo_m = Vec3::Zero();
-    Vec3 inv_cell_m = Vec3::Ones();
-    std::size_t cellOf(double x, double y, double z) const;
-    std::size_t count() const {
-      return static_cast<std::size_t>(cells[0]) * static_cast<std::size_t>(cells[1]) *
-             static_cast<std::size_t>(cells[2]);
-    }
-  };
-
-  static Grid makeGrid(const Box& box, double cell_size_m);
-
-  /// Stable counting-sort order of the particles by cell: order[k] is the old index of the
-  /// particle that goes to k. Applied to the store before build() it gives a spatially sorted
-  /// store (cache locality) and leaves build() sorting nothing.
-  std::vector<ParticleIndex> cellOrder(const Grid& grid, const double* x, const double* y, const double* z,
-                                       std::size_t n);
+  /// Stable order of the particles by cell of at least `cell_size_m`: order[k] is the old index
+  /// of the particle that goes to k. Applied to the store before build() it gives a spatially
+  /// sorted store (cache locality) and leaves build() sorting nothing.
+  std::vector<ParticleIndex> cellOrder(const Box& box, double cell_size_m, const double* x, const double* y,
+                                       const double* z, std::size_t n);
 
   /// Builds the pairs (i, j>i) whose distance (minimum image on periodic axes) is below
   /// r_i + r_j + skin, from the given positions, which become the reference positions for
@@ -52,6 +38,9 @@ class NeighbourList {
   /// positions is the very same list.
   void build(const double* x, const double* y, const double* z, const double* radius, std::size_t n, const Box& box,
              double skin_m, ThreadPool& pool);
+
+  /// The cells of the last sort or build.
+  const CellGrid& grid() const { return m_grid; }
 
   std::size_t particleCount() const { return m_row_start.empty() ? 0 : m_row_start.size() - 1; }
   std::size_t pairCount() const { return m_neighbour.size(); }
@@ -84,12 +73,7 @@ class NeighbourList {
   std::vector<ParticleIndex> m_neighbour;
   std::vector<PairIndex> m_trans_start;
   std::vector<PairIndex> m_trans_pair;
-  // Scratch of the cell sort and the build, kept between builds: a grid of the box can hold
-  // 1e5 cells, and allocating it anew at every build costs page faults (a sparse, falling
-  // system rebuilds every ~10 steps).
-  std::vector<std::size_t> m_scratch_start, m_scratch_fill, m_scratch_cell;
-  std::vector<std::uint32_t> m_scratch_cell_of;
-  std::vector<ParticleIndex> m_scratch_members;
+  CellGrid m_grid;  // the cells of the last sort or build, kept for their storage
   std::vector<Vec3> m_history;
   std::vector<double> m_ref_x, m_ref_y, m_ref_z;
 };

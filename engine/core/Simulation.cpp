@@ -191,8 +191,7 @@ void Simulation::rebuild() {
   }
 
   // Spatial sort: neighbours in memory are neighbours in space.
-  const auto grid = NeighbourList::makeGrid(m_config.box, cutoff);
-  const auto order = m_list.cellOrder(grid, p.x.data(), p.y.data(), p.z.data(), n);
+  const auto order = m_list.cellOrder(m_config.box, cutoff, p.x.data(), p.y.data(), p.z.data(), n);
   bool identity = true;
   for (std::size_t k = 0; k < n && identity; ++k) identity = order[k] == k;
   if (!identity) {

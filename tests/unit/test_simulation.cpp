@@ -333,3 +333,20 @@ TEST(Simulation, ABadInitialStateIsNotABlowUp) {
     EXPECT_EQ(msg.find("time step"), std::string::npos) << msg;
   }
 }
+
+TEST(Simulation, AHugeOpenBoxWithTwoSpheresRunsOnCellsForItsParticles) {
+  // Two spheres in flight in a 4 m open box. A dense grid of cells of the spheres' size would
+  // hold some 1e9 cells (8.6 GB of offsets, seconds per rebuild); the grid keeps the occupied
+  // cells only, so this runs as fast as any two-sphere system.
+  ThreadPool pool(1);
+  SimulationConfig c = paperBox(Vec3(4, 4, 4));
+  c.box.lo_m = Vec3(0, 0, 0);
+  c.box.boundary = {Boundary::Open, Boundary::Open, Boundary::Open};
+  Simulation sim(c, pool);
+  sim.addParticle(Vec3(1, 2, 3), Vec3(0.5, 0, 0), Vec3::Zero(), kRadius, 0);
+  sim.addParticle(Vec3(3, 2, 3), Vec3(-0.5, 0, 0), Vec3::Zero(), kRadius, 0);
+  sim.run(2000);
+  EXPECT_GT(sim.rebuildCount(), 100u);  // at 0.5 m/s half the skin is crossed every ~13 steps
+  EXPECT_LE(sim.neighbourList().grid().storedCells(), 2u);
+  EXPECT_NEAR(sim.particles().z[0], 3.0 - 0.5 * kG_m_per_s2 * std::pow(2000 * kDt, 2), 1e-9);
+}
