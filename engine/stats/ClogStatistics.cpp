@@ -6,6 +6,7 @@
 
 #include "engine/core/Error.hpp"
 #include "engine/core/Rng.hpp"
+#include "engine/stats/PowerLawTail.hpp"
 
 namespace poreflow::engine::experiment {
 
@@ -56,48 +57,7 @@ Segmentation segment(const std::vector<double>& t, double t_end, std::optional<d
 
 // The fit on sorted uncensored u and sorted censored c (see PowerLawFit).
 std::optional<PowerLawFit> fitSorted(const std::vector<double>& u, const std::vector<double>& c, int min_tail) {
-  const std::size_t nu = u.size();
-  std::vector<double> lu(nu), lc(c.size());
-  for (std::size_t j = 0; j < nu; ++j) lu[j] = std::log(u[j]);
-  for (std::size_t j = 0; j < c.size(); ++j) lc[j] = std::log(c[j]);
-  std::optional<PowerLawFit> best;
-  for (std::size_t i = 0; i < nu; ++i) {
-    if (i > 0 && u[i] == u[i - 1]) continue;
-    const std::size_t k = nu - i;
-    if (k < static_cast<std::size_t>(min_tail)) break;
-    const double x = u[i], lx = lu[i];
-    const std::size_t c0 = static_cast<std::size_t>(std::lower_bound(c.begin(), c.end(), x) - c.begin());
-    double sum = 0;
-    for (std::size_t j = i; j < nu; ++j) sum += lu[j] - lx;
-    for (std::size_t j = c0; j < c.size(); ++j) sum += lc[j] - lx;
-    if (!(sum > 0)) continue;  // all tail values equal x_min: alpha unbounded
-    const double alpha = static_cast<double>(k - 1) / sum;
-    // KS distance to the Kaplan-Meier survival curve (the empirical CCDF when nothing is
-    // censored), checked on both sides of each jump and at censoring times: the curve is flat in
-    // between and the model decreasing, so the sup lies at those points.
-    double surv = 1, d_ks = 0;
-    double at_risk = static_cast<double>(k + (c.size() - c0));
-    std::size_t a = i, b = c0;
-    while (a < nu || b < c.size()) {
-      const bool from_u = b >= c.size() || (a < nu && u[a] <= c[b]);
-      const double tt = from_u ? u[a] : c[b];
-      const double ltt = from_u ? lu[a] : lc[b];
-      std::size_t d = 0, e = 0;
-      while (a < nu && u[a] == tt) ++a, ++d;
-      while (b < c.size() && c[b] == tt) ++b, ++e;
-      const double model = std::exp(-alpha * (ltt - lx));
-      d_ks = std::max(d_ks, std::abs(surv - model));
-      if (d > 0) {
-        surv *= 1.0 - static_cast<double>(d) / at_risk;
-        d_ks = std::max(d_ks, std::abs(surv - model));
-      }
-      at_risk -= static_cast<double>(d + e);
-      if (best && d_ks >= best->ks_distance) break;  // cannot win: the sup only grows (exact)
-    }
-    if (!best || d_ks < best->ks_distance)  // ties: the smaller x_min (more data) wins
-      best = PowerLawFit{alpha, x, d_ks, static_cast<int>(k), c0 < c.size()};
-  }
-  return best;
+  return fitTail(TailSample::fromSorted(u, c), min_tail);
 }
 
 void checkDurations(const std::vector<double>& v, const char* what) {
@@ -221,25 +181,31 @@ TailFit fitTailWithBootstrap(std::vector<double> u, std::vector<double> c, int m
   std::sort(u.begin(), u.end());
   std::sort(c.begin(), c.end());
   TailFit t;
-  t.fit = fitSorted(u, c, min_tail);
+  const TailSample sample = TailSample::fromSorted(u, c);
+  t.fit = fitTail(sample, min_tail);
   if (!t.fit || bootstrap <= 0) return t;
   // Case resampling of all clogs with their censoring flag (Efron 1981), the whole fit (x_min
-  // included) redone on each resample.
+  // included) redone on each resample. A resample is counts over the sample's distinct values:
+  // the multiset the draws make, already in order.
   const std::size_t n = u.size() + c.size();
+  std::vector<std::size_t> value_of(n);  // draw index -> distinct value
+  for (std::size_t k = 0; k < n; ++k) {
+    const double tau = k < u.size() ? u[k] : c[k - u.size()];
+    value_of[k] = static_cast<std::size_t>(std::lower_bound(sample.tau_s.begin(), sample.tau_s.end(), tau) -
+                                           sample.tau_s.begin());
+  }
   Rng rng(seed);
-  std::vector<double> alphas, bu, bc;
+  std::vector<double> alphas;
+  std::vector<std::uint32_t> complete(sample.tau_s.size()), censored(sample.tau_s.size());
   alphas.reserve(static_cast<std::size_t>(bootstrap));
   for (int b = 0; b < bootstrap; ++b) {
-    bu.clear();
-    bc.clear();
+    std::fill(complete.begin(), complete.end(), 0u);
+    std::fill(censored.begin(), censored.end(), 0u);
     for (std::size_t k = 0; k < n; ++k) {
       const std::size_t idx = drawIndex(rng, n);
-      if (idx < u.size()) bu.push_back(u[idx]);
-      else bc.push_back(c[idx - u.size()]);
+      ++(idx < u.size() ? complete : censored)[value_of[idx]];
     }
-    std::sort(bu.begin(), bu.end());
-    std::sort(bc.begin(), bc.end());
-    if (const auto f = fitSorted(bu, bc, min_tail)) alphas.push_back(f->alpha);
+    if (const auto f = fitTail(sample.withCounts(complete, censored), min_tail)) alphas.push_back(f->alpha);
   }
   t.bootstrap_fitted = static_cast<int>(alphas.size());
   // A CI from a minority of resamples would describe only the lucky ones: require half.
@@ -260,12 +226,13 @@ void checkExitTimesAndThreshold(const std::vector<double>& t, const ClogStatsOpt
   if (t.empty() && !(o.t_start_s && o.t_end_s))
     throw InputError("exit_times is empty: no exit to analyse (a window without exits needs t_start_s and t_end_s)");
   for (std::size_t i = 0; i < t.size(); ++i) {
+    const bool bad = !std::isfinite(t[i]) || t[i] < 0 || (i > 0 && t[i] < t[i - 1]);
+    if (!bad) continue;  // the message is built only for the bad value: formatting each costs more than the fit
     const std::string at = "exit_times[" + std::to_string(i) + "] = " + num(t[i]);
     if (!std::isfinite(t[i])) throw InputError(at + " is not a finite number");
     if (t[i] < 0) throw InputError(at + " is negative");
-    if (i > 0 && t[i] < t[i - 1])
-      throw InputError(at + " is before exit_times[" + std::to_string(i - 1) + "] = " + num(t[i - 1]) +
-                       " (exit times must be non-decreasing)");
+    throw InputError(at + " is before exit_times[" + std::to_string(i - 1) + "] = " + num(t[i - 1]) +
+                     " (exit times must be non-decreasing)");
   }
   if (o.t_c_s && (!std::isfinite(*o.t_c_s) || !(*o.t_c_s > 0)))
     throw InputError("t_c_s (the clog threshold t_c) must be finite and > 0 (got " + num(*o.t_c_s) + ")");

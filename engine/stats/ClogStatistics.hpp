@@ -115,8 +115,9 @@ struct ClogStats {
 /// leave in one step). An empty list is an observation only within a given window (t_start_s and
 /// t_end_s both set): no exit in it, state clogged if arrested, else undecided; without a window it
 /// is an error. Throws InputError naming the bad index/value or option.
-/// Cost: a fit is O(N^2) in the N clogs (KS over every x_min candidate, as CSN), done
-/// 1 + bootstrap + gof_sets times (a time measured with the defaults: docs/benchmarks.md, "The
+/// Cost: a fit scans every x_min candidate as CSN do, at O(1) for alpha and nearly always one
+/// event for the KS distance (engine/stats/PowerLawTail.hpp), so O(N) after the sort; done
+/// 1 + bootstrap + gof_sets times (times measured with the defaults: docs/benchmarks.md, "The
 /// clog statistics").
 ClogStats analyseExits(const std::vector<double>& exit_times_s, const ClogStatsOptions& options);
 

@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
-#include <iterator>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "engine/core/Error.hpp"
@@ -20,11 +20,17 @@ using namespace poreflow::engine::experiment;
 
 namespace {
 
+// Whole-buffer reads: a character iterator costs more than the fit on 1e5 clogs.
 std::string readAll(const std::string& path) {
-  if (path == "-") return {std::istreambuf_iterator<char>(std::cin), {}};
+  std::ostringstream text;
+  if (path == "-") {
+    text << std::cin.rdbuf();
+    return text.str();
+  }
   std::ifstream f(path, std::ios::binary);
   if (!f) throw InputError("cannot read '" + path + "'");
-  return {std::istreambuf_iterator<char>(f), {}};
+  text << f.rdbuf();
+  return text.str();
 }
 
 double numberKey(const nlohmann::json& j, const std::string& file, const char* key) {

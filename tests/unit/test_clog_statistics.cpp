@@ -5,10 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <numeric>
+#include <set>
 
 #include "engine/core/Error.hpp"
 #include "engine/core/Rng.hpp"
@@ -586,4 +588,85 @@ TEST(ClogStatistics, AFitIsCertainExactlyWhenItsIntervalLiesOnOneSideOfOne) {
   std::printf("alpha 1, 40 clogs, 20 seeds: %d CIs straddle 1, %d do not\n", straddling, clear);
   EXPECT_GE(straddling, 5);
   EXPECT_GE(clear, 1);
+}
+
+namespace {
+
+// The tail fit by its definition (PowerLawFit), exhaustively: every distinct complete duration
+// as x_min, alpha from the sum of logs over the tail, the KS distance over every event of the
+// tail against the Kaplan-Meier curve; least distance wins, ties to the smaller x_min. O(N^2),
+// written apart from the library's bounded search so that the two can be compared.
+std::optional<PowerLawFit> exhaustiveFit(std::vector<double> u, std::vector<double> c, int min_tail) {
+  std::sort(u.begin(), u.end());
+  std::sort(c.begin(), c.end());
+  std::optional<PowerLawFit> best;
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    if (i > 0 && u[i] == u[i - 1]) continue;
+    const double x = u[i];
+    const auto k = static_cast<int>(u.size() - i);
+    if (k < min_tail) break;
+    std::vector<std::pair<double, bool>> tail;  // (duration, complete)
+    for (std::size_t j = i; j < u.size(); ++j) tail.push_back({u[j], true});
+    for (double v : c)
+      if (v >= x) tail.push_back({v, false});
+    std::sort(tail.begin(), tail.end());
+    double sum = 0;
+    for (const auto& [v, complete] : tail) sum += std::log(v / x);
+    if (!(sum > 0) || tail.back().first == x) continue;
+    const double alpha = (k - 1) / sum;
+    double surv = 1, ks = 0;
+    for (std::size_t a = 0; a < tail.size();) {
+      const double v = tail[a].first;
+      const double at_risk = static_cast<double>(tail.size() - a);
+      int deaths = 0;
+      for (; a < tail.size() && tail[a].first == v; ++a) deaths += tail[a].second ? 1 : 0;
+      const double model = std::pow(v / x, -alpha);
+      ks = std::max(ks, std::abs(surv - model));
+      surv *= 1.0 - deaths / at_risk;
+      ks = std::max(ks, std::abs(surv - model));
+    }
+    const bool censored_in_tail = std::any_of(tail.begin(), tail.end(), [](const auto& t) { return !t.second; });
+    if (!best || ks < best->ks_distance) best = PowerLawFit{alpha, x, ks, k, censored_in_tail};
+  }
+  return best;
+}
+
+}  // namespace
+
+// The library's scan (suffix sums for alpha, a bounded best-first search for the KS distance,
+// candidates in a coarse comb first) must choose what the exhaustive scan chooses: the same
+// x_min and tail, alpha and the KS distance to 1e-12 relative (the sums and the per-candidate
+// logs round differently; 1e-12 is a thousand times their N eps at N = 3,000). Mixtures of an
+// exponential body and a Pareto tail, with ties (durations rounded to 1 ms or 0.1 s) and 0 to 3
+// censored clogs, from 15 to 3,000 clogs.
+TEST(ClogStatistics, TheTailScanChoosesWhatTheExhaustiveScanChooses) {
+  Rng rng(2024);
+  int compared = 0, censored_fits = 0, tied_samples = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const std::size_t n = 15 + static_cast<std::size_t>(std::pow(rng.uniform(), 2.0) * 3000);
+    const double grain = trial % 3 == 0 ? 1e-3 : trial % 3 == 1 ? 0.1 : 0.0;
+    const double alpha = 0.6 + 1.6 * rng.uniform();
+    std::vector<double> u, c;
+    for (std::size_t k = 0; k < n; ++k) {
+      double v = rng.uniform() < 0.5 ? pareto(rng, 1.0, alpha) : 0.05 + exponential(rng, 0.4);
+      if (grain > 0) v = std::max(grain, std::round(v / grain) * grain);
+      u.push_back(v);
+    }
+    for (int k = trial % 4; k > 0; --k) c.push_back(pareto(rng, 0.5, alpha));
+    tied_samples += std::set<double>(u.begin(), u.end()).size() < u.size() ? 1 : 0;
+    const auto want = exhaustiveFit(u, c, 10);
+    const auto got = fitPowerLawTail(u, c, 10);
+    ASSERT_EQ(want.has_value(), got.has_value()) << "trial " << trial;
+    if (!want) continue;
+    ++compared;
+    censored_fits += want->censored_in_tail ? 1 : 0;
+    EXPECT_EQ(got->x_min_s, want->x_min_s) << "trial " << trial << ", " << n << " clogs";
+    EXPECT_EQ(got->n_tail, want->n_tail) << "trial " << trial;
+    EXPECT_EQ(got->censored_in_tail, want->censored_in_tail) << "trial " << trial;
+    EXPECT_NEAR(got->alpha, want->alpha, 1e-12 * want->alpha) << "trial " << trial;
+    EXPECT_NEAR(got->ks_distance, want->ks_distance, 1e-12) << "trial " << trial;
+  }
+  EXPECT_GE(compared, 55);  // the comparisons are not vacuous
+  EXPECT_GE(censored_fits, 15);
+  EXPECT_GE(tied_samples, 35);
 }
