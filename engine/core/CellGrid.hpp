@@ -42,7 +42,10 @@ class CellGrid {
   /// The members of cell k, as [first, second) into members().
   std::pair<std::size_t, std::size_t> range(CellKey k) const;
   /// Cells the grid keeps offsets for: every cell when dense, the occupied ones when sparse.
-  std::size_t storedCells() const { return m_dense ? m_start.size() - 1 : m_occupied.size(); }
+  std::size_t storedCells() const {
+    if (!m_dense) return m_occupied.size();
+    return m_start.empty() ? 0 : m_start.size() - 1;  // nothing binned yet
+  }
 
  private:
   std::uint64_t count() const;

@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <queue>
-#include <utility>
 
 namespace poreflow::engine::experiment {
 
@@ -66,8 +64,8 @@ class TailScan {
   /// The KS distance of the fit (alpha, x_min = tau_s) to the Kaplan-Meier survival curve of
   /// the tail (the empirical CCDF when nothing is censored), checked on both sides of each jump
   /// and at censoring times: the curve is flat in between and the model decreasing, so the sup
-  /// lies at those points. Stops once it reaches `give_up` (the sup only grows).
-  double walk(std::size_t s, double alpha, double give_up) const;
+  /// lies at those points.
+  double walk(std::size_t s, double alpha) const;
   /// The KS distance of (alpha, x_min = tau_s) as the curve and the model at the events give
   /// it (within kSearchMargin of walk()), or, once some event reaches `threshold`, that event's
   /// deviation (the candidate cannot win). Searched best-first over intervals of events:
@@ -130,7 +128,7 @@ TailScan::TailScan(const TailSample& s)
     m_km[e + 1] = m_km[e] * (1.0 - static_cast<double>(s.complete[e]) / static_cast<double>(m_count_from[e]));
 }
 
-double TailScan::walk(std::size_t s, double alpha, double give_up) const {
+double TailScan::walk(std::size_t s, double alpha) const {
   const double lx = m_s.log_tau[s];
   double surv = 1, d_ks = 0;
   auto at_risk = static_cast<double>(m_count_from[s]);
@@ -142,7 +140,6 @@ double TailScan::walk(std::size_t s, double alpha, double give_up) const {
       d_ks = std::max(d_ks, std::abs(surv - model));
     }
     at_risk -= static_cast<double>(m_s.complete[e] + m_s.censored[e]);
-    if (d_ks >= give_up) break;
   }
   return d_ks;
 }
@@ -157,9 +154,10 @@ double TailScan::search(std::size_t s, double alpha, double threshold) {
   std::size_t top_event = hint.e;
   if (top >= threshold) return top;
   const Point end = at(s, last, alpha);
-  if (const double d = std::max(deviation(s, first), deviation(s, end)); d > top) {
-    top = d;
-    top_event = deviation(s, first) >= deviation(s, end) ? s : last;
+  const double at_first = deviation(s, first), at_end = deviation(s, end);
+  if (std::max(at_first, at_end) > top) {
+    top = std::max(at_first, at_end);
+    top_event = at_first >= at_end ? s : last;
     if (top >= threshold) return top;
   }
   m_open.clear();
@@ -184,8 +182,8 @@ double TailScan::search(std::size_t s, double alpha, double threshold) {
   return top;
 }
 
-/// The scan over the x_min candidates: the best so far on the searches (its KS distance within
-/// kSearchMargin of the walk's), and on the walk when a near tie asked for it.
+/// The scan over the x_min candidates: the best so far, its ks_distance from the searches (within
+/// kSearchMargin of the walk's) until run() ends with the walk's.
 class CandidateScan {
  public:
   CandidateScan(const TailSample& sample, int min_tail) : m_sample(sample), m_scan(sample) {
@@ -210,7 +208,7 @@ class CandidateScan {
     }
     for (std::size_t j = 0; j < m; ++j)
       if (!done[j]) consider(m_candidates[j]);
-    m_best->ks_distance = m_best_ks_walk ? *m_best_ks_walk : m_scan.walk(m_best_event, m_best->alpha, kInf);
+    m_best->ks_distance = m_best_ks_walk ? *m_best_ks_walk : m_scan.walk(m_best_event, m_best->alpha);
     return m_best;
   }
 
@@ -223,17 +221,16 @@ class CandidateScan {
   void consider(std::size_t e) {
     const std::uint64_t k = m_scan.completeFrom(e);
     const double alpha = static_cast<double>(k - 1) / m_scan.logSumFrom(e);
-    const double ks = m_scan.search(e, alpha, m_best ? m_best_ks + kSearchMargin : kInf);
-    if (m_best && ks >= m_best_ks + kSearchMargin) return;
+    const double ks = m_scan.search(e, alpha, m_best ? m_best->ks_distance + kSearchMargin : kInf);
+    if (m_best && ks >= m_best->ks_distance + kSearchMargin) return;
     std::optional<double> ks_walk;
-    if (m_best && ks > m_best_ks - kSearchMargin) {
-      if (!m_best_ks_walk) m_best_ks_walk = m_scan.walk(m_best_event, m_best->alpha, kInf);
-      ks_walk = m_scan.walk(e, alpha, kInf);
+    if (m_best && ks > m_best->ks_distance - kSearchMargin) {
+      if (!m_best_ks_walk) m_best_ks_walk = m_scan.walk(m_best_event, m_best->alpha);
+      ks_walk = m_scan.walk(e, alpha);
       if (*ks_walk > *m_best_ks_walk || (*ks_walk == *m_best_ks_walk && e > m_best_event)) return;
     }
     m_best = PowerLawFit{alpha, m_sample.tau_s[e], ks, static_cast<int>(k), m_scan.censoredFrom(e)};
     m_best_event = e;
-    m_best_ks = ks;
     m_best_ks_walk = ks_walk;
   }
 
@@ -242,8 +239,7 @@ class CandidateScan {
   std::vector<std::size_t> m_candidates;
   std::optional<PowerLawFit> m_best;
   std::size_t m_best_event = 0;
-  double m_best_ks = 0;
-  std::optional<double> m_best_ks_walk;
+  std::optional<double> m_best_ks_walk;  // the best's KS distance on the walk, once a near tie asked
 };
 
 }  // namespace

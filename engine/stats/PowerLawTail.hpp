@@ -2,8 +2,8 @@
 /// @file PowerLawTail.hpp
 /// The tail fit's scan (PowerLawFit, ClogStatistics.hpp) over clog durations held as distinct
 /// values with counts: the form a bootstrap resample takes without sorting again, and the one
-/// on which each x_min candidate costs O(1) for alpha and, nearly always, O(log N) for its KS
-/// distance (docs/experiment.md, "Clog statistics").
+/// on which each x_min candidate costs O(1) for alpha and, nearly always, one event for its KS
+/// distance (docs/experiment.md, "Clog statistics"; docs/benchmarks.md, "The clog statistics").
 #include <cstdint>
 #include <optional>
 #include <vector>

@@ -1,7 +1,6 @@
 // `poreflow clogstats`: the clog statistics (engine/stats/ClogStatistics.hpp) of a list of
 // exit times read from a JSON file, printed as one JSON object (--json) or a short summary.
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -20,19 +19,6 @@ using namespace poreflow::engine::experiment;
 
 namespace {
 
-// Whole-buffer reads: a character iterator costs more than the fit on 1e5 clogs.
-std::string readAll(const std::string& path) {
-  std::ostringstream text;
-  if (path == "-") {
-    text << std::cin.rdbuf();
-    return text.str();
-  }
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw InputError("cannot read '" + path + "'");
-  text << f.rdbuf();
-  return text.str();
-}
-
 double numberKey(const nlohmann::json& j, const std::string& file, const char* key) {
   if (!j.is_number()) throw InputError(file + ": \"" + key + "\" must be a number (seconds)");
   return j.get<double>();
@@ -41,9 +27,10 @@ double numberKey(const nlohmann::json& j, const std::string& file, const char* k
 // The input file: {"exit_times": [...], "t_c", "t_start_s", "t_end_s", "arrested"}; every other
 // key is refused, so a misspelt option is not silently ignored.
 std::vector<double> readInput(const std::string& path, ClogStatsOptions& o) {
-  const std::string text = readAll(path);
   const std::string file = path == "-" ? "stdin" : path;
-  const nlohmann::json j = parseJsonStrict(text, file);
+  std::ostringstream in;  // the whole of stdin at once: a character iterator costs more than the fit
+  if (path == "-") in << std::cin.rdbuf();
+  const nlohmann::json j = path == "-" ? parseJsonStrict(in.str(), file) : readJsonFile(path);
   if (!j.is_object()) throw InputError(file + ": expected a JSON object {\"exit_times\": [...]}");
   std::vector<double> t;
   bool have_times = false;
