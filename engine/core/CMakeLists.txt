@@ -1,6 +1,8 @@
 add_library(poreflow_core STATIC
+  Archive.cpp
   CellGrid.cpp
   Checkpoint.cpp
+  ContactState.cpp
   Domain.cpp
   ForceLoop.cpp
   Insertion.cpp

@@ -16,7 +16,9 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
+#include "engine/core/Archive.hpp"
 #include "engine/core/Simulation.hpp"
 
 namespace poreflow::engine {
@@ -40,6 +42,15 @@ Container unpackContainer(std::string_view bytes, const ContainerMagic& magic, c
 
 /// Serialises the state to bytes (the payload framed as above).
 std::string checkpointBytes(const Simulation& sim);
+
+/// The named sections of a checkpoint's payload (before its container) as the writer laid them
+/// out and as the reader found them. Both sides run one description, so they agree; the
+/// round-trip test compares them and each section's bytes.
+struct CheckpointLayout {
+  std::string payload;
+  std::vector<Archive::Section> written, read;
+};
+CheckpointLayout checkpointLayout(const Simulation& sim, ThreadPool& pool);
 
 /// Writes checkpointBytes(sim) to path atomically. Throws IoError on I/O failure.
 void saveCheckpoint(const Simulation& sim, const std::string& path);

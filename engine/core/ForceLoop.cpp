@@ -226,7 +226,7 @@ Simulation::ForcePass<kPaper>::ForcePass(Simulation& sim, bool update_history_, 
       len{sim.m_config.box.length(0), sim.m_config.box.length(1), sim.m_config.box.length(2)},
       row(sim.m_list.rowStart()),
       nbr(sim.m_list.neighbours()),
-      hist(sim.m_list.history()),
+      hist(sim.m_contacts.pairs()),
       nw(sim.m_walls.size()),
       rolling(sim.m_any_rolling_friction),
       has_frame(sim.m_frame != nullptr),
@@ -343,12 +343,12 @@ __attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::addWal
       // The history can only be non-zero if the particle touched this wall last time.
       if (touched_before >> w & 1u) {
         s.m_wall_rolling_capacity[i * nw + w] = 0.0;
-        if (update_history) s.m_wall_history[i * nw + w].setZero();
+        if (update_history) s.m_contacts.wall(i, w).setZero();
         else wall_contacts |= 1u << w;  // bit kept: the history is still to clear
       }
       continue;
     }
-    Vec3& wh = s.m_wall_history[i * nw + w];
+    Vec3& wh = s.m_contacts.wall(i, w);
     wall_contacts |= 1u << w;
     if (overlap > frac * ri) bad.record(static_cast<ParticleIndex>(i), n + w, overlap, ri);
     Vec3 h = wh;
@@ -404,9 +404,9 @@ void Simulation::ForcePass<kPaper>::addFrame(std::size_t i, Vec3& f, Vec3& tq, d
   FrameCandidate found[16];
   const std::size_t count = frameTouches(i, found);
   // Most particles touch no part now and touched none before: nothing to do or to store.
-  if (count == 0 && s.m_frame_slots[i][0].part == kNoFramePart) return;
+  if (count == 0 && s.m_contacts.frame(i)[0].part == kNoFramePart) return;
   const double ri = p.radius[i];
-  const FrameSlots before = s.m_frame_slots[i];
+  const FrameSlots before = s.m_contacts.frame(i);
   FrameSlots after{};
   bool inherited[kMaxFrameContacts] = {};
   std::size_t accepted = 0;
@@ -444,7 +444,7 @@ void Simulation::ForcePass<kPaper>::addFrame(std::size_t i, Vec3& f, Vec3& tq, d
     slot.normal = t.normal;
     slot.history = update_history ? h : h_before;
   }
-  s.m_frame_slots[i] = after;
+  s.m_contacts.frame(i) = after;
 }
 
 // Phase 0: the crossing pairs of chunk t, into their buffer (the owner of each row adds them).
@@ -673,7 +673,7 @@ void Simulation::ForcePass<kPaper>::rollingRows(std::size_t b, std::size_t e, in
       if (cap != 0.0) m += surfaceTorque(cap, s.m_walls[w].normal, i, inv_capacity);
     }
     if (has_frame)
-      for (const FrameContactSlot& slot : s.m_frame_slots[i])
+      for (const FrameContactSlot& slot : s.m_contacts.frame(i))
         if (slot.part != kNoFramePart && slot.rolling_capacity != 0.0)
           m += surfaceTorque(slot.rolling_capacity, slot.normal, i, inv_capacity);
     p.tx[i] += m.x();

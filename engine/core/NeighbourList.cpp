@@ -91,7 +91,6 @@ void NeighbourList::build(const double* x, const double* y, const double* z, con
   m_neighbour.clear();
   m_neighbour.reserve(m_row_start[n]);
   for (auto& part : local) m_neighbour.insert(m_neighbour.end(), part.begin(), part.end());
-  m_history.assign(m_neighbour.size(), Vec3::Zero());
 
   m_trans_start.assign(n + 1, 0);
   for (ParticleIndex j : m_neighbour) ++m_trans_start[j + 1];
@@ -101,33 +100,6 @@ void NeighbourList::build(const double* x, const double* y, const double* z, con
   for (PairIndex k = 0; k < m_neighbour.size(); ++k) {
     m_trans_pair[fill[m_neighbour[k]]++] = k;
   }
-}
-
-std::vector<HistoryEntry> NeighbourList::collectHistory(const std::vector<ParticleId>& ids) const {
-  std::vector<HistoryEntry> saved;
-  const std::size_t n = particleCount();
-  for (std::size_t i = 0; i < n; ++i)
-    for (PairIndex k = m_row_start[i]; k < m_row_start[i + 1]; ++k) {
-      const Vec3& h = m_history[k];
-      if (h.x() == 0.0 && h.y() == 0.0 && h.z() == 0.0) continue;
-      const ParticleId a = ids[i], b = ids[m_neighbour[k]];
-      saved.push_back({pairKey(a, b), a < b ? h : Vec3(-h)});
-    }
-  std::sort(saved.begin(), saved.end(), [](const HistoryEntry& l, const HistoryEntry& r) { return l.key < r.key; });
-  return saved;
-}
-
-void NeighbourList::restoreHistory(const std::vector<HistoryEntry>& saved, const std::vector<ParticleId>& ids) {
-  if (saved.empty()) return;
-  const std::size_t n = particleCount();
-  for (std::size_t i = 0; i < n; ++i)
-    for (PairIndex k = m_row_start[i]; k < m_row_start[i + 1]; ++k) {
-      const ParticleId a = ids[i], b = ids[m_neighbour[k]];
-      const std::uint64_t key = pairKey(a, b);
-      auto it = std::lower_bound(saved.begin(), saved.end(), key,
-                                 [](const HistoryEntry& e, std::uint64_t v) { return e.key < v; });
-      if (it != saved.end() && it->key == key) m_history[k] = a < b ? it->delta_t_m : Vec3(-it->delta_t_m);
-    }
 }
 
 }  // namespace poreflow::engine

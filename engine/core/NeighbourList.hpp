@@ -1,8 +1,8 @@
 #pragma once
 /// @file NeighbourList.hpp
-/// Cell list (CellGrid) plus Verlet list with a skin, as a half list in CSR form (pairs i<j by index), with
-/// the tangential contact history stored parallel to the pairs and a transposed index (the pairs
-/// in which a particle is the second one).
+/// Cell list (CellGrid) plus Verlet list with a skin, as a half list in CSR form (pairs i<j by
+/// index), with a transposed index (the pairs in which a particle is the second one). The
+/// pairs' contact history is kept parallel to them by ContactState.
 #include <vector>
 
 #include "engine/core/CellGrid.hpp"
@@ -11,18 +11,6 @@
 #include "engine/core/Types.hpp"
 
 namespace poreflow::engine {
-
-/// Contact history of one pair, keyed by the particles' stable ids so that it survives
-/// re-sorting, rebuilds, periodic wrap and checkpoints. delta_T is stored as seen from the
-/// particle with the smaller id.
-struct HistoryEntry {
-  std::uint64_t key;  ///< (min id << 32) | max id
-  Vec3 delta_t_m;
-};
-
-inline std::uint64_t pairKey(ParticleId a, ParticleId b) {
-  return a < b ? (std::uint64_t{a} << 32) | b : (std::uint64_t{b} << 32) | a;
-}
 
 class NeighbourList {
  public:
@@ -53,19 +41,10 @@ class NeighbourList {
   const std::vector<PairIndex>& transposedStart() const { return m_trans_start; }
   const std::vector<PairIndex>& transposedPairs() const { return m_trans_pair; }
 
-  /// delta_T per pair, as seen from the row particle i.
-  std::vector<Vec3>& history() { return m_history; }
-  const std::vector<Vec3>& history() const { return m_history; }
-
   /// Reference positions (those of the last build).
   const std::vector<double>& refX() const { return m_ref_x; }
   const std::vector<double>& refY() const { return m_ref_y; }
   const std::vector<double>& refZ() const { return m_ref_z; }
-
-  /// The non-zero histories, sorted by key, for a rebuild or a checkpoint.
-  std::vector<HistoryEntry> collectHistory(const std::vector<ParticleId>& ids) const;
-  /// Puts saved histories back onto the current pairs (pairs not found start from zero).
-  void restoreHistory(const std::vector<HistoryEntry>& saved, const std::vector<ParticleId>& ids);
 
  private:
   double m_skin = 0.0;
@@ -74,7 +53,6 @@ class NeighbourList {
   std::vector<PairIndex> m_trans_start;
   std::vector<PairIndex> m_trans_pair;
   CellGrid m_grid;  // the cells of the last sort or build, kept for their storage
-  std::vector<Vec3> m_history;
   std::vector<double> m_ref_x, m_ref_y, m_ref_z;
 };
 

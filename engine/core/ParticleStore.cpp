@@ -5,15 +5,6 @@
 
 namespace poreflow::engine {
 
-template <class F>
-void ParticleStore::forEachArray(F&& f) {
-  for (auto* a : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &radius, &mass, &inv_mass,
-                  &inv_inertia})
-    f(*a);
-  f(id);
-  f(material);
-}
-
 ParticleIndex ParticleStore::add(ParticleId pid, const Vec3& p, const Vec3& v, const Vec3& w, double r, double rho,
                                  MaterialIndex mat) {
   const auto index = static_cast<ParticleIndex>(size());

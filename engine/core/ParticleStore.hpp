@@ -36,9 +36,15 @@ class ParticleStore {
   std::vector<ParticleId> id;
   std::vector<MaterialIndex> material;
 
- private:
+  /// f(array) for every per-particle array, in a fixed order (the checkpoint's).
   template <class F>
-  void forEachArray(F&& f);
+  void forEachArray(F&& f) {
+    for (auto* a : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &radius, &mass, &inv_mass,
+                    &inv_inertia})
+      f(*a);
+    f(id);
+    f(material);
+  }
 };
 
 }  // namespace poreflow::engine

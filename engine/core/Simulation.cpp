@@ -47,6 +47,7 @@ Simulation::Simulation(SimulationConfig config, ThreadPool& pool) : m_config(std
   m_pair_table = PairTable(m_config.materials);
   m_walls = m_config.box.boundaryWalls();
   m_walls.insert(m_walls.end(), m_config.walls.begin(), m_config.walls.end());
+  m_contacts = ContactState(m_walls.size());
   m_rng.reseed(m_config.seed);
   for (std::size_t a = 0; a < m_config.materials.size(); ++a)
     for (std::size_t b = 0; b < m_config.materials.size(); ++b)
@@ -68,37 +69,19 @@ ParticleId Simulation::addParticle(const Vec3& p, const Vec3& v, const Vec3& w, 
        << " s for radius " << r << " m); use at most " << kRayleighFraction * t_r << " s";
     throw InputError(os.str());
   }
-  if (m_list_valid) {
-    m_pending_history = m_list.collectHistory(m_particles.id);
-    m_list_valid = false;
-  }
+  invalidateList();
   m_particles.add(m_next_id, p, v, w, r, m.density_kg_m3, mat);
-  m_wall_history.resize(m_particles.size() * m_walls.size(), Vec3::Zero());
-  m_frame_slots.resize(m_particles.size());
+  m_contacts.addParticle();
   return m_next_id++;
 }
 
 void Simulation::removeParticles(const std::vector<char>& remove) {
   if (remove.size() != m_particles.size())
     throw std::invalid_argument("removeParticles: mask size differs from particle count");
-  if (m_list_valid) {
-    m_pending_history = m_list.collectHistory(m_particles.id);
-    m_list_valid = false;
-  }
+  invalidateList();
   std::vector<char> keep(remove.size());
   for (std::size_t i = 0; i < remove.size(); ++i) keep[i] = !remove[i];
-  const std::size_t nw = m_walls.size();
-  std::size_t out = 0;
-  for (std::size_t i = 0; i < keep.size(); ++i)
-    if (keep[i]) {
-      for (std::size_t w = 0; w < nw; ++w) m_wall_history[out * nw + w] = m_wall_history[i * nw + w];
-      ++out;
-    }
-  m_wall_history.resize(out * nw);
-  std::size_t kept = 0;
-  for (std::size_t i = 0; i < keep.size(); ++i)
-    if (keep[i]) m_frame_slots[kept++] = m_frame_slots[i];
-  m_frame_slots.resize(kept);
+  m_contacts.compact(keep);
   m_particles.compact(keep);
 }
 
@@ -113,20 +96,12 @@ void Simulation::setFrame(std::shared_ptr<const frame::Frame> frame, MaterialInd
   m_frame = std::move(frame);
   m_frame_material = material;
   m_frame_grid.reset();
-  m_frame_slots.assign(m_particles.size(), FrameSlots{});
-  if (m_list_valid) {  // the next step rebuilds, and with it the frame's grid
-    m_pending_history = m_list.collectHistory(m_particles.id);
-    m_list_valid = false;
-  }
+  m_contacts.setFrame(m_frame != nullptr);
+  invalidateList();  // the next step rebuilds, and with it the frame's grid
   m_forces_valid = false;
 }
 
-int Simulation::frameContactCount(ParticleIndex i) const {
-  int count = 0;
-  if (i < m_frame_slots.size())
-    for (const auto& slot : m_frame_slots[i]) count += slot.part != kNoFramePart;
-  return count;
-}
+int Simulation::frameContactCount(ParticleIndex i) const { return m_contacts.frameContactCount(i); }
 
 void Simulation::setWallVelocity(std::size_t wall, const Vec3& v) {
   if (wall >= m_walls.size()) throw InputError("setWallVelocity: no wall " + std::to_string(wall));
@@ -159,10 +134,15 @@ void Simulation::prepare() {
   }
 }
 
+void Simulation::invalidateList() {
+  m_contacts.detachPairs(m_list, m_particles.id);
+  m_list_valid = false;
+}
+
 void Simulation::rebuild() {
   auto& p = m_particles;
   const std::size_t n = p.size();
-  if (m_list_valid) m_pending_history = m_list.collectHistory(p.id);
+  invalidateList();
   double r_max = 0.0;
   for (double r : p.radius) r_max = std::max(r_max, r);
   if (m_config.skin_m == 0.0 && n > 0) m_config.skin_m = 0.2 * r_max;
@@ -175,7 +155,6 @@ void Simulation::rebuild() {
       throw InputError(os.str());
     }
 
-  m_frame_slots.resize(n);  // a restored store arrives without them
   // Periodic axes: positions come back into the box here, at the build, not at every step (as
   // LAMMPS does). Between builds a particle moves less than half a skin, so it stays within half
   // a skin of the box, the displacement since the build needs no minimum image, and the drift is
@@ -196,22 +175,12 @@ void Simulation::rebuild() {
   for (std::size_t k = 0; k < n && identity; ++k) identity = order[k] == k;
   if (!identity) {
     p.permute(order);
-    const std::size_t nw = m_walls.size();
-    std::vector<Vec3> wh(m_wall_history.size());
-    for (std::size_t k = 0; k < n; ++k)
-      for (std::size_t w = 0; w < nw; ++w) wh[k * nw + w] = m_wall_history[order[k] * nw + w];
-    m_wall_history.swap(wh);
-    if (m_frame) {
-      std::vector<FrameSlots> fs(n);
-      for (std::size_t k = 0; k < n; ++k) fs[k] = m_frame_slots[order[k]];
-      m_frame_slots.swap(fs);
-    }
+    m_contacts.permute(order);
   }
   ensureFrameGrid(r_max);
   buildFrameNear(p.x.data(), p.y.data(), p.z.data());
   m_list.build(p.x.data(), p.y.data(), p.z.data(), p.radius.data(), n, m_config.box, m_config.skin_m, m_pool);
-  m_list.restoreHistory(m_pending_history, p.id);
-  m_pending_history.clear();
+  m_contacts.attachPairs(m_list, p.id);
   resizeContactArrays();
   m_list_valid = true;
   ++m_rebuilds;
@@ -346,60 +315,55 @@ ContactSummary Simulation::contactSummary(ParticleIndex i) const {
   return s;
 }
 
-Simulation::RawState Simulation::rawState() const {
-  RawState s;
-  s.frame = m_frame;
-  s.frame_material = m_frame_material;
-  if (m_frame) {
-    s.frame_slots = m_frame_slots;
-    s.frame_slots.resize(m_particles.size());
-  }
+Simulation::DynamicState Simulation::dynamicState() const {
+  DynamicState s;
+  s.rng = m_rng.state();
   s.time_s = m_time_s;
   s.step = m_step;
   s.rebuilds = m_rebuilds;
   s.next_id = m_next_id;
   s.skin_m = m_config.skin_m;
   s.forces_valid = m_forces_valid;
-  if (m_list_valid) {
-    s.ref_x = m_list.refX();
-    s.ref_y = m_list.refY();
-    s.ref_z = m_list.refZ();
-    s.pair_history = m_list.collectHistory(m_particles.id);
-  } else {
-    s.pair_history = m_pending_history;
-  }
-  s.wall_history = m_wall_history;
   for (const auto& w : m_walls) {
     s.wall_points.push_back(w.point_m);
     s.wall_velocities.push_back(w.velocity_m_per_s);
   }
+  if (m_list_valid) {
+    s.ref_x = m_list.refX();
+    s.ref_y = m_list.refY();
+    s.ref_z = m_list.refZ();
+  }
+  s.contacts = m_contacts.detached(m_list, m_particles.id);
+  s.frame = m_frame;
+  s.frame_material = m_frame_material;
   return s;
 }
 
-void Simulation::restoreRawState(const RawState& s) {
+void Simulation::restoreDynamicState(DynamicState s) {
   const std::size_t n = m_particles.size();
-  if (s.wall_points.size() != m_walls.size() || s.wall_velocities.size() != m_walls.size() ||
-      s.wall_history.size() != n * m_walls.size())
+  if (s.wall_points.size() != m_walls.size() || s.wall_velocities.size() != m_walls.size())
     throw CheckpointError("checkpoint: wall data does not match the configuration");
+  if (s.contacts.particleCount() != n || s.contacts.hasFrame() != (s.frame != nullptr))
+    throw CheckpointError("checkpoint: contact history does not match the particles");
+  if (s.frame && s.frame_material >= m_config.materials.size())
+    throw CheckpointError("checkpoint: frame material index out of range");
+  m_rng.setState(s.rng);
   m_time_s = s.time_s;
   m_step = s.step;
   m_rebuilds = s.rebuilds;
   m_next_id = s.next_id;
   m_config.skin_m = s.skin_m;
   m_forces_valid = s.forces_valid;
-  m_wall_history = s.wall_history;
   for (std::size_t w = 0; w < m_walls.size(); ++w) {
     m_walls[w].point_m = s.wall_points[w];
     m_walls[w].velocity_m_per_s = s.wall_velocities[w];
   }
+  m_contacts = std::move(s.contacts);
+  m_list_valid = false;
   if (s.frame) {
-    if (s.frame_material >= m_config.materials.size())
-      throw CheckpointError("checkpoint: frame material index out of range");
-    if (s.frame_slots.size() != n) throw CheckpointError("checkpoint: frame contacts do not match the particles");
-    m_frame = s.frame;
+    m_frame = std::move(s.frame);
     m_frame_material = s.frame_material;
     m_frame_grid.reset();
-    m_frame_slots = s.frame_slots;
     double r_max = 0.0;
     for (double r : m_particles.radius) r_max = std::max(r_max, r);
     ensureFrameGrid(r_max);
@@ -411,12 +375,9 @@ void Simulation::restoreRawState(const RawState& s) {
     buildFrameNear(s.ref_x.data(), s.ref_y.data(), s.ref_z.data());
     m_list.build(s.ref_x.data(), s.ref_y.data(), s.ref_z.data(), m_particles.radius.data(), n, m_config.box,
                  m_config.skin_m, m_pool);
-    m_list.restoreHistory(s.pair_history, m_particles.id);
+    m_contacts.attachPairs(m_list, m_particles.id);
     resizeContactArrays();
     m_list_valid = true;
-  } else {
-    m_pending_history = s.pair_history;
-    m_list_valid = false;
   }
 }
 

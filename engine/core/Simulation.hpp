@@ -1,7 +1,8 @@
 #pragma once
 /// @file Simulation.hpp
-/// A DEM simulation: particles, walls, neighbour list, contact history and the velocity-Verlet
-/// step. Built from a validated SimulationConfig; the thread pool is injected.
+/// A DEM simulation: particles, walls, neighbour list, contact history (ContactState.hpp) and
+/// the schedule of the velocity-Verlet step. Built from a validated SimulationConfig; the
+/// thread pool is injected.
 #include <array>
 #include <chrono>
 #include <memory>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "engine/core/Constants.hpp"
+#include "engine/core/ContactState.hpp"
 #include "engine/core/Domain.hpp"
 #include "engine/core/Material.hpp"
 #include "engine/core/NeighbourList.hpp"
@@ -126,16 +128,10 @@ class Simulation {
   /// step(); call it to read forces before stepping).
   void prepare();
 
-  /// A particle's contact with the frame, as the force loop keeps it between steps.
-  static constexpr std::uint32_t kNoFramePart = ~0u;
-  struct FrameContactSlot {
-    std::uint32_t part = kNoFramePart;  ///< strut index, struts + node index, or + plate index
-    Vec3 normal = Vec3::Zero();
-    Vec3 history = Vec3::Zero();    ///< delta_T [m]
-    double rolling_capacity = 0.0;  ///< mu_r |F_N| R [N m]
-  };
-  static constexpr std::size_t kMaxFrameContacts = 4;
-  using FrameSlots = std::array<FrameContactSlot, kMaxFrameContacts>;
+  /// The contact history carried between steps (pairs, walls, frame).
+  const ContactState& contacts() const { return m_contacts; }
+  /// The pairs' non-zero histories keyed by particle ids, sorted by key.
+  std::vector<HistoryEntry> pairHistory() const { return m_contacts.keyedPairs(m_list, m_particles.id); }
 
   /// Velocities and spins may be edited here before stepping (a thrown or stirred state); the
   /// number of particles may not (use addParticle).
@@ -143,29 +139,29 @@ class Simulation {
 
  private:
   // --- checkpoint support: only Checkpoint.cpp reads and replaces the whole dynamic state -------
-  friend std::string checkpointBytes(const Simulation& sim);
-  friend std::unique_ptr<Simulation> restoreFromBytes(const std::string& bytes, ThreadPool& pool,
-                                                      const std::string& source);
-  struct RawState {
-    double time_s;
-    std::uint64_t step;
-    std::uint64_t rebuilds;
-    ParticleId next_id;
-    double skin_m;
-    bool forces_valid;
-    std::vector<double> ref_x, ref_y, ref_z;  ///< neighbour-list reference positions
-    std::vector<HistoryEntry> pair_history;
-    std::vector<Vec3> wall_history;  ///< [particle * walls + wall]
-    std::vector<Vec3> wall_points;   ///< current wall positions
+  friend struct CheckpointCodec;
+  /// What a checkpoint holds beyond the configuration and the particles.
+  struct DynamicState {
+    std::array<std::uint64_t, 4> rng{};
+    double time_s = 0.0;
+    std::uint64_t step = 0;
+    std::uint64_t rebuilds = 0;
+    ParticleId next_id = 0;
+    double skin_m = 0.0;
+    bool forces_valid = false;
+    std::vector<Vec3> wall_points;  ///< current wall positions
     std::vector<Vec3> wall_velocities;
+    std::vector<double> ref_x, ref_y, ref_z;    ///< neighbour-list reference positions, if valid
+    ContactState contacts;                      ///< pairs detached (keyed)
     std::shared_ptr<const frame::Frame> frame;  ///< null without a frame
     MaterialIndex frame_material = 0;
-    std::vector<FrameSlots> frame_slots;  ///< per particle, with a frame
   };
-  RawState rawState() const;
-  /// Replaces the dynamic state (particles must already be in the store, in saved order).
-  void restoreRawState(const RawState& s);
+  DynamicState dynamicState() const;
+  /// Replaces the dynamic state (the particles must already be in the store, in saved order).
+  void restoreDynamicState(DynamicState s);
 
+  /// The list no longer fits the particles: the pairs' histories are kept by particle ids.
+  void invalidateList();
   void rebuild();
   /// (Re)builds the frame's grid when there is a frame and particles outgrew its margin.
   void ensureFrameGrid(double r_max);
@@ -196,7 +192,7 @@ class Simulation {
   std::vector<Wall> m_walls;
   ParticleStore m_particles;
   NeighbourList m_list;
-  std::vector<Vec3> m_wall_history;  ///< delta_T per (particle, wall)
+  ContactState m_contacts;
   // Per-pair results of the last force evaluation, parallel to the list's pairs.
   /// Touched at the last evaluation. Not a char type: stores through char may alias anything, and
   /// the compiler would then reload every array pointer in the pair loop after each store.
@@ -247,11 +243,9 @@ class Simulation {
   MaterialIndex m_frame_material = 0;
   std::unique_ptr<frame::FrameGrid> m_frame_grid;
   double m_frame_grid_margin_m = 0.0;                           ///< the largest particle radius it was built for
-  std::vector<FrameSlots> m_frame_slots;                        ///< per particle
   std::vector<std::uint32_t> m_frame_near_start, m_frame_near;  ///< per particle (CSR): parts near it
   std::vector<double> m_drift_d2;                               ///< squared displacement per particle (drift)
   std::vector<std::size_t> m_nonfinite;                         ///< per thread: first non-finite particle
-  std::vector<HistoryEntry> m_pending_history;                  ///< saved when the list was invalidated
   Rng m_rng;
   double m_time_s = 0.0;
   std::uint64_t m_step = 0;

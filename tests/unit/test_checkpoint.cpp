@@ -9,6 +9,7 @@
 #include "engine/core/Checkpoint.hpp"
 #include "engine/core/Error.hpp"
 #include "engine/core/Insertion.hpp"
+#include "engine/core/frame/Frame.hpp"
 
 using namespace poreflow::engine;
 namespace fs = std::filesystem;
@@ -176,4 +177,89 @@ TEST(Checkpoint, AtomicWriteLeavesNoTemporaryAndKeepsOldFileOnFailure) {
   EXPECT_THROW(saveCheckpoint(*sim, (dir / "missing" / "c.ckpt").string()), IoError);
   EXPECT_THROW(loadCheckpoint((dir / "nope.ckpt").string(), pool), CheckpointError);
   fs::remove_all(dir);
+}
+
+namespace {
+
+// A state in which every section holds something: a moving plate, the model switches off their
+// defaults, rolling friction, pairs and walls with history, and a frame (a grate of struts too
+// close for a sphere to pass, with nodes at their ends) on which spheres thrown down rest.
+std::unique_ptr<Simulation> everySectionHeld(ThreadPool& pool) {
+  SimulationConfig c = config();
+  c.materials[0].rolling_friction = 0.3;
+  c.model.coulomb_cap = contact::ModelSwitches::CoulombCap::Spring;
+  c.model.frame_nodes = false;
+  auto sim = std::make_unique<Simulation>(c, pool);
+  auto f = std::make_shared<frame::Frame>();
+  f->lo_m = Vec3(0, 0, 0);
+  f->hi_m = Vec3(3e-3, 3e-3, 2e-3);
+  f->periodic_y = true;  // as the box (a test of storage, not of contacts across the y faces)
+  for (double y : {0.6e-3, 1.2e-3, 1.8e-3, 2.4e-3}) {
+    f->struts.push_back({Vec3(0, y, 1e-3), Vec3(3e-3, y, 1e-3), 0.2e-3, 0.18e-3});
+    f->nodes.push_back({Vec3(0, y, 1e-3), 0.2e-3});
+    f->nodes.push_back({Vec3(3e-3, y, 1e-3), 0.2e-3});
+  }
+  sim->setFrame(f, 0);
+  InsertionSpec spec;
+  spec.count = 400;
+  spec.radius_m = 1.5e-4;
+  spec.region_lo_m = Vec3(0, 0, 1.3e-3);
+  spec.region_hi_m = Vec3(3e-3, 3e-3, 5e-3);
+  insertRandom(*sim, spec);
+  for (double& vz : sim->mutableParticles().vz) vz = -0.5;
+  sim->run(4000);
+  return sim;
+}
+
+std::string sectionBytes(const CheckpointLayout& layout, std::size_t s) {
+  const std::size_t end = s + 1 < layout.written.size() ? layout.written[s + 1].offset : layout.payload.size();
+  return layout.payload.substr(layout.written[s].offset, end - layout.written[s].offset);
+}
+
+}  // namespace
+
+// The reader and the writer are one description (Checkpoint.cpp, Archive.hpp): the reader
+// finds every section where the writer put it, and a state written, read back and written
+// again gives every section's bytes unchanged. A field read but not written (or the reverse)
+// moves the reader's offsets; one kept by the simulation but left out of the description
+// changes a section's bytes, or the continuation tests above.
+TEST(Checkpoint, EverySectionRoundTripsExactly) {
+  ThreadPool pool(2);
+  auto sim = everySectionHeld(pool);
+  // The state is not trivial in any section.
+  ASSERT_FALSE(sim->pairHistory().empty());
+  int frame_contacts = 0, wall_contacts = 0;
+  for (std::size_t i = 0; i < sim->particles().size(); ++i) {
+    frame_contacts += sim->frameContactCount(static_cast<ParticleIndex>(i));
+    wall_contacts += sim->particles().x[i] < sim->particles().radius[i];  // on the wall at x = 0
+  }
+  ASSERT_GT(frame_contacts, 20);
+  ASSERT_GT(wall_contacts, 0);
+
+  const std::vector<std::string> expected = {"configuration",  "rng",   "clock", "particles", "walls",
+                                             "neighbour list", "pairs", "frame", "end"};
+  auto names = [](const std::vector<Archive::Section>& sections) {
+    std::vector<std::string> n;
+    for (const auto& s : sections) n.push_back(s.name);
+    return n;
+  };
+  // Written with the list valid, and again after a particle is added (list invalid, pairs keyed).
+  for (const bool list_valid : {true, false}) {
+    if (!list_valid) sim->addParticle(Vec3(1.5e-3, 1.5e-3, 4.5e-3), Vec3::Zero(), Vec3::Zero(), 1.5e-4, 0);
+    const CheckpointLayout first = checkpointLayout(*sim, pool);
+    ASSERT_EQ(names(first.written), expected);
+    ASSERT_EQ(first.read.size(), first.written.size());
+    for (std::size_t s = 0; s < first.written.size(); ++s)
+      EXPECT_EQ(first.read[s].offset, first.written[s].offset) << "section " << first.written[s].name;
+    for (std::size_t s = 0; s + 1 < first.written.size(); ++s)
+      EXPECT_LT(first.written[s].offset, first.written[s + 1].offset) << "empty section " << first.written[s].name;
+
+    const auto restored = restoreFromBytes(checkpointBytes(*sim), pool, "memory");
+    const CheckpointLayout second = checkpointLayout(*restored, pool);
+    ASSERT_EQ(names(second.written), expected);
+    for (std::size_t s = 0; s < expected.size(); ++s)
+      EXPECT_EQ(sectionBytes(first, s), sectionBytes(second, s))
+          << "section " << expected[s] << (list_valid ? "" : ", list invalid") << " differs after a round trip";
+    EXPECT_EQ(first.payload, second.payload);
+  }
 }

@@ -87,27 +87,6 @@ TEST(NeighbourList, SmallPeriodicGridFindsEachPairOnce) {
   EXPECT_EQ(list.pairCount(), bruteForce(c, box, 0.005).size());
 }
 
-TEST(NeighbourList, HistorySurvivesRebuildKeyedById) {
-  Box box;
-  box.hi_m = Vec3(1, 1, 1);
-  std::vector<double> x = {0.5, 0.52, 0.9}, y = {0.5, 0.5, 0.9}, z = {0.5, 0.5, 0.9}, r = {0.011, 0.011, 0.01};
-  ThreadPool pool(1);
-  NeighbourList list;
-  list.build(x.data(), y.data(), z.data(), r.data(), 3, box, 0.01, pool);
-  ASSERT_EQ(list.pairCount(), 1u);
-  list.history()[0] = Vec3(1, 2, 3);
-  const std::vector<ParticleId> ids = {10, 20, 30};
-  const auto saved = list.collectHistory(ids);
-  ASSERT_EQ(saved.size(), 1u);
-  // Rebuild with the two particles swapped in memory: the history is seen from the other side.
-  std::swap(x[0], x[1]);
-  const std::vector<ParticleId> swapped = {20, 10, 30};
-  list.build(x.data(), y.data(), z.data(), r.data(), 3, box, 0.01, pool);
-  list.restoreHistory(saved, swapped);
-  ASSERT_EQ(list.pairCount(), 1u);
-  EXPECT_EQ(list.history()[0], Vec3(-1, -2, -3));
-}
-
 TEST(NeighbourList, ASparseHugeBoxKeepsCellsForItsParticlesOnly) {
   // A 4 m box with clusters of 0.3 mm spheres: some 2e12 cells of a sphere's size, of which the
   // grid may keep offsets only for the occupied ones (a dense grid would need 16 TB). Periodic

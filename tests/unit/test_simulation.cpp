@@ -140,7 +140,7 @@ ShearRun shearRun(double y0, double skin_m) {
   const std::uint64_t rebuilds0 = sim.rebuildCount();
   for (int s = 0; s < 6000; ++s) {
     sim.step();
-    for (const auto& v : sim.neighbourList().history()) r.max_history_m = std::max(r.max_history_m, v.norm());
+    for (const auto& v : sim.contacts().pairs()) r.max_history_m = std::max(r.max_history_m, v.norm());
     r.wrapped |= sim.particles().y[0] < y0 - 0.5e-3 || sim.particles().y[1] < y0 - 0.5e-3;
     r.contact_seen |= sim.contactSummary(0).contacts > 0;
   }
@@ -220,14 +220,14 @@ TEST(Simulation, RemovingParticlesKeepsOthersHistory) {
   spec.region_hi_m = Vec3(3e-3, 3e-3, 6e-3);
   insertRandom(sim, spec);
   sim.run(15000);  // 35 ms: the spheres have landed and touch
-  const auto before = sim.neighbourList().collectHistory(sim.particles().id);
+  const auto before = sim.pairHistory();
   ASSERT_FALSE(before.empty());
   std::vector<char> remove(sim.particles().size(), 0);
   remove[0] = 1;
   const ParticleId gone = sim.particles().id[0];
   sim.removeParticles(remove);
   sim.prepare();
-  const auto after = sim.neighbourList().collectHistory(sim.particles().id);
+  const auto after = sim.pairHistory();
   std::size_t kept = 0;
   for (const auto& h : before)
     if ((h.key >> 32) != gone && (h.key & 0xffffffffu) != gone) ++kept;
