@@ -263,3 +263,34 @@ TEST(Checkpoint, EverySectionRoundTripsExactly) {
     EXPECT_EQ(first.payload, second.payload);
   }
 }
+
+// Files of formats 1 and 2 are still read. Each is made from a format 3 payload by taking out
+// what its format lacks: 2 has no model switches (the six bytes before skin, max overlap and
+// seed at the end of the configuration), 1 neither those nor the frame section.
+TEST(Checkpoint, VersionsOneAndTwoAreStillRead) {
+  ThreadPool pool(1);
+  SimulationConfig c = config();
+  c.model.coulomb_cap = contact::ModelSwitches::CoulombCap::Spring;  // lost in the older formats
+  auto sim = pour(pool, c);
+  sim->run(300);
+  const CheckpointLayout layout = checkpointLayout(*sim, pool);
+  auto offset = [&](const std::string& name) {
+    for (const auto& s : layout.written)
+      if (s.name == name) return s.offset;
+    ADD_FAILURE() << "no section " << name;
+    return std::size_t{0};
+  };
+  std::string v2 = layout.payload;
+  v2.erase(offset("rng") - 3 * 8 - 6, 6);
+  std::string v1 = v2;
+  v1.erase(offset("frame") - 6, offset("end") - offset("frame"));  // a frameless run: one flag byte
+  constexpr ContainerMagic kEngineMagic = {'P', 'F', 'C', 'K', 'P', 'T', '\0', '\n'};
+  sim->run(200);
+  for (const auto& [version, payload] : {std::pair{2u, v2}, std::pair{1u, v1}}) {
+    auto restored = restoreFromBytes(packContainer(kEngineMagic, version, payload), pool, "old.ckpt");
+    EXPECT_EQ(restored->config().model, contact::ModelSwitches{}) << "version " << version;
+    restored->setModelSwitches(c.model);  // as a job restores its own switches
+    restored->run(200);
+    EXPECT_TRUE(bitwiseEqual(state(*restored), state(*sim))) << "version " << version;
+  }
+}
