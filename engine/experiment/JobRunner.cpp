@@ -101,6 +101,7 @@ void JobRunner::restore(const std::string& bytes) {
 
 bool JobRunner::fill() {
   m_state.phase = JobPhase::Filling;
+  const std::uint64_t steps_before = m_sim->stepCount();
   FrameFillSpec f = m_setup.fill;
   const std::size_t in_frame_at_most = frameFillCount(f);
   f.stop = [this] { return cancelled(); };
@@ -118,6 +119,7 @@ bool JobRunner::fill() {
   m_state.particle_steps += filled.particle_steps;
   if (filled.stopped) return false;
   m_state.fill_top_m = filled.top_m;
+  m_state.fill_steps = m_sim->stepCount() - steps_before;
   m_state.phase = JobPhase::Settling;
   m_state.phase_steps = 0;
   return true;
@@ -168,6 +170,14 @@ bool JobRunner::settle() {
 
 void JobRunner::release() {
   m_state.settle_steps = m_state.phase_steps;
+  m_state.release_wall_s = wallSeconds();
+  const double dp = m_setup.dp_m;
+  if (m_spec.bed_height_m > 4.0 * dp)  // the bed's bulk, 2 dp clear of the frame and of the top
+    m_state.release_bed_phi =
+        slabPackingFraction(*m_sim, m_spec.Lz_m + 2.0 * dp, m_spec.Lz_m + m_spec.bed_height_m - 2.0 * dp);
+  if (m_spec.geometry == Geometry::Frame)  // the slab's sphere volume over the pores' volume
+    m_state.release_pore_phi = slabPackingFraction(*m_sim, 0.0, m_spec.Lz_m) * m_spec.Lx_m * m_spec.Ly_m * m_spec.Lz_m /
+                               m_setup.fill.frame_pore_volume_m3;
   m_state.phase = JobPhase::Flowing;
   m_state.phase_steps = 0;
   Measurements& m = m_state.m;
@@ -318,11 +328,19 @@ JobRun JobRunner::result() {
   in.particles = m_sim->particles().size();
   in.dt_s = m_sim->dt();
   in.settle_steps = m_state.settle_steps;
+  if (m_state.fill_steps > 0)  // a checkpoint from before the fill was recorded has none
+    in.fill = {{"fill_steps", m_state.fill_steps},
+               {"settle_steps", m_state.settle_steps},
+               {"steps", m_state.fill_steps + m_state.settle_steps},
+               {"bed_phi", m_state.release_bed_phi > 0 ? json(m_state.release_bed_phi) : json(nullptr)},
+               {"bed_phi_paper", kPaperBedPhi},
+               {"frame_pore_phi", m_state.release_pore_phi > 0 ? json(m_state.release_pore_phi) : json(nullptr)}};
   in.window_s = m_sim->time() - m.release_time_s;
   in.ended_by = m_state.ended_by;
   in.arrested = m_arrested;
   in.near_outlet_height_m = 2.0 * m_setup.D_m;
   in.wall_s = wallSeconds();
+  in.release_wall_s = m_state.release_wall_s;
   in.particle_steps = m_state.particle_steps;
   in.threads = m_pool.threads();
   in.version = poreflowVersion();

@@ -18,6 +18,8 @@ namespace poreflow::engine::experiment {
 inline constexpr std::size_t kMaxParticles = 5000000;
 /// The settled bed's packing fraction, to size the fill (the paper's bed: 0.575).
 inline constexpr double kBedPhi = 0.58;
+/// The paper's bed packing fraction, implied by the slope of its Eq. 1, to compare with.
+inline constexpr double kPaperBedPhi = 0.575;
 /// Random insertion stays easy up to phi ~ 0.3 (RSA jams at 0.38): the fill region above the
 /// frame and the re-insertion layer are sized for 0.25.
 inline constexpr double kFillPhi = 0.25;

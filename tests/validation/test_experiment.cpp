@@ -117,6 +117,22 @@ TEST(Experiment, ResultValidatesAndItsNumbersAgree) {
   EXPECT_GT(n, 2000u);
   EXPECT_LT(n, 2600u);
   EXPECT_GT(r["settle_steps"].get<std::uint64_t>(), 0u);
+  // The fill's record: its steps (the rounds' and the settling's) and, at the release, the
+  // packing of the bed above the frame and of the frame's pores. The pores of a 3 mm frame are
+  // below a bulk packing (the struts and walls break it up) and above a loose pour's 0.3;
+  // the bed's 1.3 dp-thick slab, 2 dp clear of the frame and of the top, is in a bulk's range.
+  const json& fill = r["fill"];
+  EXPECT_GT(fill["fill_steps"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(fill["settle_steps"], r["settle_steps"]);
+  EXPECT_EQ(fill["steps"].get<std::uint64_t>(),
+            fill["fill_steps"].get<std::uint64_t>() + r["settle_steps"].get<std::uint64_t>());
+  EXPECT_EQ(fill["bed_phi_paper"], 0.575);
+  EXPECT_GT(fill["frame_pore_phi"].get<double>(), 0.3);
+  EXPECT_LT(fill["frame_pore_phi"].get<double>(), 0.64);
+  EXPECT_GT(fill["bed_phi"].get<double>(), 0.45);
+  EXPECT_LT(fill["bed_phi"].get<double>(), 0.66);
+  EXPECT_GT(r["provenance"]["release_wall_s"].get<double>(), 0.0);
+  EXPECT_LE(r["provenance"]["release_wall_s"].get<double>(), r["provenance"]["wall_s"].get<double>());
 
   // Exits: they flow at D/dp 3.5 through 3 mm of frame; times sorted, within the window; every
   // exit is in an avalanche (complete or cut by the window).
