@@ -136,9 +136,11 @@ ParticleId insertRandom(Simulation& sim, const InsertionSpec& spec) {
   for (double q : p.radius) r_max = std::max(r_max, q);
   SphereHashGrid grid(box, r + r_max + 2.0 * r * spec.gap_fraction);
   for (std::size_t i = 0; i < p.size(); ++i) grid.put(p.position(static_cast<ParticleIndex>(i)), p.radius[i]);
-  const FrameClearance frame_clearance(sim, r);
+  const double clear_r = std::max(r, spec.clearance_radius_m);
+  const FrameClearance frame_clearance(sim, clear_r);
   auto free = [&](const Vec3& q) {
-    return !overlapsWall(sim.walls(), q, r) && !frame_clearance.overlaps(q) && !grid.overlaps(q, r, spec.gap_fraction);
+    return !overlapsWall(sim.walls(), q, clear_r) && !frame_clearance.overlaps(q) &&
+           !grid.overlaps(q, r, spec.gap_fraction);
   };
 
   Rng& rng = sim.rng();
@@ -223,6 +225,49 @@ FrameFillResult fillFrameThenAbove(Simulation& sim, const FrameFillSpec& spec) {
     ins.region_lo_m.z() = spec.frame_top_m;
     ins.region_hi_m.z() = r.top_m;
     insertRandom(sim, ins);
+  }
+  return r;
+}
+
+double growthFillTop(const GrowthFillSpec& spec, double area_m2) {
+  const double needed_m3 = static_cast<double>(spec.count) * sphereVolume(spec.radius_m) / spec.grow_phi;
+  const double frame_h = spec.frame_top_m - spec.bottom_m;
+  if (frame_h > 0 && needed_m3 <= spec.frame_pore_volume_m3)
+    return spec.bottom_m + frame_h * needed_m3 / spec.frame_pore_volume_m3;
+  return std::max(spec.bottom_m, spec.frame_top_m) + (needed_m3 - std::max(0.0, spec.frame_pore_volume_m3)) / area_m2;
+}
+
+GrowthFillResult fillByGrowth(Simulation& sim, const GrowthFillSpec& spec) {
+  if (!(spec.insert_phi > 0 && spec.insert_phi < spec.grow_phi && spec.grow_phi < 1))
+    throw InputError("fill: the packing fractions must satisfy 0 < insert_phi < grow_phi < 1");
+  if (spec.increments < 1) throw InputError("fill: increments must be >= 1");
+  const Box& box = sim.config().box;
+  GrowthFillResult r;
+  r.top_m = growthFillTop(spec, box.length(0) * box.length(1));
+  InsertionSpec ins;
+  ins.count = spec.count;
+  ins.radius_m = spec.radius_m * std::cbrt(spec.insert_phi / spec.grow_phi);
+  ins.material = spec.material;
+  ins.clearance_radius_m = spec.radius_m;
+  ins.attempts_per_sphere = 5000;  // all must go in: the pores among struts are crowded
+  ins.region_lo_m = Vec3(box.lo_m.x(), box.lo_m.y(), spec.bottom_m);
+  ins.region_hi_m = Vec3(box.hi_m.x(), box.hi_m.y(), r.top_m + ins.radius_m);
+  insertRandom(sim, ins);
+  // Equal factors, the last one set so that the radius ends at the full one exactly.
+  const double factor = std::pow(spec.radius_m / ins.radius_m, 1.0 / spec.increments);
+  const std::uint64_t per_increment =
+      std::max<std::uint64_t>(1, spec.grow_steps / static_cast<std::uint64_t>(spec.increments));
+  for (int k = 1; k <= spec.increments; ++k) {
+    if (spec.stop && spec.stop()) {
+      r.stopped = true;
+      return r;
+    }
+    const double now = sim.particles().radius.empty() ? spec.radius_m : sim.particles().radius[0];
+    sim.scaleRadii(k == spec.increments ? spec.radius_m / now : factor);
+    sim.run(per_increment);
+    r.steps += per_increment;
+    r.particle_steps += static_cast<double>(sim.particles().size() * per_increment);
+    if (spec.increment_done) spec.increment_done(k);
   }
   return r;
 }

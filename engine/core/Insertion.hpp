@@ -12,6 +12,9 @@ namespace poreflow::engine {
 struct InsertionSpec {
   std::size_t count = 0;  ///< spheres to insert
   double radius_m = 0.0;  ///< their radius
+  /// The room kept from walls and the frame (0: radius_m): a sphere inserted to grow needs its
+  /// full radius there, or it would grow into a strut faster than the strut can push it away.
+  double clearance_radius_m = 0.0;
   MaterialIndex material = 0;
   Vec3 region_lo_m = Vec3::Zero();  ///< sphere centres lie in [lo + r, hi - r] on every axis
   Vec3 region_hi_m = Vec3::Zero();
@@ -76,6 +79,39 @@ FrameFillResult fillFrameThenAbove(Simulation& sim, const FrameFillSpec& spec);
 /// cross-section `area_m2`.
 std::size_t frameFillCount(const FrameFillSpec& spec);
 double frameFillTop(const FrameFillSpec& spec, std::size_t in_frame, double area_m2);
+
+/// The fill by growth in place: every sphere inserted at once, at the radius at which random
+/// sequential addition fills the bed's region to `insert_phi` (easy below ~0.3), into the
+/// frame's pores and the region above them, which at full size holds them at `grow_phi`; then
+/// grown to full size in `increments` equal factors over `grow_steps` steps under gravity. The
+/// bed starts where it will settle, so that no sphere falls further than the gap between
+/// grow_phi and the settled packing fraction (a pour from a loose region above the frame falls
+/// tens of millimetres, and the pores take rounds of their own).
+struct GrowthFillSpec {
+  std::size_t count = 0;
+  double radius_m = 0.0;  ///< the full radius
+  MaterialIndex material = 0;
+  double bottom_m = 0.0;              ///< the bed's region starts here (the outlet plane)
+  double frame_top_m = 0.0;           ///< the frame spans [bottom, frame_top]
+  double frame_pore_volume_m3 = 0.0;  ///< the frame's volume less the struts'
+  double grow_phi = 0.5;
+  double insert_phi = 0.3;
+  std::uint64_t grow_steps = 5000;
+  int increments = 100;
+  /// Asked before each increment: true ends the fill unfinished (GrowthFillResult::stopped).
+  std::function<bool()> stop;
+  /// Hears after each increment's steps how many increments are done.
+  std::function<void(int)> increment_done;
+};
+struct GrowthFillResult {
+  double top_m = 0.0;           ///< top of the region the spheres were inserted in
+  double particle_steps = 0.0;  ///< of the growth
+  std::uint64_t steps = 0;      ///< of the growth
+  bool stopped = false;
+};
+GrowthFillResult fillByGrowth(Simulation& sim, const GrowthFillSpec& spec);
+/// The top of the region fillByGrowth inserts into, over a box of cross-section `area_m2`.
+double growthFillTop(const GrowthFillSpec& spec, double area_m2);
 
 /// Settling criterion and its limits.
 struct SettleSpec {

@@ -8,7 +8,6 @@ namespace poreflow::engine {
 ParticleIndex ParticleStore::add(ParticleId pid, const Vec3& p, const Vec3& v, const Vec3& w, double r, double rho,
                                  MaterialIndex mat) {
   const auto index = static_cast<ParticleIndex>(size());
-  const double m = rho * sphereVolume(r);
   x.push_back(p.x());
   y.push_back(p.y());
   z.push_back(p.z());
@@ -19,13 +18,19 @@ ParticleIndex ParticleStore::add(ParticleId pid, const Vec3& p, const Vec3& v, c
   wy.push_back(w.y());
   wz.push_back(w.z());
   for (auto* a : {&fx, &fy, &fz, &tx, &ty, &tz}) a->push_back(0.0);
-  radius.push_back(r);
-  mass.push_back(m);
-  inv_mass.push_back(1.0 / m);
-  inv_inertia.push_back(1.0 / (0.4 * m * r * r));
+  for (auto* a : {&radius, &mass, &inv_mass, &inv_inertia}) a->push_back(0.0);
+  setRadius(index, r, rho);
   id.push_back(pid);
   material.push_back(mat);
   return index;
+}
+
+void ParticleStore::setRadius(ParticleIndex i, double r, double rho) {
+  const double m = rho * sphereVolume(r);
+  radius[i] = r;
+  mass[i] = m;
+  inv_mass[i] = 1.0 / m;
+  inv_inertia[i] = 1.0 / (0.4 * m * r * r);
 }
 
 void ParticleStore::permute(const std::vector<ParticleIndex>& order) {

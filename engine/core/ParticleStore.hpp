@@ -18,6 +18,9 @@ class ParticleStore {
                     double radius_m, double density_kg_m3, MaterialIndex mat);
 
   /// Reorders every array so that new index k holds old index order[k].
+  /// Sets particle i's radius, with the mass and moment of inertia of a sphere of density rho:
+  /// those add() would give it.
+  void setRadius(ParticleIndex i, double r, double rho);
   void permute(const std::vector<ParticleIndex>& order);
 
   /// Keeps only the particles with keep[i] true, preserving their order.

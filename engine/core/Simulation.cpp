@@ -85,6 +85,22 @@ void Simulation::removeParticles(const std::vector<char>& remove) {
   m_particles.compact(keep);
 }
 
+void Simulation::scaleRadii(double factor) {
+  if (!(std::isfinite(factor) && factor > 0)) throw InputError("scaleRadii: the factor must be a positive number");
+  auto& p = m_particles;
+  for (std::size_t i = 0; i < p.size(); ++i)  // all checked before any changes
+    if (m_config.dt_s > rayleighTime(p.radius[i] * factor, m_config.materials[p.material[i]]))
+      throw InputError("scaleRadii: dt_s exceeds the stability limit of particle " + std::to_string(p.id[i]) +
+                       " at radius " + std::to_string(p.radius[i] * factor) + " m");
+  for (std::size_t i = 0; i < p.size(); ++i)
+    p.setRadius(static_cast<ParticleIndex>(i), p.radius[i] * factor, m_config.materials[p.material[i]].density_kg_m3);
+  if (m_list_valid) {
+    m_pending_history = m_list.collectHistory(p.id);
+    m_list_valid = false;
+  }
+  m_forces_valid = false;
+}
+
 void Simulation::setFrame(std::shared_ptr<const frame::Frame> frame, MaterialIndex material) {
   if (material >= m_config.materials.size()) throw InputError("frame: material index out of range");
   if (frame && m_config.box.periodic(1) && !frame->periodic_y && frame->strutCount() > 0)

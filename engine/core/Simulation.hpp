@@ -67,6 +67,12 @@ class Simulation {
   ParticleId addParticle(const Vec3& position_m, const Vec3& velocity_m_per_s, const Vec3& omega_rad_per_s,
                          double radius_m, MaterialIndex material);
 
+  /// Scales every sphere's radius by `factor` (> 0), with the mass and moment of inertia of its
+  /// material's density: the growth of a fill in place. Contacts and their histories stay; the
+  /// list is rebuilt at the next step, as the cutoffs change. Throws InputError for a factor
+  /// that is not a positive number or a radius whose Rayleigh time falls below dt.
+  void scaleRadii(double factor);
+
   /// Removes the particles for which remove[i] is true (by current index). Contact history of
   /// the remaining pairs is kept.
   void removeParticles(const std::vector<char>& remove);

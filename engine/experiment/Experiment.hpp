@@ -45,13 +45,13 @@ struct JobProgress {
   JobPhase phase = JobPhase::Frame;
   /// The simulation's clock [s], from the start of the fill: what a checkpoint records.
   double sim_time_s = 0.0;
-  double flow_time_s = 0.0;     ///< flowing, done: simulated time since the release [s]
-  double target_s = 0.0;        ///< the window's t_max_s (flowing, done), for flow_time_s
-  int fill_round = 0;           ///< filling: rounds of insertion into the frame so far
-  std::size_t fill_placed = 0;  ///< filling: spheres placed in the frame so far
-  std::size_t fill_target = 0;  ///< filling: spheres the frame takes at most
-  double ke_ratio = 0.0;        ///< mean KE over m g dp
-  double ke_target = 0.0;       ///< settling: the ratio at which the bed counts as at rest
+  double flow_time_s = 0.0;         ///< flowing, done: simulated time since the release [s]
+  double target_s = 0.0;            ///< the window's t_max_s (flowing, done), for flow_time_s
+  int fill_increment = 0;           ///< filling: growth increments done (GrowthFillSpec)
+  int fill_increments = 0;          ///< filling: growth increments in all
+  double fill_radius_fraction = 0;  ///< filling: the spheres' radius over the full one
+  double ke_ratio = 0.0;            ///< mean KE over m g dp
+  double ke_target = 0.0;           ///< settling: the ratio at which the bed counts as at rest
   std::uint64_t exits = 0;
   /// Flowing: gaps above t_c so far (automatic t_c: the current estimate), never fewer than
   /// reported before; done: the result's n_clogs, from the t_c of the whole window.

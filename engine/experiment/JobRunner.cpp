@@ -101,23 +101,24 @@ void JobRunner::restore(const std::string& bytes) {
 
 bool JobRunner::fill() {
   m_state.phase = JobPhase::Filling;
-  FrameFillSpec f = m_setup.fill;
-  const std::size_t in_frame_at_most = frameFillCount(f);
+  GrowthFillSpec f = m_setup.fill;
   f.stop = [this] { return cancelled(); };
-  f.round_done = [&](int round, std::size_t placed) {
+  f.increment_done = [&](int k) {
+    const auto& radius = m_sim->particles().radius;
     report({.phase = JobPhase::Filling,
             .sim_time_s = m_sim->time(),
-            .fill_round = round,
-            .fill_placed = placed,
-            .fill_target = in_frame_at_most,
+            .fill_increment = k,
+            .fill_increments = f.increments,
+            .fill_radius_fraction = radius.empty() ? 1.0 : radius[0] / f.radius_m,
             .particles = m_sim->particles().size(),
             .particle_steps_per_s = rate()});
   };
-  report({.phase = JobPhase::Filling, .fill_target = in_frame_at_most});
-  const FrameFillResult filled = fillFrameThenAbove(*m_sim, f);
+  report({.phase = JobPhase::Filling, .fill_increments = f.increments});
+  const GrowthFillResult filled = fillByGrowth(*m_sim, f);
   m_state.particle_steps += filled.particle_steps;
   if (filled.stopped) return false;
   m_state.fill_top_m = filled.top_m;
+  m_state.fill_steps = filled.steps;
   m_state.phase = JobPhase::Settling;
   m_state.phase_steps = 0;
   return true;
@@ -127,38 +128,15 @@ bool JobRunner::settle() {
   const double dt = m_sim->dt();
   SettleSpec s;
   s.ke_ratio = kSettleKeRatio;
-  const double t_fall = std::sqrt(2.0 * m_state.fill_top_m / kG_m_per_s2);
+  // Settled no sooner than the top spheres could have dropped onto the bed (the growth leaves
+  // them where it began, with a gap to the settled height below).
+  const double t_fall = std::sqrt(2.0 * growthDrop_m(m_state.fill_top_m) / kG_m_per_s2);
   s.min_steps = static_cast<std::uint64_t>(1.2 * t_fall / dt);
   s.max_steps = s.min_steps + static_cast<std::uint64_t>(3.0 / dt);
   s.check_every = kSettleCheckEvery;
   s.steps_done = m_state.phase_steps;
   m_settle_prev_steps = 0;
-  const SettleResult r = engine::settle(*m_sim, s, [&](const SettleResult& now) {
-    m_state.phase_steps = now.steps;
-    m_state.particle_steps += static_cast<double>(m_sim->particles().size() * s.check_every);
-    // The estimate: the steps still owed to min_steps, or the KE's log-decay extrapolated.
-    double steps_left = static_cast<double>(s.min_steps > now.steps ? s.min_steps - now.steps : 0);
-    if (m_settle_prev_steps > 0 && now.ke_ratio < m_settle_prev_ke && now.ke_ratio > s.ke_ratio) {
-      const double per_step =
-          std::log(m_settle_prev_ke / now.ke_ratio) / static_cast<double>(now.steps - m_settle_prev_steps);
-      steps_left = std::max(steps_left, std::log(now.ke_ratio / s.ke_ratio) / per_step);
-    }
-    m_settle_prev_steps = now.steps;
-    m_settle_prev_ke = now.ke_ratio;
-    const double n = static_cast<double>(m_sim->particles().size());
-    const double r_ps = rate();
-    report({.phase = JobPhase::Settling,
-            .sim_time_s = m_sim->time(),
-            .ke_ratio = now.ke_ratio,
-            .ke_target = s.ke_ratio,
-            .particles = m_sim->particles().size(),
-            .particle_steps_per_s = r_ps,
-            .eta_s = r_ps > 0 ? steps_left * n / r_ps : -1.0});
-    snapshotIfDue();
-    if (cancelled()) return false;
-    if (due(m_last_checkpoint, m_options.checkpoint_every_s)) checkpoint();
-    return true;
-  });
+  const SettleResult r = engine::settle(*m_sim, s, [&](const SettleResult& now) { return settleCheck(s, now); });
   if (r.stopped) return false;
   if (!r.settled)
     throw SettleError("the bed did not settle within " + std::to_string(s.max_steps) + " steps (mean KE " +
@@ -166,8 +144,43 @@ bool JobRunner::settle() {
   return true;
 }
 
+bool JobRunner::settleCheck(const SettleSpec& s, const SettleResult& now) {
+  m_state.phase_steps = now.steps;
+  m_state.particle_steps += static_cast<double>(m_sim->particles().size() * s.check_every);
+  // The estimate: the steps still owed to min_steps, or the KE's log-decay extrapolated.
+  double steps_left = static_cast<double>(s.min_steps > now.steps ? s.min_steps - now.steps : 0);
+  if (m_settle_prev_steps > 0 && now.ke_ratio < m_settle_prev_ke && now.ke_ratio > s.ke_ratio) {
+    const double per_step =
+        std::log(m_settle_prev_ke / now.ke_ratio) / static_cast<double>(now.steps - m_settle_prev_steps);
+    steps_left = std::max(steps_left, std::log(now.ke_ratio / s.ke_ratio) / per_step);
+  }
+  m_settle_prev_steps = now.steps;
+  m_settle_prev_ke = now.ke_ratio;
+  const double n = static_cast<double>(m_sim->particles().size());
+  const double r_ps = rate();
+  report({.phase = JobPhase::Settling,
+          .sim_time_s = m_sim->time(),
+          .ke_ratio = now.ke_ratio,
+          .ke_target = s.ke_ratio,
+          .particles = m_sim->particles().size(),
+          .particle_steps_per_s = r_ps,
+          .eta_s = r_ps > 0 ? steps_left * n / r_ps : -1.0});
+  snapshotIfDue();
+  if (cancelled()) return false;
+  if (due(m_last_checkpoint, m_options.checkpoint_every_s)) checkpoint();
+  return true;
+}
+
 void JobRunner::release() {
   m_state.settle_steps = m_state.phase_steps;
+  m_state.release_wall_s = wallSeconds();
+  const double dp = m_setup.dp_m;
+  if (m_spec.bed_height_m > 4.0 * dp)  // the bed's bulk, 2 dp clear of the frame and of the top
+    m_state.release_bed_phi =
+        slabPackingFraction(*m_sim, m_spec.Lz_m + 2.0 * dp, m_spec.Lz_m + m_spec.bed_height_m - 2.0 * dp);
+  if (m_setup.fill.frame_pore_volume_m3 > 0)  // the slab's sphere volume over the pores' volume
+    m_state.release_pore_phi = slabPackingFraction(*m_sim, 0.0, m_spec.Lz_m) * m_spec.Lx_m * m_spec.Ly_m * m_spec.Lz_m /
+                               m_setup.fill.frame_pore_volume_m3;
   m_state.phase = JobPhase::Flowing;
   m_state.phase_steps = 0;
   Measurements& m = m_state.m;
@@ -318,11 +331,19 @@ JobRun JobRunner::result() {
   in.particles = m_sim->particles().size();
   in.dt_s = m_sim->dt();
   in.settle_steps = m_state.settle_steps;
+  in.fill = {{"method", "growth in place"},
+             {"growth_steps", m_state.fill_steps},
+             {"settle_steps", m_state.settle_steps},
+             {"steps", m_state.fill_steps + m_state.settle_steps},
+             {"bed_phi", m_state.release_bed_phi > 0 ? json(m_state.release_bed_phi) : json(nullptr)},
+             {"bed_phi_paper", kPaperBedPhi},
+             {"frame_pore_phi", m_state.release_pore_phi > 0 ? json(m_state.release_pore_phi) : json(nullptr)}};
   in.window_s = m_sim->time() - m.release_time_s;
   in.ended_by = m_state.ended_by;
   in.arrested = m_arrested;
   in.near_outlet_height_m = 2.0 * m_setup.D_m;
   in.wall_s = wallSeconds();
+  in.release_wall_s = m_state.release_wall_s;
   in.particle_steps = m_state.particle_steps;
   in.threads = m_pool.threads();
   in.version = poreflowVersion();

@@ -26,8 +26,9 @@ class JobRunner {
   using Clock = std::chrono::steady_clock;
 
   void restore(const std::string& bytes);
-  bool fill();    ///< false: stopped (nothing to keep)
-  bool settle();  ///< false: stopped with a checkpoint
+  bool fill();                                                        ///< false: stopped (nothing to keep)
+  bool settle();                                                      ///< false: stopped with a checkpoint
+  bool settleCheck(const SettleSpec& spec, const SettleResult& now);  ///< at each settling check
   void release();
   bool flow();  ///< false: stopped with a checkpoint
   void flowStep();

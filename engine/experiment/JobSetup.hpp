@@ -18,9 +18,26 @@ namespace poreflow::engine::experiment {
 inline constexpr std::size_t kMaxParticles = 5000000;
 /// The settled bed's packing fraction, to size the fill (the paper's bed: 0.575).
 inline constexpr double kBedPhi = 0.58;
+/// The paper's bed packing fraction, implied by the slope of its Eq. 1, to compare with.
+inline constexpr double kPaperBedPhi = 0.575;
 /// Random insertion stays easy up to phi ~ 0.3 (RSA jams at 0.38): the fill region above the
 /// frame and the re-insertion layer are sized for 0.25.
 inline constexpr double kFillPhi = 0.25;
+/// The fill grows spheres in place (GrowthFillSpec) in the region that holds them at this
+/// packing fraction at full size: a little looser than the bed, so that the growth jams nothing
+/// (at 0.575 it jammed into a blow-up), and close enough that the settling drop is a few dp.
+inline constexpr double kGrowPhi = 0.56;
+/// The spheres are inserted where they grow at the radius that fills the region to this: 0.25
+/// left a small frame's pores with no room for the last few (struts and walls crowd them).
+inline constexpr double kGrowInsertPhi = 0.2;
+/// Growth in 100 increments of 50 steps: each increment grows every radius by 0.34% (from
+/// (0.2 / 0.56)^(1/3) = 0.709 of full), so an overlap by at most 0.7% of r, which the
+/// contacts relax within the increment.
+inline constexpr std::uint64_t kGrowSteps = 5000;
+inline constexpr int kGrowIncrements = 100;
+/// The settling drop [m] from a growth fill whose region tops out at top_m: the gap between
+/// kGrowPhi and kBedPhi over the bed's height.
+inline double growthDrop_m(double top_m) { return top_m * (1.0 - kGrowPhi / kBedPhi); }
 
 struct JobSetup {
   std::shared_ptr<frame::Frame> frame;  ///< the frame, or the orifice plate as a frame
@@ -28,7 +45,7 @@ struct JobSetup {
   double D_m = 0.0, dp_m = 0.0;
   double frame_volume_m3 = 0.0;
   std::size_t particles = 0;
-  FrameFillSpec fill;
+  GrowthFillSpec fill;
   double z_fill_m = 0.0, z_remove_m = 0.0;
   SimulationConfig config;
   std::size_t plate_wall = 0;  ///< the bottom plate's index in config.walls (Simulation::configWall)

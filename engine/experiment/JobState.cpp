@@ -45,9 +45,19 @@ const char* phaseName(JobPhase phase) {
 }
 
 json JobState::toJson() const {
-  return {{"phase", phaseName(phase)},        {"phase_steps", phase_steps},   {"wall_s", wall_s},
-          {"particle_steps", particle_steps}, {"settle_steps", settle_steps}, {"fill_top_m", fill_top_m},
-          {"clogs_reported", clogs_reported}, {"ended_by", ended_by},         {"extended_from", extended_from},
+  return {{"phase", phaseName(phase)},
+          {"phase_steps", phase_steps},
+          {"wall_s", wall_s},
+          {"particle_steps", particle_steps},
+          {"settle_steps", settle_steps},
+          {"fill_top_m", fill_top_m},
+          {"fill_steps", fill_steps},
+          {"release_wall_s", release_wall_s},
+          {"release_bed_phi", release_bed_phi},
+          {"release_pore_phi", release_pore_phi},
+          {"clogs_reported", clogs_reported},
+          {"ended_by", ended_by},
+          {"extended_from", extended_from},
           {"measurements", m.toJson()}};
 }
 
@@ -59,6 +69,11 @@ JobState JobState::fromJson(const json& j) {
   s.particle_steps = j.at("particle_steps");
   s.settle_steps = j.at("settle_steps");
   s.fill_top_m = j.at("fill_top_m");
+  // Checkpoints from before the growth fill have none of these: 0, as before a release.
+  s.fill_steps = j.value("fill_steps", std::uint64_t{0});
+  s.release_wall_s = j.value("release_wall_s", 0.0);
+  s.release_bed_phi = j.value("release_bed_phi", 0.0);
+  s.release_pore_phi = j.value("release_pore_phi", 0.0);
   s.clogs_reported = j.at("clogs_reported");
   s.ended_by = j.at("ended_by");
   s.extended_from = j.at("extended_from");

@@ -175,6 +175,7 @@ json provenanceJson(const ResultInputs& in) {
                      {"particle_steps_per_s", in.wall_s > 0 ? in.particle_steps / in.wall_s : 0.0},
                      {"seeds", {{"frame", in.spec->frame_seed}, {"packing", in.spec->packing_seed}}}};
   if (!in.extended_from.is_null()) provenance["extended_from"] = in.extended_from;
+  if (in.release_wall_s > 0) provenance["release_wall_s"] = in.release_wall_s;
   return provenance;
 }
 
@@ -200,6 +201,7 @@ json buildResultDocument(const ResultInputs& in) {
   doc["particles"] = in.particles;
   doc["dt_s"] = in.dt_s;
   doc["settle_steps"] = in.settle_steps;
+  if (!in.fill.is_null()) doc["fill"] = in.fill;
   doc["window"] = {{"t_start_s", 0.0}, {"t_end_s", T}, {"ended_by", in.ended_by}};
   doc["exits"] = {{"count", m.exit_times_s.size()},
                   {"reinserted", m.reinserted},

@@ -18,11 +18,15 @@ struct ResultInputs {
   std::size_t particles = 0;
   double dt_s = 0.0;
   std::uint64_t settle_steps = 0;
+  /// The fill before the release: steps of growth and of settling, the packing fractions of
+  /// the settled bed and of the frame's pores (its wall seconds: release_wall_s).
+  nlohmann::json fill;
   double window_s = 0.0;  ///< simulated time from the release to the end
   std::string ended_by;   ///< "t_max", "target_clogs" or "arrest"
   bool arrested = false;
   double near_outlet_height_m = 0.0;
   double wall_s = 0.0, particle_steps = 0.0;
+  double release_wall_s = 0.0;  ///< wall seconds from the start to the release (the fill's)
   int threads = 1;
   std::string version;
   /// {"spec_hash", "t_end_s"} of the run this one extended, or null.

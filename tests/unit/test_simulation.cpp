@@ -252,6 +252,68 @@ TEST(Simulation, FillByRoundsStopsWhenAsked) {
   EXPECT_NEAR(sim.time() / sim.dt(), 2000.0, 1e-6);
 }
 
+TEST(Simulation, ScalingRadiiGivesTheSpheresAddedAtTheNewRadius) {
+  ThreadPool pool(1);
+  Simulation grown(paperBox(), pool), added(paperBox(), pool);
+  grown.addParticle(Vec3(1e-3, 1e-3, 1e-3), Vec3::Zero(), Vec3::Zero(), 0.8 * kRadius, 0);
+  grown.scaleRadii(1.25);
+  added.addParticle(Vec3(1e-3, 1e-3, 1e-3), Vec3::Zero(), Vec3::Zero(), 0.8 * kRadius * 1.25, 0);
+  const auto &g = grown.particles(), &a = added.particles();
+  EXPECT_EQ(g.radius[0], a.radius[0]);
+  EXPECT_EQ(g.mass[0], a.mass[0]);
+  EXPECT_EQ(g.inv_mass[0], a.inv_mass[0]);
+  EXPECT_EQ(g.inv_inertia[0], a.inv_inertia[0]);
+  EXPECT_NE(expectInputError([&] { grown.scaleRadii(0.0); }).find("positive"), std::string::npos);
+  EXPECT_NE(expectInputError([&] { grown.scaleRadii(std::nan("")); }).find("positive"), std::string::npos);
+  // dt is 0.2 T_R of kRadius: a sphere shrunk to a tenth would be unstable.
+  EXPECT_NE(expectInputError([&] { grown.scaleRadii(0.1); }).find("stability limit"), std::string::npos);
+  EXPECT_EQ(g.radius[0], a.radius[0]);  // a refused scaling leaves the sphere as it was
+}
+
+TEST(Simulation, AGrowthFillPlacesEverySphereAtFullSizeWithSmallOverlaps) {
+  ThreadPool pool(1);
+  Simulation sim(paperBox(Vec3(3e-3, 3e-3, 8e-3)), pool);
+  GrowthFillSpec spec;
+  spec.count = 600;
+  spec.radius_m = kRadius;
+  spec.grow_phi = 0.56;
+  spec.insert_phi = 0.25;
+  spec.grow_steps = 2000;
+  spec.increments = 40;
+  int heard = 0;
+  spec.increment_done = [&](int k) { EXPECT_EQ(k, ++heard); };
+  const GrowthFillResult r = fillByGrowth(sim, spec);
+  EXPECT_FALSE(r.stopped);
+  EXPECT_EQ(heard, 40);
+  EXPECT_EQ(r.steps, 2000u);
+  // The region holds 600 spheres at 0.56: 600 V / (0.56 x 9 mm^2).
+  EXPECT_NEAR(r.top_m, 600 * sphereVolume(kRadius) / (0.56 * 9e-6), 1e-12);
+  const auto& p = sim.particles();
+  ASSERT_EQ(p.size(), 600u);
+  double worst_overlap = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_NEAR(p.radius[i], kRadius, 1e-15 * kRadius);
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      Vec3 d = p.position(static_cast<ParticleIndex>(i)) - p.position(static_cast<ParticleIndex>(j));
+      d.y() -= 3e-3 * std::round(d.y() / 3e-3);  // periodic y
+      worst_overlap = std::max(worst_overlap, 2 * kRadius - d.norm());
+    }
+  }
+  // Grown 0.79 -> 1 in 40 increments of 50 steps, each overlap relaxes as it grows: the worst is
+  // a contact under the bed's weight, a few percent of r (a blow-up is declared at 25%).
+  EXPECT_LT(worst_overlap, 0.05 * kRadius);
+
+  // A stop before an increment leaves the fill unfinished, the spheres still small.
+  Simulation stopped(paperBox(Vec3(3e-3, 3e-3, 8e-3)), pool);
+  int asked = 0;
+  spec.increment_done = {};
+  spec.stop = [&] { return ++asked > 2; };
+  const GrowthFillResult s = fillByGrowth(stopped, spec);
+  EXPECT_TRUE(s.stopped);
+  EXPECT_EQ(s.steps, 100u);  // two increments of 50 steps
+  EXPECT_LT(stopped.particles().radius[0], 0.81 * kRadius);
+}
+
 namespace {
 // Thread-count independence: the same body run at any thread count gives bitwise equal states.
 // Three and five threads put chunk borders inside the bed, where pairs cross between threads

@@ -235,20 +235,22 @@ TEST(Experiment, AResumedOrificeJobKeepsItsProfile) {
   EXPECT_EQ(resumed.series, unbroken.series);
 }
 
-// A cancel during the fill ends the job there: nothing to checkpoint (a half-filled box), and
-// the run says so. The fill reports its rounds as they go.
+// A cancel during the fill ends the job there: nothing to checkpoint (a half-grown bed), and
+// the run says so. The fill reports its growth increments as they go.
 TEST(Experiment, ACancelDuringTheFillEndsItWithoutACheckpoint) {
   std::atomic<bool> stop{false};
   int checkpoints = 0;
   JobPhase last_phase = JobPhase::Frame;
-  std::size_t placed = 0;
+  int increment = 0;
+  double radius_fraction = 0;
   JobHooks hooks;
   RunOptions options;
   options.progress_every_s = 0.0;
   hooks.progress = [&](const JobProgress& p) {
     last_phase = p.phase;
-    placed = p.fill_placed;
-    if (p.phase == JobPhase::Filling && p.fill_round >= 1) stop = true;
+    increment = p.fill_increment;
+    radius_fraction = p.fill_radius_fraction;
+    if (p.phase == JobPhase::Filling && p.fill_increment >= 3) stop = true;
   };
   hooks.cancel = &stop;
   hooks.checkpoint = [&](const std::string&) { ++checkpoints; };
@@ -257,7 +259,9 @@ TEST(Experiment, ACancelDuringTheFillEndsItWithoutACheckpoint) {
   EXPECT_FALSE(r.checkpointed);
   EXPECT_EQ(checkpoints, 0);
   EXPECT_EQ(last_phase, JobPhase::Filling);
-  EXPECT_GT(placed, 0u);  // the fill reported its first round's spheres
+  EXPECT_EQ(increment, 3);           // the stop is heard before the next increment
+  EXPECT_GT(radius_fraction, 0.71);  // inserted at (0.2 / 0.56)^(1/3) = 0.709 of full, grown 3 of 100
+  EXPECT_LT(radius_fraction, 0.72);
 }
 
 TEST(Experiment, PoreflowRunStopsOnSigtermAndResumes) {
