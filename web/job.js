@@ -18,7 +18,8 @@ function progressRows(j) {
     rows.push(['Phase', p.phase], ['Simulated time', `${num(p.sim_time_s)} s`]);
     if (p.flow_time_s !== undefined) rows.push(['Since the release', `${num(p.flow_time_s)} s of ${num(p.target_s)} s`]);
     if (p.exits !== undefined) rows.push(['Exits', p.exits], ['Clogs', p.clogs]);
-    if (p.fill) rows.push(['Fill', `growing in place: ${p.fill.increment} of ${p.fill.increments} increments, radius ${p.fill.radius_fraction.toFixed(3)} of full`]);
+    if (p.fill && p.fill.method === 'rounds') rows.push(['Fill', `${p.fill.placed} of ${p.fill.target} spheres (round ${p.fill.round})`]);
+    else if (p.fill) rows.push(['Fill', `growing in place: ${p.fill.increment} of ${p.fill.increments} increments, radius ${p.fill.radius_fraction.toFixed(3)} of full`]);
     rows.push(['Speed', `${num(p.particle_steps_per_s)} particle-steps/s`]);
     if (j.state === 'running') rows.push([`ETA (${p.phase})`, duration(p.eta_s)]);
   } else if (j.checkpoint_sim_time_s !== null) rows.push(['Checkpoint', `${num(j.checkpoint_sim_time_s)} s`]);

@@ -17,10 +17,11 @@ class ParticleStore {
   ParticleIndex add(ParticleId pid, const Vec3& position_m, const Vec3& velocity_m_per_s, const Vec3& omega_rad_per_s,
                     double radius_m, double density_kg_m3, MaterialIndex mat);
 
-  /// Reorders every array so that new index k holds old index order[k].
   /// Sets particle i's radius, with the mass and moment of inertia of a sphere of density rho:
   /// those add() would give it.
   void setRadius(ParticleIndex i, double r, double rho);
+
+  /// Reorders every array so that new index k holds old index order[k].
   void permute(const std::vector<ParticleIndex>& order);
 
   /// Keeps only the particles with keep[i] true, preserving their order.

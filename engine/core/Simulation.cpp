@@ -94,10 +94,7 @@ void Simulation::scaleRadii(double factor) {
                        " at radius " + std::to_string(p.radius[i] * factor) + " m");
   for (std::size_t i = 0; i < p.size(); ++i)
     p.setRadius(static_cast<ParticleIndex>(i), p.radius[i] * factor, m_config.materials[p.material[i]].density_kg_m3);
-  if (m_list_valid) {
-    m_pending_history = m_list.collectHistory(p.id);
-    m_list_valid = false;
-  }
+  invalidateList();
   m_forces_valid = false;
 }
 

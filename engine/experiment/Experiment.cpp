@@ -26,8 +26,12 @@ json JobProgress::toJson() const {
             {"ke_ratio", ke_ratio},      {"eta_s", eta_s >= 0 ? json(eta_s) : json(nullptr)}};
   switch (phase) {
     case JobPhase::Filling:
-      j["fill"] = {
-          {"increment", fill_increment}, {"increments", fill_increments}, {"radius_fraction", fill_radius_fraction}};
+      if (fill_method == FillMethod::Growth)
+        j["fill"] = {{"method", "growth"},
+                     {"increment", fill_increment},
+                     {"increments", fill_increments},
+                     {"radius_fraction", fill_radius_fraction}};
+      else j["fill"] = {{"method", "rounds"}, {"round", fill_round}, {"placed", fill_placed}, {"target", fill_target}};
       break;
     case JobPhase::Settling:
       j["ke_target"] = ke_target;
@@ -73,10 +77,14 @@ JobPlan planJob(const JobSpec& spec) {
   p.dt_s = spec.dt_fraction * rayleighTime(0.5 * z.dp_m, m);
   p.steps_per_simulated_s = 1.0 / p.dt_s;
   p.window_steps = spec.t_max_s / p.dt_s;
-  // The growth, then a settling of at least 1.2 times the drop from the growth's top (Lz + h).
-  const double fall_s = std::sqrt(2.0 * growthDrop_m(spec.Lz_m + spec.bed_height_m) / kG_m_per_s2);
-  p.particle_steps =
-      static_cast<double>(p.particles) * (p.window_steps + static_cast<double>(kGrowSteps) + 1.2 * fall_s / p.dt_s);
+  // The fill, then a settling of at least 1.2 times the drop: from the growth's top (Lz + h) across
+  // its gap, or from the top of the rounds' loose region (about Lz + 2.3 h).
+  const bool growth = spec.fill == FillMethod::Growth;
+  const double drop_m =
+      growth ? growthDrop_m(spec.Lz_m + spec.bed_height_m) : spec.Lz_m + (kBedPhi / kFillPhi) * spec.bed_height_m;
+  const double fill_steps = growth ? static_cast<double>(kGrowSteps) : 0.0;
+  const double fall_s = std::sqrt(2.0 * drop_m / kG_m_per_s2);
+  p.particle_steps = static_cast<double>(p.particles) * (p.window_steps + fill_steps + 1.2 * fall_s / p.dt_s);
   return p;
 }
 

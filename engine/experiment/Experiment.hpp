@@ -45,11 +45,15 @@ struct JobProgress {
   JobPhase phase = JobPhase::Frame;
   /// The simulation's clock [s], from the start of the fill: what a checkpoint records.
   double sim_time_s = 0.0;
-  double flow_time_s = 0.0;         ///< flowing, done: simulated time since the release [s]
-  double target_s = 0.0;            ///< the window's t_max_s (flowing, done), for flow_time_s
-  int fill_increment = 0;           ///< filling: growth increments done (GrowthFillSpec)
-  int fill_increments = 0;          ///< filling: growth increments in all
-  double fill_radius_fraction = 0;  ///< filling: the spheres' radius over the full one
+  double flow_time_s = 0.0;  ///< flowing, done: simulated time since the release [s]
+  double target_s = 0.0;     ///< the window's t_max_s (flowing, done), for flow_time_s
+  FillMethod fill_method = FillMethod::Rounds;
+  int fill_increment = 0;           ///< filling, growth: increments done (GrowthFillSpec)
+  int fill_increments = 0;          ///< filling, growth: increments in all
+  double fill_radius_fraction = 0;  ///< filling, growth: the spheres' radius over the full one
+  int fill_round = 0;               ///< filling, rounds: rounds of insertion into the frame so far
+  std::size_t fill_placed = 0;      ///< filling, rounds: spheres placed in the frame so far
+  std::size_t fill_target = 0;      ///< filling, rounds: spheres the frame takes at most
   double ke_ratio = 0.0;            ///< mean KE over m g dp
   double ke_target = 0.0;           ///< settling: the ratio at which the bed counts as at rest
   std::uint64_t exits = 0;

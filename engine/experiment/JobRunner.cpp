@@ -101,36 +101,65 @@ void JobRunner::restore(const std::string& bytes) {
 
 bool JobRunner::fill() {
   m_state.phase = JobPhase::Filling;
-  GrowthFillSpec f = m_setup.fill;
+  const std::uint64_t steps_before = m_sim->stepCount();
+  const bool filled = m_spec.fill == FillMethod::Growth ? fillGrowing() : fillByRounds();
+  if (!filled) return false;
+  m_state.fill_steps = m_sim->stepCount() - steps_before;
+  m_state.phase = JobPhase::Settling;
+  m_state.phase_steps = 0;
+  return true;
+}
+
+bool JobRunner::fillGrowing() {
+  GrowthFillSpec f = m_setup.growth;
   f.stop = [this] { return cancelled(); };
   f.increment_done = [&](int k) {
     const auto& radius = m_sim->particles().radius;
     report({.phase = JobPhase::Filling,
             .sim_time_s = m_sim->time(),
+            .fill_method = FillMethod::Growth,
             .fill_increment = k,
             .fill_increments = f.increments,
             .fill_radius_fraction = radius.empty() ? 1.0 : radius[0] / f.radius_m,
             .particles = m_sim->particles().size(),
             .particle_steps_per_s = rate()});
   };
-  report({.phase = JobPhase::Filling, .fill_increments = f.increments});
+  report({.phase = JobPhase::Filling, .fill_method = FillMethod::Growth, .fill_increments = f.increments});
   const GrowthFillResult filled = fillByGrowth(*m_sim, f);
   m_state.particle_steps += filled.particle_steps;
-  if (filled.stopped) return false;
   m_state.fill_top_m = filled.top_m;
-  m_state.fill_steps = filled.steps;
-  m_state.phase = JobPhase::Settling;
-  m_state.phase_steps = 0;
-  return true;
+  return !filled.stopped;
+}
+
+bool JobRunner::fillByRounds() {
+  FrameFillSpec f = m_setup.rounds;
+  const std::size_t in_frame_at_most = frameFillCount(f);
+  f.stop = [this] { return cancelled(); };
+  f.round_done = [&](int round, std::size_t placed) {
+    report({.phase = JobPhase::Filling,
+            .sim_time_s = m_sim->time(),
+            .fill_round = round,
+            .fill_placed = placed,
+            .fill_target = in_frame_at_most,
+            .particles = m_sim->particles().size(),
+            .particle_steps_per_s = rate()});
+  };
+  report({.phase = JobPhase::Filling, .fill_target = in_frame_at_most});
+  const FrameFillResult filled = fillFrameThenAbove(*m_sim, f);
+  m_state.particle_steps += filled.particle_steps;
+  m_state.fill_top_m = filled.top_m;
+  return !filled.stopped;
 }
 
 bool JobRunner::settle() {
   const double dt = m_sim->dt();
   SettleSpec s;
   s.ke_ratio = kSettleKeRatio;
-  // Settled no sooner than the top spheres could have dropped onto the bed (the growth leaves
-  // them where it began, with a gap to the settled height below).
-  const double t_fall = std::sqrt(2.0 * growthDrop_m(m_state.fill_top_m) / kG_m_per_s2);
+  // Settled no sooner than the top spheres could have dropped onto the bed: from the top of the
+  // loose region the rounds pour from, or across the gap the growth leaves above the settled
+  // height.
+  const double drop_m = m_spec.fill == FillMethod::Growth ? growthDrop_m(m_state.fill_top_m) : m_state.fill_top_m;
+  const double t_fall = std::sqrt(2.0 * drop_m / kG_m_per_s2);
   s.min_steps = static_cast<std::uint64_t>(1.2 * t_fall / dt);
   s.max_steps = s.min_steps + static_cast<std::uint64_t>(3.0 / dt);
   s.check_every = kSettleCheckEvery;
@@ -178,9 +207,9 @@ void JobRunner::release() {
   if (m_spec.bed_height_m > 4.0 * dp)  // the bed's bulk, 2 dp clear of the frame and of the top
     m_state.release_bed_phi =
         slabPackingFraction(*m_sim, m_spec.Lz_m + 2.0 * dp, m_spec.Lz_m + m_spec.bed_height_m - 2.0 * dp);
-  if (m_setup.fill.frame_pore_volume_m3 > 0)  // the slab's sphere volume over the pores' volume
+  if (m_setup.growth.frame_pore_volume_m3 > 0)  // the slab's sphere volume over the pores' volume
     m_state.release_pore_phi = slabPackingFraction(*m_sim, 0.0, m_spec.Lz_m) * m_spec.Lx_m * m_spec.Ly_m * m_spec.Lz_m /
-                               m_setup.fill.frame_pore_volume_m3;
+                               m_setup.growth.frame_pore_volume_m3;
   m_state.phase = JobPhase::Flowing;
   m_state.phase_steps = 0;
   Measurements& m = m_state.m;
@@ -331,13 +360,14 @@ JobRun JobRunner::result() {
   in.particles = m_sim->particles().size();
   in.dt_s = m_sim->dt();
   in.settle_steps = m_state.settle_steps;
-  in.fill = {{"method", "growth in place"},
-             {"growth_steps", m_state.fill_steps},
-             {"settle_steps", m_state.settle_steps},
-             {"steps", m_state.fill_steps + m_state.settle_steps},
-             {"bed_phi", m_state.release_bed_phi > 0 ? json(m_state.release_bed_phi) : json(nullptr)},
-             {"bed_phi_paper", kPaperBedPhi},
-             {"frame_pore_phi", m_state.release_pore_phi > 0 ? json(m_state.release_pore_phi) : json(nullptr)}};
+  if (m_state.fill_steps > 0)  // a checkpoint from before the fill was recorded has none
+    in.fill = {{"method", m_spec.fill == FillMethod::Growth ? "growth" : "rounds"},
+               {"fill_steps", m_state.fill_steps},
+               {"settle_steps", m_state.settle_steps},
+               {"steps", m_state.fill_steps + m_state.settle_steps},
+               {"bed_phi", m_state.release_bed_phi > 0 ? json(m_state.release_bed_phi) : json(nullptr)},
+               {"bed_phi_paper", kPaperBedPhi},
+               {"frame_pore_phi", m_state.release_pore_phi > 0 ? json(m_state.release_pore_phi) : json(nullptr)}};
   in.window_s = m_sim->time() - m.release_time_s;
   in.ended_by = m_state.ended_by;
   in.arrested = m_arrested;

@@ -27,6 +27,8 @@ class JobRunner {
 
   void restore(const std::string& bytes);
   bool fill();                                                        ///< false: stopped (nothing to keep)
+  bool fillGrowing();                                                 ///< FillMethod::Growth
+  bool fillByRounds();                                                ///< FillMethod::Rounds
   bool settle();                                                      ///< false: stopped with a checkpoint
   bool settleCheck(const SettleSpec& spec, const SettleResult& now);  ///< at each settling check
   void release();

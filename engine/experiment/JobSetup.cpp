@@ -112,16 +112,22 @@ JobSetup buildSetup(const JobSpec& s) {
   const double bed_volume = area * (s.Lz_m + s.bed_height_m) - u.frame_volume_m3;
   u.particles = static_cast<std::size_t>(std::llround(kBedPhi * bed_volume / sphereVolume(r)));
   checkParticleCap(static_cast<double>(u.particles), "");
-  u.fill.count = u.particles;
-  u.fill.radius_m = r;
-  u.fill.bottom_m = 0.0;
-  u.fill.frame_top_m = s.geometry == Geometry::Frame ? s.Lz_m : 0.0;
-  u.fill.frame_pore_volume_m3 = s.geometry == Geometry::Frame ? area * s.Lz_m - u.frame_volume_m3 : 0.0;
-  u.fill.grow_phi = kGrowPhi;
-  u.fill.insert_phi = kGrowInsertPhi;
-  // The box as tall as a loose fill above the frame would be: the re-insertion layers above the
-  // bed need the room.
-  u.z_fill_m = u.fill.frame_top_m + static_cast<double>(u.particles) * sphereVolume(r) / (kFillPhi * area) + 2.0 * r;
+  const double frame_top_m = s.geometry == Geometry::Frame ? s.Lz_m : 0.0;
+  u.growth.count = u.rounds.count = u.particles;
+  u.growth.radius_m = u.rounds.radius_m = r;
+  u.growth.frame_top_m = u.rounds.frame_top_m = frame_top_m;
+  u.growth.frame_pore_volume_m3 = s.geometry == Geometry::Frame ? area * s.Lz_m - u.frame_volume_m3 : 0.0;
+  u.growth.grow_phi = kGrowPhi;
+  u.growth.insert_phi = kGrowInsertPhi;
+  u.rounds.frame_pore_volume_m3 = area * s.Lz_m - u.frame_volume_m3;
+  u.rounds.frame_phi = kBedPhi;
+  u.rounds.loose_phi = kFillPhi;
+  // The box as tall as a loose fill above the frame: the rounds pour from there, and the
+  // re-insertion layers above the bed need the room. (Rounds: as before the growth fill, to the
+  // bit, so that its points are those stored with it.)
+  u.z_fill_m = s.fill == FillMethod::Rounds
+                   ? frameFillTop(u.rounds, 0, area)
+                   : frame_top_m + static_cast<double>(u.particles) * sphereVolume(r) / (kFillPhi * area) + 2.0 * r;
   // Open: spheres are removed 3 dp below the outlet and re-inserted on top. With a plate speed the
   // exited spheres ride the plate down and hold the column above them, so they stay: the removal
   // plane lies below the plate's last position, and the exits themselves are re-inserted on top.
@@ -139,8 +145,10 @@ JobSetup buildSetup(const JobSpec& s) {
   c.walls = {plate};
   u.plate_wall = 0;
   c.dt_s = s.dt_fraction * rayleighTime(r, c.materials[0]);
-  u.fill.grow_steps = kGrowSteps;
-  u.fill.increments = kGrowIncrements;
+  u.growth.grow_steps = kGrowSteps;
+  u.growth.increments = kGrowIncrements;
+  // A sphere drops through a pore (one lattice spacing) in sqrt(2 a / g).
+  u.rounds.round_settle_steps = static_cast<std::uint64_t>(std::sqrt(2.0 * s.spacing_m / kG_m_per_s2) / c.dt_s);
   c.skin_m = 0.1 * u.dp_m;
   c.seed = s.packing_seed;
   c.validate();

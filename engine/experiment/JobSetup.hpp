@@ -45,7 +45,8 @@ struct JobSetup {
   double D_m = 0.0, dp_m = 0.0;
   double frame_volume_m3 = 0.0;
   std::size_t particles = 0;
-  GrowthFillSpec fill;
+  GrowthFillSpec growth;  ///< the fill, for FillMethod::Growth
+  FrameFillSpec rounds;   ///< the fill, for FillMethod::Rounds
   double z_fill_m = 0.0, z_remove_m = 0.0;
   SimulationConfig config;
   std::size_t plate_wall = 0;  ///< the bottom plate's index in config.walls (Simulation::configWall)

@@ -88,11 +88,13 @@ JobSpec parseJobSpec(const json& spec) {
   s.frame_seed = c["seeds"]["frame"].get<std::uint64_t>();
   s.packing_seed = c["seeds"]["packing"].get<std::uint64_t>();
   s.dt_fraction = c["dt_fraction"];
+  s.fill = c["fill"] == "rounds" ? FillMethod::Rounds : FillMethod::Growth;
   s.model = io::modelSwitchesFrom(c["model"], "model");
   // The paper's law and protocol are no fields at all: the points stored before the switches
   // existed keep their hashes.
   if (s.model == contact::ModelSwitches{}) c.erase("model");
   if (s.reinsert) c.erase("reinsert");
+  if (s.fill == FillMethod::Rounds) c.erase("fill");
   s.canonical = c;
   s.hash = fnv1a64Hex(c.dump());
   json setup = c;

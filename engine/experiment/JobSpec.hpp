@@ -19,6 +19,8 @@ const std::string& jobSchemaText();
 const std::string& resultSchemaText();
 
 enum class Geometry { Frame, Orifice };
+/// How the bed is made before the settling (docs/experiment.md, step 2).
+enum class FillMethod { Growth, Rounds };
 
 /// The spec's fields, SI units (converted from the _mm fields).
 struct JobSpec {
@@ -40,11 +42,13 @@ struct JobSpec {
   double arrest_s = 0.5, arrest_ke_ratio = 1e-6;
   std::uint64_t frame_seed = 1, packing_seed = 1;
   double dt_fraction = 0.2;
+  FillMethod fill = FillMethod::Rounds;
   /// The contact-law switches, from the release on (the paper's law by default).
   contact::ModelSwitches model;
 
   /// Every field, defaults filled, keys ordered (nlohmann's objects are sorted): dump() of it is
-  /// the canonical text. `model` is left out when it is the paper's law, `reinsert` when true.
+  /// the canonical text. `model` is left out when it is the paper's law, `reinsert` when true,
+  /// `fill` when it is "rounds" (so the points stored before these fields keep their hashes).
   nlohmann::json canonical;
   /// FNV-1a 64 of the canonical text, as 16 hex digits: the point's identity.
   std::string hash;

@@ -21,7 +21,7 @@ struct JobState {
   double wall_s = 0.0;            ///< wall time of the sessions before this one
   double particle_steps = 0.0;
   std::uint64_t settle_steps = 0;
-  std::uint64_t fill_steps = 0;  ///< of the growth in place, before the settling
+  std::uint64_t fill_steps = 0;  ///< of the fill (growth or rounds), before the settling
   /// At the release: the wall seconds so far, the packing fraction of the bed above the frame
   /// and of the frame's pores (0 before the release).
   double release_wall_s = 0.0, release_bed_phi = 0.0, release_pore_phi = 0.0;

@@ -191,6 +191,27 @@ TEST(JobSpec, ReinsertIsOptionalAndOnlyDrainingChangesThePoint) {
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"reinsert", "no"}}).find("reinsert: must be boolean"), std::string::npos);
 }
 
+// The fill is part of the point: rounds (the default, left out of the canonical spec like the
+// other defaults, so that every point stored before the field keeps its hash: 4bb423671b8fb052
+// is the one the version before, commit 353bcee, gave {"D_over_dp": 3.5}) and growth are two
+// setups, never pooled in one diagram.
+TEST(JobSpec, TheFillIsPartOfThePointAndRoundsKeepsTheOldHashes) {
+  const JobSpec rounds = parseJobSpec({{"D_over_dp", 3.5}});
+  const JobSpec spelled = parseJobSpec({{"D_over_dp", 3.5}, {"fill", "rounds"}});
+  const JobSpec growth = parseJobSpec({{"D_over_dp", 3.5}, {"fill", "growth"}});
+  EXPECT_EQ(rounds.fill, FillMethod::Rounds);
+  EXPECT_EQ(growth.fill, FillMethod::Growth);
+  EXPECT_FALSE(rounds.canonical.contains("fill"));
+  EXPECT_EQ(growth.canonical.at("fill"), "growth");
+  EXPECT_EQ(rounds.hash, "4bb423671b8fb052");
+  EXPECT_EQ(spelled.hash, rounds.hash);
+  EXPECT_NE(growth.hash, rounds.hash);
+  EXPECT_NE(growth.setup_hash, rounds.setup_hash);
+  EXPECT_NE(growth.study_setup_hash, rounds.study_setup_hash);
+  EXPECT_EQ(parseJobSpec(growth.canonical).hash, growth.hash);
+  EXPECT_NE(errorOf({{"D_over_dp", 4}, {"fill", "pour"}}).find("fill"), std::string::npos);
+}
+
 TEST(JsonSchema, TheSubsetItChecks) {
   const json schema = json::parse(R"({
     "type": "object", "additionalProperties": false, "required": ["n"],

@@ -235,22 +235,20 @@ TEST(Experiment, AResumedOrificeJobKeepsItsProfile) {
   EXPECT_EQ(resumed.series, unbroken.series);
 }
 
-// A cancel during the fill ends the job there: nothing to checkpoint (a half-grown bed), and
-// the run says so. The fill reports its growth increments as they go.
+// A cancel during the fill ends the job there: nothing to checkpoint (a half-filled box), and
+// the run says so. The fill reports its rounds as they go.
 TEST(Experiment, ACancelDuringTheFillEndsItWithoutACheckpoint) {
   std::atomic<bool> stop{false};
   int checkpoints = 0;
   JobPhase last_phase = JobPhase::Frame;
-  int increment = 0;
-  double radius_fraction = 0;
+  std::size_t placed = 0;
   JobHooks hooks;
   RunOptions options;
   options.progress_every_s = 0.0;
   hooks.progress = [&](const JobProgress& p) {
     last_phase = p.phase;
-    increment = p.fill_increment;
-    radius_fraction = p.fill_radius_fraction;
-    if (p.phase == JobPhase::Filling && p.fill_increment >= 3) stop = true;
+    placed = p.fill_placed;
+    if (p.phase == JobPhase::Filling && p.fill_round >= 1) stop = true;
   };
   hooks.cancel = &stop;
   hooks.checkpoint = [&](const std::string&) { ++checkpoints; };
@@ -259,9 +257,51 @@ TEST(Experiment, ACancelDuringTheFillEndsItWithoutACheckpoint) {
   EXPECT_FALSE(r.checkpointed);
   EXPECT_EQ(checkpoints, 0);
   EXPECT_EQ(last_phase, JobPhase::Filling);
+  EXPECT_GT(placed, 0u);  // the fill reported its first round's spheres
+}
+
+// The growth fill ("fill": "growth"): a cancel during the growth ends the job as the rounds' does,
+// heard before the next increment; run to the end, the result records the fill (its 5,000 steps
+// of growth, the settling's, the packing fractions) and validates.
+TEST(Experiment, AGrowthFillJobReportsItsIncrementsAndItsFill) {
+  json spec = kJob;
+  spec["fill"] = "growth";
+  std::atomic<bool> stop{false};
+  int increment = 0;
+  double radius_fraction = 0;
+  JobHooks hooks;
+  RunOptions options;
+  options.progress_every_s = 0.0;
+  hooks.progress = [&](const JobProgress& p) {
+    EXPECT_TRUE(p.phase != JobPhase::Filling || p.fill_method == FillMethod::Growth);
+    increment = p.fill_increment;
+    radius_fraction = p.fill_radius_fraction;
+    if (p.phase == JobPhase::Filling && p.fill_increment >= 3) stop = true;
+  };
+  hooks.cancel = &stop;
+  const JobRun cancelled = runJob(parseJobSpec(spec), options, hooks);
+  EXPECT_FALSE(cancelled.completed);
+  EXPECT_FALSE(cancelled.checkpointed);
   EXPECT_EQ(increment, 3);           // the stop is heard before the next increment
   EXPECT_GT(radius_fraction, 0.71);  // inserted at (0.2 / 0.56)^(1/3) = 0.709 of full, grown 3 of 100
   EXPECT_LT(radius_fraction, 0.72);
+
+  spec["window"]["t_max_s"] = 0.005;
+  const JobRun run = runJob(parseJobSpec(spec), RunOptions{}, JobHooks{});
+  ASSERT_TRUE(run.completed);
+  const json& r = run.result;
+  const auto problems = schemaViolations(json::parse(resultSchemaText()), r);
+  EXPECT_TRUE(problems.empty()) << (problems.empty() ? "" : problems.front());
+  EXPECT_EQ(r["spec"]["fill"], "growth");
+  const json& fill = r["fill"];
+  EXPECT_EQ(fill["method"], "growth");
+  EXPECT_EQ(fill["fill_steps"], 5000);
+  EXPECT_EQ(fill["settle_steps"], r["settle_steps"]);
+  EXPECT_EQ(fill["steps"].get<std::uint64_t>(), 5000 + r["settle_steps"].get<std::uint64_t>());
+  // The frame's pores at least as full as a random loose packing's lower bound would leave them
+  // (the growth inserts into them at 0.56 of what they hold at full size): above 0.4.
+  EXPECT_GT(fill["frame_pore_phi"].get<double>(), 0.4);
+  EXPECT_LT(fill["frame_pore_phi"].get<double>(), 0.64);
 }
 
 TEST(Experiment, PoreflowRunStopsOnSigtermAndResumes) {
