@@ -229,30 +229,42 @@ FrameFillResult fillFrameThenAbove(Simulation& sim, const FrameFillSpec& spec) {
   return r;
 }
 
+std::size_t growthFillInFrame(const GrowthFillSpec& spec) {
+  if (spec.frame_top_m <= spec.bottom_m || spec.frame_pore_volume_m3 <= 0) return 0;
+  const double fits = spec.pore_phi * spec.frame_pore_volume_m3 / sphereVolume(spec.radius_m);
+  return std::min(spec.count, static_cast<std::size_t>(fits));
+}
+
 double growthFillTop(const GrowthFillSpec& spec, double area_m2) {
-  const double needed_m3 = static_cast<double>(spec.count) * sphereVolume(spec.radius_m) / spec.grow_phi;
-  const double frame_h = spec.frame_top_m - spec.bottom_m;
-  if (frame_h > 0 && needed_m3 <= spec.frame_pore_volume_m3)
-    return spec.bottom_m + frame_h * needed_m3 / spec.frame_pore_volume_m3;
-  return std::max(spec.bottom_m, spec.frame_top_m) + (needed_m3 - std::max(0.0, spec.frame_pore_volume_m3)) / area_m2;
+  const std::size_t above = spec.count - growthFillInFrame(spec);
+  return std::max(spec.bottom_m, spec.frame_top_m) +
+         static_cast<double>(above) * sphereVolume(spec.radius_m) / (spec.grow_phi * area_m2);
 }
 
 GrowthFillResult fillByGrowth(Simulation& sim, const GrowthFillSpec& spec) {
-  if (!(spec.insert_phi > 0 && spec.insert_phi < spec.grow_phi && spec.grow_phi < 1))
-    throw InputError("fill: the packing fractions must satisfy 0 < insert_phi < grow_phi < 1");
+  if (!(spec.insert_phi > 0 && spec.insert_phi < spec.grow_phi && spec.grow_phi < 1 && spec.pore_phi > 0 &&
+        spec.pore_phi < 1))
+    throw InputError("fill: the packing fractions must satisfy 0 < insert_phi < grow_phi < 1 and 0 < pore_phi < 1");
   if (spec.increments < 1) throw InputError("fill: increments must be >= 1");
   const Box& box = sim.config().box;
   GrowthFillResult r;
   r.top_m = growthFillTop(spec, box.length(0) * box.length(1));
   InsertionSpec ins;
-  ins.count = spec.count;
   ins.radius_m = spec.radius_m * std::cbrt(spec.insert_phi / spec.grow_phi);
   ins.material = spec.material;
   ins.clearance_radius_m = spec.radius_m;
   ins.attempts_per_sphere = 5000;  // all must go in: the pores among struts are crowded
+  // The frame's pores at pore_phi (the struts and walls break up a packing there, and a denser
+  // start jams the growth), the rest above at grow_phi.
+  const double frame_top = std::max(spec.bottom_m, spec.frame_top_m);
+  ins.count = growthFillInFrame(spec);
   ins.region_lo_m = Vec3(box.lo_m.x(), box.lo_m.y(), spec.bottom_m);
-  ins.region_hi_m = Vec3(box.hi_m.x(), box.hi_m.y(), r.top_m + ins.radius_m);
-  insertRandom(sim, ins);
+  ins.region_hi_m = Vec3(box.hi_m.x(), box.hi_m.y(), frame_top + ins.radius_m);
+  if (ins.count > 0) insertRandom(sim, ins);
+  ins.count = spec.count - ins.count;
+  ins.region_lo_m.z() = frame_top;
+  ins.region_hi_m.z() = r.top_m + ins.radius_m;
+  if (ins.count > 0) insertRandom(sim, ins);
   // Equal factors, the last one set so that the radius ends at the full one exactly.
   const double factor = std::pow(spec.radius_m / ins.radius_m, 1.0 / spec.increments);
   const std::uint64_t per_increment =

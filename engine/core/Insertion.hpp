@@ -82,7 +82,8 @@ double frameFillTop(const FrameFillSpec& spec, std::size_t in_frame, double area
 
 /// The fill by growth in place: every sphere inserted at once, at the radius at which random
 /// sequential addition fills the bed's region to `insert_phi` (easy below ~0.3), into the
-/// frame's pores and the region above them, which at full size holds them at `grow_phi`; then
+/// frame's pores, which at full size hold them at `pore_phi`, and the region above them, which
+/// at full size holds the rest at `grow_phi`; then
 /// grown to full size in `increments` equal factors over `grow_steps` steps under gravity. The
 /// bed starts where it will settle, so that no sphere falls further than the gap between
 /// grow_phi and the settled packing fraction (a pour from a loose region above the frame falls
@@ -95,6 +96,7 @@ struct GrowthFillSpec {
   double frame_top_m = 0.0;           ///< the frame spans [bottom, frame_top]
   double frame_pore_volume_m3 = 0.0;  ///< the frame's volume less the struts'
   double grow_phi = 0.5;
+  double pore_phi = 0.45;
   double insert_phi = 0.3;
   std::uint64_t grow_steps = 5000;
   int increments = 100;
@@ -112,6 +114,8 @@ struct GrowthFillResult {
 GrowthFillResult fillByGrowth(Simulation& sim, const GrowthFillSpec& spec);
 /// The top of the region fillByGrowth inserts into, over a box of cross-section `area_m2`.
 double growthFillTop(const GrowthFillSpec& spec, double area_m2);
+/// The spheres fillByGrowth inserts into the frame's pores.
+std::size_t growthFillInFrame(const GrowthFillSpec& spec);
 
 /// Settling criterion and its limits.
 struct SettleSpec {

@@ -26,7 +26,11 @@ inline constexpr double kFillPhi = 0.25;
 /// The fill grows spheres in place (GrowthFillSpec) in the region that holds them at this
 /// packing fraction at full size: a little looser than the bed, so that the growth jams nothing
 /// (at 0.575 it jammed into a blow-up), and close enough that the settling drop is a few dp.
-inline constexpr double kGrowPhi = 0.56;
+inline constexpr double kGrowPhi = 0.57;
+/// ... and the frame's pores at this: the struts and walls break up a packing there (the rounds
+/// leave them at 0.34 in the default job), and filled at 0.56 the growth jammed, squeezed spheres
+/// out and launched the bed above (docs/benchmarks.md, "The default job's fill").
+inline constexpr double kGrowPorePhi = 0.45;
 /// The spheres are inserted where they grow at the radius that fills the region to this: 0.25
 /// left a small frame's pores with no room for the last few (struts and walls crowd them).
 inline constexpr double kGrowInsertPhi = 0.2;
