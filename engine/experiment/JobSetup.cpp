@@ -118,7 +118,7 @@ JobSetup buildSetup(const JobSpec& s) {
   u.growth.frame_top_m = u.rounds.frame_top_m = frame_top_m;
   u.growth.frame_pore_volume_m3 = s.geometry == Geometry::Frame ? area * s.Lz_m - u.frame_volume_m3 : 0.0;
   u.growth.grow_phi = kGrowPhi;
-  u.growth.pore_phi = kGrowPorePhi;
+  u.growth.pore_phi = growthPorePhi(s.D_over_dp);
   u.growth.insert_phi = kGrowInsertPhi;
   u.rounds.frame_pore_volume_m3 = area * s.Lz_m - u.frame_volume_m3;
   u.rounds.frame_phi = kBedPhi;

@@ -27,10 +27,11 @@ inline constexpr double kFillPhi = 0.25;
 /// packing fraction at full size: a little looser than the bed, so that the growth jams nothing
 /// (at 0.575 it jammed into a blow-up), and close enough that the settling drop is a few dp.
 inline constexpr double kGrowPhi = 0.57;
-/// ... and the frame's pores at this: the struts and walls break up a packing there (the rounds
-/// leave them at 0.34 in the default job), and filled at 0.56 the growth jammed, squeezed spheres
-/// out and launched the bed above (docs/benchmarks.md, "The default job's fill").
-inline constexpr double kGrowPorePhi = 0.45;
+/// ... and the frame's pores at this: less than a bulk's, as the struts and walls break up a
+/// packing there, the more so the smaller D/dp. Filled at 0.56 the growth jammed, squeezed
+/// spheres out and launched the bed above; 0.45 settles at D/dp 3.5 but not at 2, where 0.35
+/// does (docs/benchmarks.md, "The default job's fill"): 0.58 (1 - 0.78 dp / D) through both.
+inline double growthPorePhi(double D_over_dp) { return 0.58 * (1.0 - 0.78 / D_over_dp); }
 /// The spheres are inserted where they grow at the radius that fills the region to this: 0.25
 /// left a small frame's pores with no room for the last few (struts and walls crowd them).
 inline constexpr double kGrowInsertPhi = 0.2;
