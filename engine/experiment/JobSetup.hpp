@@ -23,6 +23,27 @@ inline constexpr double kPaperBedPhi = 0.575;
 /// Random insertion stays easy up to phi ~ 0.3 (RSA jams at 0.38): the fill region above the
 /// frame and the re-insertion layer are sized for 0.25.
 inline constexpr double kFillPhi = 0.25;
+/// The growth fill (GrowthFillSpec, "fill": "growth") grows the spheres above the frame in a
+/// region that holds them at this packing fraction at full size: a little looser than the bed,
+/// so that the settling drop is a few dp (at 0.56 the settling took 68,000 steps of the default
+/// job, at 0.57 45,000).
+inline constexpr double kGrowPhi = 0.57;
+/// ... and the frame's pores at this: less than a bulk's, as the struts and walls break up a
+/// packing there, the more so the smaller D/dp. Filled at 0.56 the growth jammed, squeezed
+/// spheres out and launched the bed above; 0.45 settles at D/dp 3.5 but not at 2, where 0.35
+/// does (docs/benchmarks.md, "The default job's fill"): 0.58 (1 - 0.78 dp / D) through both.
+inline double growthPorePhi(double D_over_dp) { return 0.58 * (1.0 - 0.78 / D_over_dp); }
+/// The spheres are inserted where they grow at the radius that fills the region to this: 0.25
+/// left a small frame's pores with no room for the last few (struts and walls crowd them).
+inline constexpr double kGrowInsertPhi = 0.2;
+/// Growth in 100 increments of 50 steps: each increment grows every radius by 0.35% (from
+/// (0.2 / 0.57)^(1/3) = 0.705 of full), so an overlap by at most 0.7% of r, which the
+/// contacts relax within the increment.
+inline constexpr std::uint64_t kGrowSteps = 5000;
+inline constexpr int kGrowIncrements = 100;
+/// The settling drop [m] from a growth fill whose region tops out at top_m: the gap between
+/// kGrowPhi and kBedPhi over the bed's height.
+inline double growthDrop_m(double top_m) { return top_m * (1.0 - kGrowPhi / kBedPhi); }
 
 struct JobSetup {
   std::shared_ptr<frame::Frame> frame;  ///< the frame, or the orifice plate as a frame
@@ -30,7 +51,8 @@ struct JobSetup {
   double D_m = 0.0, dp_m = 0.0;
   double frame_volume_m3 = 0.0;
   std::size_t particles = 0;
-  FrameFillSpec fill;
+  GrowthFillSpec growth;  ///< the fill, for FillMethod::Growth
+  FrameFillSpec rounds;   ///< the fill, for FillMethod::Rounds
   double z_fill_m = 0.0, z_remove_m = 0.0;
   SimulationConfig config;
   std::size_t plate_wall = 0;  ///< the bottom plate's index in config.walls (Simulation::configWall)

@@ -69,7 +69,7 @@ JobState JobState::fromJson(const json& j) {
   s.particle_steps = j.at("particle_steps");
   s.settle_steps = j.at("settle_steps");
   s.fill_top_m = j.at("fill_top_m");
-  // Checkpoints from before these were recorded have none: 0, as before a release.
+  // Checkpoints from before the growth fill have none of these: 0, as before a release.
   s.fill_steps = j.value("fill_steps", std::uint64_t{0});
   s.release_wall_s = j.value("release_wall_s", 0.0);
   s.release_bed_phi = j.value("release_bed_phi", 0.0);

@@ -18,7 +18,7 @@ struct ResultInputs {
   std::size_t particles = 0;
   double dt_s = 0.0;
   std::uint64_t settle_steps = 0;
-  /// The fill before the release: steps of the fill and of the settling, the packing fractions of
+  /// The fill before the release: steps of growth and of settling, the packing fractions of
   /// the settled bed and of the frame's pores (its wall seconds: release_wall_s).
   nlohmann::json fill;
   double window_s = 0.0;  ///< simulated time from the release to the end

@@ -276,6 +276,50 @@ TEST(Experiment, ACancelDuringTheFillEndsItWithoutACheckpoint) {
   EXPECT_GT(placed, 0u);  // the fill reported its first round's spheres
 }
 
+// The growth fill ("fill": "growth"): a cancel during the growth ends the job as the rounds' does,
+// heard before the next increment; run to the end, the result records the fill (its 5,000 steps
+// of growth, the settling's, the packing fractions) and validates.
+TEST(Experiment, AGrowthFillJobReportsItsIncrementsAndItsFill) {
+  json spec = kJob;
+  spec["fill"] = "growth";
+  std::atomic<bool> stop{false};
+  int increment = 0;
+  double radius_fraction = 0;
+  JobHooks hooks;
+  RunOptions options;
+  options.progress_every_s = 0.0;
+  hooks.progress = [&](const JobProgress& p) {
+    EXPECT_TRUE(p.phase != JobPhase::Filling || p.fill_method == FillMethod::Growth);
+    increment = p.fill_increment;
+    radius_fraction = p.fill_radius_fraction;
+    if (p.phase == JobPhase::Filling && p.fill_increment >= 3) stop = true;
+  };
+  hooks.cancel = &stop;
+  const JobRun cancelled = runJob(parseJobSpec(spec), options, hooks);
+  EXPECT_FALSE(cancelled.completed);
+  EXPECT_FALSE(cancelled.checkpointed);
+  EXPECT_EQ(increment, 3);           // the stop is heard before the next increment
+  EXPECT_GT(radius_fraction, 0.71);  // inserted at (0.2 / 0.57)^(1/3) = 0.705 of full, grown 3 of 100
+  EXPECT_LT(radius_fraction, 0.72);
+
+  spec["window"]["t_max_s"] = 0.005;
+  const JobRun run = runJob(parseJobSpec(spec), RunOptions{}, JobHooks{});
+  ASSERT_TRUE(run.completed);
+  const json& r = run.result;
+  const auto problems = schemaViolations(json::parse(resultSchemaText()), r);
+  EXPECT_TRUE(problems.empty()) << (problems.empty() ? "" : problems.front());
+  EXPECT_EQ(r["spec"]["fill"], "growth");
+  const json& fill = r["fill"];
+  EXPECT_EQ(fill["method"], "growth");
+  EXPECT_EQ(fill["fill_steps"], 5000);
+  EXPECT_EQ(fill["settle_steps"], r["settle_steps"]);
+  EXPECT_EQ(fill["steps"].get<std::uint64_t>(), 5000 + r["settle_steps"].get<std::uint64_t>());
+  // The frame's pores: the growth fills them at 0.58 (1 - 0.78 / 3.5) = 0.45 of their volume at
+  // full size; the settling may only compact them, and a bulk's 0.64 bounds them above.
+  EXPECT_GT(fill["frame_pore_phi"].get<double>(), 0.4);
+  EXPECT_LT(fill["frame_pore_phi"].get<double>(), 0.64);
+}
+
 TEST(Experiment, PoreflowRunStopsOnSigtermAndResumes) {
   const Unbroken& u = unbroken();
   const fs::path dir = jobFolder("poreflow-run");
