@@ -64,8 +64,9 @@ class Archive {
   /// A u64 count, then x, y, z of each.
   void vec3s(const char* what, std::vector<Vec3>& a);
 
-  /// The reader refuses the bytes with `message` unless ok (the writer writes a valid state).
-  void require(bool ok, const std::string& message) const {
+  /// The reader refuses the bytes with `message` unless ok (the writer writes a valid state). A
+  /// literal, so that a check run per particle or contact builds no string.
+  void require(bool ok, const char* message) const {
     if (!ok && m_reading) fail(message);
   }
   [[noreturn]] void fail(const std::string& message) const;

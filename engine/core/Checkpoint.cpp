@@ -78,6 +78,11 @@ void describeParticles(Archive& ar, ParticleStore& p, std::size_t materials) {
   for (auto m : p.material) ar.require(m < materials, "particle material index out of range");
 }
 
+/// The reader's check of part k, its message formatted only when it fails (it runs per part).
+void requirePart(const Archive& ar, bool ok, const char* kind, std::ptrdiff_t k, const char* problem) {
+  if (!ok && ar.reading()) ar.fail(std::string(kind) + " " + std::to_string(k) + " " + problem);
+}
+
 void describeFrameParts(Archive& ar, frame::Frame& f) {
   ar.vec3("frame box", f.lo_m);
   ar.vec3("frame box", f.hi_m);
@@ -92,24 +97,21 @@ void describeFrameParts(Archive& ar, frame::Frame& f) {
     ar.vec3("frame strut", st.b_m);
     ar.pod("frame strut", st.end_radius_m);
     ar.pod("frame strut", st.mid_radius_m);
-    ar.require(finite(st.a_m) && finite(st.b_m) && positive(st.end_radius_m) && positive(st.mid_radius_m),
-               "frame strut " + std::to_string(&st - f.struts.data()) +
-                   " has a non-finite end or a radius that is not positive");
+    requirePart(ar, finite(st.a_m) && finite(st.b_m) && positive(st.end_radius_m) && positive(st.mid_radius_m),
+                "frame strut", &st - f.struts.data(), "has a non-finite end or a radius that is not positive");
   });
   ar.sequence("frame nodes", f.nodes, 4 * sizeof(double), [&](frame::FrameNode& nd) {
     ar.vec3("frame node", nd.centre_m);
     ar.pod("frame node", nd.radius_m);
-    ar.require(finite(nd.centre_m) && positive(nd.radius_m),
-               "frame node " + std::to_string(&nd - f.nodes.data()) +
-                   " has a non-finite centre or a radius that is not positive");
+    requirePart(ar, finite(nd.centre_m) && positive(nd.radius_m), "frame node", &nd - f.nodes.data(),
+                "has a non-finite centre or a radius that is not positive");
   });
   ar.sequence("frame plates", f.plates, 5 * sizeof(double), [&](frame::OrificePlate& pl) {
     ar.vec3("frame plate", pl.centre_m);
     ar.pod("frame plate", pl.hole_diameter_m);
     ar.pod("frame plate", pl.thickness_m);
-    ar.require(finite(pl.centre_m) && positive(pl.hole_diameter_m) && positive(pl.thickness_m),
-               "frame plate " + std::to_string(&pl - f.plates.data()) +
-                   " has a non-finite centre or a size that is not positive");
+    requirePart(ar, finite(pl.centre_m) && positive(pl.hole_diameter_m) && positive(pl.thickness_m), "frame plate",
+                &pl - f.plates.data(), "has a non-finite centre or a size that is not positive");
   });
 }
 
