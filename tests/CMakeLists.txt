@@ -25,6 +25,7 @@ endfunction()
 
 poreflow_test(test_material unit unit/test_material.cpp)
 poreflow_test(test_contact_law unit unit/test_contact_law.cpp)
+poreflow_test(test_pair_batch unit unit/test_pair_batch.cpp)
 poreflow_test(test_neighbour_list unit unit/test_neighbour_list.cpp)
 poreflow_test(test_simulation unit unit/test_simulation.cpp)
 poreflow_test(test_thread_pool unit unit/test_thread_pool.cpp)

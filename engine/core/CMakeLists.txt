@@ -12,6 +12,7 @@ add_library(poreflow_core STATIC
   Simulation.cpp
   ThreadPool.cpp
   TimeStep.cpp
+  contact/PairBatch.cpp
   frame/Frame.cpp
   frame/FrameContact.cpp
   frame/FrameGrid.cpp
@@ -21,3 +22,10 @@ target_link_libraries(poreflow_core PUBLIC Eigen3::Eigen Threads::Threads)
 # sqrt never needs to set errno here; without this flag g++ guards every sqrt with a branch to the
 # library call. Results are unchanged (IEEE arithmetic is kept; this is not -ffast-math).
 target_compile_options(poreflow_core PRIVATE -fno-math-errno)
+# No product and sum fused into one rounding, even where -march=native brings FMA: the pair
+# kernel's paths and the scalar law then give the same bits in every build (docs/engine.md).
+target_compile_options(poreflow_core PRIVATE -ffp-contract=off)
+# The pair kernel's caps are selects (PairBatch.cpp); g++ vectorises a loop with a select after
+# a division or a square root only when it may assume no floating-point trap is enabled (none
+# is, anywhere in poreflow). Values are unchanged: this is not -ffast-math.
+set_source_files_properties(contact/PairBatch.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)

@@ -26,6 +26,7 @@
 #include "engine/core/Error.hpp"
 #include "engine/core/Integrator.hpp"
 #include "engine/core/Simulation.hpp"
+#include "engine/core/contact/PairBatch.hpp"
 #include "engine/core/frame/FrameContact.hpp"
 
 namespace poreflow::engine {
@@ -45,14 +46,6 @@ struct OverlapViolation {
     if (found && (a > i || (a == i && b >= other))) return;
     *this = {true, a, b, overlap, radius};
   }
-};
-
-/// One pair's contribution: the force on i (j gets minus it) and the tangential torques.
-struct PairOutcome {
-  Vec3 force_i;
-  Vec3 torque_i;
-  Vec3 torque_j;
-  double capacity;  ///< rolling capacity mu_r |F_N| R [N m]
 };
 
 }  // namespace
@@ -163,8 +156,11 @@ class Simulation::ForcePass {
 
   void separate(PairIndex k);
   double separation(std::size_t i, ParticleIndex j, double d[3]) const;
-  void pairLaw(std::size_t i, PairIndex k, ParticleIndex j, const double d[3], double d2, OverlapViolation& bad,
-               PairOutcome& out);
+  void gather(contact::PairBatch& b, std::size_t q, std::size_t i, ParticleIndex j, PairIndex k) const;
+  void evaluate(contact::PairBatch& b) const;
+  void store(const contact::PairBatch& b, std::size_t q, std::size_t i, ParticleIndex j, PairIndex k,
+             OverlapViolation& bad);
+  void crossingBatch(contact::PairBatch& b, const std::size_t* slots, OverlapViolation& bad);
   double surfaceLaw(std::size_t i, const Vec3& normal, double overlap, double reduced_radius,
                     const Vec3& surface_velocity, MaterialIndex surface_material, Vec3& history, Vec3& f, Vec3& tq,
                     double& capacity) const;
@@ -174,7 +170,7 @@ class Simulation::ForcePass {
   void crossingPairs(int t);
   void ownRows(std::size_t b, std::size_t e, int t);
   std::size_t blockPairs(std::size_t i0, std::size_t i1, std::size_t e, PairIndex* touching, std::size_t count,
-                         OverlapViolation& bad);
+                         contact::PairBatch& batch, OverlapViolation& bad);
   void closeRow(std::size_t i, std::size_t e, std::size_t& cross, int t, OverlapViolation& bad);
   void reportViolations() const;
   // The rolling sweep (RollingCdt.hpp), after phase 1: every contact's rolling torque from the
@@ -260,41 +256,58 @@ __attribute__((always_inline)) inline double Simulation::ForcePass<kPaper>::sepa
   return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
 }
 
-// The normal and tangential laws of a touching pair k = (i, j), at squared distance d2 < (r_i +
-// r_j)^2; updates its history and flags. Every phase evaluates a pair through this one function,
-// so its result does not depend on which phase did.
+// Touching pair k = (i, j) into slot q of a batch. Every phase evaluates its pairs through
+// these batches (PairBatch.hpp), so a pair's result does not depend on which phase did.
 template <bool kPaper>
-__attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::pairLaw(std::size_t i, PairIndex k,
-                                                                                  ParticleIndex j, const double d[3],
-                                                                                  double d2, OverlapViolation& bad,
-                                                                                  PairOutcome& out) {
-  const double ri = p.radius[i], rj = p.radius[j];
-  const double sum_r = ri + rj;
-  const double dist = std::sqrt(d2);
-  const double overlap = sum_r - dist;
-  if (overlap > frac * std::min(ri, rj)) bad.record(static_cast<ParticleIndex>(i), j, overlap, std::min(ri, rj));
-  const double inv_dist = 1.0 / dist;
-  const double mi = p.mass[i], mj = p.mass[j];
-  contact::ContactPoint c;
-  c.normal = Vec3(d[0] * inv_dist, d[1] * inv_dist, d[2] * inv_dist);
-  c.overlap_m = overlap;
-  c.reduced_radius_m = ri * rj / sum_r;
-  c.effective_mass_kg = mi * mj / (mi + mj);
-  c.lever_i_m = ri - 0.5 * overlap;
-  c.lever_j_m = rj - 0.5 * overlap;
-  c.velocity_i = Vec3(p.vx[i], p.vy[i], p.vz[i]);
-  c.velocity_j = Vec3(p.vx[j], p.vy[j], p.vz[j]);
-  c.omega_i = Vec3(p.wx[i], p.wy[i], p.wz[i]);
-  c.omega_j = Vec3(p.wx[j], p.wy[j], p.wz[j]);
-  Vec3 h = hist[k];
+__attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::gather(contact::PairBatch& b, std::size_t q,
+                                                                                 std::size_t i, ParticleIndex j,
+                                                                                 PairIndex k) const {
+  double d[3];
+  separation(i, j, d);
+  b.dx[q] = d[0];
+  b.dy[q] = d[1];
+  b.dz[q] = d[2];
+  b.ri[q] = p.radius[i];
+  b.rj[q] = p.radius[j];
+  b.mi[q] = p.mass[i];
+  b.mj[q] = p.mass[j];
+  b.dvx[q] = p.vx[i] - p.vx[j];
+  b.dvy[q] = p.vy[i] - p.vy[j];
+  b.dvz[q] = p.vz[i] - p.vz[j];
+  b.wix[q] = p.wx[i];
+  b.wiy[q] = p.wy[i];
+  b.wiz[q] = p.wz[i];
+  b.wjx[q] = p.wx[j];
+  b.wjy[q] = p.wy[j];
+  b.wjz[q] = p.wz[j];
   const PairProperties& pp = s.m_pair_table(p.material[i], p.material[j]);
-  const auto res = contact::evaluateContact(pp, contact::lawOf<kPaper>(configured), c, dt, h);
-  if (update_history) hist[k] = h;
-  out.force_i = res.force_i;
-  out.torque_i = res.torque_i;
-  out.torque_j = res.torque_j;
-  out.capacity = pp.rolling_friction * res.rolling_normal_force_N * c.reduced_radius_m;
-  s.m_pair_rolling_capacity[k] = out.capacity;
+  b.e_star[q] = pp.effective_modulus_Pa;
+  b.g_star[q] = pp.effective_shear_Pa;
+  b.beta[q] = pp.damping_ratio;
+  b.mu_s[q] = pp.sliding_friction;
+  b.mu_r[q] = pp.rolling_friction;
+  b.eta_t_factor[q] = pp.tangential_damping_factor;
+  const Vec3& h = hist[k];
+  b.hx[q] = h.x();
+  b.hy[q] = h.y();
+  b.hz[q] = h.z();
+}
+
+template <bool kPaper>
+inline void Simulation::ForcePass<kPaper>::evaluate(contact::PairBatch& b) const {
+  contact::evaluatePairs(contact::lawOf<kPaper>(configured), kPaper, dt, b);
+}
+
+// Slot q's outcome back to pair k = (i, j): its history, rolling capacity and flag.
+template <bool kPaper>
+__attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::store(const contact::PairBatch& b,
+                                                                                std::size_t q, std::size_t i,
+                                                                                ParticleIndex j, PairIndex k,
+                                                                                OverlapViolation& bad) {
+  const double r_min = std::min(b.ri[q], b.rj[q]);
+  if (b.overlap[q] > frac * r_min) bad.record(static_cast<ParticleIndex>(i), j, b.overlap[q], r_min);
+  if (update_history) hist[k] = Vec3(b.hx[q], b.hy[q], b.hz[q]);
+  s.m_pair_rolling_capacity[k] = b.capacity[q];
   s.m_pair_contact[k] = Touched::Yes;
 }
 
@@ -451,7 +464,8 @@ void Simulation::ForcePass<kPaper>::addFrame(std::size_t i, Vec3& f, Vec3& tq, d
 template <bool kPaper>
 void Simulation::ForcePass<kPaper>::crossingPairs(int t) {
   OverlapViolation& bad = violation[static_cast<std::size_t>(t)];
-  PairOutcome out;
+  contact::PairBatch batch;
+  std::size_t slots[contact::kPairBatch];  // the crossing pair of each of the batch's slots
   double d[3];
   for (std::size_t c = s.m_cross_start[static_cast<std::size_t>(t)];
        c < s.m_cross_start[static_cast<std::size_t>(t) + 1]; ++c) {
@@ -466,12 +480,29 @@ void Simulation::ForcePass<kPaper>::crossingPairs(int t) {
       if (s.m_pair_contact[k] == Touched::Yes) separate(k);
       continue;
     }
-    pairLaw(i, k, j, d, d2, bad, out);
-    r.force_i = out.force_i;
-    r.torque_i = out.torque_i;
-    r.torque_j = out.torque_j;
-    r.capacity = out.capacity;
+    slots[batch.size] = c;
+    gather(batch, batch.size++, i, j, k);
+    if (batch.size == contact::kPairBatch) crossingBatch(batch, slots, bad);
   }
+  if (batch.size > 0) crossingBatch(batch, slots, bad);
+}
+
+// Evaluates a batch of crossing pairs into their buffer and empties it.
+template <bool kPaper>
+void Simulation::ForcePass<kPaper>::crossingBatch(contact::PairBatch& b, const std::size_t* slots,
+                                                  OverlapViolation& bad) {
+  evaluate(b);
+  for (std::size_t q = 0; q < b.size; ++q) {
+    const std::size_t c = slots[q];
+    const PairIndex k = s.m_cross_pair[c];
+    store(b, q, s.m_pair_row[k], nbr[k], k, bad);
+    CrossResult& r = s.m_cross_result[c];
+    r.force_i = Vec3(b.fx[q], b.fy[q], b.fz[q]);
+    r.torque_i = Vec3(b.tix[q], b.tiy[q], b.tiz[q]);
+    r.torque_j = Vec3(b.tjx[q], b.tjy[q], b.tjz[q]);
+    r.capacity = b.capacity[q];
+  }
+  b.size = 0;
 }
 
 // Phase 1 for chunk [b, e), a block of rows at a time: (1) the touching pairs of the block are
@@ -496,10 +527,11 @@ void Simulation::ForcePass<kPaper>::ownRows(std::size_t b, std::size_t e, int t)
   PairIndex* const touching = s.m_touching[static_cast<std::size_t>(t)].data();
   std::size_t touching_count = 0;
   std::size_t cross = s.m_cross_start[static_cast<std::size_t>(t)];
+  contact::PairBatch batch;
   for (std::size_t i0 = b; i0 < e;) {
     std::size_t i1 = i0 + 1;
     while (i1 < e && row[i1 + 1] - row[i0] <= kBlockPairs) ++i1;
-    touching_count = blockPairs(i0, i1, e, touching, touching_count, bad);
+    touching_count = blockPairs(i0, i1, e, touching, touching_count, batch, bad);
     for (std::size_t i = i0; i < i1; ++i) closeRow(i, e, cross, t, bad);
     i0 = i1;
   }
@@ -507,11 +539,11 @@ void Simulation::ForcePass<kPaper>::ownRows(std::size_t b, std::size_t e, int t)
 }
 
 // Steps (1) and (2) of phase 1 for rows [i0, i1): lists their touching pairs after the `count`
-// already in `touching` and runs their laws; returns the new count.
+// already in `touching` and runs their laws, a batch at a time; returns the new count.
 template <bool kPaper>
 __attribute__((always_inline)) inline std::size_t Simulation::ForcePass<kPaper>::blockPairs(
-    std::size_t i0, std::size_t i1, std::size_t e, PairIndex* touching, std::size_t count, OverlapViolation& bad) {
-  PairOutcome out;
+    std::size_t i0, std::size_t i1, std::size_t e, PairIndex* touching, std::size_t count, contact::PairBatch& batch,
+    OverlapViolation& bad) {
   double d[3];
   const std::size_t block_first = count;
   for (PairIndex k = row[i0]; k < row[i1]; ++k) {
@@ -520,24 +552,34 @@ __attribute__((always_inline)) inline std::size_t Simulation::ForcePass<kPaper>:
     const double sum_r = p.radius[s.m_pair_row[k]] + p.radius[j];
     const bool in_chunk = j < e;  // crossing pairs belong to phase 0
     const bool touches = d2 < sum_r * sum_r;
-    if (!touches && in_chunk && s.m_pair_contact[k] == Touched::Yes) separate(k);  // rare
+    // & rather than &&: short-circuited, the test branched on `touches` itself, which is
+    // unpredictable; the stale flag is rare and its branch predicted.
+    const bool stale = !touches & in_chunk & (s.m_pair_contact[k] == Touched::Yes);
+    if (stale) separate(k);
     touching[count] = k;
     count += touches & in_chunk;
   }
-  for (std::size_t q = block_first; q < count; ++q) {
-    const PairIndex k = touching[q];
-    const std::size_t i = s.m_pair_row[k];
-    const ParticleIndex j = nbr[k];
-    const double d2 = separation(i, j, d);
-    pairLaw(i, k, j, d, d2, bad, out);
-    Accumulator& ai = s.m_acc[i];
-    ai.force += out.force_i;
-    ai.torque += out.torque_i;
-    ai.capacity += out.capacity;
-    Accumulator& aj = s.m_acc[j];
-    aj.force -= out.force_i;
-    aj.torque += out.torque_j;
-    aj.capacity += out.capacity;
+  for (std::size_t q0 = block_first; q0 < count; q0 += contact::kPairBatch) {
+    batch.size = std::min(count - q0, contact::kPairBatch);
+    for (std::size_t q = 0; q < batch.size; ++q) {
+      const PairIndex k = touching[q0 + q];
+      gather(batch, q, s.m_pair_row[k], nbr[k], k);
+    }
+    evaluate(batch);
+    for (std::size_t q = 0; q < batch.size; ++q) {
+      const PairIndex k = touching[q0 + q];
+      const std::size_t i = s.m_pair_row[k];
+      const ParticleIndex j = nbr[k];
+      store(batch, q, i, j, k, bad);
+      Accumulator& ai = s.m_acc[i];
+      ai.force += Vec3(batch.fx[q], batch.fy[q], batch.fz[q]);
+      ai.torque += Vec3(batch.tix[q], batch.tiy[q], batch.tiz[q]);
+      ai.capacity += batch.capacity[q];
+      Accumulator& aj = s.m_acc[j];
+      aj.force -= Vec3(batch.fx[q], batch.fy[q], batch.fz[q]);
+      aj.torque += Vec3(batch.tjx[q], batch.tjy[q], batch.tjz[q]);
+      aj.capacity += batch.capacity[q];
+    }
   }
   return count;
 }

@@ -94,6 +94,9 @@ TEST(Cli, BenchRejectsBadOptions) {
   const Result z = run("bench --case pour --threads 0");
   EXPECT_EQ(z.status, 2);
   EXPECT_NE(z.out.find("--threads must lie in [1, 256]"), std::string::npos) << z.out;
+  const Result v = run("bench --case pour --simd avx512");
+  EXPECT_EQ(v.status, 2);
+  EXPECT_NE(v.out.find("--simd must be baseline or avx2 (got 'avx512')"), std::string::npos) << v.out;
 }
 
 TEST(Cli, BenchPourPrintsTheScriptInterface) {
@@ -107,6 +110,10 @@ TEST(Cli, BenchPourPrintsTheScriptInterface) {
   EXPECT_EQ(j["particles"], 20000);
   EXPECT_EQ(j["steps"], 20);
   EXPECT_EQ(j["dt_s"], 2.32e-6);
+  EXPECT_TRUE(j["simd"] == "avx2" || j["simd"] == "baseline") << j["simd"];
+  const Result b = run("bench --case pour --steps 20 --json --simd baseline");
+  ASSERT_EQ(b.status, 0) << b.out;
+  EXPECT_EQ(nlohmann::json::parse(b.out.substr(b.out.find('{')))["simd"], "baseline");
   EXPECT_GT(j["particle_steps_per_second"].get<double>(), 0.0);
 }
 
