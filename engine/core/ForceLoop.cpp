@@ -130,10 +130,9 @@ void Simulation::indexChunkCrossings() {
 
 inline void Simulation::closeStep(std::size_t i, int thread) {
   auto& p = m_particles;
-  halfKick(p, i, m_config.gravity_m_per_s2, 0.5 * m_config.dt_s);
   // One test per particle catches NaN or Inf in any velocity component (positions follow from
   // velocities; a sum of finite values that overflows is also a blow-up).
-  const double s = p.vx[i] + p.vy[i] + p.vz[i] + p.wx[i] + p.wy[i] + p.wz[i];
+  const double s = halfKick(p, i, m_config.gravity_m_per_s2, 0.5 * m_config.dt_s);
   auto& bad = m_nonfinite[static_cast<std::size_t>(thread)];
   if (!std::isfinite(s) && bad == p.size()) bad = i;
 }
@@ -595,7 +594,9 @@ __attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::closeR
   double capacity = s.m_acc[i].capacity;  // summed rolling capacity mu_r |F_N| R of i's contacts
   s.m_acc[i] = Accumulator{};             // zero for the next evaluation, while the line is in cache
   // The crossing pairs close the row (rows are sorted by j).
-  for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k, ++cross) {
+  // Once the chunk's crossing pairs are used up (from the start with one thread), no row is read.
+  const std::size_t cross_end = s.m_cross_start[static_cast<std::size_t>(t) + 1];
+  for (PairIndex k = row[i + 1]; cross < cross_end && k > row[i] && nbr[k - 1] >= e; --k, ++cross) {
     const CrossResult& r = s.m_cross_result[cross];
     if (!r.contact) continue;
     f += r.force_i;
@@ -699,15 +700,16 @@ void Simulation::ForcePass<kPaper>::rollingRows(std::size_t b, std::size_t e, in
     s.m_rolling_acc[j] -= mk;
   }
   std::size_t cross = s.m_cross_start[static_cast<std::size_t>(t)];
+  const std::size_t cross_end = s.m_cross_start[static_cast<std::size_t>(t) + 1];
   for (std::size_t i = b; i < e; ++i) {
     const double inv_capacity = s.m_inv_rolling_capacity[i];
     if (inv_capacity == 0.0) {  // no contact with rolling friction: closed in phase 1
-      for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k) ++cross;
+      for (PairIndex k = row[i + 1]; cross < cross_end && k > row[i] && nbr[k - 1] >= e; --k) ++cross;
       continue;
     }
     Vec3 m = s.m_rolling_acc[i];
     s.m_rolling_acc[i].setZero();  // zero for the next sweep
-    for (PairIndex k = row[i + 1]; k > row[i] && nbr[k - 1] >= e; --k, ++cross)
+    for (PairIndex k = row[i + 1]; cross < cross_end && k > row[i] && nbr[k - 1] >= e; --k, ++cross)
       if (s.m_pair_rolling_capacity[s.m_cross_pair[cross]] > 0.0) m += s.m_cross_rolling[cross];
     for (std::uint32_t mask = s.m_wall_contacts[i]; mask != 0; mask &= mask - 1) {
       const std::size_t w = static_cast<std::size_t>(__builtin_ctz(mask));
