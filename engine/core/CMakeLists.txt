@@ -6,9 +6,11 @@ add_library(poreflow_core STATIC
   Domain.cpp
   ForceLoop.cpp
   Insertion.cpp
+  Integrator.cpp
   Material.cpp
   NeighbourList.cpp
   ParticleStore.cpp
+  SimdPath.cpp
   Simulation.cpp
   ThreadPool.cpp
   TimeStep.cpp
@@ -25,7 +27,7 @@ target_compile_options(poreflow_core PRIVATE -fno-math-errno)
 # No product and sum fused into one rounding, even where -march=native brings FMA: the pair
 # kernel's paths and the scalar law then give the same bits in every build (docs/engine.md).
 target_compile_options(poreflow_core PRIVATE -ffp-contract=off)
-# The pair kernel's caps are selects (PairBatch.cpp); g++ vectorises a loop with a select after
-# a division or a square root only when it may assume no floating-point trap is enabled (none
-# is, anywhere in poreflow). Values are unchanged: this is not -ffast-math.
-set_source_files_properties(contact/PairBatch.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# The pair kernel's caps are selects (PairBatch.cpp), and so is the integrator's non-finite test
+# (Integrator.cpp): g++ vectorises such loops only when it may assume that no floating-point trap
+# is enabled (none is, anywhere in poreflow). Values are unchanged: this is not -ffast-math.
+set_source_files_properties(contact/PairBatch.cpp Integrator.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)

@@ -14,10 +14,10 @@
 /// thus sees the same additions in the same order, and results are bitwise the same for any
 /// thread count.
 ///
-/// A particle's velocity is read only by its own row and the rows before it, so its closing half
-/// kick can follow its row at once. The rolling torques need every particle's complete
-/// tangential torque (the predicted spins, RollingCdt.hpp) and run as a second sweep of the
-/// same shape.
+/// The rolling torques need every particle's complete tangential torque (the predicted spins,
+/// RollingCdt.hpp) and run as a second sweep of the same shape. After a chunk's last sweep its
+/// particles get their closing half kick in one vectorised pass (Integrator.hpp): fused into each
+/// row, the kick's short dependent chain cost a free particle more than the pass does.
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -128,15 +128,6 @@ void Simulation::indexChunkCrossings() {
   m_cross_rolling.resize(m_cross_pair.size());
 }
 
-inline void Simulation::closeStep(std::size_t i, int thread) {
-  auto& p = m_particles;
-  // One test per particle catches NaN or Inf in any velocity component (positions follow from
-  // velocities; a sum of finite values that overflows is also a blow-up).
-  const double s = halfKick(p, i, m_config.gravity_m_per_s2, 0.5 * m_config.dt_s);
-  auto& bad = m_nonfinite[static_cast<std::size_t>(thread)];
-  if (!std::isfinite(s) && bad == p.size()) bad = i;
-}
-
 /// One force evaluation: the contact laws and the phases that run them, compiled once for the
 /// paper's law (kPaper: every switch read through lawOf<true>, a constant) and once for any law.
 /// What the phases share lives here instead of in one long function's locals.
@@ -177,6 +168,7 @@ class Simulation::ForcePass {
   // and chunking as the forces. The switches are read through lawOf<kPaper>, as in the laws.
   void rollingCrossings(int t);
   void rollingRows(std::size_t b, std::size_t e, int t);
+  void closeSteps(std::size_t b, std::size_t e, int t);
   bool guarded() const { return contact::lawOf<kPaper>(configured).rolling_guard; }
   bool twists() const { return contact::lawOf<kPaper>(configured).rolling_resists_twist; }
   Vec3 spin(std::size_t i) const { return Vec3(p.wx[i], p.wy[i], p.wz[i]); }
@@ -535,6 +527,7 @@ void Simulation::ForcePass<kPaper>::ownRows(std::size_t b, std::size_t e, int t)
     i0 = i1;
   }
   s.m_touching_count[static_cast<std::size_t>(t)] = touching_count;
+  if (close_step && !rolling) closeSteps(b, e, t);  // else after the rolling sweep
 }
 
 // Steps (1) and (2) of phase 1 for rows [i0, i1): lists their touching pairs after the `count`
@@ -584,8 +577,7 @@ __attribute__((always_inline)) inline std::size_t Simulation::ForcePass<kPaper>:
 }
 
 // Step (3) of phase 1 for row i: its crossing pairs (`cross` walks the chunk's), walls and frame,
-// then its force and torque stored and, unless a rolling torque is still to come, its closing
-// half kick.
+// then its force and torque stored (the closing half kicks follow the chunk's last sweep).
 template <bool kPaper>
 __attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::closeRow(std::size_t i, std::size_t e,
                                                                                    std::size_t& cross, int t,
@@ -618,11 +610,7 @@ __attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::closeR
       RollingState& rs = s.m_rolling_state[i];
       rs.inv_inertia = p.inv_inertia[i];
       rs.predicted_omega = Vec3(p.wx[i], p.wy[i], p.wz[i]) + (dt * rs.inv_inertia) * tq;
-    } else if (close_step) {  // no rolling torque will come
-      s.closeStep(i, t);
     }
-  } else if (close_step) {
-    s.closeStep(i, t);
   }
 }
 
@@ -723,8 +711,16 @@ void Simulation::ForcePass<kPaper>::rollingRows(std::size_t b, std::size_t e, in
     p.tx[i] += m.x();
     p.ty[i] += m.y();
     p.tz[i] += m.z();
-    if (close_step) s.closeStep(i, t);
   }
+  if (close_step) closeSteps(b, e, t);
+}
+
+// The closing half kick of chunk [b, e), once its last sweep is done: no other chunk reads its
+// velocities after phase 0 (crossing pairs are evaluated there).
+template <bool kPaper>
+void Simulation::ForcePass<kPaper>::closeSteps(std::size_t b, std::size_t e, int t) {
+  const std::size_t bad = kickRange(p, s.m_config.gravity_m_per_s2, 0.5 * dt, b, e);
+  if (bad != e) s.m_nonfinite[static_cast<std::size_t>(t)] = bad;
 }
 
 template <bool kPaper>

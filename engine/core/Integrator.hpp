@@ -2,28 +2,21 @@
 /// @file Integrator.hpp
 /// Velocity Verlet for spheres (paper Eq. B1): v += (F/m + g) dt/2 and w += T/I dt/2 around the
 /// drift x += v dt. Spheres need no orientation, only the angular velocity (I = 2/5 m r^2).
+/// Both sweeps are vectorised on the process's SimdPath, with the same bits on every path.
+#include <cstddef>
+
 #include "engine/core/ParticleStore.hpp"
 
 namespace poreflow::engine {
 
-/// Half kick of particle i by the stored contact force and torque plus gravity. Returns the sum
-/// of the new velocity and spin components (a tree, from registers: the caller's test for a
-/// non-finite state then waits on no store and no chain of additions).
-inline double halfKick(ParticleStore& p, std::size_t i, const Vec3& gravity_m_per_s2, double half_dt_s) {
-  const double im = p.inv_mass[i], ii = p.inv_inertia[i];
-  const double vx = p.vx[i] + (p.fx[i] * im + gravity_m_per_s2.x()) * half_dt_s;
-  const double vy = p.vy[i] + (p.fy[i] * im + gravity_m_per_s2.y()) * half_dt_s;
-  const double vz = p.vz[i] + (p.fz[i] * im + gravity_m_per_s2.z()) * half_dt_s;
-  const double wx = p.wx[i] + p.tx[i] * ii * half_dt_s;
-  const double wy = p.wy[i] + p.ty[i] * ii * half_dt_s;
-  const double wz = p.wz[i] + p.tz[i] * ii * half_dt_s;
-  p.vx[i] = vx;
-  p.vy[i] = vy;
-  p.vz[i] = vz;
-  p.wx[i] = wx;
-  p.wy[i] = wy;
-  p.wz[i] = wz;
-  return ((vx + vy) + (vz + wx)) + (wy + wz);
-}
+/// Opening half kick and drift of particles [b, e) by the stored contact force and torque plus
+/// gravity; d2[i] receives the squared displacement from the list's reference positions (rx,
+/// ry, rz). Returns the largest d2 of the range.
+double driftRange(ParticleStore& p, const double* rx, const double* ry, const double* rz, double* d2,
+                  const Vec3& gravity_m_per_s2, double dt_s, std::size_t b, std::size_t e);
+
+/// Closing half kick of particles [b, e). Returns the first of them whose new velocity or spin
+/// has a non-finite component (or whose components' sum overflows: a blow-up too), else e.
+std::size_t kickRange(ParticleStore& p, const Vec3& gravity_m_per_s2, double half_dt_s, std::size_t b, std::size_t e);
 
 }  // namespace poreflow::engine

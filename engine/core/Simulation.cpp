@@ -199,49 +199,13 @@ void Simulation::rebuild() {
   ++m_rebuilds;
 }
 
-namespace {
-
-/// Opening half kick and drift of [b, e) on plain arrays that do not alias (so that it
-/// vectorises); d2 receives the squared displacement since the list's build.
-void driftRange(double* __restrict x, double* __restrict y, double* __restrict z, double* __restrict vx,
-                double* __restrict vy, double* __restrict vz, double* __restrict wx, double* __restrict wy,
-                double* __restrict wz, const double* __restrict fx, const double* __restrict fy,
-                const double* __restrict fz, const double* __restrict tx, const double* __restrict ty,
-                const double* __restrict tz, const double* __restrict im, const double* __restrict ii,
-                const double* __restrict rx, const double* __restrict ry, const double* __restrict rz,
-                double* __restrict d2, double gx, double gy, double gz, double dt, std::size_t b, std::size_t e) {
-  const double half = 0.5 * dt;
-  for (std::size_t i = b; i < e; ++i) {
-    vx[i] += (fx[i] * im[i] + gx) * half;
-    vy[i] += (fy[i] * im[i] + gy) * half;
-    vz[i] += (fz[i] * im[i] + gz) * half;
-    wx[i] += tx[i] * ii[i] * half;
-    wy[i] += ty[i] * ii[i] * half;
-    wz[i] += tz[i] * ii[i] * half;
-    x[i] += vx[i] * dt;
-    y[i] += vy[i] * dt;
-    z[i] += vz[i] * dt;
-    const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
-    d2[i] = dx * dx + dy * dy + dz * dz;
-  }
-}
-
-}  // namespace
-
 double Simulation::drift() {
-  auto& p = m_particles;
-  m_drift_d2.resize(p.size());
+  m_drift_d2.resize(m_particles.size());
   std::vector<double> max_d2(static_cast<std::size_t>(m_pool.threads()), 0.0);
-  m_pool.parallelFor(p.size(), [&](std::size_t b, std::size_t e, int t) {
-    const Vec3& g = m_config.gravity_m_per_s2;
-    driftRange(p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(),
-               p.wz.data(), p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data(),
-               p.inv_mass.data(), p.inv_inertia.data(), m_list.refX().data(), m_list.refY().data(),
-               m_list.refZ().data(), m_drift_d2.data(), g.x(), g.y(), g.z(), m_config.dt_s, b, e);
-    // Apart: the compiler does not vectorise a floating-point max (NaN and signed zeros).
-    double local = 0.0;
-    for (std::size_t i = b; i < e; ++i) local = std::max(local, m_drift_d2[i]);
-    max_d2[static_cast<std::size_t>(t)] = local;
+  m_pool.parallelFor(m_particles.size(), [&](std::size_t b, std::size_t e, int t) {
+    max_d2[static_cast<std::size_t>(t)] =
+        driftRange(m_particles, m_list.refX().data(), m_list.refY().data(), m_list.refZ().data(), m_drift_d2.data(),
+                   m_config.gravity_m_per_s2, m_config.dt_s, b, e);
   });
   return *std::max_element(max_d2.begin(), max_d2.end());
 }

@@ -182,7 +182,6 @@ class Simulation {
   /// once for any law (ForceLoop.cpp).
   template <bool kPaper>
   class ForcePass;
-  void closeStep(std::size_t i, int thread);
   void resizeContactArrays();
   /// The crossing pairs of the current list and thread count (ForceLoop.cpp).
   void indexChunkCrossings();

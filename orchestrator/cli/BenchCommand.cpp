@@ -7,7 +7,7 @@
 #include "engine/bench/FrameBench.hpp"
 #include "engine/bench/LiggghtsExport.hpp"
 #include "engine/core/Error.hpp"
-#include "engine/core/contact/PairBatch.hpp"
+#include "engine/core/SimdPath.hpp"
 #include "orchestrator/cli/Commands.hpp"
 #include "orchestrator/cli/Options.hpp"
 
@@ -18,14 +18,14 @@ using namespace poreflow::engine;
 namespace {
 constexpr const char* kUsage =
     "usage: poreflow bench --case bed|pour|orifice|frame [--threads T] [--steps S] [--json]\n"
-    "                      [--cache-dir DIR] [--simd baseline|avx2] [--write-liggghts-data FILE]\n"
+    "                      [--cache-dir DIR] [--simd baseline|avx2|avx512] [--write-liggghts-data FILE]\n"
     "                      [--write-liggghts-mesh FILE.stl]\n"
     "Times the engine on a fixed case (docs/benchmarks.md) and prints particle-steps per second\n"
     "(--json: one JSON object). The settled starts are cached in DIR (default: the user's cache).\n"
     "  --threads T    threads of the engine's pool, 1-256 (default 1)\n"
     "  --steps S      steps timed (default 2000; pour 5000)\n"
-    "  --simd P       the pair kernel's instructions: baseline (any x86-64) or avx2 (default: avx2\n"
-    "                 where the machine has it); both give the same bits (docs/engine.md)\n"
+    "  --simd P       the pair kernel's instructions: baseline (any x86-64), avx2 or avx512\n"
+    "                 (default: the widest the machine has); all give the same bits (docs/engine.md)\n"
     "  --write-liggghts-data FILE, --write-liggghts-mesh FILE.stl\n"
     "                 the same start for LIGGGHTS (metres), as tests/bench/compare_liggghts.sh uses\n"
     "Exit status: 0 done; 1 the run failed; 2 bad usage.\n";
@@ -70,12 +70,12 @@ int benchCommand(const Args& args) {
     return 2;
   }
   if (!simd.empty()) {
-    if (simd != "baseline" && simd != "avx2") {
-      std::fprintf(stderr, "poreflow bench: --simd must be baseline or avx2 (got '%s')\n", simd.c_str());
+    if (simd != "baseline" && simd != "avx2" && simd != "avx512") {
+      std::fprintf(stderr, "poreflow bench: --simd must be baseline, avx2 or avx512 (got '%s')\n", simd.c_str());
       return 2;
     }
     try {
-      contact::setSimdPath(simd == "avx2" ? contact::SimdPath::Avx2 : contact::SimdPath::Baseline);
+      setSimdPath(simd == "avx512" ? SimdPath::Avx512 : simd == "avx2" ? SimdPath::Avx2 : SimdPath::Baseline);
     } catch (const std::invalid_argument& e) {
       std::fprintf(stderr, "poreflow bench: --simd: %s\n", e.what());
       return 2;
@@ -109,7 +109,7 @@ int benchCommand(const Args& args) {
                         {"particles", r.particles},
                         {"steps", r.steps},
                         {"threads", r.threads},
-                        {"simd", contact::simdPathName(contact::simdPath())},
+                        {"simd", simdPathName(simdPath())},
                         {"dt_s", r.dt_s},
                         {"wall_s", r.wall_s},
                         {"particle_steps_per_second", r.particle_steps_per_second},
@@ -121,8 +121,7 @@ int benchCommand(const Args& args) {
     std::cout << j.dump() << std::endl;
   } else {
     std::printf("case %s: %zu particles, %llu steps, %d thread(s), %s pair kernel, dt %.3g s\n", r.case_name.c_str(),
-                r.particles, static_cast<unsigned long long>(r.steps), r.threads,
-                contact::simdPathName(contact::simdPath()), r.dt_s);
+                r.particles, static_cast<unsigned long long>(r.steps), r.threads, simdPathName(simdPath()), r.dt_s);
     std::printf(
         "  %.3g particle-steps/s  (wall %.2f s: neighbour %.2f s, force %.2f s, integrate %.2f s; %llu rebuilds)\n",
         r.particle_steps_per_second, r.wall_s, r.phases.neighbour_s, r.phases.force_s, r.phases.integrate_s,

@@ -94,9 +94,9 @@ TEST(Cli, BenchRejectsBadOptions) {
   const Result z = run("bench --case pour --threads 0");
   EXPECT_EQ(z.status, 2);
   EXPECT_NE(z.out.find("--threads must lie in [1, 256]"), std::string::npos) << z.out;
-  const Result v = run("bench --case pour --simd avx512");
+  const Result v = run("bench --case pour --simd sse9");
   EXPECT_EQ(v.status, 2);
-  EXPECT_NE(v.out.find("--simd must be baseline or avx2 (got 'avx512')"), std::string::npos) << v.out;
+  EXPECT_NE(v.out.find("--simd must be baseline, avx2 or avx512 (got 'sse9')"), std::string::npos) << v.out;
 }
 
 TEST(Cli, BenchPourPrintsTheScriptInterface) {
@@ -110,7 +110,7 @@ TEST(Cli, BenchPourPrintsTheScriptInterface) {
   EXPECT_EQ(j["particles"], 20000);
   EXPECT_EQ(j["steps"], 20);
   EXPECT_EQ(j["dt_s"], 2.32e-6);
-  EXPECT_TRUE(j["simd"] == "avx2" || j["simd"] == "baseline") << j["simd"];
+  EXPECT_TRUE(j["simd"] == "avx512" || j["simd"] == "avx2" || j["simd"] == "baseline") << j["simd"];
   const Result b = run("bench --case pour --steps 20 --json --simd baseline");
   ASSERT_EQ(b.status, 0) << b.out;
   EXPECT_EQ(nlohmann::json::parse(b.out.substr(b.out.find('{')))["simd"], "baseline");

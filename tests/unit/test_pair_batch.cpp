@@ -1,6 +1,7 @@
 // The batch pair kernel (engine/core/contact/PairBatch.hpp) against the scalar law of
-// ContactLaw.hpp: every instruction-set path must give the scalar law's bits, for the paper's
-// law and for LIGGGHTS's switches, sticking and sliding, approaching and parting.
+// ContactLaw.hpp: every instruction-set path (SimdPath.hpp) must give the scalar law's bits, for
+// the paper's law and for LIGGGHTS's switches, sticking and sliding, approaching and parting;
+// and a whole run must be the same on every path.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +11,7 @@
 
 #include "engine/core/Insertion.hpp"
 #include "engine/core/Material.hpp"
+#include "engine/core/SimdPath.hpp"
 #include "engine/core/Simulation.hpp"
 #include "engine/core/ThreadPool.hpp"
 #include "engine/core/contact/ContactLaw.hpp"
@@ -125,7 +127,7 @@ TEST(PairBatch, EveryPathGivesTheScalarLawsBits) {
                       {"paper's switches, general code", kPaperLaw, false},
                       {"LIGGGHTS", liggghtsSwitches(), false},
                       {"spring cap with dashpot", dashpot_spring_cap, false}};
-  for (const SimdPath path : {SimdPath::Baseline, SimdPath::Avx2}) {
+  for (const SimdPath path : {SimdPath::Baseline, SimdPath::Avx2, SimdPath::Avx512}) {
     if (!simdPathAvailable(path)) continue;
     setSimdPath(path);
     for (const Law& law : laws) {
@@ -168,18 +170,21 @@ TEST(PairBatch, UnavailablePathsAreRefusedByName) {
   PathGuard guard;
   EXPECT_TRUE(simdPathAvailable(SimdPath::Baseline));
   EXPECT_STREQ(simdPathName(SimdPath::Avx2), "avx2");
-  if (!simdPathAvailable(SimdPath::Avx2)) {
+  EXPECT_STREQ(simdPathName(SimdPath::Avx512), "avx512");
+  for (const SimdPath path : {SimdPath::Avx2, SimdPath::Avx512}) {
+    if (simdPathAvailable(path)) continue;
     try {
-      setSimdPath(SimdPath::Avx2);
+      setSimdPath(path);
       FAIL() << "set an unavailable path";
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("avx2"), std::string::npos);
+      EXPECT_NE(std::string(e.what()).find(simdPathName(path)), std::string::npos);
     }
   }
 }
 
 namespace {
-// A stirred pour of 400 spheres, 2,000 steps at 2 threads (crossing pairs included), on `path`.
+// A stirred pour of 400 spheres, 2,000 steps at 2 threads (crossing pairs included), on `path`
+// (the pair kernel's and the integrator's sweeps both).
 std::vector<double> stirredPour(SimdPath path, const ModelSwitches& model) {
   setSimdPath(path);
   ThreadPool pool(2);
@@ -216,8 +221,12 @@ TEST(PairBatch, ARunIsBitwiseTheSameOnEveryPath) {
   PathGuard guard;
   for (const auto& model : {kPaperLaw, liggghtsSwitches()}) {
     const auto a = stirredPour(SimdPath::Baseline, model);
-    const auto b = stirredPour(SimdPath::Avx2, model);
-    ASSERT_EQ(a.size(), b.size());
-    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
+    for (const SimdPath path : {SimdPath::Avx2, SimdPath::Avx512}) {
+      if (!simdPathAvailable(path)) continue;
+      SCOPED_TRACE(simdPathName(path));
+      const auto b = stirredPour(path, model);
+      ASSERT_EQ(a.size(), b.size());
+      EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
+    }
   }
 }

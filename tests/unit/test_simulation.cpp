@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "engine/core/Error.hpp"
 #include "engine/core/Insertion.hpp"
@@ -207,6 +208,37 @@ TEST(Simulation, BlowUpNamesParticleAndStep) {
     EXPECT_NE(msg.find("particle id 0"), std::string::npos) << msg;
     EXPECT_NE(msg.find("step"), std::string::npos) << msg;
     EXPECT_NE(msg.find("time step"), std::string::npos) << msg;
+  }
+}
+
+// A non-finite velocity or spin is caught in the step that makes it (the closing half kick's
+// vectorised test, Integrator.cpp), naming the first such particle whatever the thread count.
+TEST(Simulation, ANonFiniteSpinIsABlowUpNamingTheFirstParticle) {
+  for (int threads : {1, 3}) {
+    SCOPED_TRACE("threads = " + std::to_string(threads));
+    ThreadPool pool(threads);
+    Simulation sim(paperBox(), pool);
+    for (int k = 0; k < 300; ++k)  // apart, touching nothing
+      sim.addParticle(Vec3(0.4e-3 + 0.4e-3 * (k % 6), 0.4e-3 + 0.4e-3 * (k / 6 % 6), 0.4e-3 + 0.4e-3 * (k / 36)),
+                      Vec3::Zero(), Vec3::Zero(), kRadius, 0);
+    sim.run(3);
+    auto& p = sim.mutableParticles();
+    std::size_t first = p.size();
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.id[i] == 250 || p.id[i] == 17) {
+        p.wz[i] = i % 2 ? std::numeric_limits<double>::infinity() : std::numeric_limits<double>::quiet_NaN();
+        first = std::min(first, i);
+      }
+    try {
+      sim.run(1);
+      FAIL() << "no blow-up detected";
+    } catch (const BlowUpError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("blow-up at step 4"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("particle id " + std::to_string(p.id[first]) + " has a non-finite velocity"),
+                std::string::npos)
+          << msg;
+    }
   }
 }
 

@@ -6,9 +6,8 @@
 #include "engine/core/contact/PairBatch.hpp"
 
 #include <cmath>
-#include <stdexcept>
-#include <string>
 
+#include "engine/core/SimdPath.hpp"
 #include "engine/core/contact/NormalHertz.hpp"
 
 namespace poreflow::engine::contact {
@@ -101,8 +100,8 @@ template <bool kPaper>
   }
 }
 
-// The same body compiled for each instruction set. "avx2" does not bring FMA, so no product and
-// sum are fused into one rounding: the bits stay the scalar law's.
+// The same body compiled for each instruction set. Neither "avx2" nor "avx512f" brings FMA, so no
+// product and sum are fused into one rounding: the bits stay the scalar law's.
 void lawsBaseline(const ModelSwitches& law, bool paper, double dt, PairBatch& b) {
   if (paper) pairLaws<true>(law, dt, b);
   else pairLaws<false>(law, dt, b);
@@ -113,27 +112,24 @@ __attribute__((target("avx2"))) void lawsAvx2(const ModelSwitches& law, bool pap
   else pairLaws<false>(law, dt, b);
 }
 
-SimdPath bestPath() { return __builtin_cpu_supports("avx2") ? SimdPath::Avx2 : SimdPath::Baseline; }
-
-SimdPath g_path = bestPath();
+__attribute__((target("avx512f"))) void lawsAvx512(const ModelSwitches& law, bool paper, double dt, PairBatch& b) {
+  if (paper) pairLaws<true>(law, dt, b);
+  else pairLaws<false>(law, dt, b);
+}
 
 }  // namespace
 
-bool simdPathAvailable(SimdPath path) { return path == SimdPath::Baseline || __builtin_cpu_supports("avx2"); }
-
-SimdPath simdPath() { return g_path; }
-
-void setSimdPath(SimdPath path) {
-  if (!simdPathAvailable(path))
-    throw std::invalid_argument(std::string("this machine has no ") + simdPathName(path) + " instructions");
-  g_path = path;
-}
-
-const char* simdPathName(SimdPath path) { return path == SimdPath::Avx2 ? "avx2" : "baseline"; }
-
 void evaluatePairs(const ModelSwitches& law, bool paper, double dt_s, PairBatch& batch) {
-  if (g_path == SimdPath::Avx2) lawsAvx2(law, paper, dt_s, batch);
-  else lawsBaseline(law, paper, dt_s, batch);
+  switch (simdPath()) {
+    case SimdPath::Avx512:
+      lawsAvx512(law, paper, dt_s, batch);
+      break;
+    case SimdPath::Avx2:
+      lawsAvx2(law, paper, dt_s, batch);
+      break;
+    default:
+      lawsBaseline(law, paper, dt_s, batch);
+  }
 }
 
 }  // namespace poreflow::engine::contact

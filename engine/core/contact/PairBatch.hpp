@@ -6,10 +6,11 @@
 /// One contact's law is a dependent chain of square roots and divisions (the distance, sqrt(R
 /// delta), sqrt(k_n m*), the Coulomb caps); one contact at a time, the core waits on that chain.
 /// Here each stage runs over the whole batch, its branches as selects, and the loop is compiled
-/// twice: for any x86-64 (SSE2, two contacts per instruction) and for AVX2 (four), chosen when the
-/// process starts. Both compute exactly the operations of evaluateContact in the same order
-/// (a select of 1.0 where a branch would not scale), so every path gives the same bits as the
-/// scalar law: docs/engine.md, "The pair kernel"; tests/unit/test_pair_batch.cpp.
+/// three times: for any x86-64 (SSE2, two contacts per instruction), AVX2 (four) and AVX-512
+/// (eight), as SimdPath.hpp chooses. All compute exactly the
+/// operations of evaluateContact in the same order (a select of 1.0 where a branch would not
+/// scale), so every path gives the same bits as the scalar law: docs/engine.md, "The pair kernel";
+/// tests/unit/test_pair_batch.cpp.
 #include <cstddef>
 
 #include "engine/core/contact/ModelSwitches.hpp"
@@ -41,25 +42,9 @@ struct alignas(64) PairBatch {
   double capacity[kPairBatch], overlap[kPairBatch];
 };
 
-/// The instruction sets the batch law is compiled for.
-enum class SimdPath { Baseline, Avx2 };
-
-/// Whether this machine runs `path`.
-bool simdPathAvailable(SimdPath path);
-
-/// The path evaluatePairs takes: AVX2 where the machine has it, unless chosen otherwise.
-SimdPath simdPath();
-
-/// Chooses the path (tests and benchmarks compare them); throws std::invalid_argument where the
-/// machine lacks it. Not for use while a force evaluation runs.
-void setSimdPath(SimdPath path);
-
-/// "baseline" or "avx2".
-const char* simdPathName(SimdPath path);
-
 /// Every contact of `batch` through the law `law` (evaluateContact's, bit for bit), its history
-/// advanced by one step of dt_s. `paper` says that `law` is kPaperLaw, whose switch tests the
-/// compiler then folds away.
+/// advanced by one step of dt_s, on the process's SimdPath. `paper` says that `law` is kPaperLaw, whose switch tests
+/// the compiler then folds away.
 void evaluatePairs(const ModelSwitches& law, bool paper, double dt_s, PairBatch& batch);
 
 }  // namespace poreflow::engine::contact
