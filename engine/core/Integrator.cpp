@@ -3,7 +3,6 @@
 /// for each SimdPath (none brings FMA: the bits are the same on every path).
 #include "engine/core/Integrator.hpp"
 
-#include <algorithm>
 #include <bit>
 #include <cstdint>
 
@@ -13,14 +12,17 @@ namespace poreflow::engine {
 
 namespace {
 
-[[gnu::always_inline]] inline void drift(
+[[gnu::always_inline]] inline double drift(
     double* __restrict x, double* __restrict y, double* __restrict z, double* __restrict vx, double* __restrict vy,
     double* __restrict vz, double* __restrict wx, double* __restrict wy, double* __restrict wz,
     const double* __restrict fx, const double* __restrict fy, const double* __restrict fz, const double* __restrict tx,
     const double* __restrict ty, const double* __restrict tz, const double* __restrict im, const double* __restrict ii,
-    const double* __restrict rx, const double* __restrict ry, const double* __restrict rz, double* __restrict d2,
-    double gx, double gy, double gz, double dt, std::size_t b, std::size_t e) {
+    const double* __restrict rx, const double* __restrict ry, const double* __restrict rz, double gx, double gy,
+    double gz, double dt, std::size_t b, std::size_t e) {
   const double half = 0.5 * dt;
+  // The largest squared displacement, on its bits: a non-negative double orders as its bits do,
+  // and an integer maximum vectorises where a floating-point one does not.
+  std::uint64_t largest = 0;
   for (std::size_t i = b; i < e; ++i) {
     vx[i] += (fx[i] * im[i] + gx) * half;
     vy[i] += (fy[i] * im[i] + gy) * half;
@@ -32,8 +34,10 @@ namespace {
     y[i] += vy[i] * dt;
     z[i] += vz[i] * dt;
     const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
-    d2[i] = dx * dx + dy * dy + dz * dz;
+    const std::uint64_t d2 = std::bit_cast<std::uint64_t>(dx * dx + dy * dy + dz * dz);
+    largest = d2 > largest ? d2 : largest;
   }
+  return std::bit_cast<double>(largest);
 }
 
 constexpr std::uint64_t kExponent = 0x7ff0000000000000ull;  // all ones: Inf or NaN
@@ -71,23 +75,23 @@ constexpr std::uint64_t kExponent = 0x7ff0000000000000ull;  // all ones: Inf or 
 #define POREFLOW_DRIFT_ARGS                                                                                         \
   p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), \
       p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data(), p.inv_mass.data(),              \
-      p.inv_inertia.data(), rx, ry, rz, d2, g.x(), g.y(), g.z(), dt, b, e
+      p.inv_inertia.data(), rx, ry, rz, g.x(), g.y(), g.z(), dt, b, e
 #define POREFLOW_KICK_ARGS                                                                                             \
   p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), p.fx.data(), p.fy.data(), p.fz.data(), \
       p.tx.data(), p.ty.data(), p.tz.data(), p.inv_mass.data(), p.inv_inertia.data(), g.x(), g.y(), g.z(), half, b, e
 
-void driftBaseline(ParticleStore& p, const double* rx, const double* ry, const double* rz, double* d2, const Vec3& g,
-                   double dt, std::size_t b, std::size_t e) {
-  drift(POREFLOW_DRIFT_ARGS);
+double driftBaseline(ParticleStore& p, const double* rx, const double* ry, const double* rz, const Vec3& g, double dt,
+                     std::size_t b, std::size_t e) {
+  return drift(POREFLOW_DRIFT_ARGS);
 }
-__attribute__((target("avx2"))) void driftAvx2(ParticleStore& p, const double* rx, const double* ry, const double* rz,
-                                               double* d2, const Vec3& g, double dt, std::size_t b, std::size_t e) {
-  drift(POREFLOW_DRIFT_ARGS);
+__attribute__((target("avx2"))) double driftAvx2(ParticleStore& p, const double* rx, const double* ry, const double* rz,
+                                                 const Vec3& g, double dt, std::size_t b, std::size_t e) {
+  return drift(POREFLOW_DRIFT_ARGS);
 }
-__attribute__((target("avx512f"))) void driftAvx512(ParticleStore& p, const double* rx, const double* ry,
-                                                    const double* rz, double* d2, const Vec3& g, double dt,
-                                                    std::size_t b, std::size_t e) {
-  drift(POREFLOW_DRIFT_ARGS);
+__attribute__((target("avx512f"))) double driftAvx512(ParticleStore& p, const double* rx, const double* ry,
+                                                      const double* rz, const Vec3& g, double dt, std::size_t b,
+                                                      std::size_t e) {
+  return drift(POREFLOW_DRIFT_ARGS);
 }
 
 bool kickBaseline(ParticleStore& p, const Vec3& g, double half, std::size_t b, std::size_t e) {
@@ -107,22 +111,16 @@ __attribute__((target("avx512f"))) bool kickAvx512(ParticleStore& p, const Vec3&
 
 }  // namespace
 
-double driftRange(ParticleStore& p, const double* rx, const double* ry, const double* rz, double* d2,
-                  const Vec3& gravity_m_per_s2, double dt_s, std::size_t b, std::size_t e) {
+double driftRange(ParticleStore& p, const double* rx, const double* ry, const double* rz, const Vec3& gravity_m_per_s2,
+                  double dt_s, std::size_t b, std::size_t e) {
   switch (simdPath()) {
     case SimdPath::Avx512:
-      driftAvx512(p, rx, ry, rz, d2, gravity_m_per_s2, dt_s, b, e);
-      break;
+      return driftAvx512(p, rx, ry, rz, gravity_m_per_s2, dt_s, b, e);
     case SimdPath::Avx2:
-      driftAvx2(p, rx, ry, rz, d2, gravity_m_per_s2, dt_s, b, e);
-      break;
+      return driftAvx2(p, rx, ry, rz, gravity_m_per_s2, dt_s, b, e);
     default:
-      driftBaseline(p, rx, ry, rz, d2, gravity_m_per_s2, dt_s, b, e);
+      return driftBaseline(p, rx, ry, rz, gravity_m_per_s2, dt_s, b, e);
   }
-  // Apart: the compiler does not vectorise a floating-point max (NaN and signed zeros).
-  double largest = 0.0;
-  for (std::size_t i = b; i < e; ++i) largest = std::max(largest, d2[i]);
-  return largest;
 }
 
 std::size_t kickRange(ParticleStore& p, const Vec3& gravity_m_per_s2, double half_dt_s, std::size_t b, std::size_t e) {

@@ -10,10 +10,10 @@
 namespace poreflow::engine {
 
 /// Opening half kick and drift of particles [b, e) by the stored contact force and torque plus
-/// gravity; d2[i] receives the squared displacement from the list's reference positions (rx,
-/// ry, rz). Returns the largest d2 of the range.
-double driftRange(ParticleStore& p, const double* rx, const double* ry, const double* rz, double* d2,
-                  const Vec3& gravity_m_per_s2, double dt_s, std::size_t b, std::size_t e);
+/// gravity. Returns the largest squared displacement of the range from the list's reference
+/// positions (rx, ry, rz).
+double driftRange(ParticleStore& p, const double* rx, const double* ry, const double* rz, const Vec3& gravity_m_per_s2,
+                  double dt_s, std::size_t b, std::size_t e);
 
 /// Closing half kick of particles [b, e). Returns the first of them whose new velocity or spin
 /// has a non-finite component (or whose components' sum overflows: a blow-up too), else e.

@@ -7,8 +7,10 @@ namespace poreflow::engine {
 
 namespace {
 
-/// The cells around cell c (itself included), wrapped on periodic axes, each once even when an
-/// axis has fewer than three cells, so that no pair is found twice.
+/// The cells around cell c (itself included), wrapped on periodic axes of at least three cells.
+/// Each is listed once, so that no pair is found twice: wrapping maps c - 1 and c + 1 to
+/// different cells when an axis has three or more, and an axis of fewer wraps nothing (what lies
+/// beyond it is the cell itself or the other of two, already in range).
 void stencil(const CellGrid& grid, const std::array<std::int64_t, 3>& c, const bool per[3],
              std::vector<CellGrid::CellKey>& out) {
   out.clear();
@@ -26,8 +28,7 @@ void stencil(const CellGrid& grid, const std::array<std::int64_t, 3>& c, const b
           else inside = false;
         }
         if (!inside) continue;
-        const CellGrid::CellKey cell = grid.key(k);
-        if (std::find(out.begin(), out.end(), cell) == out.end()) out.push_back(cell);
+        out.push_back(grid.key(k));
       }
 }
 

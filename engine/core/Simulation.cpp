@@ -200,11 +200,10 @@ void Simulation::rebuild() {
 }
 
 double Simulation::drift() {
-  m_drift_d2.resize(m_particles.size());
   std::vector<double> max_d2(static_cast<std::size_t>(m_pool.threads()), 0.0);
   m_pool.parallelFor(m_particles.size(), [&](std::size_t b, std::size_t e, int t) {
     max_d2[static_cast<std::size_t>(t)] =
-        driftRange(m_particles, m_list.refX().data(), m_list.refY().data(), m_list.refZ().data(), m_drift_d2.data(),
+        driftRange(m_particles, m_list.refX().data(), m_list.refY().data(), m_list.refZ().data(),
                    m_config.gravity_m_per_s2, m_config.dt_s, b, e);
   });
   return *std::max_element(max_d2.begin(), max_d2.end());

@@ -249,7 +249,6 @@ class Simulation {
   std::unique_ptr<frame::FrameGrid> m_frame_grid;
   double m_frame_grid_margin_m = 0.0;                           ///< the largest particle radius it was built for
   std::vector<std::uint32_t> m_frame_near_start, m_frame_near;  ///< per particle (CSR): parts near it
-  std::vector<double> m_drift_d2;                               ///< squared displacement per particle (drift)
   std::vector<std::size_t> m_nonfinite;                         ///< per thread: first non-finite particle
   Rng m_rng;
   double m_time_s = 0.0;
