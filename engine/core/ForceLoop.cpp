@@ -154,14 +154,16 @@ class Simulation::ForcePass {
   double surfaceLaw(std::size_t i, const Vec3& normal, double overlap, double reduced_radius,
                     const Vec3& surface_velocity, MaterialIndex surface_material, Vec3& history, Vec3& f, Vec3& tq,
                     double& capacity) const;
-  void addWalls(std::size_t i, Vec3& f, Vec3& tq, double& capacity, OverlapViolation& bad);
+  void addWalls(std::size_t i, std::uint32_t walls, Vec3& f, Vec3& tq, double& capacity, OverlapViolation& bad);
   std::size_t frameTouches(std::size_t i, FrameCandidate (&found)[16]) const;
   void addFrame(std::size_t i, Vec3& f, Vec3& tq, double& capacity, OverlapViolation& bad);
   void crossingPairs(int t);
   void ownRows(std::size_t b, std::size_t e, int t);
   std::size_t blockPairs(std::size_t i0, std::size_t i1, std::size_t e, PairIndex* touching, std::size_t count,
                          contact::PairBatch& batch, OverlapViolation& bad);
-  void closeRow(std::size_t i, std::size_t e, std::size_t& cross, int t, OverlapViolation& bad);
+  void closeRows(std::size_t i0, std::size_t i1, std::size_t e, std::size_t& cross, int t, OverlapViolation& bad);
+  void closeRow(std::size_t i, std::size_t e, std::size_t& cross, std::size_t cross_end, std::uint32_t walls,
+                bool framed, OverlapViolation& bad);
   void reportViolations() const;
   // The rolling sweep (RollingCdt.hpp), after phase 1: every contact's rolling torque from the
   // spins the particles would reach this step under all their other torques, in the same order
@@ -329,17 +331,17 @@ __attribute__((always_inline)) inline double Simulation::ForcePass<kPaper>::surf
   return cap;
 }
 
-// Particle i against every wall, added to its sums.
+// Particle i against the walls in `walls` (its candidates, those that moved, those it touched),
+// added to its sums.
 template <bool kPaper>
-__attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::addWalls(std::size_t i, Vec3& f, Vec3& tq,
-                                                                                   double& capacity,
+__attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::addWalls(std::size_t i, std::uint32_t walls,
+                                                                                   Vec3& f, Vec3& tq, double& capacity,
                                                                                    OverlapViolation& bad) {
   const double ri = p.radius[i];
   const Vec3 xi(p.x[i], p.y[i], p.z[i]);
   const std::uint32_t touched_before = s.m_wall_contacts[i];
   std::uint32_t wall_contacts = 0;
-  for (std::uint32_t mask = s.m_wall_candidates[i] | moved_walls | (touched_before & all_walls); mask != 0;
-       mask &= mask - 1) {
+  for (std::uint32_t mask = walls; mask != 0; mask &= mask - 1) {
     const std::size_t w = static_cast<std::size_t>(__builtin_ctz(mask));
     const Wall& wall = s.m_walls[w];
     const double overlap = ri - (xi - wall.point_m).dot(wall.normal);
@@ -363,8 +365,8 @@ __attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::addWal
   s.m_wall_contacts[i] = wall_contacts;
 }
 
-// The frame's parts that particle i overlaps, deepest first: those listed near it at the build
-// (struts, then nodes), as the grid gives them, then the plates.
+// The frame's parts that particle i overlaps, deepest first, among those listed near it at the
+// build (struts, then nodes, as the grid gives them, then the plates).
 template <bool kPaper>
 std::size_t Simulation::ForcePass<kPaper>::frameTouches(std::size_t i, FrameCandidate (&found)[16]) const {
   const frame::Frame& fr = *s.m_frame;
@@ -372,20 +374,19 @@ std::size_t Simulation::ForcePass<kPaper>::frameTouches(std::size_t i, FrameCand
   const double ri = p.radius[i];
   std::size_t count = 0;
   const auto strut_count = static_cast<std::uint32_t>(fr.struts.size());
+  const auto first_plate = static_cast<std::uint32_t>(fr.struts.size() + fr.nodes.size());
+  const bool nodes = contact::lawOf<kPaper>(configured).frame_nodes;
   for (std::uint32_t q = s.m_frame_near_start[i], e = s.m_frame_near_start[i + 1]; q < e; ++q) {
     const std::uint32_t k = s.m_frame_near[q];
-    const bool nodes = contact::lawOf<kPaper>(configured).frame_nodes;
-    if (k >= strut_count && !nodes) continue;
+    const bool node = k >= strut_count && k < first_plate;
+    if (node && !nodes) continue;
     // Without node spheres nothing else closes a strut's ends.
-    auto t = k >= strut_count ? frame::touchNode(fr.nodes[k - strut_count], c, ri)
+    auto t = k >= first_plate ? frame::touchPlate(fr.plates[k - first_plate], c, ri)
+             : node           ? frame::touchNode(fr.nodes[k - strut_count], c, ri)
              : nodes          ? frame::touchStrut(fr.struts[k], c, ri)
                               : frame::touchClosedStrut(fr.struts[k], c, ri);
     if (t && count < 16) found[count++] = {k, *t};
   }
-  const auto node_count = static_cast<std::uint32_t>(fr.nodes.size());
-  for (std::uint32_t k = 0; k < fr.plates.size(); ++k)
-    if (auto t = frame::touchPlate(fr.plates[k], c, ri); t && count < 16)
-      found[count++] = {strut_count + node_count + k, *t};
   std::sort(found, found + count, [](const FrameCandidate& a, const FrameCandidate& b) {
     return a.touch.overlap_m != b.touch.overlap_m ? a.touch.overlap_m > b.touch.overlap_m : a.part < b.part;
   });
@@ -523,7 +524,7 @@ void Simulation::ForcePass<kPaper>::ownRows(std::size_t b, std::size_t e, int t)
     std::size_t i1 = i0 + 1;
     while (i1 < e && row[i1 + 1] - row[i0] <= kBlockPairs) ++i1;
     touching_count = blockPairs(i0, i1, e, touching, touching_count, batch, bad);
-    for (std::size_t i = i0; i < i1; ++i) closeRow(i, e, cross, t, bad);
+    closeRows(i0, i1, e, cross, t, bad);
     i0 = i1;
   }
   s.m_touching_count[static_cast<std::size_t>(t)] = touching_count;
@@ -576,18 +577,61 @@ __attribute__((always_inline)) inline std::size_t Simulation::ForcePass<kPaper>:
   return count;
 }
 
-// Step (3) of phase 1 for row i: its crossing pairs (`cross` walks the chunk's), walls and frame,
-// then its force and torque stored (the closing half kicks follow the chunk's last sweep).
+// Step (3) of phase 1 for rows [i0, i1): their pair sums out to the force and torque arrays in
+// one plain pass (the accumulators zeroed for the next evaluation, while in cache); then the rows
+// that have any get their crossing pairs, walls and frame added, in that order (closeRow); then
+// the rolling sweep's inputs. The closing half kicks follow the chunk's last sweep. Apart, the
+// passes cost a free particle a few instructions where one fused loop cost it some ninety.
 template <bool kPaper>
-__attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::closeRow(std::size_t i, std::size_t e,
-                                                                                   std::size_t& cross, int t,
-                                                                                   OverlapViolation& bad) {
-  Vec3 f = s.m_acc[i].force, tq = s.m_acc[i].torque;
-  double capacity = s.m_acc[i].capacity;  // summed rolling capacity mu_r |F_N| R of i's contacts
-  s.m_acc[i] = Accumulator{};             // zero for the next evaluation, while the line is in cache
-  // The crossing pairs close the row (rows are sorted by j).
+__attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::closeRows(std::size_t i0, std::size_t i1,
+                                                                                    std::size_t e, std::size_t& cross,
+                                                                                    int t, OverlapViolation& bad) {
+  double *const fx = p.fx.data(), *const fy = p.fy.data(), *const fz = p.fz.data();
+  double *const tx = p.tx.data(), *const ty = p.ty.data(), *const tz = p.tz.data();
+  double* const capacity = s.m_inv_rolling_capacity.data();  // the summed capacity until the last pass
+  Accumulator* const acc = s.m_acc.data();
+  for (std::size_t i = i0; i < i1; ++i) {
+    fx[i] = acc[i].force.x();
+    fy[i] = acc[i].force.y();
+    fz[i] = acc[i].force.z();
+    tx[i] = acc[i].torque.x();
+    ty[i] = acc[i].torque.y();
+    tz[i] = acc[i].torque.z();
+    capacity[i] = acc[i].capacity;
+    acc[i] = Accumulator{};
+  }
   // Once the chunk's crossing pairs are used up (from the start with one thread), no row is read.
   const std::size_t cross_end = s.m_cross_start[static_cast<std::size_t>(t) + 1];
+  for (std::size_t i = i0; i < i1; ++i) {
+    const bool crosses = cross < cross_end && row[i + 1] > row[i] && nbr[row[i + 1] - 1] >= e;
+    const std::uint32_t walls = s.m_wall_candidates[i] | moved_walls | (s.m_wall_contacts[i] & all_walls);
+    if (walls == 0) s.m_wall_contacts[i] = 0;  // else addWalls sets it (all ones after a rebuild: unknown)
+    // A frame contact needs a part listed near the particle, or one it touched (to forget it).
+    const bool framed = has_frame && (s.m_frame_near_start[i + 1] > s.m_frame_near_start[i] ||
+                                      s.m_contacts.frame(i)[0].part != kNoFramePart);
+    if (crosses || walls != 0 || framed) closeRow(i, e, cross, cross_end, walls, framed, bad);
+  }
+  if (!rolling) return;
+  for (std::size_t i = i0; i < i1; ++i) {
+    // The rolling sweep reads these only for particles with a rolling contact.
+    const double c = capacity[i];
+    capacity[i] = c > 0.0 ? 1.0 / c : 0.0;
+    if (c > 0.0) {
+      RollingState& rs = s.m_rolling_state[i];
+      rs.inv_inertia = p.inv_inertia[i];
+      rs.predicted_omega = Vec3(p.wx[i], p.wy[i], p.wz[i]) + (dt * rs.inv_inertia) * Vec3(tx[i], ty[i], tz[i]);
+    }
+  }
+}
+
+// Row i's crossing pairs (`cross` walks the chunk's up to cross_end; rows are sorted by j, so they
+// close it),
+// walls (those in `walls`) and frame (if `framed`), added to its force, torque and summed capacity.
+template <bool kPaper>
+void Simulation::ForcePass<kPaper>::closeRow(std::size_t i, std::size_t e, std::size_t& cross, std::size_t cross_end,
+                                             std::uint32_t walls, bool framed, OverlapViolation& bad) {
+  Vec3 f(p.fx[i], p.fy[i], p.fz[i]), tq(p.tx[i], p.ty[i], p.tz[i]);
+  double capacity = s.m_inv_rolling_capacity[i];
   for (PairIndex k = row[i + 1]; cross < cross_end && k > row[i] && nbr[k - 1] >= e; --k, ++cross) {
     const CrossResult& r = s.m_cross_result[cross];
     if (!r.contact) continue;
@@ -595,23 +639,15 @@ __attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::closeR
     tq += r.torque_i;
     capacity += r.capacity;
   }
-  addWalls(i, f, tq, capacity, bad);
-  if (has_frame) addFrame(i, f, tq, capacity, bad);
+  if (walls != 0) addWalls(i, walls, f, tq, capacity, bad);
+  if (framed) addFrame(i, f, tq, capacity, bad);
   p.fx[i] = f.x();
   p.fy[i] = f.y();
   p.fz[i] = f.z();
   p.tx[i] = tq.x();
   p.ty[i] = tq.y();
   p.tz[i] = tq.z();
-  if (rolling) {
-    // The rolling sweep reads these only for particles with a rolling contact.
-    s.m_inv_rolling_capacity[i] = capacity > 0.0 ? 1.0 / capacity : 0.0;
-    if (capacity > 0.0) {
-      RollingState& rs = s.m_rolling_state[i];
-      rs.inv_inertia = p.inv_inertia[i];
-      rs.predicted_omega = Vec3(p.wx[i], p.wy[i], p.wz[i]) + (dt * rs.inv_inertia) * tq;
-    }
-  }
+  s.m_inv_rolling_capacity[i] = capacity;
 }
 
 // The part of a relative spin that a rolling torque opposes: all of it, or without the twisting

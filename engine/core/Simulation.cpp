@@ -252,8 +252,17 @@ void Simulation::buildFrameNear(const double* x, const double* y, const double* 
   m_frame_near.clear();
   // Between builds a particle moves less than half a skin (the rebuild rule), the frame not at all.
   const double half_skin = 0.5 * m_config.skin_m;
+  // Plates are listed after the struts and nodes, as parts struts + nodes + k, for the spheres
+  // within reach of their slab: the others need not test them at every step.
+  const auto first_plate = static_cast<std::uint32_t>(m_frame->struts.size() + m_frame->nodes.size());
   for (std::size_t i = 0; i < n; ++i) {
-    m_frame_grid->partsWithin(Vec3(x[i], y[i], z[i]), m_particles.radius[i] + half_skin, m_frame_near);
+    const double reach = m_particles.radius[i] + half_skin;
+    m_frame_grid->partsWithin(Vec3(x[i], y[i], z[i]), reach, m_frame_near);
+    for (std::uint32_t k = 0; k < m_frame->plates.size(); ++k) {
+      const frame::OrificePlate& plate = m_frame->plates[k];
+      const double half_t = 0.5 * plate.thickness_m;
+      if (std::abs(z[i] - (plate.centre_m.z() - half_t)) < half_t + reach) m_frame_near.push_back(first_plate + k);
+    }
     m_frame_near_start[i + 1] = static_cast<std::uint32_t>(m_frame_near.size());
   }
 }
