@@ -152,6 +152,7 @@ BenchResult timeSteps(Simulation& sim, const std::string& case_name, std::uint64
               after.integrate_s - before.integrate_s};
   r.rebuilds = sim.rebuildCount() - rebuilds_before;
   r.pairs = sim.neighbourList().pairCount();
+  r.crossing_pairs = sim.crossingPairCount();
   return r;
 }
 

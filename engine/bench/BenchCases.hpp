@@ -52,7 +52,8 @@ struct BenchResult {
   double particle_steps_per_second;
   PhaseTimes phases;
   std::uint64_t rebuilds;
-  std::size_t pairs;  ///< listed pairs at the end
+  std::size_t pairs;           ///< listed pairs at the end
+  std::size_t crossing_pairs;  ///< of which between two threads' chunks
 };
 
 /// Steps `sim` for `steps` and measures it (the state is advanced). With a removal plane, the

@@ -118,6 +118,9 @@ class Simulation {
   const Rng& rng() const { return m_rng; }
   const NeighbourList& neighbourList() const { return m_list; }
   std::uint64_t rebuildCount() const { return m_rebuilds; }
+  /// The listed pairs whose second particle lies in a later thread's chunk: evaluated apart, in a
+  /// phase of their own (ForceLoop.cpp). Their share grows with the thread count.
+  std::size_t crossingPairCount() const { return m_cross_pair.size(); }
   const PhaseTimes& phaseTimes() const { return m_times; }
   ParticleId nextId() const { return m_next_id; }
 

@@ -117,7 +117,8 @@ int benchCommand(const Args& args) {
                         {"force_s", r.phases.force_s},
                         {"integrate_s", r.phases.integrate_s},
                         {"rebuilds", r.rebuilds},
-                        {"pairs", r.pairs}};
+                        {"pairs", r.pairs},
+                        {"crossing_pairs", r.crossing_pairs}};
     std::cout << j.dump() << std::endl;
   } else {
     std::printf("case %s: %zu particles, %llu steps, %d thread(s), %s pair kernel, dt %.3g s\n", r.case_name.c_str(),
