@@ -273,13 +273,7 @@ __attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::gather
   b.wjx[q] = p.wx[j];
   b.wjy[q] = p.wy[j];
   b.wjz[q] = p.wz[j];
-  const PairProperties& pp = s.m_pair_table(p.material[i], p.material[j]);
-  b.e_star[q] = pp.effective_modulus_Pa;
-  b.g_star[q] = pp.effective_shear_Pa;
-  b.beta[q] = pp.damping_ratio;
-  b.mu_s[q] = pp.sliding_friction;
-  b.mu_r[q] = pp.rolling_friction;
-  b.eta_t_factor[q] = pp.tangential_damping_factor;
+  b.setProperties(q, s.m_pair_table(p.material[i], p.material[j]));
   const Vec3& h = hist[k];
   b.hx[q] = h.x();
   b.hy[q] = h.y();
@@ -580,8 +574,8 @@ __attribute__((always_inline)) inline std::size_t Simulation::ForcePass<kPaper>:
 // Step (3) of phase 1 for rows [i0, i1): their pair sums out to the force and torque arrays in
 // one plain pass (the accumulators zeroed for the next evaluation, while in cache); then the rows
 // that have any get their crossing pairs, walls and frame added, in that order (closeRow); then
-// the rolling sweep's inputs. The closing half kicks follow the chunk's last sweep. Apart, the
-// passes cost a free particle a few instructions where one fused loop cost it some ninety.
+// the rolling sweep's inputs. The closing half kicks follow the chunk's last sweep. Apart, a free
+// particle (most of a pour's) costs a few instructions of plain passes, not a whole closing.
 template <bool kPaper>
 __attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::closeRows(std::size_t i0, std::size_t i1,
                                                                                     std::size_t e, std::size_t& cross,
@@ -625,8 +619,8 @@ __attribute__((always_inline)) inline void Simulation::ForcePass<kPaper>::closeR
 }
 
 // Row i's crossing pairs (`cross` walks the chunk's up to cross_end; rows are sorted by j, so they
-// close it),
-// walls (those in `walls`) and frame (if `framed`), added to its force, torque and summed capacity.
+// close it), walls (those in `walls`) and frame (if `framed`), added to its force, torque and
+// summed capacity.
 template <bool kPaper>
 void Simulation::ForcePass<kPaper>::closeRow(std::size_t i, std::size_t e, std::size_t& cross, std::size_t cross_end,
                                              std::uint32_t walls, bool framed, OverlapViolation& bad) {
@@ -727,7 +721,7 @@ void Simulation::ForcePass<kPaper>::rollingRows(std::size_t b, std::size_t e, in
   const std::size_t cross_end = s.m_cross_start[static_cast<std::size_t>(t) + 1];
   for (std::size_t i = b; i < e; ++i) {
     const double inv_capacity = s.m_inv_rolling_capacity[i];
-    if (inv_capacity == 0.0) {  // no contact with rolling friction: closed in phase 1
+    if (inv_capacity == 0.0) {  // no contact with rolling friction: no rolling torque to add
       for (PairIndex k = row[i + 1]; cross < cross_end && k > row[i] && nbr[k - 1] >= e; --k) ++cross;
       continue;
     }

@@ -41,4 +41,10 @@ const char* simdPathName(SimdPath path) {
   return path == SimdPath::Avx512 ? "avx512" : path == SimdPath::Avx2 ? "avx2" : "baseline";
 }
 
+std::optional<SimdPath> simdPathNamed(std::string_view name) {
+  for (const SimdPath path : {SimdPath::Baseline, SimdPath::Avx2, SimdPath::Avx512})
+    if (name == simdPathName(path)) return path;
+  return std::nullopt;
+}
+
 }  // namespace poreflow::engine

@@ -8,6 +8,7 @@
 #include "engine/core/Error.hpp"
 #include "engine/core/Integrator.hpp"
 #include "engine/core/TimeStep.hpp"
+#include "engine/core/frame/FrameContact.hpp"
 
 namespace poreflow::engine {
 
@@ -258,11 +259,8 @@ void Simulation::buildFrameNear(const double* x, const double* y, const double* 
   for (std::size_t i = 0; i < n; ++i) {
     const double reach = m_particles.radius[i] + half_skin;
     m_frame_grid->partsWithin(Vec3(x[i], y[i], z[i]), reach, m_frame_near);
-    for (std::uint32_t k = 0; k < m_frame->plates.size(); ++k) {
-      const frame::OrificePlate& plate = m_frame->plates[k];
-      const double half_t = 0.5 * plate.thickness_m;
-      if (std::abs(z[i] - (plate.centre_m.z() - half_t)) < half_t + reach) m_frame_near.push_back(first_plate + k);
-    }
+    for (std::uint32_t k = 0; k < m_frame->plates.size(); ++k)
+      if (frame::reachesPlateSlab(m_frame->plates[k], z[i], reach)) m_frame_near.push_back(first_plate + k);
     m_frame_near_start[i + 1] = static_cast<std::uint32_t>(m_frame_near.size());
   }
 }

@@ -70,12 +70,13 @@ int benchCommand(const Args& args) {
     return 2;
   }
   if (!simd.empty()) {
-    if (simd != "baseline" && simd != "avx2" && simd != "avx512") {
+    const std::optional<SimdPath> path = simdPathNamed(simd);
+    if (!path) {
       std::fprintf(stderr, "poreflow bench: --simd must be baseline, avx2 or avx512 (got '%s')\n", simd.c_str());
       return 2;
     }
     try {
-      setSimdPath(simd == "avx512" ? SimdPath::Avx512 : simd == "avx2" ? SimdPath::Avx2 : SimdPath::Baseline);
+      setSimdPath(*path);
     } catch (const std::invalid_argument& e) {
       std::fprintf(stderr, "poreflow bench: --simd: %s\n", e.what());
       return 2;

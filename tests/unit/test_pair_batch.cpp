@@ -9,13 +9,12 @@
 #include <random>
 #include <vector>
 
-#include "engine/core/Insertion.hpp"
 #include "engine/core/Material.hpp"
 #include "engine/core/SimdPath.hpp"
 #include "engine/core/Simulation.hpp"
-#include "engine/core/ThreadPool.hpp"
 #include "engine/core/contact/ContactLaw.hpp"
 #include "engine/core/contact/PairBatch.hpp"
+#include "tests/unit/StirredPour.hpp"
 
 using namespace poreflow::engine;
 using namespace poreflow::engine::contact;
@@ -83,12 +82,7 @@ PairBatch randomBatch(std::mt19937_64& rng, std::size_t size) {
     b.wjx[q] = 500.0 * u(rng);
     b.wjy[q] = 500.0 * u(rng);
     b.wjz[q] = 500.0 * u(rng);
-    b.e_star[q] = pp.effective_modulus_Pa;
-    b.g_star[q] = pp.effective_shear_Pa;
-    b.beta[q] = pp.damping_ratio;
-    b.mu_s[q] = pp.sliding_friction;
-    b.mu_r[q] = pp.rolling_friction;
-    b.eta_t_factor[q] = pp.tangential_damping_factor;
+    b.setProperties(q, pp);
     const double spring = q % 4 == 0 ? 0.0 : 1e-6 * std::pow(10.0, 2.0 * u(rng));  // 1e-8 to 1e-4 m
     b.hx[q] = spring * u(rng);
     b.hy[q] = spring * u(rng);
@@ -182,49 +176,19 @@ TEST(PairBatch, UnavailablePathsAreRefusedByName) {
   }
 }
 
-namespace {
-// A stirred pour of 400 spheres, 2,000 steps at 2 threads (crossing pairs included), on `path`
-// (the pair kernel's and the integrator's sweeps both).
-std::vector<double> stirredPour(SimdPath path, const ModelSwitches& model) {
-  setSimdPath(path);
-  ThreadPool pool(2);
-  SimulationConfig config;
-  config.materials = {Material{}};
-  config.materials[0].rolling_friction = 0.3;
-  config.box.hi_m = Vec3(3e-3, 3e-3, 6e-3);
-  config.box.boundary = {Boundary::Walls, Boundary::Periodic, Boundary::Walls};
-  config.dt_s = kDt;
-  config.model = model;
-  Simulation sim(config, pool);
-  InsertionSpec spec;
-  spec.count = 400;
-  spec.radius_m = 1.5e-4;
-  spec.region_hi_m = Vec3(3e-3, 3e-3, 3e-3);
-  insertRandom(sim, spec);
-  auto& stirred = sim.mutableParticles();
-  for (std::size_t i = 0; i < stirred.size(); ++i) {
-    const double s = static_cast<double>(i);
-    stirred.vx[i] = 0.4 * std::sin(1.7 * s);
-    stirred.vz[i] = -0.4 * std::abs(std::sin(0.7 * s));
-    stirred.wx[i] = 300.0 * std::sin(1.1 * s);
-  }
-  sim.run(2000);
-  const auto& p = sim.particles();
-  std::vector<double> s;
-  for (const auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.wx, &p.fz, &p.tz}) s.insert(s.end(), a->begin(), a->end());
-  return s;
-}
-}  // namespace
-
 TEST(PairBatch, ARunIsBitwiseTheSameOnEveryPath) {
   if (!simdPathAvailable(SimdPath::Avx2)) GTEST_SKIP() << "this machine has no AVX2: one path only";
   PathGuard guard;
   for (const auto& model : {kPaperLaw, liggghtsSwitches()}) {
-    const auto a = stirredPour(SimdPath::Baseline, model);
+    // The stirred pour at 2 threads (crossing pairs included) on each path: the pair kernel's and
+    // the integrator's sweeps both.
+    setSimdPath(SimdPath::Baseline);
+    const auto a = poreflow::testing::stirredPourState(2, 0.3, model);
     for (const SimdPath path : {SimdPath::Avx2, SimdPath::Avx512}) {
       if (!simdPathAvailable(path)) continue;
       SCOPED_TRACE(simdPathName(path));
-      const auto b = stirredPour(path, model);
+      setSimdPath(path);
+      const auto b = poreflow::testing::stirredPourState(2, 0.3, model);
       ASSERT_EQ(a.size(), b.size());
       EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
     }

@@ -10,6 +10,7 @@
 #include "engine/core/Insertion.hpp"
 #include "engine/core/Simulation.hpp"
 #include "engine/core/TimeStep.hpp"
+#include "tests/unit/StirredPour.hpp"
 
 using namespace poreflow::engine;
 
@@ -346,46 +347,19 @@ TEST(Simulation, AGrowthFillPlacesEverySphereAtFullSizeWithSmallOverlaps) {
   EXPECT_LT(stopped.particles().radius[0], 0.81 * kRadius);
 }
 
-namespace {
 // Thread-count independence: the same body run at any thread count gives bitwise equal states.
 // Three and five threads put chunk borders inside the bed, where pairs cross between threads
 // (ForceLoop.cpp).
-std::vector<double> pourState(int threads, double mu_r, const contact::ModelSwitches& model = {}) {
-  ThreadPool pool(threads);
-  SimulationConfig config = paperBox();
-  config.materials[0].rolling_friction = mu_r;
-  config.model = model;
-  Simulation sim(config, pool);
-  InsertionSpec spec;
-  spec.count = 400;
-  spec.radius_m = kRadius;
-  spec.region_hi_m = Vec3(3e-3, 3e-3, 3e-3);
-  insertRandom(sim, spec);
-  // Stirred, so that most particles collide within the run (a fixed pattern, not the Rng).
-  auto& stirred = sim.mutableParticles();
-  for (std::size_t i = 0; i < stirred.size(); ++i) {
-    const double s = static_cast<double>(i);
-    stirred.vx[i] = 0.4 * std::sin(1.7 * s);
-    stirred.vy[i] = 0.4 * std::cos(2.3 * s);
-    stirred.vz[i] = -0.4 * std::abs(std::sin(0.7 * s));
-    stirred.wx[i] = 300.0 * std::sin(1.1 * s);
-  }
-  sim.run(2000);
-  const auto& p = sim.particles();
-  std::vector<double> s;
-  for (const auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.wx, &p.fz}) s.insert(s.end(), a->begin(), a->end());
-  return s;
-}
-}  // namespace
+using poreflow::testing::stirredPourState;
 
 TEST(Simulation, BitwiseIdenticalAtAnyThreadCount) {
   for (double mu_r : {0.3, 0.0}) {  // with and without the rolling sweep
     SCOPED_TRACE("mu_r = " + std::to_string(mu_r));
-    const auto a = pourState(1, mu_r);
-    EXPECT_EQ(a, pourState(1, mu_r));
+    const auto a = stirredPourState(1, mu_r);
+    EXPECT_EQ(a, stirredPourState(1, mu_r));
     for (int threads : {2, 3, 5}) {
       SCOPED_TRACE("threads = " + std::to_string(threads));
-      const auto b = pourState(threads, mu_r);
+      const auto b = stirredPourState(threads, mu_r);
       ASSERT_EQ(a.size(), b.size());
       EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
     }
@@ -401,11 +375,11 @@ TEST(Simulation, BitwiseIdenticalAtAnyThreadCountUnderTheLiggghtsSwitches) {
   model.rolling_normal_force = contact::ModelSwitches::RollingNormalForce::Elastic;
   model.rolling_guard = false;
   model.rolling_resists_twist = false;
-  const auto a = pourState(1, 0.3, model);
-  EXPECT_NE(a, pourState(1, 0.3));  // the switches act
+  const auto a = stirredPourState(1, 0.3, model);
+  EXPECT_NE(a, stirredPourState(1, 0.3));  // the switches act
   for (int threads : {2, 3}) {
     SCOPED_TRACE("threads = " + std::to_string(threads));
-    const auto b = pourState(threads, 0.3, model);
+    const auto b = stirredPourState(threads, 0.3, model);
     ASSERT_EQ(a.size(), b.size());
     EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
   }

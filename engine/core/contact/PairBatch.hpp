@@ -9,10 +9,11 @@
 /// three times: for any x86-64 (SSE2, two contacts per instruction), AVX2 (four) and AVX-512
 /// (eight), as SimdPath.hpp chooses. All compute exactly the
 /// operations of evaluateContact in the same order (a select of 1.0 where a branch would not
-/// scale), so every path gives the same bits as the scalar law: docs/engine.md, "The pair kernel";
-/// tests/unit/test_pair_batch.cpp.
+/// scale), so every path gives the same bits as the scalar law: docs/engine.md, "The pair kernel and the vectorised
+/// sweeps"; tests/unit/test_pair_batch.cpp.
 #include <cstddef>
 
+#include "engine/core/Material.hpp"
 #include "engine/core/contact/ModelSwitches.hpp"
 
 namespace poreflow::engine::contact {
@@ -40,6 +41,16 @@ struct alignas(64) PairBatch {
   double tix[kPairBatch], tiy[kPairBatch], tiz[kPairBatch];
   double tjx[kPairBatch], tjy[kPairBatch], tjz[kPairBatch];
   double capacity[kPairBatch], overlap[kPairBatch];
+
+  /// Slot q's material.
+  void setProperties(std::size_t q, const PairProperties& pp) {
+    e_star[q] = pp.effective_modulus_Pa;
+    g_star[q] = pp.effective_shear_Pa;
+    beta[q] = pp.damping_ratio;
+    mu_s[q] = pp.sliding_friction;
+    mu_r[q] = pp.rolling_friction;
+    eta_t_factor[q] = pp.tangential_damping_factor;
+  }
 };
 
 /// Every contact of `batch` through the law `law` (evaluateContact's, bit for bit), its history

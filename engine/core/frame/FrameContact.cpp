@@ -93,8 +93,8 @@ std::optional<FrameTouch> touchNode(const FrameNode& n, const Vec3& c, double r)
 std::optional<FrameTouch> touchPlate(const OrificePlate& plate, const Vec3& c, double r) {
   const double half_t = 0.5 * plate.thickness_m;
   const double z_mid = plate.centre_m.z() - half_t;
+  if (!reachesPlateSlab(plate, c.z(), r)) return std::nullopt;
   const double dz = c.z() - z_mid;
-  if (std::abs(dz) >= half_t + r) return std::nullopt;
   const Vec3 radial(c.x() - plate.centre_m.x(), c.y() - plate.centre_m.y(), 0.0);
   const double rho = radial.norm();
   const double rim = 0.5 * plate.hole_diameter_m + half_t;  // the tube's centre circle

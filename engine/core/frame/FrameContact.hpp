@@ -2,6 +2,7 @@
 /// @file FrameContact.hpp
 /// Where a sphere touches a part of the frame (Frame.hpp): a strut's lateral surface or a node
 /// sphere. Pure geometry; the force is the engine's usual contact law (ForceLoop.cpp).
+#include <cmath>
 #include <optional>
 
 #include "engine/core/frame/Frame.hpp"
@@ -39,6 +40,13 @@ std::optional<FrameTouch> touchNode(const FrameNode& n, const Vec3& c, double r)
 /// R_along = (1/r - 1/R_rim)^-1 (capped at 100 r where the rim is as curved as the sphere),
 /// and the Hertz radius their geometric mean, as for struts.
 std::optional<FrameTouch> touchPlate(const OrificePlate& plate, const Vec3& c, double r);
+
+/// Whether a sphere centred at height z reaches into the plate's slab from up to `reach` away
+/// (its radius: it touches; its radius and half a skin: it may before the next rebuild).
+inline bool reachesPlateSlab(const OrificePlate& plate, double z, double reach) {
+  const double half_t = 0.5 * plate.thickness_m;
+  return std::abs(z - (plate.centre_m.z() - half_t)) < half_t + reach;
+}
 
 class FrameGrid;
 
