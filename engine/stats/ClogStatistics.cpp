@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <sstream>
 
 #include "engine/core/Error.hpp"
 #include "engine/core/Rng.hpp"
+#include "engine/core/ThreadPool.hpp"
 #include "engine/stats/PowerLawTail.hpp"
+#include "engine/stats/RadixSort.hpp"
 
 namespace poreflow::engine::experiment {
 
@@ -54,6 +57,30 @@ Segmentation segment(const std::vector<double>& t, double t_end, std::optional<d
   s.last = n - 1 - b.back();
   return s;
 }
+
+/// Fits of independent samples side by side, one per thread (the caller's included), each
+/// writing only its own slot: the results do not depend on the number of threads.
+class FitBatches {
+ public:
+  explicit FitBatches(int threads) : m_slots(std::max(1, threads)) {
+    if (m_slots > 1) m_pool.emplace(m_slots);
+  }
+  int slots() const { return m_slots; }
+  /// fit(k) for k in [0, n), n <= slots().
+  void run(std::size_t n, const std::function<void(std::size_t)>& fit) {
+    if (!m_pool) {
+      for (std::size_t k = 0; k < n; ++k) fit(k);
+      return;
+    }
+    m_pool->parallelFor(n, [&](std::size_t begin, std::size_t end, int) {
+      for (std::size_t k = begin; k < end; ++k) fit(k);
+    });
+  }
+
+ private:
+  int m_slots;
+  std::optional<ThreadPool> m_pool;
+};
 
 // The fit on sorted uncensored u and sorted censored c (see PowerLawFit).
 std::optional<PowerLawFit> fitSorted(const std::vector<double>& u, const std::vector<double>& c, int min_tail) {
@@ -147,7 +174,7 @@ std::optional<double> automaticClogThreshold(const std::vector<double>& t) {
   for (std::size_t i = 0; i + 1 < t.size(); ++i)
     if (t[i + 1] - t[i] > 0) g.push_back(t[i + 1] - t[i]);
   if (g.empty()) return std::nullopt;
-  std::sort(g.begin(), g.end());
+  sortPositive(g);
   const std::size_t m = g.size();
   const double median = m % 2 ? g[m / 2] : 0.5 * (g[m / 2 - 1] + g[m / 2]);
   const double factor = std::max(10.0, std::log2(static_cast<double>(m) / 0.01));
@@ -172,7 +199,7 @@ std::optional<double> automaticClogThreshold(const std::vector<double>& t) {
 }
 
 TailFit fitTailWithBootstrap(std::vector<double> u, std::vector<double> c, int min_tail, int bootstrap,
-                             std::uint64_t seed) {
+                             std::uint64_t seed, int threads) {
   if (min_tail < 2) throw InputError("min_tail must be >= 2 (got " + std::to_string(min_tail) + ")");
   for (const auto* v : {&u, &c})
     for (double d : *v)
@@ -187,25 +214,37 @@ TailFit fitTailWithBootstrap(std::vector<double> u, std::vector<double> c, int m
   // Case resampling of all clogs with their censoring flag (Efron 1981), the whole fit (x_min
   // included) redone on each resample. A resample is counts over the sample's distinct values:
   // the multiset the draws make, already in order.
-  const std::size_t n = u.size() + c.size();
-  std::vector<std::size_t> value_of(n);  // draw index -> distinct value
-  for (std::size_t k = 0; k < n; ++k) {
+  const std::size_t n_clogs = u.size() + c.size();
+  std::vector<std::size_t> value_of(n_clogs);  // draw index -> distinct value
+  for (std::size_t k = 0; k < n_clogs; ++k) {
     const double tau = k < u.size() ? u[k] : c[k - u.size()];
     value_of[k] = static_cast<std::size_t>(std::lower_bound(sample.tau_s.begin(), sample.tau_s.end(), tau) -
                                            sample.tau_s.begin());
   }
+  // Resamples in batches, one per thread: drawn here in order from the one stream, then fitted
+  // side by side, so that the alphas are the same on any number of threads.
   Rng rng(seed);
   std::vector<double> alphas;
-  std::vector<std::uint32_t> complete(sample.tau_s.size()), censored(sample.tau_s.size());
   alphas.reserve(static_cast<std::size_t>(bootstrap));
-  for (int b = 0; b < bootstrap; ++b) {
-    std::fill(complete.begin(), complete.end(), 0u);
-    std::fill(censored.begin(), censored.end(), 0u);
+  FitBatches batches(threads);
+  std::vector<std::vector<std::uint32_t>> complete(batches.slots()), censored(batches.slots());
+  std::vector<std::optional<double>> alpha(batches.slots());
+  for (int b = 0; b < bootstrap; b += batches.slots()) {
+    const auto n = static_cast<std::size_t>(std::min(batches.slots(), bootstrap - b));
     for (std::size_t k = 0; k < n; ++k) {
-      const std::size_t idx = drawIndex(rng, n);
-      ++(idx < u.size() ? complete : censored)[value_of[idx]];
+      complete[k].assign(sample.tau_s.size(), 0u);
+      censored[k].assign(sample.tau_s.size(), 0u);
+      for (std::size_t draw = 0; draw < n_clogs; ++draw) {
+        const std::size_t idx = drawIndex(rng, n_clogs);
+        ++(idx < u.size() ? complete[k] : censored[k])[value_of[idx]];
+      }
     }
-    if (const auto f = fitTail(sample.withCounts(complete, censored), min_tail)) alphas.push_back(f->alpha);
+    batches.run(n, [&](std::size_t k) {
+      const auto f = fitTail(sample.withCounts(complete[k], censored[k]), min_tail);
+      alpha[k] = f ? std::optional<double>(f->alpha) : std::nullopt;
+    });
+    for (std::size_t k = 0; k < n; ++k)
+      if (alpha[k]) alphas.push_back(*alpha[k]);
   }
   t.bootstrap_fitted = static_cast<int>(alphas.size());
   // A CI from a minority of resamples would describe only the lucky ones: require half.
@@ -248,6 +287,7 @@ void checkWindowAndFitOptions(const std::vector<double>& t, const ClogStatsOptio
   if (o.min_tail < 2) throw InputError("min_tail must be >= 2 (got " + std::to_string(o.min_tail) + ")");
   if (o.bootstrap < 0) throw InputError("bootstrap must be >= 0 (got " + std::to_string(o.bootstrap) + ")");
   if (o.gof_sets < 0) throw InputError("gof_sets must be >= 0 (got " + std::to_string(o.gof_sets) + ")");
+  if (o.threads < 1) throw InputError("threads must be >= 1 (got " + std::to_string(o.threads) + ")");
 }
 
 /// The clogs tau and avalanches s of the segmentation, with their means <tau> and <s>.
@@ -285,19 +325,25 @@ std::optional<double> gofPValue(const PowerLawFit& f, const std::vector<double>&
                        static_cast<std::size_t>(c.end() - std::lower_bound(c.begin(), c.end(), f.x_min_s));
   const double tail_share = body.empty() ? 1.0 : static_cast<double>(in_tail) / static_cast<double>(n);
   Rng rng(o.seed ^ 0x5851f42d4c957f2dULL);  // its own stream: changing `bootstrap` leaves p alone
-  std::vector<double> syn(n);
+  FitBatches batches(o.threads);            // drawn here in order, sorted and fitted side by side
+  std::vector<std::vector<double>> syn(batches.slots(), std::vector<double>(n));
+  std::vector<std::optional<double>> ks(batches.slots());
   const std::vector<double> none;
   int fitted = 0, worse = 0;
-  for (int k = 0; k < o.gof_sets; ++k) {
-    for (double& x : syn) {
-      if (rng.uniform() < tail_share) x = f.x_min_s * std::pow(1.0 - rng.uniform(), -1.0 / f.alpha);
-      else x = body[drawIndex(rng, body.size())];
-    }
-    std::sort(syn.begin(), syn.end());
-    if (const auto g = fitSorted(syn, none, o.min_tail)) {
-      ++fitted;
-      if (g->ks_distance >= f.ks_distance) ++worse;
-    }
+  for (int set = 0; set < o.gof_sets; set += batches.slots()) {
+    const auto sets = static_cast<std::size_t>(std::min(batches.slots(), o.gof_sets - set));
+    for (std::size_t k = 0; k < sets; ++k)
+      for (double& x : syn[k]) {
+        if (rng.uniform() < tail_share) x = f.x_min_s * std::pow(1.0 - rng.uniform(), -1.0 / f.alpha);
+        else x = body[drawIndex(rng, body.size())];
+      }
+    batches.run(sets, [&](std::size_t k) {
+      sortPositive(syn[k]);
+      const auto g = fitSorted(syn[k], none, o.min_tail);
+      ks[k] = g ? std::optional<double>(g->ks_distance) : std::nullopt;
+    });
+    for (std::size_t k = 0; k < sets; ++k)
+      if (ks[k]) ++fitted, worse += *ks[k] >= f.ks_distance ? 1 : 0;
   }
   if (fitted == 0) return std::nullopt;
   return static_cast<double>(worse) / static_cast<double>(fitted);
@@ -352,7 +398,7 @@ ClogStats analyseExits(const std::vector<double>& t, const ClogStatsOptions& o) 
   std::sort(u.begin(), u.end());
   if (s.censored && *s.censored > 0) c.push_back(*s.censored);
   {
-    TailFit tail = fitTailWithBootstrap(u, c, o.min_tail, o.bootstrap, o.seed);
+    TailFit tail = fitTailWithBootstrap(u, c, o.min_tail, o.bootstrap, o.seed, o.threads);
     r.fit = tail.fit;
     r.alpha_ci = tail.alpha_ci;
     r.p_alpha_gt_1 = tail.p_alpha_gt_1;

@@ -49,6 +49,9 @@ struct ClogStatsOptions {
   /// Seed of the resampling (xoshiro256**, engine/core/Rng.hpp): fixed by default so that the same input
   /// gives the same output on every machine.
   std::uint64_t seed = 20091130;
+  /// Threads for the bootstrap and goodness-of-fit refits (>= 1). The resamples are drawn in
+  /// order from one stream whatever the count, so the results do not depend on it.
+  int threads = 1;
 };
 
 /// A power-law tail fit P(T > tau) = (tau / x_min)^-alpha for tau >= x_min.
@@ -158,7 +161,7 @@ struct TailFit {
   int bootstrap_fitted = 0;
 };
 TailFit fitTailWithBootstrap(std::vector<double> complete_s, std::vector<double> censored_s, int min_tail,
-                             int bootstrap, std::uint64_t seed);
+                             int bootstrap, std::uint64_t seed, int threads = 1);
 /// The stable script interface (docs/experiment.md, "Clog statistics"): n_exits, n_clogs, clog_durations_s,
 /// avalanche_sizes, censored_clog_s, alpha, alpha_ci, x_min_s, n_tail, mean_avalanche_size, state,
 /// t_c_s, t_c_automatic, first/last_avalanche_size, mean_clog_s, ks_distance, gof_p_value,

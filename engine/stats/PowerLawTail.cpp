@@ -24,16 +24,24 @@ TailSample TailSample::fromSorted(const std::vector<double>& u, const std::vecto
 
 TailSample TailSample::withCounts(const std::vector<std::uint32_t>& complete_counts,
                                   const std::vector<std::uint32_t>& censored_counts) const {
+  // Every value written, and kept by moving on only when drawn: a resample leaves about a third
+  // of the values out at random, which a branch would mispredict.
+  const std::size_t n = tau_s.size();
   TailSample s;
-  for (auto* v : {&s.tau_s, &s.log_tau}) v->reserve(tau_s.size());
-  for (auto* v : {&s.complete, &s.censored}) v->reserve(tau_s.size());
-  for (std::size_t k = 0; k < tau_s.size(); ++k) {
-    if (complete_counts[k] == 0 && censored_counts[k] == 0) continue;
-    s.tau_s.push_back(tau_s[k]);
-    s.log_tau.push_back(log_tau[k]);
-    s.complete.push_back(complete_counts[k]);
-    s.censored.push_back(censored_counts[k]);
+  s.tau_s.resize(n);
+  s.log_tau.resize(n);
+  s.complete.resize(n);
+  s.censored.resize(n);
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    s.tau_s[kept] = tau_s[k];
+    s.log_tau[kept] = log_tau[k];
+    s.complete[kept] = complete_counts[k];
+    s.censored[kept] = censored_counts[k];
+    kept += (complete_counts[k] | censored_counts[k]) != 0;
   }
+  for (auto* v : {&s.tau_s, &s.log_tau}) v->resize(kept);
+  for (auto* v : {&s.complete, &s.censored}) v->resize(kept);
   return s;
 }
 
@@ -68,12 +76,16 @@ class TailScan {
   double walk(std::size_t s, double alpha) const;
   /// The KS distance of (alpha, x_min = tau_s) as the curve and the model at the events give
   /// it (within kSearchMargin of walk()), or, once some event reaches `threshold`, that event's
-  /// deviation (the candidate cannot win). Searched best-first over intervals of events:
+  /// deviation (the candidate cannot win). Searched over intervals of events:
   /// between events p < q the curve lies in [S(q-), S(p+)] and the model in [M(q), M(p)],
   /// which bounds the deviation inside, so that most intervals are never opened. It starts at
   /// the event where the last search found its largest deviation, which the next candidate
   /// (a neighbouring x_min) usually shares.
   double search(std::size_t s, double alpha, double threshold);
+  /// How many of the candidates (events s[0..count), alphas a) lose at search()'s first check,
+  /// counted from the first up to the first that does not: the same arithmetic as search(),
+  /// batched because nearly every candidate loses there and their checks are independent.
+  std::size_t losingAtFirstCheck(const std::size_t* s, const double* a, std::size_t count, double threshold) const;
 
  private:
   // The tail's curve is the whole sample's from x_min on, rescaled: the numbers at risk at
@@ -92,6 +104,11 @@ class TailScan {
   double deviation(std::size_t s, const Point& x) const {
     return std::max(std::abs(survBefore(s, x.e) - x.model), std::abs(survAfter(s, x.e) - x.model));
   }
+  /// The event search() checks first: the hint if it lies inside the tail, else s itself.
+  Point firstPoint(std::size_t s, double alpha) const {
+    const bool hinted = m_hint > s && m_hint + 1 < events();
+    return hinted ? at(s, m_hint, alpha) : Point{s, 1.0};
+  }
   /// Bounds the deviation at the events strictly between p and q.
   double bound(std::size_t s, const Point& p, const Point& q) const {
     return std::max(survAfter(s, p.e) - q.model, p.model - survBefore(s, q.e));
@@ -105,9 +122,8 @@ class TailScan {
   struct Interval {
     double bound;
     Point p, q;
-    bool operator<(const Interval& o) const { return bound < o.bound; }
   };
-  std::vector<Interval> m_open;  // a heap, kept for its storage
+  std::vector<Interval> m_open;  // the search's stack, kept for its storage
 };
 
 TailScan::TailScan(const TailSample& s)
@@ -148,8 +164,7 @@ double TailScan::search(std::size_t s, double alpha, double threshold) {
   // Most candidates lose, and at the event where the last one peaked, or at the last event:
   // those two first, before any interval is opened.
   const std::size_t last = events() - 1;
-  const bool hinted = m_hint > s && m_hint < last;
-  const Point first{s, 1.0}, hint = hinted ? at(s, m_hint, alpha) : first;
+  const Point first{s, 1.0}, hint = firstPoint(s, alpha);
   double top = deviation(s, hint);
   std::size_t top_event = hint.e;
   if (top >= threshold) return top;
@@ -160,26 +175,44 @@ double TailScan::search(std::size_t s, double alpha, double threshold) {
     top_event = at_first >= at_end ? s : last;
     if (top >= threshold) return top;
   }
+  // Depth first, the half with the larger bound next: the final top is the largest deviation
+  // whatever the order (an interval is closed only when its bound is at most the top then), and
+  // a stack costs less than a heap; the hint has usually set the top near its final value.
   m_open.clear();
   auto open = [&](const Point& p, const Point& q) {
-    const double b = bound(s, p, q);
-    if (q.e - p.e < 2 || b <= top) return;
-    m_open.push_back({b, p, q});
-    std::push_heap(m_open.begin(), m_open.end());
+    if (q.e - p.e < 2) return;
+    if (const double b = bound(s, p, q); b > top) m_open.push_back({b, p, q});
   };
   open(first, hint);
   open(hint, end);
-  while (top < threshold && !m_open.empty() && m_open.front().bound > top) {
-    std::pop_heap(m_open.begin(), m_open.end());
+  while (top < threshold && !m_open.empty()) {
     const Interval i = m_open.back();
     m_open.pop_back();
+    if (i.bound <= top) continue;
     const Point mid = at(s, i.p.e + (i.q.e - i.p.e) / 2, alpha);
     if (const double d = deviation(s, mid); d > top) top = d, top_event = mid.e;
+    const std::size_t before = m_open.size();
     open(i.p, mid);
     open(mid, i.q);
+    if (m_open.size() == before + 2 && m_open[before].bound > m_open[before + 1].bound)
+      std::swap(m_open[before], m_open[before + 1]);
   }
   m_hint = top_event;
   return top;
+}
+
+std::size_t TailScan::losingAtFirstCheck(const std::size_t* s, const double* a, std::size_t count,
+                                         double threshold) const {
+  constexpr std::size_t kBlock = 8;
+  std::size_t done = 0;
+  while (done < count) {
+    const std::size_t n = std::min(kBlock, count - done);
+    double d[kBlock];
+    for (std::size_t i = 0; i < n; ++i) d[i] = deviation(s[done + i], firstPoint(s[done + i], a[done + i]));
+    for (std::size_t i = 0; i < n; ++i, ++done)
+      if (!(d[i] >= threshold)) return done;
+  }
+  return done;
 }
 
 /// The scan over the x_min candidates: the best so far, its ks_distance from the searches (within
@@ -195,19 +228,34 @@ class CandidateScan {
     }
   }
 
-  /// Every candidate, a coarse comb of them first: its best sets a threshold near the least KS
-  /// distance at once, so that nearly every other candidate loses at its first event.
+  /// Every candidate, combs of them first: one over all, then ever finer ones over the bracket
+  /// around the best so far, so that the threshold is near the least KS distance before the
+  /// rest are scanned and nearly all of them lose at their first event.
   std::optional<PowerLawFit> run() {
     const std::size_t m = m_candidates.size();
     if (m == 0) return std::nullopt;
     std::vector<bool> done(m, false);
-    for (std::size_t q = 0; q < kComb; ++q) {
-      const std::size_t j = (m - 1) * q / (kComb - 1);
-      if (!done[j]) consider(m_candidates[j]);
-      done[j] = true;
+    for (std::size_t lo = 0, hi = m - 1;;) {
+      for (std::size_t q = 0; q < kComb; ++q) {
+        const std::size_t j = lo + (hi - lo) * q / (kComb - 1);
+        if (!done[j]) consider(m_candidates[j]);
+        done[j] = true;
+      }
+      if (hi - lo < kComb) break;  // the comb took every candidate in the bracket
+      const std::size_t step = (hi - lo) / (kComb - 1) + 1;
+      const auto best = static_cast<std::size_t>(
+          std::lower_bound(m_candidates.begin(), m_candidates.end(), m_best_event) - m_candidates.begin());
+      lo = best > lo + step ? best - step : lo;
+      hi = std::min(hi, best + step);
     }
+    std::vector<std::size_t> rest;
+    std::vector<double> rest_alpha;
     for (std::size_t j = 0; j < m; ++j)
-      if (!done[j]) consider(m_candidates[j]);
+      if (!done[j]) rest.push_back(m_candidates[j]), rest_alpha.push_back(alphaAt(m_candidates[j]));
+    for (std::size_t j = 0; j < rest.size();) {
+      j += m_scan.losingAtFirstCheck(&rest[j], &rest_alpha[j], rest.size() - j, m_best->ks_distance + kSearchMargin);
+      if (j < rest.size()) consider(rest[j++]);
+    }
     m_best->ks_distance = m_best_ks_walk ? *m_best_ks_walk : m_scan.walk(m_best_event, m_best->alpha);
     return m_best;
   }
@@ -218,9 +266,11 @@ class CandidateScan {
 
   /// Replaces the best when the candidate wins by more than the margin on the searches, or on
   /// the walks within it (ties: the smaller x_min, more data, wins): the exhaustive scan's choice.
+  double alphaAt(std::size_t e) const { return static_cast<double>(m_scan.completeFrom(e) - 1) / m_scan.logSumFrom(e); }
+
   void consider(std::size_t e) {
     const std::uint64_t k = m_scan.completeFrom(e);
-    const double alpha = static_cast<double>(k - 1) / m_scan.logSumFrom(e);
+    const double alpha = alphaAt(e);
     const double ks = m_scan.search(e, alpha, m_best ? m_best->ks_distance + kSearchMargin : kInf);
     if (m_best && ks >= m_best->ks_distance + kSearchMargin) return;
     std::optional<double> ks_walk;

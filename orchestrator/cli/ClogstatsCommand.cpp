@@ -7,6 +7,7 @@
 #include <string>
 
 #include "engine/core/Error.hpp"
+#include "engine/core/ThreadPool.hpp"
 #include "engine/io/JsonInput.hpp"
 #include "engine/stats/ClogStatistics.hpp"
 #include "orchestrator/cli/Commands.hpp"
@@ -103,7 +104,7 @@ void printSummary(const ClogStats& r) {
 
 constexpr const char* kUsage =
     "usage: poreflow clogstats FILE|- [--t-c-s X] [--bootstrap N] [--gof-sets N] [--min-tail K]\n"
-    "                          [--seed S] [--json]\n"
+    "                          [--threads N] [--seed S] [--json]\n"
     "The clog statistics of a list of exit times (the paper's Sec. 3): clogs (gaps > t_c),\n"
     "avalanches, the power-law tail of the clog lifetimes P(T > tau) ~ tau^-alpha with its\n"
     "bootstrap CI and goodness of fit, and the flow state. FILE (- for stdin) is a run's\n"
@@ -112,6 +113,7 @@ constexpr const char* kUsage =
     "  --bootstrap N  bootstrap resamples for the CI of alpha (default 1000)\n"
     "  --gof-sets N   synthetic sets for the goodness-of-fit p-value (default 200)\n"
     "  --min-tail K   fewest clogs in the tail for a fit (default 10)\n"
+    "  --threads N    threads for the refits (default: the CPUs it may use; same results on any N)\n"
     "  --seed S       the resampling's seed; --json prints one JSON object\n"
     "Exit status: 0 done; 2 bad usage or input.\n";
 
@@ -123,6 +125,7 @@ int clogstatsCommand(const Args& args) {
     return 0;
   }
   ClogStatsOptions o;
+  o.threads = usableCpus();
   std::optional<double> t_c_option;
   std::string file;
   bool json = false;
@@ -135,6 +138,7 @@ int clogstatsCommand(const Args& args) {
       else if (a == "--bootstrap") o.bootstrap = intIn(a, value(), 0, 1000000);
       else if (a == "--gof-sets") o.gof_sets = intIn(a, value(), 0, 1000000);
       else if (a == "--min-tail") o.min_tail = intIn(a, value(), 2, 1000000000);
+      else if (a == "--threads") o.threads = intIn(a, value(), 1, 1024);
       else if (a == "--seed") {
         const long long s = integerOption(a, value());
         if (s < 0) throw InputError("--seed must be >= 0");

@@ -670,3 +670,24 @@ TEST(ClogStatistics, TheTailScanChoosesWhatTheExhaustiveScanChooses) {
   EXPECT_GE(censored_fits, 15);
   EXPECT_GE(tied_samples, 35);
 }
+
+// The refits on several threads: the resamples and the synthetic sets are drawn in order from
+// one stream whatever the thread count, so the whole result is the same to the last bit,
+// including a last batch that the threads do not fill (101 and 17 are prime).
+TEST(ClogStatistics, TheResultsAreTheSameOnAnyNumberOfThreads) {
+  Rng rng(7);
+  const auto t = exitsWithClogs(paretoSample(rng, 800, 0.05, 1.4), rng);
+  ClogStatsOptions o;
+  o.bootstrap = 101;
+  o.gof_sets = 17;
+  const std::string one = toJson(analyseExits(t, o)).dump();
+  for (int threads : {2, 3}) {
+    o.threads = threads;
+    EXPECT_EQ(toJson(analyseExits(t, o)).dump(), one) << threads << " threads";
+  }
+  const auto r = analyseExits(t, o);
+  EXPECT_EQ(r.bootstrap_fitted, 101);  // not vacuous: every resample was fitted
+  EXPECT_TRUE(r.gof_p_value.has_value());
+  o.threads = 0;
+  EXPECT_NE(errorOf([&] { analyseExits(t, o); }).find("threads must be >= 1"), std::string::npos);
+}

@@ -2,7 +2,13 @@
 // crash on is refused with the problem named.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 #include <string>
+#include <thread>
 
 #include "engine/core/Error.hpp"
 #include "engine/io/JsonInput.hpp"
@@ -67,4 +73,29 @@ TEST(JsonInput, ARepeatedKeyWithANulIsNamedWhole) {
   const std::string e = errorOf(R"({"a\u0000b": 1, "a\u0000b": 2})");
   EXPECT_NE(e.find(R"("a\u0000b" appears twice)"), std::string::npos) << e;
   EXPECT_EQ(e.find('\0'), std::string::npos);
+}
+
+// readJsonFile reads a regular file in one piece of its size and a pipe (no size) as a stream:
+// both give the document, and a missing file is named.
+TEST(JsonInput, ReadsARegularFileAndAPipe) {
+  const std::string dir = ::testing::TempDir() + "poreflow_json_input_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  const std::string text = R"({"exit_times": [0.5, 1.25, 2e-3], "arrested": false})";
+  std::ofstream(dir + "/in.json") << text;
+  EXPECT_EQ(readJsonFile(dir + "/in.json")["exit_times"][1], 1.25);
+  const std::string fifo = dir + "/pipe.json";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::thread writer([&] { std::ofstream(fifo) << text; });
+  const auto j = readJsonFile(fifo);
+  writer.join();
+  EXPECT_EQ(j["exit_times"][2], 2e-3);
+  EXPECT_EQ(j["arrested"], false);
+  EXPECT_NE(errorOf("").find("malformed"), std::string::npos);
+  try {
+    readJsonFile(dir + "/missing.json");
+    ADD_FAILURE() << "no error for a missing file";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.json"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }
