@@ -57,6 +57,8 @@ add_executable(poreflow
   cli/main.cpp
   cli/SimCommand.cpp
   cli/BenchCommand.cpp
+  cli/PointBench.cpp
+  cli/ProgressLine.cpp
   cli/FrameCommand.cpp
   cli/RunCommand.cpp
   cli/ClogstatsCommand.cpp

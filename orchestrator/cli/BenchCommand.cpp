@@ -10,6 +10,7 @@
 #include "engine/core/SimdPath.hpp"
 #include "orchestrator/cli/Commands.hpp"
 #include "orchestrator/cli/Options.hpp"
+#include "orchestrator/cli/PointBench.hpp"
 
 namespace poreflow::cli {
 
@@ -20,8 +21,13 @@ constexpr const char* kUsage =
     "usage: poreflow bench --case bed|pour|orifice|frame [--threads T] [--steps S] [--json]\n"
     "                      [--cache-dir DIR] [--simd baseline|avx2|avx512] [--write-liggghts-data FILE]\n"
     "                      [--write-liggghts-mesh FILE.stl]\n"
+    "       poreflow bench --case point [--spec JOB.json] [--window-s W] [--refill] [--threads T]\n"
+    "                      [--cache-dir DIR] [--simd P] [--json]\n"
     "Times the engine on a fixed case (docs/benchmarks.md) and prints particle-steps per second\n"
     "(--json: one JSON object). The settled starts are cached in DIR (default: the user's cache).\n"
+    "The point case runs one job as poreflowd does (default {\"D_over_dp\": 5.6}, the paper's scale,\n"
+    "~75,000 spheres): the core-seconds of its fill (once; the released state is cached) and the\n"
+    "core-seconds per simulated second of W of flow from the release (default 0.01 s).\n"
     "  --threads T    threads of the engine's pool, 1-256 (default 1)\n"
     "  --steps S      steps timed (default 2000; pour 5000)\n"
     "  --simd P       the pair kernel's instructions: baseline (any x86-64), avx2 or avx512\n"
@@ -40,6 +46,7 @@ int benchCommand(const Args& args) {
   int threads = 1;
   long long steps = -1;
   bool json = false;
+  PointBenchOptions point;
   auto value = [&](std::size_t& k) -> const std::string& { return optionValue(args, k); };
   try {
     for (std::size_t k = 0; k < args.size(); ++k) {
@@ -52,6 +59,9 @@ int benchCommand(const Args& args) {
       else if (a == "--simd") simd = value(k);
       else if (a == "--write-liggghts-data") liggghts_data = value(k);
       else if (a == "--write-liggghts-mesh") liggghts_mesh = value(k);
+      else if (a == "--spec") point.spec_path = value(k);
+      else if (a == "--window-s") point.window_s = numberOption(a, value(k));
+      else if (a == "--refill") point.refill = true;
       else {
         std::fprintf(stderr, "poreflow bench: unknown option '%s'\n", a.c_str());
         return 2;
@@ -61,8 +71,23 @@ int benchCommand(const Args& args) {
     std::fprintf(stderr, "poreflow bench: %s\n", e.what());
     return 2;
   }
-  if (case_name != "bed" && case_name != "pour" && case_name != "orifice" && case_name != "frame") {
-    std::fputs("poreflow bench: --case must be bed, pour, orifice or frame\n", stderr);
+  if (case_name != "bed" && case_name != "pour" && case_name != "orifice" && case_name != "frame" &&
+      case_name != "point") {
+    std::fputs("poreflow bench: --case must be bed, pour, orifice, frame or point\n", stderr);
+    return 2;
+  }
+  const bool point_case = case_name == "point";
+  if (!point_case && (!point.spec_path.empty() || point.refill || point.window_s != PointBenchOptions{}.window_s)) {
+    std::fputs("poreflow bench: --spec, --window-s and --refill are options of --case point\n", stderr);
+    return 2;
+  }
+  if (point_case && (steps != -1 || !liggghts_data.empty() || !liggghts_mesh.empty())) {
+    std::fputs("poreflow bench: --case point times a window (--window-s), not --steps, and writes no LIGGGHTS input\n",
+               stderr);
+    return 2;
+  }
+  if (!(point.window_s > 0 && point.window_s <= 100)) {
+    std::fputs("poreflow bench: --window-s must lie in (0, 100] seconds\n", stderr);
     return 2;
   }
   if (threads < 1 || threads > 256) {
@@ -81,6 +106,12 @@ int benchCommand(const Args& args) {
       std::fprintf(stderr, "poreflow bench: --simd: %s\n", e.what());
       return 2;
     }
+  }
+  if (point_case) {
+    point.threads = threads;
+    point.cache_dir = cache_dir;
+    point.json = json;
+    return pointBench(point);
   }
   if (steps == -1) steps = case_name == "pour" ? 5000 : 2000;
   if (steps < 1) {

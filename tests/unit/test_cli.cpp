@@ -84,7 +84,7 @@ TEST(Cli, BadSceneGetsANamedErrorAndStatus2) {
 TEST(Cli, BenchRejectsBadOptions) {
   const Result r = run("bench --case nope");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.out.find("bed, pour, orifice or frame"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bed, pour, orifice, frame or point"), std::string::npos) << r.out;
   const Result t = run("bench --case pour --threads two");
   EXPECT_EQ(t.status, 2);
   EXPECT_NE(t.out.find("--threads expects an integer, got 'two'"), std::string::npos) << t.out;
@@ -115,6 +115,54 @@ TEST(Cli, BenchPourPrintsTheScriptInterface) {
   ASSERT_EQ(b.status, 0) << b.out;
   EXPECT_EQ(nlohmann::json::parse(b.out.substr(b.out.find('{')))["simd"], "baseline");
   EXPECT_GT(j["particle_steps_per_second"].get<double>(), 0.0);
+}
+
+// The point case on a small job: the fill runs once and is cached by the setup's hash, the
+// timed flow extends the released state (so it is the same flow every time: the same exits),
+// and --refill fills again.
+TEST(Cli, BenchPointTimesItsFillOnceAndAFlowWindow) {
+  const fs::path dir = fs::temp_directory_path() / ("poreflow_cli_point_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "job.json") << R"({"D_over_dp": 2, "Lz_mm": 3, "bed_height_mm": 2})";
+  const std::string args = "bench --case point --spec " + (dir / "job.json").string() +
+                           " --window-s 0.03 --cache-dir " + (dir / "cache").string() + " --json";
+  auto point = [](const Result& r) { return nlohmann::json::parse(r.out.substr(r.out.rfind("\n{") + 1)); };
+  const Result first = run(args);
+  ASSERT_EQ(first.status, 0) << first.out;
+  const auto a = point(first);
+  EXPECT_EQ(a["case"], "point");
+  EXPECT_EQ(a["fill"]["cached"], false);
+  EXPECT_EQ(a["fill"]["method"], "rounds");
+  EXPECT_GT(a["fill"]["steps"].get<double>(), 1000);
+  EXPECT_GT(a["fill"]["core_s"].get<double>(), 0);
+  EXPECT_GT(a["particles"].get<int>(), 100);
+  // The fill run ends at its first sample past its 1e-4 s of flow, so the timed flow falls
+  // short of the window by that overshoot, a few steps.
+  EXPECT_NEAR(a["flow"]["simulated_s"].get<double>(), 0.03, 1e-4);
+  EXPECT_GT(a["flow"]["core_s_per_simulated_s"].get<double>(), 0);
+  EXPECT_GT(a["flow"]["exits"].get<int>(), 0);  // the bed drains: a window of flow, not of rest
+  const std::string cached = (dir / "cache" / ("point-" + a["setup_hash"].get<std::string>())).string();
+  EXPECT_TRUE(fs::exists(cached + ".ckpt") && fs::exists(cached + ".json")) << cached;
+
+  const Result again = run(args);
+  ASSERT_EQ(again.status, 0) << again.out;
+  const auto b = point(again);
+  EXPECT_EQ(b["fill"]["cached"], true);
+  EXPECT_EQ(b["fill"]["core_s"], a["fill"]["core_s"]);
+  EXPECT_EQ(b["flow"]["exits"], a["flow"]["exits"]);
+  EXPECT_EQ(b["spec_hash"], a["spec_hash"]);
+
+  const Result refilled = run(args + " --refill");
+  ASSERT_EQ(refilled.status, 0) << refilled.out;
+  EXPECT_EQ(point(refilled)["fill"]["cached"], false);
+  EXPECT_EQ(point(refilled)["flow"]["exits"], a["flow"]["exits"]);  // the fill is deterministic too
+
+  EXPECT_EQ(run("bench --case point --steps 10").status, 2);
+  EXPECT_EQ(run("bench --case point --window-s 0").status, 2);
+  const Result misplaced = run("bench --case bed --window-s 1");
+  EXPECT_EQ(misplaced.status, 2);
+  EXPECT_NE(misplaced.out.find("options of --case point"), std::string::npos) << misplaced.out;
+  fs::remove_all(dir);
 }
 
 TEST(Cli, FramePrintsTheScriptInterfaceAndWritesMeshes) {
