@@ -65,25 +65,35 @@ void NeighbourList::build(const double* x, const double* y, const double* z, con
     out.clear();
     std::vector<CellGrid::CellKey> neighbour_cells;
     neighbour_cells.reserve(27);
+    std::vector<ParticleIndex> row(64);  // one particle's neighbours, before they join `out`
+    const ParticleIndex* members = grid.members().data();
     for (std::size_t i = b; i < e; ++i) {
       const auto c = grid.coords(grid.cellOfParticle()[i]);
       stencil(grid, c, per, neighbour_cells);
-      const std::size_t before = out.size();
+      std::size_t kept = 0;
       for (const CellGrid::CellKey cell : neighbour_cells) {
         const auto [first, last] = grid.range(cell);
-        for (std::size_t m = first; m < last; ++m) {
-          const ParticleIndex j = grid.members()[m];
-          if (j <= i) continue;
+        // A cell's members are in index order: a pair is listed by its lower index, so those up
+        // to i are passed over at once rather than tested one by one.
+        const ParticleIndex* m = std::upper_bound(members + first, members + last, static_cast<ParticleIndex>(i));
+        const auto candidates = static_cast<std::size_t>(members + last - m);
+        if (row.size() < kept + candidates) row.resize(2 * (kept + candidates));
+        for (; m != members + last; ++m) {
+          const ParticleIndex j = *m;
           double d[3] = {x[i] - x[j], y[i] - y[j], z[i] - z[j]};
           for (int a = 0; a < 3; ++a)
             if (per[a]) d[a] = minimumImage(d[a], len[a]);
           const double cut = radius[i] + radius[j] + skin_m;
-          if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut) out.push_back(j);
+          row[kept] = j;  // written always, kept by moving on: most candidates fail, unpredictably
+          kept += d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut;
         }
       }
-      // Visiting order depends only on positions; sort anyway so that rows read in j order.
-      std::sort(out.begin() + static_cast<std::ptrdiff_t>(before), out.end());
-      count[i] = out.size() - before;
+      // Rows read in j order. The cells are visited by key and a spatially sorted store numbers
+      // its particles by cell, so a row is nearly always in order already.
+      if (!std::is_sorted(row.begin(), row.begin() + static_cast<std::ptrdiff_t>(kept)))
+        std::sort(row.begin(), row.begin() + static_cast<std::ptrdiff_t>(kept));
+      out.insert(out.end(), row.begin(), row.begin() + static_cast<std::ptrdiff_t>(kept));
+      count[i] = kept;
     }
   });
 
