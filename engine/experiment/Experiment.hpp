@@ -89,6 +89,10 @@ struct JobRun {
   bool checkpointed = false;
   nlohmann::json result;  ///< the result document, when completed
   nlohmann::json series;  ///< Q(t), mean KE(t) and the exits (times, ids), when completed
+  /// This session's flow, when completed: wall seconds in the flow loop and the simulated
+  /// seconds it covered (0 when this session did not flow). What `poreflow bench --case point`
+  /// times: the frame's build, a restore and the result document left out.
+  double flow_wall_s = 0.0, flow_simulated_s = 0.0;
 };
 
 /// Runs (or, with `resume`, continues) the job. A checkpoint of the same setup with a shorter

@@ -380,6 +380,10 @@ JobRun JobRunner::result() {
   in.extended_from = m_state.extended_from;
   JobRun run;
   run.completed = true;
+  if (m_flow_wall_start != Clock::time_point{}) {
+    run.flow_wall_s = std::chrono::duration<double>(Clock::now() - m_flow_wall_start).count();
+    run.flow_simulated_s = in.window_s - m_flow_t_start;
+  }
   run.result = buildResultDocument(in);
   run.series = buildSeries(in);
   // The last state, so that a longer window can continue from it.

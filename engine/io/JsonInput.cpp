@@ -109,17 +109,17 @@ json readJsonFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("cannot read " + path);
   // A regular file is read into one buffer of its size: copied through a growing string stream,
-  // a list of 10^6 exit times costs more than its parse. A pipe (no size) is streamed.
+  // a list of 10^6 exit times costs more than its parse. Whatever the size said, the read goes on
+  // to the end (a pipe has no size; a file may grow or report more than it holds).
   const auto size = std::filesystem::is_regular_file(path, ec) ? std::filesystem::file_size(path, ec) : 0;
-  if (ec || size == 0) {
-    std::ostringstream s;
-    s << in.rdbuf();
-    return parseJsonStrict(s.str(), path);
+  std::string text(ec ? 0 : size, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (in) {
+    std::ostringstream rest;
+    rest << in.rdbuf();
+    text += rest.str();
   }
-  std::string text(size, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(size));
-  if (in.gcount() != static_cast<std::streamsize>(size))
-    throw InputError("cannot read " + path + " (it changed while read)");
   return parseJsonStrict(text, path);
 }
 

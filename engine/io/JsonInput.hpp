@@ -17,8 +17,8 @@ inline constexpr int kMaxJsonDepth = 64;
 /// one object (nlohmann would keep the last silently).
 nlohmann::json parseJsonStrict(std::string_view text, const std::string& source);
 
-/// Reads a regular file and parses it with parseJsonStrict; a missing file or a directory is an
-/// InputError naming the path.
+/// Reads a file (or a pipe) and parses it with parseJsonStrict; a missing file or a directory is
+/// an InputError naming the path.
 nlohmann::json readJsonFile(const std::string& path);
 
 }  // namespace poreflow::engine

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <functional>
 #include <sstream>
 
@@ -62,19 +63,30 @@ Segmentation segment(const std::vector<double>& t, double t_end, std::optional<d
 /// writing only its own slot: the results do not depend on the number of threads.
 class FitBatches {
  public:
-  explicit FitBatches(int threads) : m_slots(std::max(1, threads)) {
+  /// threads >= 1; no more slots than `samples`, the most that are ever fitted at once.
+  FitBatches(int threads, int samples) : m_slots(std::max(1, std::min(threads, samples))) {
     if (m_slots > 1) m_pool.emplace(m_slots);
   }
   int slots() const { return m_slots; }
-  /// fit(k) for k in [0, n), n <= slots().
+  /// fit(k) for k in [0, n), n <= slots(). An exception (a fit allocates) is caught on its
+  /// thread, which must not throw, and the first is rethrown here once every fit has ended.
   void run(std::size_t n, const std::function<void(std::size_t)>& fit) {
-    if (!m_pool) {
-      for (std::size_t k = 0; k < n; ++k) fit(k);
-      return;
-    }
-    m_pool->parallelFor(n, [&](std::size_t begin, std::size_t end, int) {
-      for (std::size_t k = begin; k < end; ++k) fit(k);
-    });
+    std::vector<std::exception_ptr> failed(n);
+    auto guarded = [&](std::size_t k) {
+      try {
+        fit(k);
+      } catch (...) {
+        failed[k] = std::current_exception();
+      }
+    };
+    if (m_pool)
+      m_pool->parallelFor(n, [&](std::size_t begin, std::size_t end, int) {
+        for (std::size_t k = begin; k < end; ++k) guarded(k);
+      });
+    else
+      for (std::size_t k = 0; k < n; ++k) guarded(k);
+    for (const auto& e : failed)
+      if (e) std::rethrow_exception(e);
   }
 
  private:
@@ -226,7 +238,7 @@ TailFit fitTailWithBootstrap(std::vector<double> u, std::vector<double> c, int m
   Rng rng(seed);
   std::vector<double> alphas;
   alphas.reserve(static_cast<std::size_t>(bootstrap));
-  FitBatches batches(threads);
+  FitBatches batches(threads, bootstrap);
   std::vector<std::vector<std::uint32_t>> complete(batches.slots()), censored(batches.slots());
   std::vector<std::optional<double>> alpha(batches.slots());
   for (int b = 0; b < bootstrap; b += batches.slots()) {
@@ -324,8 +336,8 @@ std::optional<double> gofPValue(const PowerLawFit& f, const std::vector<double>&
   const auto in_tail = static_cast<std::size_t>(f.n_tail) +
                        static_cast<std::size_t>(c.end() - std::lower_bound(c.begin(), c.end(), f.x_min_s));
   const double tail_share = body.empty() ? 1.0 : static_cast<double>(in_tail) / static_cast<double>(n);
-  Rng rng(o.seed ^ 0x5851f42d4c957f2dULL);  // its own stream: changing `bootstrap` leaves p alone
-  FitBatches batches(o.threads);            // drawn here in order, sorted and fitted side by side
+  Rng rng(o.seed ^ 0x5851f42d4c957f2dULL);    // its own stream: changing `bootstrap` leaves p alone
+  FitBatches batches(o.threads, o.gof_sets);  // drawn here in order, sorted and fitted side by side
   std::vector<std::vector<double>> syn(batches.slots(), std::vector<double>(n));
   std::vector<std::optional<double>> ks(batches.slots());
   const std::vector<double> none;

@@ -161,8 +161,8 @@ double TailScan::walk(std::size_t s, double alpha) const {
 }
 
 double TailScan::search(std::size_t s, double alpha, double threshold) {
-  // Most candidates lose, and at the event where the last one peaked, or at the last event:
-  // those two first, before any interval is opened.
+  // Most candidates lose, and at the event where the last one peaked, or at the first or the
+  // last event: those first, before any interval is opened.
   const std::size_t last = events() - 1;
   const Point first{s, 1.0}, hint = firstPoint(s, alpha);
   double top = deviation(s, hint);
@@ -264,10 +264,10 @@ class CandidateScan {
   static constexpr std::size_t kComb = 32;
   static constexpr double kInf = std::numeric_limits<double>::infinity();
 
-  /// Replaces the best when the candidate wins by more than the margin on the searches, or on
-  /// the walks within it (ties: the smaller x_min, more data, wins): the exhaustive scan's choice.
   double alphaAt(std::size_t e) const { return static_cast<double>(m_scan.completeFrom(e) - 1) / m_scan.logSumFrom(e); }
 
+  /// Replaces the best when the candidate wins by more than the margin on the searches, or on
+  /// the walks within it (ties: the smaller x_min, more data, wins): the exhaustive scan's choice.
   void consider(std::size_t e) {
     const std::uint64_t k = m_scan.completeFrom(e);
     const double alpha = alphaAt(e);

@@ -10,7 +10,7 @@ namespace poreflow::engine::experiment {
 
 void sortPositive(std::vector<double>& v) {
   const std::size_t n = v.size();
-  if (n < 512) {  // the histograms' set-up outweighs the passes
+  if (n < 512 || n > UINT32_MAX) {  // the histograms' set-up outweighs the passes; or their counts would wrap
     std::sort(v.begin(), v.end());
     return;
   }

@@ -8,8 +8,8 @@
 
 namespace poreflow::engine::experiment {
 
-/// Sorts v ascending. Every value must be > 0 (+inf sorts last; no NaN; unchecked: the callers' values are
-/// positive by construction); below a few hundred values it is std::sort.
+/// Sorts v ascending. Every value must be > 0 (+inf sorts last; no NaN; unchecked: the callers'
+/// values are positive by construction); below a few hundred values it is std::sort.
 void sortPositive(std::vector<double>& v);
 
 }  // namespace poreflow::engine::experiment

@@ -47,6 +47,7 @@ int benchCommand(const Args& args) {
   long long steps = -1;
   bool json = false;
   PointBenchOptions point;
+  bool window_given = false;
   auto value = [&](std::size_t& k) -> const std::string& { return optionValue(args, k); };
   try {
     for (std::size_t k = 0; k < args.size(); ++k) {
@@ -60,7 +61,7 @@ int benchCommand(const Args& args) {
       else if (a == "--write-liggghts-data") liggghts_data = value(k);
       else if (a == "--write-liggghts-mesh") liggghts_mesh = value(k);
       else if (a == "--spec") point.spec_path = value(k);
-      else if (a == "--window-s") point.window_s = numberOption(a, value(k));
+      else if (a == "--window-s") point.window_s = numberOption(a, value(k)), window_given = true;
       else if (a == "--refill") point.refill = true;
       else {
         std::fprintf(stderr, "poreflow bench: unknown option '%s'\n", a.c_str());
@@ -77,7 +78,7 @@ int benchCommand(const Args& args) {
     return 2;
   }
   const bool point_case = case_name == "point";
-  if (!point_case && (!point.spec_path.empty() || point.refill || point.window_s != PointBenchOptions{}.window_s)) {
+  if (!point_case && (!point.spec_path.empty() || point.refill || window_given)) {
     std::fputs("poreflow bench: --spec, --window-s and --refill are options of --case point\n", stderr);
     return 2;
   }

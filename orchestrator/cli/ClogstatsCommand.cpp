@@ -1,5 +1,6 @@
 // `poreflow clogstats`: the clog statistics (engine/stats/ClogStatistics.hpp) of a list of
 // exit times read from a JSON file, printed as one JSON object (--json) or a short summary.
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -138,7 +139,7 @@ int clogstatsCommand(const Args& args) {
       else if (a == "--bootstrap") o.bootstrap = intIn(a, value(), 0, 1000000);
       else if (a == "--gof-sets") o.gof_sets = intIn(a, value(), 0, 1000000);
       else if (a == "--min-tail") o.min_tail = intIn(a, value(), 2, 1000000000);
-      else if (a == "--threads") o.threads = intIn(a, value(), 1, 1024);
+      else if (a == "--threads") o.threads = std::min(intIn(a, value(), 1, 1024), usableCpus());  // more only wait
       else if (a == "--seed") {
         const long long s = integerOption(a, value());
         if (s < 0) throw InputError("--seed must be >= 0");

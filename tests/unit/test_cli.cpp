@@ -157,6 +157,10 @@ TEST(Cli, BenchPointTimesItsFillOnceAndAFlowWindow) {
   EXPECT_EQ(point(refilled)["fill"]["cached"], false);
   EXPECT_EQ(point(refilled)["flow"]["exits"], a["flow"]["exits"]);  // the fill is deterministic too
 
+  std::ofstream(dir / "plate.json") << R"({"D_over_dp": 2, "Lz_mm": 3, "bed_height_mm": 2, "U0_m_per_s": 0.01})";
+  const Result plate = run("bench --case point --spec " + (dir / "plate.json").string());
+  EXPECT_EQ(plate.status, 2);  // refused before a fill it could not extend
+  EXPECT_NE(plate.out.find("plate-controlled"), std::string::npos) << plate.out;
   EXPECT_EQ(run("bench --case point --steps 10").status, 2);
   EXPECT_EQ(run("bench --case point --window-s 0").status, 2);
   const Result misplaced = run("bench --case bed --window-s 1");
