@@ -74,8 +74,12 @@ void NeighbourList::build(const double* x, const double* y, const double* z, con
       for (const CellGrid::CellKey cell : neighbour_cells) {
         const auto [first, last] = grid.range(cell);
         // A cell's members are in index order: a pair is listed by its lower index, so those up
-        // to i are passed over at once rather than tested one by one.
-        const ParticleIndex* m = std::upper_bound(members + first, members + last, static_cast<ParticleIndex>(i));
+        // to i are passed over at once rather than tested one by one. In a spatially sorted store
+        // the cells before i's hold lower indices only and those after it higher ones.
+        const auto self = static_cast<ParticleIndex>(i);
+        if (first == last || members[last - 1] <= self) continue;  // a cell numbered before i's: nothing
+        const ParticleIndex* m =
+            members[first] > self ? members + first : std::upper_bound(members + first, members + last, self);
         const auto candidates = static_cast<std::size_t>(members + last - m);
         if (row.size() < kept + candidates) row.resize(2 * (kept + candidates));
         for (; m != members + last; ++m) {
