@@ -309,7 +309,9 @@ TEST(Daemon, CancelStopsARunningJobAndRetryFinishesIt) {
   DaemonProcess d(data, {"--checkpoint-every", "0.5"});
   auto c = d.client();
   json long_job = sweep("long", {2.0});
-  long_job["base"]["window"] = {{"t_max_s", 0.4}, {"arrest_s", 5.0}};  // no arrest: the full window
+  // No arrest: the full window, long enough (several seconds of wall time) for the cancel to
+  // find the job still flowing; 0.4 s of flow took under 5 s once the engine got faster.
+  long_job["base"]["window"] = {{"t_max_s", 2.0}, {"arrest_s", 5.0}};
   const std::int64_t id = body(c.Post("/api/v1/sweeps", long_job.dump(), "application/json"))["job_ids"][0];
   ASSERT_TRUE(waitFor(
       [&] {
