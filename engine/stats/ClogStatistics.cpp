@@ -64,9 +64,7 @@ Segmentation segment(const std::vector<double>& t, double t_end, std::optional<d
 class FitBatches {
  public:
   /// threads >= 1; no more slots than `samples`, the most that are ever fitted at once.
-  FitBatches(int threads, int samples) : m_slots(std::max(1, std::min(threads, samples))) {
-    if (m_slots > 1) m_pool.emplace(m_slots);
-  }
+  FitBatches(int threads, int samples) : m_slots(std::max(1, std::min(threads, samples))), m_pool(m_slots) {}
   int slots() const { return m_slots; }
   /// fit(k) for k in [0, n), n <= slots(). An exception (a fit allocates) is caught on its
   /// thread, which must not throw, and the first is rethrown here once every fit has ended.
@@ -79,19 +77,16 @@ class FitBatches {
         failed[k] = std::current_exception();
       }
     };
-    if (m_pool)
-      m_pool->parallelFor(n, [&](std::size_t begin, std::size_t end, int) {
-        for (std::size_t k = begin; k < end; ++k) guarded(k);
-      });
-    else
-      for (std::size_t k = 0; k < n; ++k) guarded(k);
+    m_pool.parallelFor(n, [&](std::size_t begin, std::size_t end, int) {  // one slot: here, inline
+      for (std::size_t k = begin; k < end; ++k) guarded(k);
+    });
     for (const auto& e : failed)
       if (e) std::rethrow_exception(e);
   }
 
  private:
   int m_slots;
-  std::optional<ThreadPool> m_pool;
+  ThreadPool m_pool;
 };
 
 // The fit on sorted uncensored u and sorted censored c (see PowerLawFit).

@@ -11,6 +11,7 @@
 #include <optional>
 #include <sstream>
 
+#include "engine/core/Checkpoint.hpp"
 #include "engine/core/Error.hpp"
 #include "engine/core/SimdPath.hpp"
 #include "engine/experiment/Experiment.hpp"
@@ -46,11 +47,7 @@ struct Released {
 JobHooks printingHooks() {
   JobHooks hooks;
   const bool tty = ::isatty(fileno(stderr));
-  hooks.progress = [tty](const JobProgress& p) {
-    std::fprintf(stderr, tty ? "\r%-150s" : "%s\n", progressLine(p).c_str());
-    if (tty && p.phase == JobPhase::Done) std::fputc('\n', stderr);
-    std::fflush(stderr);
-  };
+  hooks.progress = [tty](const JobProgress& p) { printProgress(p, tty); };
   hooks.warning = [](const std::string& w) { std::fprintf(stderr, "\nporeflow bench: warning: %s\n", w.c_str()); };
   return hooks;
 }
@@ -60,16 +57,6 @@ RunOptions runOptions(const PointBenchOptions& o) {
   r.threads = o.threads;
   r.progress_every_s = ::isatty(fileno(stderr)) ? 1.0 : 30.0;
   return r;
-}
-
-void writeAtomically(const fs::path& path, const std::string& bytes) {
-  const fs::path tmp = path.string() + "." + std::to_string(::getpid()) + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!out) throw IoError("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
 }
 
 /// Runs the job to its release (and kFillWindow_s beyond), keeps its last checkpoint and the
@@ -132,8 +119,8 @@ Released released(const JobSpec& fill_spec, const PointBenchOptions& o) {
   fs::create_directories(o.cache_dir);
   fs::remove(record);  // a checkpoint is never paired with another fill's figures
   Released r = runFill(fill_spec, o);
-  writeAtomically(ckpt, r.checkpoint);
-  writeAtomically(record, r.record.dump(2) + "\n");
+  writeFileAtomically(ckpt.string(), r.checkpoint);
+  writeFileAtomically(record.string(), r.record.dump(2) + "\n");
   return r;
 }
 

@@ -51,4 +51,10 @@ std::string progressLine(const JobProgress& p) {
   return line;
 }
 
+void printProgress(const JobProgress& p, bool tty) {
+  std::fprintf(stderr, tty ? "\r%-150s" : "%s\n", progressLine(p).c_str());
+  if (tty && p.phase == JobPhase::Done) std::fputc('\n', stderr);
+  std::fflush(stderr);
+}
+
 }  // namespace poreflow::cli

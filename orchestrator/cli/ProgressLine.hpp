@@ -13,4 +13,7 @@ std::string clock(double s);
 
 std::string progressLine(const engine::experiment::JobProgress& p);
 
+/// Prints progressLine(p) to stderr: rewritten in place on a terminal (`tty`), a line each else.
+void printProgress(const engine::experiment::JobProgress& p, bool tty);
+
 }  // namespace poreflow::cli

@@ -161,9 +161,7 @@ int runInDirectory(const RunArgs& a, const JobSpec& spec) {
       log_failed = true;
     }
     if (a.quiet) return;
-    std::fprintf(stderr, tty ? "\r%-150s" : "%s\n", progressLine(p).c_str());
-    if (tty && p.phase == JobPhase::Done) std::fputc('\n', stderr);
-    std::fflush(stderr);
+    printProgress(p, tty);
   };
   hooks.checkpoint = [&](const std::string& bytes) { dir.writeCheckpoint(bytes); };
   if (!a.liggghts_prefix.empty())
