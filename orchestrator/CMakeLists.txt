@@ -12,7 +12,7 @@ find_package(SQLite3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 
-add_library(poreflow_jobdir STATIC jobdir/JobDirectory.cpp)
+add_library(poreflow_jobdir STATIC jobdir/JobDirectory.cpp jobdir/FillCache.cpp)
 target_include_directories(poreflow_jobdir PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(poreflow_jobdir PUBLIC poreflow_experiment)
 

@@ -69,6 +69,17 @@ struct JobProgress {
   nlohmann::json toJson() const;
 };
 
+/// Settled fills kept by JobSpec::fill_hash (the state at the settling's end, as a job checkpoint
+/// of the job that settled it), so that a job with the same fill starts from it at the release.
+/// `find` returns the bytes kept for a hash, or nothing; a throw, or bytes that do not unpack to
+/// a settled fill of that hash by this poreflow version, are reported through JobHooks::warning
+/// and the job fills anew. `keep` stores them (atomically, replacing what was kept); a throw is
+/// a warning.
+struct FillStore {
+  std::function<std::optional<std::string>(const std::string& fill_hash)> find;
+  std::function<void(const std::string& fill_hash, const std::string& bytes)> keep;
+};
+
 struct JobHooks {
   std::function<void(const JobProgress&)> progress;  ///< about every RunOptions::progress_every_s
   const std::atomic<bool>* cancel = nullptr;         ///< when it becomes true: checkpoint, return
@@ -80,6 +91,7 @@ struct JobHooks {
   /// Called once at the release, with the settled bed and the frame as they flow from (`poreflow
   /// run --write-liggghts-at-release`); not called when a run resumes after it.
   std::function<void(const Simulation&)> released;
+  FillStore fills;  ///< unset: every job fills and settles its own bed
 };
 
 struct JobRun {

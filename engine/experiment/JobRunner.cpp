@@ -57,9 +57,10 @@ JobRunner::JobRunner(const JobSpec& spec, const RunOptions& options, const JobHo
 
 JobRun JobRunner::run(const std::optional<std::string>& resume) {
   report({.phase = JobPhase::Frame});
+  bool settled = false;
   if (resume) {
     restore(*resume);
-  } else {
+  } else if (!(settled = reuseFill())) {
     m_sim = std::make_unique<Simulation>(m_setup.config, m_pool);
     m_sim->setFrame(m_setup.frame, 0);
     if (!fill()) return {};
@@ -72,7 +73,10 @@ JobRun JobRunner::run(const std::optional<std::string>& resume) {
     m_vtk_written = static_cast<std::uint64_t>(std::floor(m_sim->time() / m_options.vtk_every_s)) + 1;
   }
   if (m_state.phase == JobPhase::Settling) {
-    if (!settle()) return stopped();
+    if (!settled) {
+      if (!settle()) return stopped();
+      keepFill();
+    }
     release();
   }
   if (m_state.phase == JobPhase::Flowing && !flow()) return stopped();
@@ -97,6 +101,43 @@ void JobRunner::restore(const std::string& bytes) {
     m_state.ended_by.clear();
   }
   m_have_checkpoint = true;
+}
+
+bool JobRunner::reuseFill() {
+  if (!m_hooks.fills.find) return false;
+  const std::string& hash = m_spec.fill_hash;
+  try {
+    const std::optional<std::string> bytes = m_hooks.fills.find(hash);
+    if (!bytes) return false;
+    JobCheckpoint c = unpackJobCheckpoint(*bytes, "kept fill " + hash);
+    if (c.state.phase != JobPhase::Settling || parseJobSpec(c.spec).fill_hash != hash)
+      throw CheckpointError("kept fill " + hash + ": not a settled fill of this hash");
+    // Another version may fill otherwise: its bed is no longer the one this job would settle.
+    if (c.version != poreflowVersion())
+      throw CheckpointError("kept fill " + hash + ": settled by poreflow " + c.version + ", this is " +
+                            poreflowVersion());
+    m_sim = restoreFromBytes(c.engine, m_pool, "kept fill " + hash);
+    m_state = std::move(c.state);
+    // This job's cost is its own: the fill's wall time and work are the settling job's.
+    m_state.fill_reused = {{"fill_hash", hash}, {"spec_hash", c.spec_hash}, {"release_wall_s", m_state.wall_s}};
+    m_state.wall_s = 0.0;
+    m_state.particle_steps = 0.0;
+    return true;
+  } catch (const std::exception& e) {
+    if (m_hooks.warning) m_hooks.warning(std::string("the kept fill is not used (the job fills anew): ") + e.what());
+    return false;
+  }
+}
+
+void JobRunner::keepFill() {
+  if (!m_hooks.fills.keep) return;
+  JobState s = m_state;
+  s.wall_s = wallSeconds();
+  try {
+    m_hooks.fills.keep(m_spec.fill_hash, packJobCheckpoint(m_spec, s, *m_sim));
+  } catch (const std::exception& e) {
+    if (m_hooks.warning) m_hooks.warning(std::string("the settled fill is not kept: ") + e.what());
+  }
 }
 
 bool JobRunner::fill() {
@@ -365,6 +406,7 @@ JobRun JobRunner::result() {
                {"fill_steps", m_state.fill_steps},
                {"settle_steps", m_state.settle_steps},
                {"steps", m_state.fill_steps + m_state.settle_steps},
+               {"fill_hash", m_spec.fill_hash},
                {"bed_phi", m_state.release_bed_phi > 0 ? json(m_state.release_bed_phi) : json(nullptr)},
                {"bed_phi_paper", kPaperBedPhi},
                {"frame_pore_phi", m_state.release_pore_phi > 0 ? json(m_state.release_pore_phi) : json(nullptr)}};
@@ -378,6 +420,7 @@ JobRun JobRunner::result() {
   in.threads = m_pool.threads();
   in.version = poreflowVersion();
   in.extended_from = m_state.extended_from;
+  in.fill_reused = m_state.fill_reused;
   JobRun run;
   run.completed = true;
   if (m_flow_wall_start != Clock::time_point{}) {

@@ -26,6 +26,10 @@ class JobRunner {
   using Clock = std::chrono::steady_clock;
 
   void restore(const std::string& bytes);
+  /// Starts from the kept fill of this fill hash, if there is one (false: fill anew).
+  bool reuseFill();
+  /// Hands the settled state to the fill store, before the release changes anything.
+  void keepFill();
   bool fill();                                                        ///< false: stopped (nothing to keep)
   bool fillGrowing();                                                 ///< FillMethod::Growth
   bool fillByRounds();                                                ///< FillMethod::Rounds

@@ -100,6 +100,11 @@ JobSpec parseJobSpec(const json& spec) {
   json setup = c;
   setup.erase("window");
   s.setup_hash = fnv1a64Hex(setup.dump());
+  json fill = setup;
+  for (const char* after_release : {"U0_m_per_s", "model", "t_c_s", "reinsert"}) fill.erase(after_release);
+  // The travel as the box is computed from it (JobSetup.cpp), printed to the last bit.
+  if (s.U0_m_per_s) fill["plate_travel_m"] = *s.U0_m_per_s * s.t_max_s;
+  s.fill_hash = fnv1a64Hex(fill.dump());
   s.study_setup = studySetupOf(c);
   s.study_setup_hash = fnv1a64Hex(s.study_setup.dump());
   return s;

@@ -55,6 +55,11 @@ struct JobSpec {
   /// The same without the window: two specs with one setup hash build the same frame and bed
   /// and flow the same way, so a run of one can be extended into the other.
   std::string setup_hash;
+  /// The fill's inputs alone: the setup without what acts only from the release on (U0, the
+  /// model switches, t_c_s, reinsert), and with the plate's travel U0 t_max_s (to the bit) where there is a
+  /// plate speed (the box's depth, hence the neighbour grid, follows it). Jobs with one fill
+  /// hash settle to the same state bit for bit, so one settled fill serves them all.
+  std::string fill_hash;
   /// The study's setup: the canonical spec without the four axes and the seeds, Ly as Ly/Lx.
   /// Jobs with one study setup are replicas where their axes agree, and one phase diagram
   /// pools only them (docs/service.md, Setups).

@@ -58,6 +58,7 @@ json JobState::toJson() const {
           {"clogs_reported", clogs_reported},
           {"ended_by", ended_by},
           {"extended_from", extended_from},
+          {"fill_reused", fill_reused},
           {"measurements", m.toJson()}};
 }
 
@@ -77,6 +78,7 @@ JobState JobState::fromJson(const json& j) {
   s.clogs_reported = j.at("clogs_reported");
   s.ended_by = j.at("ended_by");
   s.extended_from = j.at("extended_from");
+  s.fill_reused = j.value("fill_reused", json());  // none in checkpoints from before fills were kept
   s.m = Measurements::fromJson(j.at("measurements"));
   return s;
 }

@@ -29,6 +29,9 @@ struct JobState {
   std::uint64_t clogs_reported = 0;  ///< progress never reports fewer
   std::string ended_by;              ///< Done: "t_max", "target_clogs" or "arrest"
   nlohmann::json extended_from;      ///< null, or {"spec_hash", "t_end_s"} of the run extended
+  /// null, or {"fill_hash", "spec_hash", "release_wall_s"}: the kept fill this job started from,
+  /// the job that settled it and that job's wall seconds to its release (FillStore).
+  nlohmann::json fill_reused;
   Measurements m;
 
   nlohmann::json toJson() const;

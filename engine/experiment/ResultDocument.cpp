@@ -176,6 +176,7 @@ json provenanceJson(const ResultInputs& in) {
                      {"seeds", {{"frame", in.spec->frame_seed}, {"packing", in.spec->packing_seed}}}};
   if (!in.extended_from.is_null()) provenance["extended_from"] = in.extended_from;
   if (in.release_wall_s > 0) provenance["release_wall_s"] = in.release_wall_s;
+  if (!in.fill_reused.is_null()) provenance["fill_reused"] = in.fill_reused;
   return provenance;
 }
 

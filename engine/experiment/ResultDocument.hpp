@@ -31,6 +31,8 @@ struct ResultInputs {
   std::string version;
   /// {"spec_hash", "t_end_s"} of the run this one extended, or null.
   nlohmann::json extended_from;
+  /// {"fill_hash", "spec_hash", "release_wall_s"} of the kept fill this job started from, or null.
+  nlohmann::json fill_reused;
 };
 
 /// Lags after a blockage at which the mean KE is compared with its value at the blockage [s].

@@ -18,6 +18,7 @@
 #include "orchestrator/cli/Commands.hpp"
 #include "orchestrator/cli/Options.hpp"
 #include "orchestrator/cli/ProgressLine.hpp"
+#include "orchestrator/jobdir/FillCache.hpp"
 #include "orchestrator/jobdir/JobDirectory.hpp"
 
 namespace poreflow::cli {
@@ -33,7 +34,7 @@ extern "C" void onStopSignal(int) { g_stop.store(true); }
 constexpr const char* kUsage =
     "usage: poreflow run JOB.json [--out DIR] [--resume] [--threads T] [--checkpoint-every S]\n"
     "                    [--progress-every S] [--vtk-every S] [--quiet] [--plan]\n"
-    "                    [--write-liggghts-at-release PREFIX]\n"
+    "                    [--write-liggghts-at-release PREFIX] [--fills DIR]\n"
     "Runs one job (schema/job.schema.json; lengths in mm) in the job directory DIR (default .):\n"
     "job.json, checkpoint.pfjob, series.json, result.json, progress.log, vtk/. SIGINT and SIGTERM\n"
     "write a checkpoint and stop.\n"
@@ -49,6 +50,8 @@ constexpr const char* kUsage =
     "                        at the release, write the settled bed as PREFIX.data (LIGGGHTS\n"
     "                        atom_style granular), the frame as PREFIX.stl and the run's settings\n"
     "                        (dt, skin, box, material) as PREFIX.json\n"
+    "  --fills DIR           keep the settled fill in DIR by the hash of its inputs, and start\n"
+    "                        from the one kept there when this job's fill is (the same result)\n"
     "  --plan                print the job's size (cells, D, dp, particles, dt, particle-steps)\n"
     "                        estimated from the lattice, at once, and run nothing\n"
     "Exit status: 0 completed; 75 stopped, resumable with --resume (a batch system requeues);\n"
@@ -58,7 +61,7 @@ constexpr const char* kUsage =
 constexpr int kExitStopped = 75;  // EX_TEMPFAIL: "try again later", what batch systems requeue on
 
 struct RunArgs {
-  std::string job_path, out_dir = ".", liggghts_prefix;
+  std::string job_path, out_dir = ".", liggghts_prefix, fills_dir;
   bool resume = false, quiet = false, plan = false;
   RunOptions options;
   std::optional<double> progress_every;
@@ -80,7 +83,10 @@ RunArgs parseArgs(const Args& args) {
     else if (a == "--quiet") r.quiet = true;
     else if (a == "--plan") r.plan = true;
     else if (a == "--write-liggghts-at-release") r.liggghts_prefix = value();
-    else if (a == "--progress-every") r.progress_every = secondsOption(a, value(), 0.0);
+    else if (a == "--fills") {
+      r.fills_dir = value();
+      if (r.fills_dir.empty()) throw InputError("--fills must name a directory (got an empty path)");
+    } else if (a == "--progress-every") r.progress_every = secondsOption(a, value(), 0.0);
     else if (a == "--checkpoint-every") r.options.checkpoint_every_s = secondsOption(a, value(), 1.0);
     else if (a == "--vtk-every") r.options.vtk_every_s = secondsOption(a, value(), 1e-9);
     else if (a == "--threads") {
@@ -167,6 +173,7 @@ int runInDirectory(const RunArgs& a, const JobSpec& spec) {
   if (!a.liggghts_prefix.empty())
     hooks.released = [&](const Simulation& sim) { writeReleasedState(sim, a.liggghts_prefix); };
   hooks.warning = [&](const std::string& w) { std::fprintf(stderr, "\nporeflow run: warning: %s\n", w.c_str()); };
+  if (!a.fills_dir.empty()) hooks.fills = jobdir::FillCache(a.fills_dir).store();
 
   const JobRun run = runJob(spec, options, hooks, from);
   if (!run.completed) {

@@ -39,7 +39,8 @@ constexpr const char* kUsage =
     "usage: poreflowd [--listen HOST:PORT] [--data DIR] [--workers N] [--threads-per-job T] [--token T]\n"
     "                 [--checkpoint-every S] [--progress-every S] [--worker-nice N] [--allow-host NAME]\n"
     "                 [--allow-origin ORIGIN] [--max-connections N] [--max-client-connections N]\n"
-    "                 [--max-streams N] [--idle-timeout S] [--request-timeout S] | --routes\n"
+    "                 [--max-streams N] [--idle-timeout S] [--request-timeout S] [--no-fill-reuse]\n"
+    "                 | --routes\n"
     "The study service: a SQLite queue of jobs in DIR/poreflow.sqlite (default ./data), run on N\n"
     "worker threads (default: one per CPU this process may use) of T engine threads each\n"
     "(N x T <= the CPUs), and the HTTP/JSON API under /api/v1 on HOST:PORT (default\n"
@@ -50,6 +51,10 @@ constexpr const char* kUsage =
     "daemon killed outright resumes them from there when it starts again. Their progress (and\n"
     "heartbeat) is stored every --progress-every wall seconds (default 2). The workers run at\n"
     "nice --worker-nice (default 10, in [0, 19]) so that the API answers while they hold every CPU.\n"
+    "Each settled fill is kept in DIR/fills by the hash of its inputs, and a job of the same fill\n"
+    "(one that differs only in what acts from the release: the window, model, t_c_s, reinsert; with\n"
+    "a plate speed, U0 and the window where U0 t_max is the same) starts from it at the release,\n"
+    "with the same result; --no-fill-reuse fills every job anew and keeps nothing.\n"
     "The HTTP side (docs/service.md, Limits): at most N connections in all (default 256) and per\n"
     "client address (32), at most N event streams (64; 8 per client); a request must arrive whole\n"
     "within --request-timeout (10 s), a kept-alive connection idle for --idle-timeout (5 s) closes.\n"
@@ -138,6 +143,8 @@ Config parseArgs(int argc, char** argv) {
     } else if (a == "--checkpoint-every") {
       c.pool.checkpoint_every_s = cli::numberOption(a, cli::optionValue(args, k));
       if (c.pool.checkpoint_every_s <= 0) throw engine::InputError("--checkpoint-every must be > 0 (seconds)");
+    } else if (a == "--no-fill-reuse") {
+      c.pool.reuse_fills = false;
     } else if (!httpOption(c, args, k)) throw engine::InputError("unknown option '" + a + "'");
   }
   c.pool.data_dir = c.data_dir;

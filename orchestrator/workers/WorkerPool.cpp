@@ -11,6 +11,7 @@
 #include "engine/core/Error.hpp"
 #include "engine/core/ThreadPool.hpp"
 #include "engine/experiment/Experiment.hpp"
+#include "orchestrator/jobdir/FillCache.hpp"
 #include "orchestrator/jobdir/JobDirectory.hpp"
 
 namespace poreflow::workers {
@@ -179,6 +180,7 @@ JobHooks WorkerPool::hooksFor(const queue::Lease& lease, jobdir::JobDirectory& d
   hooks.warning = [&lease](const std::string& w) {
     std::fprintf(stderr, "poreflowd: job %lld: %s\n", static_cast<long long>(lease.job_id), w.c_str());
   };
+  if (m_config.reuse_fills) hooks.fills = jobdir::FillCache(m_config.data_dir / "fills").store();
   return hooks;
 }
 

@@ -36,6 +36,9 @@ struct PoolConfig {
   double busy_backoff_s = 5.0;       ///< first wait of a job whose directory is busy; doubles
   double busy_backoff_max_s = 300.0;
   int worker_nice = 10;  ///< the workers' (and their engine threads') nice value
+  /// Keep each settled fill in data_dir/fills and start the jobs of a kept fill hash from it
+  /// (jobdir/FillCache.hpp).
+  bool reuse_fills = true;
 };
 
 /// Checks a configuration against the CPUs this process may use; throws engine::InputError

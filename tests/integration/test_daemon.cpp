@@ -334,6 +334,65 @@ TEST(Daemon, CancelStopsARunningJobAndRetryFinishesIt) {
   fs::remove_all(data.parent_path());
 }
 
+// Each settled fill is kept in DIR/fills by its hash, and a later job of the same fill (here: the
+// same point with a shorter window) starts from it at the release: it shows no filling or
+// settling, its provenance names the job that settled the bed, and it flows out the same spheres
+// at the same times. With --no-fill-reuse nothing is kept and every job fills its own bed.
+TEST(Daemon, AJobOfAKeptFillStartsAtTheReleaseWithTheSameExits) {
+  const fs::path root = scratch(), data = root / "data";
+  DaemonProcess d(data, {"--workers", "1", "--progress-every", "0.1"});
+  auto c = d.client();
+  const auto runOne = [&](const std::string& name, double t_max_s) {
+    json one = sweep(name, {2.0});
+    one["base"]["window"]["t_max_s"] = t_max_s;
+    const std::int64_t id = body(c.Post("/api/v1/sweeps", one.dump(), "application/json"))["job_ids"][0];
+    std::set<std::string> phases;
+    EXPECT_TRUE(waitFor(
+        [&] {
+          const json j = body(c.Get("/api/v1/jobs/" + std::to_string(id)));
+          if (j["progress"].is_object()) phases.insert(j["progress"]["phase"].get<std::string>());
+          return j["state"] == "done";
+        },
+        120))
+        << d.log();
+    return std::pair{id, phases};
+  };
+  const auto [first, first_phases] = runOne("settles", 0.3);
+  const auto [second, second_phases] = runOne("reuses", 0.2);
+  const json a = body(c.Get("/api/v1/jobs/" + std::to_string(first) + "/result"));
+  const json b = body(c.Get("/api/v1/jobs/" + std::to_string(second) + "/result"));
+  const std::string fill_hash = a["fill"]["fill_hash"];
+  EXPECT_EQ(b["fill"], a["fill"]);
+  EXPECT_FALSE(a["provenance"].contains("fill_reused"));
+  EXPECT_EQ(b["provenance"]["fill_reused"]["fill_hash"], fill_hash);
+  EXPECT_EQ(b["provenance"]["fill_reused"]["spec_hash"], a["spec_hash"]);
+  EXPECT_FALSE(second_phases.contains("filling") || second_phases.contains("settling")) << d.log();
+  std::vector<std::string> kept;
+  for (const auto& e : fs::directory_iterator(data / "fills")) kept.push_back(e.path().filename().string());
+  EXPECT_EQ(kept, std::vector<std::string>{fill_hash + ".pffill"});
+  const auto ta = body(c.Get("/api/v1/jobs/" + std::to_string(first) + "/series"))["exit_times_s"];
+  const auto tb = body(c.Get("/api/v1/jobs/" + std::to_string(second) + "/series"))["exit_times_s"];
+  ASSERT_GT(tb.size(), 0u);
+  ASSERT_LE(tb.size(), ta.size());
+  for (std::size_t k = 0; k < tb.size(); ++k) EXPECT_EQ(tb[k], ta[k]) << "exit " << k;
+  EXPECT_EQ(d.kill(SIGTERM), 0);
+
+  const fs::path plain = root / "plain";
+  DaemonProcess p(plain, {"--workers", "1", "--no-fill-reuse"});
+  auto pc = p.client();
+  json one = sweep("no reuse", {2.0});
+  one["base"]["window"]["t_max_s"] = 0.2;
+  const std::int64_t id = body(pc.Post("/api/v1/sweeps", one.dump(), "application/json"))["job_ids"][0];
+  ASSERT_TRUE(waitFor([&] { return jobState(p, id) == "done"; }, 120)) << p.log();
+  const json r = body(pc.Get("/api/v1/jobs/" + std::to_string(id) + "/result"));
+  EXPECT_FALSE(r["provenance"].contains("fill_reused"));
+  EXPECT_EQ(r["fill"], a["fill"]);
+  EXPECT_FALSE(fs::exists(plain / "fills"));
+  EXPECT_EQ(body(pc.Get("/api/v1/jobs/" + std::to_string(id) + "/series"))["exit_times_s"], tb);
+  EXPECT_EQ(p.kill(SIGTERM), 0);
+  fs::remove_all(root);
+}
+
 // The daemon killed with SIGKILL at random moments while jobs run, and started again each time:
 // every job finishes, from its checkpoint, and its result is stored exactly once; the database
 // passes its integrity check.

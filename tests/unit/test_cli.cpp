@@ -406,6 +406,37 @@ TEST(Cli, RunExitCodesForInputARefusedDirectoryAndTheLargestBox) {
   fs::remove_all(dir);
 }
 
+// `poreflow run --fills DIR`: the first job keeps its settled fill there, a second of the same
+// fill (a shorter window) starts from it and says so in its provenance, with the first's exits.
+TEST(Cli, RunKeepsItsFillAndASecondJobOfItStartsFromIt) {
+  const fs::path dir = fs::temp_directory_path() / ("poreflow_cli_fills_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string fills = (dir / "fills").string();
+  std::ofstream(dir / "a.json") << R"({"D_over_dp": 2, "Lz_mm": 3, "bed_height_mm": 2, "window": {"t_max_s": 0.06}})";
+  std::ofstream(dir / "b.json") << R"({"D_over_dp": 2, "Lz_mm": 3, "bed_height_mm": 2, "window": {"t_max_s": 0.04}})";
+  const Result a =
+      run("run " + (dir / "a.json").string() + " --out " + (dir / "a").string() + " --quiet --fills " + fills);
+  ASSERT_EQ(a.status, 0) << a.out;
+  const Result b =
+      run("run " + (dir / "b.json").string() + " --out " + (dir / "b").string() + " --quiet --fills " + fills);
+  ASSERT_EQ(b.status, 0) << b.out;
+  const nlohmann::json ra = nlohmann::json::parse(slurp(dir / "a" / "result.json"));
+  const nlohmann::json rb = nlohmann::json::parse(slurp(dir / "b" / "result.json"));
+  EXPECT_TRUE(fs::exists(fs::path(fills) / (ra["fill"]["fill_hash"].get<std::string>() + ".pffill")));
+  EXPECT_FALSE(ra["provenance"].contains("fill_reused"));
+  EXPECT_EQ(rb["provenance"]["fill_reused"]["spec_hash"], ra["spec_hash"]);
+  const auto ta = nlohmann::json::parse(slurp(dir / "a" / "series.json"))["exit_times_s"];
+  const auto tb = nlohmann::json::parse(slurp(dir / "b" / "series.json"))["exit_times_s"];
+  ASSERT_GT(tb.size(), 0u);
+  ASSERT_LE(tb.size(), ta.size());
+  for (std::size_t k = 0; k < tb.size(); ++k) EXPECT_EQ(tb[k], ta[k]) << "exit " << k;
+  const Result empty = run("run " + (dir / "b.json").string() + " --fills \"\"");
+  EXPECT_EQ(empty.status, 2) << empty.out;
+  EXPECT_NE(empty.out.find("--fills must name a directory"), std::string::npos) << empty.out;
+  fs::remove_all(dir);
+}
+
 // The job directory: a second run into it is refused at once; a run (or a resume) of another
 // job is refused naming the fields that differ, and leaves every file as it was.
 TEST(Cli, RunRefusesABusyOrForeignJobDirectoryAndChangesNothing) {

@@ -212,6 +212,32 @@ TEST(JobSpec, TheFillIsPartOfThePointAndRoundsKeepsTheOldHashes) {
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"fill", "pour"}}).find("fill"), std::string::npos);
 }
 
+// The fill hash names what the bed's fill and settling depend on: what acts only from the release
+// (the window, the model switches, t_c_s, reinsert) leaves it alone, and so do U0 and the window
+// of a plate-controlled job as long as the plate travels as far (the box's depth). Everything
+// the fill reads (the frame, the material, dp, the bed, the packing seed, the method) changes it.
+TEST(JobSpec, TheFillHashIsTheFillsInputsAlone) {
+  const auto fill = [](const char* text) { return parseJobSpec(json::parse(text)).fill_hash; };
+  const std::string plain = fill(R"({"D_over_dp": 4})");
+  EXPECT_EQ(plain.size(), 16u);
+  for (const char* same :
+       {R"({"D_over_dp": 4, "window": {"t_max_s": 9, "target_clogs": 50, "arrest_s": 1}})",
+        R"({"D_over_dp": 4, "model": {"rolling_guard": false}})", R"({"D_over_dp": 4, "t_c_s": 0.02})",
+        R"({"D_over_dp": 4, "reinsert": false})", R"({"D_over_dp": 4, "seeds": {"frame": 1, "packing": 1}})"})
+    EXPECT_EQ(fill(same), plain) << same;
+  for (const char* other :
+       {R"({"D_over_dp": 4.5})", R"({"D_over_dp": 4, "mu_s": 0.5})", R"({"D_over_dp": 4, "e": 0.9})",
+        R"({"D_over_dp": 4, "Lx_mm": 8})", R"({"D_over_dp": 4, "bed_height_mm": 10})",
+        R"({"D_over_dp": 4, "seeds": {"frame": 1, "packing": 2}})",
+        R"({"D_over_dp": 4, "seeds": {"frame": 2, "packing": 1}})", R"({"D_over_dp": 4, "fill": "growth"})",
+        R"({"D_over_dp": 4, "dt_fraction": 0.1})", R"({"D_over_dp": 4, "U0_m_per_s": 0.01})"})
+    EXPECT_NE(fill(other), plain) << other;
+  // With a plate: 0.01 m/s for 2 s and 0.02 m/s for 1 s travel 0.02 m both, 0.01 m/s for 1 s does not.
+  const std::string slow = fill(R"({"D_over_dp": 4, "U0_m_per_s": 0.01, "window": {"t_max_s": 2}})");
+  EXPECT_EQ(fill(R"({"D_over_dp": 4, "U0_m_per_s": 0.02, "window": {"t_max_s": 1}})"), slow);
+  EXPECT_NE(fill(R"({"D_over_dp": 4, "U0_m_per_s": 0.01, "window": {"t_max_s": 1}})"), slow);
+}
+
 TEST(JsonSchema, TheSubsetItChecks) {
   const json schema = json::parse(R"({
     "type": "object", "additionalProperties": false, "required": ["n"],

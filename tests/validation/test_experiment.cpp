@@ -12,13 +12,16 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <thread>
 
+#include "engine/core/Checkpoint.hpp"
 #include "engine/core/Error.hpp"
 #include "engine/core/Simulation.hpp"
 #include "engine/core/ThreadPool.hpp"
@@ -40,6 +43,7 @@ struct Unbroken {
   std::vector<std::string> checkpoints;  ///< the first is the release's
   JobProgress last;                      ///< the last progress report
   std::vector<double> released_z;        ///< the bed at the release (the `released` hook)
+  std::string kept_hash, kept_fill;      ///< what it handed to a fill store (JobHooks::fills)
 };
 
 std::vector<double> heights(const Simulation& sim) { return {sim.particles().z.begin(), sim.particles().z.end()}; }
@@ -52,6 +56,10 @@ const Unbroken& unbroken() {
     hooks.checkpoint = [&](const std::string& b) { r.checkpoints.push_back(b); };
     hooks.progress = [&](const JobProgress& p) { r.last = p; };
     hooks.released = [&](const Simulation& sim) { r.released_z = heights(sim); };
+    hooks.fills.keep = [&](const std::string& hash, const std::string& b) {
+      r.kept_hash = hash;
+      r.kept_fill = b;
+    };
     r.run = runJob(parseJobSpec(kJob), RunOptions{}, hooks);
     return r;
   }();
@@ -76,6 +84,23 @@ std::string checkpointWhen(const JobSpec& spec, const std::string& from,
   EXPECT_FALSE(first.completed);
   EXPECT_TRUE(first.checkpointed);
   return saved.empty() ? std::string() : saved.back();
+}
+
+/// A job checkpoint's bytes with its head's poreflow version replaced, checksummed anew.
+std::string withVersion(const std::string& bytes, const std::string& version) {
+  ContainerMagic magic;
+  std::memcpy(magic, bytes.data(), sizeof magic);
+  const Container c = unpackContainer(bytes, magic, "test");
+  std::uint64_t n = 0;
+  std::memcpy(&n, c.payload.data(), sizeof n);
+  json head = json::parse(c.payload.substr(sizeof n, n));
+  head["version"] = version;
+  const std::string text = head.dump();
+  const std::uint64_t m = text.size();
+  std::string payload(reinterpret_cast<const char*>(&m), sizeof m);
+  payload += text;
+  payload += c.payload.substr(sizeof n + n);
+  return packContainer(magic, c.version, payload);
 }
 
 /// The document without what differs from run to run (wall time, threads).
@@ -398,6 +423,106 @@ TEST(Experiment, AFinishedRunExtendsToALongerWindowFromItsLastState) {
     ADD_FAILURE() << "a shorter window was accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("extended, not shortened"), std::string::npos) << e.what();
+  }
+}
+
+// A kept fill serves a job of the same fill hash (here: a shorter window and its own t_c_s): it
+// starts at the release from the very state the unbroken run settled to, so it neither fills nor
+// settles, flows out the same spheres at the same times up to its end, reports the same fill,
+// and its provenance names the job that settled it.
+TEST(Experiment, AJobOfAKeptFillStartsAtTheReleaseAndFlowsAsItsOwnFillWould) {
+  const Unbroken& u = unbroken();
+  json shorter = kJob;
+  shorter["window"]["t_max_s"] = 0.02;
+  shorter["t_c_s"] = 0.001;
+  const JobSpec spec = parseJobSpec(shorter);
+  ASSERT_FALSE(u.kept_fill.empty());
+  EXPECT_EQ(u.kept_hash, spec.fill_hash);
+  EXPECT_EQ(u.run.result["fill"]["fill_hash"], spec.fill_hash);
+  std::vector<std::string> asked, kept, warnings;
+  std::vector<JobPhase> phases;
+  std::vector<double> released_z;
+  JobHooks hooks;
+  RunOptions options;
+  options.progress_every_s = 0.0;
+  hooks.fills.find = [&](const std::string& hash) -> std::optional<std::string> {
+    asked.push_back(hash);
+    return u.kept_fill;
+  };
+  hooks.fills.keep = [&](const std::string& hash, const std::string&) { kept.push_back(hash); };
+  hooks.progress = [&](const JobProgress& p) { phases.push_back(p.phase); };
+  hooks.warning = [&](const std::string& w) { warnings.push_back(w); };
+  hooks.released = [&](const Simulation& sim) { released_z = heights(sim); };
+  const JobRun r = runJob(spec, options, hooks);
+  ASSERT_TRUE(r.completed);
+  EXPECT_EQ(asked, std::vector<std::string>{spec.fill_hash});
+  EXPECT_TRUE(kept.empty());
+  EXPECT_TRUE(warnings.empty()) << warnings.front();
+  EXPECT_EQ(std::count(phases.begin(), phases.end(), JobPhase::Filling), 0);
+  EXPECT_EQ(std::count(phases.begin(), phases.end(), JobPhase::Settling), 0);
+  EXPECT_EQ(released_z, u.released_z);
+  const auto t = r.series["exit_times_s"].get<std::vector<double>>();
+  const auto ids = r.series["exit_ids"].get<std::vector<std::uint64_t>>();
+  const auto t_all = u.run.series["exit_times_s"].get<std::vector<double>>();
+  const auto ids_all = u.run.series["exit_ids"].get<std::vector<std::uint64_t>>();
+  ASSERT_GT(t.size(), 10u);
+  ASSERT_LT(t.size(), t_all.size());
+  EXPECT_TRUE(std::equal(t.begin(), t.end(), t_all.begin()));
+  EXPECT_TRUE(std::equal(ids.begin(), ids.end(), ids_all.begin()));
+  EXPECT_GT(t_all[t.size()], r.series["t_end_s"].get<double>());  // the next exit came after its end
+  EXPECT_EQ(r.result["fill"], u.run.result["fill"]);
+  EXPECT_EQ(r.result["settle_steps"], u.run.result["settle_steps"]);
+  const json& reused = r.result["provenance"]["fill_reused"];
+  EXPECT_EQ(reused["fill_hash"], spec.fill_hash);
+  EXPECT_EQ(reused["spec_hash"], u.run.result["spec_hash"]);
+  EXPECT_GT(reused["release_wall_s"].get<double>(), 0.0);
+  EXPECT_FALSE(u.run.result["provenance"].contains("fill_reused"));
+  EXPECT_TRUE(schemaViolations(json::parse(resultSchemaText()), r.result).empty());
+}
+
+// What the store hands back is checked before it is used: damaged bytes, another fill's state, a
+// fill settled by another poreflow version and a store that throws are each reported once, and the job fills its own
+// bed (it is cancelled here as its fill begins: the fill is the point).
+TEST(Experiment, AKeptFillThatIsDamagedOrAnothersIsReportedAndTheJobFillsAnew) {
+  const Unbroken& u = unbroken();
+  ASSERT_FALSE(u.kept_fill.empty());
+  std::string damaged = u.kept_fill;
+  damaged[damaged.size() / 2] ^= 0x20;
+  json other = kJob;
+  other["mu_s"] = 0.4;
+  struct Case {
+    const char* name;
+    json spec;
+    std::function<std::optional<std::string>()> find;
+    const char* says;
+  };
+  const Case cases[] = {
+      {"damaged", kJob, [&] { return std::optional<std::string>(damaged); }, "kept fill"},
+      {"another fill's", other, [&] { return std::optional<std::string>(u.kept_fill); },
+       "not a settled fill of this hash"},
+      {"another version's", kJob, [&] { return std::optional<std::string>(withVersion(u.kept_fill, "0.4.9")); },
+       "settled by poreflow 0.4.9"},
+      {"a failing store", kJob, []() -> std::optional<std::string> { throw IoError("cannot read /fills/x.pffill"); },
+       "cannot read /fills/x.pffill"}};
+  for (const Case& c : cases) {
+    std::atomic<bool> stop{false};
+    std::vector<std::string> warnings;
+    bool filled = false;
+    JobHooks hooks;
+    RunOptions options;
+    options.progress_every_s = 0.0;
+    hooks.cancel = &stop;
+    hooks.fills.find = [&](const std::string&) { return c.find(); };
+    hooks.progress = [&](const JobProgress& p) {
+      if (p.phase == JobPhase::Filling) filled = stop = true;
+    };
+    hooks.warning = [&](const std::string& w) { warnings.push_back(w); };
+    const JobRun r = runJob(parseJobSpec(c.spec), options, hooks);
+    EXPECT_FALSE(r.completed) << c.name;
+    EXPECT_TRUE(filled) << c.name;
+    ASSERT_EQ(warnings.size(), 1u) << c.name;
+    EXPECT_NE(warnings[0].find("the kept fill is not used"), std::string::npos) << warnings[0];
+    EXPECT_NE(warnings[0].find(c.says), std::string::npos) << warnings[0];
   }
 }
 
