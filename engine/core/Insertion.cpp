@@ -241,16 +241,14 @@ double growthFillTop(const GrowthFillSpec& spec, double area_m2) {
          static_cast<double>(above) * sphereVolume(spec.radius_m) / (spec.grow_phi * area_m2);
 }
 
-GrowthFillResult fillByGrowth(Simulation& sim, const GrowthFillSpec& spec) {
-  if (!(spec.insert_phi > 0 && spec.insert_phi < spec.grow_phi && spec.grow_phi < 1 && spec.pore_phi > 0 &&
-        spec.pore_phi < 1))
-    throw InputError("fill: the packing fractions must satisfy 0 < insert_phi < grow_phi < 1 and 0 < pore_phi < 1");
-  if (spec.increments < 1) throw InputError("fill: increments must be >= 1");
+namespace {
+
+/// The spheres at `radius_m`: the frame's pores at pore_phi, the rest above at grow_phi (both at full
+/// size), up to top_m.
+void insertForGrowth(Simulation& sim, const GrowthFillSpec& spec, double radius_m, double top_m) {
   const Box& box = sim.config().box;
-  GrowthFillResult r;
-  r.top_m = growthFillTop(spec, box.length(0) * box.length(1));
   InsertionSpec ins;
-  ins.radius_m = spec.radius_m * std::cbrt(spec.insert_phi / spec.grow_phi);
+  ins.radius_m = radius_m;
   ins.material = spec.material;
   ins.clearance_radius_m = spec.radius_m;
   ins.attempts_per_sphere = 5000;  // all must go in: the pores among struts are crowded
@@ -263,23 +261,41 @@ GrowthFillResult fillByGrowth(Simulation& sim, const GrowthFillSpec& spec) {
   if (ins.count > 0) insertRandom(sim, ins);
   ins.count = spec.count - ins.count;
   ins.region_lo_m.z() = frame_top;
-  ins.region_hi_m.z() = r.top_m + ins.radius_m;
+  ins.region_hi_m.z() = top_m + ins.radius_m;
   if (ins.count > 0) insertRandom(sim, ins);
+}
+
+}  // namespace
+
+GrowthFillResult fillByGrowth(Simulation& sim, const GrowthFillSpec& spec) {
+  if (!(spec.insert_phi > 0 && spec.insert_phi < spec.grow_phi && spec.grow_phi < 1 && spec.pore_phi > 0 &&
+        spec.pore_phi < 1))
+    throw InputError("fill: the packing fractions must satisfy 0 < insert_phi < grow_phi < 1 and 0 < pore_phi < 1");
+  if (spec.increments < 1) throw InputError("fill: increments must be >= 1");
+  if (spec.increments_done < 0 || spec.increments_done > spec.increments)
+    throw InputError("fill: increments_done must lie in [0, increments]");
+  const Box& box = sim.config().box;
+  GrowthFillResult r;
+  r.top_m = growthFillTop(spec, box.length(0) * box.length(1));
+  const double inserted_radius_m = spec.radius_m * std::cbrt(spec.insert_phi / spec.grow_phi);
+  if (spec.increments_done == 0) insertForGrowth(sim, spec, inserted_radius_m, r.top_m);
   // Equal factors, the last one set so that the radius ends at the full one exactly.
-  const double factor = std::pow(spec.radius_m / ins.radius_m, 1.0 / spec.increments);
+  const double factor = std::pow(spec.radius_m / inserted_radius_m, 1.0 / spec.increments);
   const std::uint64_t per_increment =
       std::max<std::uint64_t>(1, spec.grow_steps / static_cast<std::uint64_t>(spec.increments));
-  for (int k = 1; k <= spec.increments; ++k) {
-    if (spec.stop && spec.stop()) {
-      r.stopped = true;
-      return r;
-    }
+  for (int k = spec.increments_done + 1; k <= spec.increments; ++k) {
     const double now = sim.particles().radius.empty() ? spec.radius_m : sim.particles().radius[0];
     sim.scaleRadii(k == spec.increments ? spec.radius_m / now : factor);
     sim.run(per_increment);
     r.steps += per_increment;
     r.particle_steps += static_cast<double>(sim.particles().size() * per_increment);
     if (spec.increment_done) spec.increment_done(k);
+    // Heard after an increment, never between the insertion and the first: a stopped fill is
+    // always one that increments_done resumes.
+    if (k < spec.increments && spec.stop && spec.stop()) {
+      r.stopped = true;
+      return r;
+    }
   }
   return r;
 }

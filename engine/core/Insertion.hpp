@@ -100,15 +100,19 @@ struct GrowthFillSpec {
   double insert_phi = 0.3;
   std::uint64_t grow_steps = 5000;
   int increments = 100;
-  /// Asked before each increment: true ends the fill unfinished (GrowthFillResult::stopped).
+  /// Increments already done (a fill resumed from a checkpoint taken after one): the spheres
+  /// are in and grown that far, so the fill goes on with the next.
+  int increments_done = 0;
+  /// Asked after each increment but the last: true ends the fill unfinished
+  /// (GrowthFillResult::stopped), to be resumed with increments_done.
   std::function<bool()> stop;
-  /// Hears after each increment's steps how many increments are done.
+  /// Hears after each increment's steps how many increments are done: a state to checkpoint.
   std::function<void(int)> increment_done;
 };
 struct GrowthFillResult {
   double top_m = 0.0;           ///< top of the region the spheres were inserted in
-  double particle_steps = 0.0;  ///< of the growth
-  std::uint64_t steps = 0;      ///< of the growth
+  double particle_steps = 0.0;  ///< of the growth, in this call
+  std::uint64_t steps = 0;      ///< of the growth, in this call
   bool stopped = false;
 };
 GrowthFillResult fillByGrowth(Simulation& sim, const GrowthFillSpec& spec);

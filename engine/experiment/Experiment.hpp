@@ -96,8 +96,9 @@ struct JobHooks {
 
 struct JobRun {
   bool completed = false;  ///< false: cancelled
-  /// When cancelled: whether a checkpoint was handed to the sink. A cancel during the fill has
-  /// nothing to keep (a half-filled box is no state to resume): the job starts over.
+  /// When cancelled: whether a checkpoint was handed to the sink. A cancel during the rounds'
+  /// fill has nothing to keep (a half-poured box is no state to resume): the job starts over; the
+  /// growth fill checkpoints after its increments and goes on from the last.
   bool checkpointed = false;
   nlohmann::json result;  ///< the result document, when completed
   nlohmann::json series;  ///< Q(t), mean KE(t) and the exits (times, ids), when completed

@@ -63,8 +63,11 @@ JobRun JobRunner::run(const std::optional<std::string>& resume) {
   } else if (!(settled = reuseFill())) {
     m_sim = std::make_unique<Simulation>(m_setup.config, m_pool);
     m_sim->setFrame(m_setup.frame, 0);
-    if (!fill()) return {};
+    m_state.phase = JobPhase::Filling;
   }
+  // A growth stopped between increments checkpoints and goes on from there; the rounds have
+  // nothing to keep (a half-poured box) and start over.
+  if (m_state.phase == JobPhase::Filling && !fill()) return m_spec.fill == FillMethod::Growth ? stopped() : JobRun{};
   if (!m_options.vtk_dir.empty() && m_options.vtk_every_s > 0.0) {
     const std::string frame_vtk = m_options.vtk_dir + "/frame.vtk";
     if (!std::filesystem::exists(frame_vtk)) frame::writeVtk(frame::frameSurface(*m_setup.frame), frame_vtk);
@@ -141,11 +144,9 @@ void JobRunner::keepFill() {
 }
 
 bool JobRunner::fill() {
-  m_state.phase = JobPhase::Filling;
-  const std::uint64_t steps_before = m_sim->stepCount();
   const bool filled = m_spec.fill == FillMethod::Growth ? fillGrowing() : fillByRounds();
   if (!filled) return false;
-  m_state.fill_steps = m_sim->stepCount() - steps_before;
+  m_state.fill_steps = m_sim->stepCount();  // a job's first steps are its fill's
   m_state.phase = JobPhase::Settling;
   m_state.phase_steps = 0;
   return true;
@@ -153,8 +154,13 @@ bool JobRunner::fill() {
 
 bool JobRunner::fillGrowing() {
   GrowthFillSpec f = m_setup.growth;
+  f.increments_done = m_state.fill_increment;
   f.stop = [this] { return cancelled(); };
+  std::uint64_t counted_to = m_sim->stepCount();
   f.increment_done = [&](int k) {
+    m_state.fill_increment = k;
+    m_state.particle_steps += static_cast<double>(m_sim->particles().size() * (m_sim->stepCount() - counted_to));
+    counted_to = m_sim->stepCount();
     const auto& radius = m_sim->particles().radius;
     report({.phase = JobPhase::Filling,
             .sim_time_s = m_sim->time(),
@@ -164,10 +170,13 @@ bool JobRunner::fillGrowing() {
             .fill_radius_fraction = radius.empty() ? 1.0 : radius[0] / f.radius_m,
             .particles = m_sim->particles().size(),
             .particle_steps_per_s = rate()});
+    if (due(m_last_checkpoint, m_options.checkpoint_every_s)) checkpoint();
   };
-  report({.phase = JobPhase::Filling, .fill_method = FillMethod::Growth, .fill_increments = f.increments});
+  report({.phase = JobPhase::Filling,
+          .fill_method = FillMethod::Growth,
+          .fill_increment = m_state.fill_increment,
+          .fill_increments = f.increments});
   const GrowthFillResult filled = fillByGrowth(*m_sim, f);
-  m_state.particle_steps += filled.particle_steps;
   m_state.fill_top_m = filled.top_m;
   return !filled.stopped;
 }

@@ -52,6 +52,7 @@ json JobState::toJson() const {
           {"settle_steps", settle_steps},
           {"fill_top_m", fill_top_m},
           {"fill_steps", fill_steps},
+          {"fill_increment", fill_increment},
           {"release_wall_s", release_wall_s},
           {"release_bed_phi", release_bed_phi},
           {"release_pore_phi", release_pore_phi},
@@ -72,6 +73,7 @@ JobState JobState::fromJson(const json& j) {
   s.fill_top_m = j.at("fill_top_m");
   // Checkpoints from before the growth fill have none of these: 0, as before a release.
   s.fill_steps = j.value("fill_steps", std::uint64_t{0});
+  s.fill_increment = j.value("fill_increment", 0);  // none before the growth checkpointed
   s.release_wall_s = j.value("release_wall_s", 0.0);
   s.release_bed_phi = j.value("release_bed_phi", 0.0);
   s.release_pore_phi = j.value("release_pore_phi", 0.0);

@@ -22,6 +22,7 @@ struct JobState {
   double particle_steps = 0.0;
   std::uint64_t settle_steps = 0;
   std::uint64_t fill_steps = 0;  ///< of the fill (growth or rounds), before the settling
+  int fill_increment = 0;        ///< Filling, growth: increments done (a checkpoint resumes after it)
   /// At the release: the wall seconds so far, the packing fraction of the bed above the frame
   /// and of the frame's pores (0 before the release).
   double release_wall_s = 0.0, release_bed_phi = 0.0, release_pore_phi = 0.0;

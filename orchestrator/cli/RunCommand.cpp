@@ -109,7 +109,7 @@ std::optional<std::string> checkedResume(const jobdir::JobDirectory& dir, const 
   std::optional<std::string> bytes = dir.readCheckpoint();
   if (!bytes) {
     std::fprintf(stderr,
-                 "poreflow run: --resume: no checkpoint in %s (the run stopped during the fill); "
+                 "poreflow run: --resume: no checkpoint in %s (the run stopped during the rounds' fill); "
                  "starting the job over\n",
                  dir.path().c_str());
     return std::nullopt;
@@ -181,7 +181,8 @@ int runInDirectory(const RunArgs& a, const JobSpec& spec) {
     if (run.checkpointed)
       std::fprintf(stderr, "poreflow run: stopped; checkpoint in %s (continue with --resume)\n",
                    dir.checkpointFile().c_str());
-    else std::fprintf(stderr, "poreflow run: stopped during the fill; nothing to keep, --resume starts it over\n");
+    else
+      std::fprintf(stderr, "poreflow run: stopped during the rounds' fill; nothing to keep, --resume starts it over\n");
     return kExitStopped;
   }
   dir.writeResult(run.result, run.series);

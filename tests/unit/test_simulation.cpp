@@ -336,15 +336,27 @@ TEST(Simulation, AGrowthFillPlacesEverySphereAtFullSizeWithSmallOverlaps) {
   // a contact under the bed's weight, a few percent of r (a blow-up is declared at 25%).
   EXPECT_LT(worst_overlap, 0.05 * kRadius);
 
-  // A stop before an increment leaves the fill unfinished, the spheres still small.
+  // A stop, heard after an increment, leaves the fill unfinished, the spheres still small; the
+  // fill resumed after the increments done ends where the unbroken one did, bit for bit.
   Simulation stopped(paperBox(Vec3(3e-3, 3e-3, 8e-3)), pool);
   int asked = 0;
   spec.increment_done = {};
   spec.stop = [&] { return ++asked > 2; };
   const GrowthFillResult s = fillByGrowth(stopped, spec);
   EXPECT_TRUE(s.stopped);
-  EXPECT_EQ(s.steps, 100u);  // two increments of 50 steps
+  EXPECT_EQ(s.steps, 150u);  // three increments of 50 steps: the third ask said stop
   EXPECT_LT(stopped.particles().radius[0], 0.81 * kRadius);
+  spec.stop = {};
+  spec.increments_done = 3;
+  const GrowthFillResult rest = fillByGrowth(stopped, spec);
+  EXPECT_FALSE(rest.stopped);
+  EXPECT_EQ(rest.steps, 2000u - 150u);
+  ASSERT_EQ(stopped.particles().size(), p.size());
+  EXPECT_EQ(stopped.particles().z, p.z);
+  EXPECT_EQ(stopped.particles().vx, p.vx);
+  EXPECT_EQ(stopped.particles().radius, p.radius);
+  spec.increments_done = 41;
+  EXPECT_THROW(fillByGrowth(stopped, spec), InputError);
 }
 
 // Thread-count independence: the same body run at any thread count gives bitwise equal states.

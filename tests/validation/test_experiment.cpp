@@ -26,6 +26,7 @@
 #include "engine/core/Simulation.hpp"
 #include "engine/core/ThreadPool.hpp"
 #include "engine/experiment/Experiment.hpp"
+#include "engine/experiment/JobState.hpp"
 #include "engine/experiment/JsonSchema.hpp"
 
 using namespace poreflow::engine;
@@ -301,15 +302,18 @@ TEST(Experiment, ACancelDuringTheFillEndsItWithoutACheckpoint) {
   EXPECT_GT(placed, 0u);  // the fill reported its first round's spheres
 }
 
-// The growth fill ("fill": "growth"): a cancel during the growth ends the job as the rounds' does,
-// heard before the next increment; run to the end, the result records the fill (its 5,000 steps
-// of growth, the settling's, the packing fractions) and validates.
+// The growth fill ("fill": "growth"): a cancel during the growth is heard after the increment
+// under way and checkpoints there; resumed, the job ends with the unbroken run's result, bit for
+// bit. The result records the fill (its 5,000 steps of growth, the settling's, the packing
+// fractions) and validates.
 TEST(Experiment, AGrowthFillJobReportsItsIncrementsAndItsFill) {
   json spec = kJob;
   spec["fill"] = "growth";
+  spec["window"]["t_max_s"] = 0.005;
   std::atomic<bool> stop{false};
   int increment = 0;
   double radius_fraction = 0;
+  std::vector<std::string> saved;
   JobHooks hooks;
   RunOptions options;
   options.progress_every_s = 0.0;
@@ -320,16 +324,31 @@ TEST(Experiment, AGrowthFillJobReportsItsIncrementsAndItsFill) {
     if (p.phase == JobPhase::Filling && p.fill_increment >= 3) stop = true;
   };
   hooks.cancel = &stop;
+  hooks.checkpoint = [&](const std::string& b) { saved.push_back(b); };
   const JobRun cancelled = runJob(parseJobSpec(spec), options, hooks);
   EXPECT_FALSE(cancelled.completed);
-  EXPECT_FALSE(cancelled.checkpointed);
+  EXPECT_TRUE(cancelled.checkpointed);
   EXPECT_EQ(increment, 3);           // the stop is heard before the next increment
   EXPECT_GT(radius_fraction, 0.71);  // inserted at (0.2 / 0.57)^(1/3) = 0.705 of full, grown 3 of 100
   EXPECT_LT(radius_fraction, 0.72);
+  ASSERT_EQ(saved.size(), 1u);
+  const JobCheckpoint at = unpackJobCheckpoint(saved.back());
+  EXPECT_EQ(at.state.phase, JobPhase::Filling);
+  EXPECT_EQ(at.state.fill_increment, 3);
 
-  spec["window"]["t_max_s"] = 0.005;
+  std::vector<int> increments_after;
+  JobHooks watch;
+  watch.progress = [&](const JobProgress& p) {
+    if (p.phase == JobPhase::Filling) increments_after.push_back(p.fill_increment);
+  };
+  const JobRun resumed = runJob(parseJobSpec(spec), options, watch, saved.back());
   const JobRun run = runJob(parseJobSpec(spec), RunOptions{}, JobHooks{});
+  ASSERT_TRUE(resumed.completed);
   ASSERT_TRUE(run.completed);
+  ASSERT_FALSE(increments_after.empty());
+  EXPECT_EQ(increments_after.front(), 3);  // it goes on from the checkpoint's increment
+  EXPECT_EQ(withoutProvenance(resumed.result), withoutProvenance(run.result));
+  EXPECT_EQ(resumed.series, run.series);
   const json& r = run.result;
   const auto problems = schemaViolations(json::parse(resultSchemaText()), r);
   EXPECT_TRUE(problems.empty()) << (problems.empty() ? "" : problems.front());
