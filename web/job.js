@@ -90,6 +90,13 @@ function plots(id, r, s) {
   ];
 }
 
+// The fill's steps and wall time; a kept fill names the job that settled it.
+function fillText(f, p) {
+  const steps = `${f.method}, ${f.fill_steps} + ${f.settle_steps} steps of settling`;
+  if (p.fill_reused) return `${steps}: kept from ${p.fill_reused.spec_hash}, which took ${duration(p.fill_reused.release_wall_s)}`;
+  return p.release_wall_s ? `${steps}, ${duration(p.release_wall_s)}` : steps;
+}
+
 function provenance(r) {
   const p = r.provenance;
   return table([
@@ -98,6 +105,7 @@ function provenance(r) {
     ['Exits, clogs', `${r.exits.count}, ${r.clogs.n_clogs}`],
     ['Q mean', `${num(r.flow_rate.Q_mean_kg_per_s)} kg/s`], ['Fr_m', num(r.flow_rate.Fr_m)],
     ['D, dp', `${num(r.D_mm)} mm, ${num(r.dp_mm)} mm`], ['Particles', r.particles], ['Bed φ', num(r.flow_rate.bed_phi)],
+    ...(r.fill ? [['Fill', fillText(r.fill, p)]] : []),
     ['Spec hash', r.spec_hash], ['Seeds', `frame ${p.seeds.frame}, packing ${p.seeds.packing}`],
     ['poreflow', `${p.poreflow_version}, ${p.threads} thread(s), ${duration(p.wall_s)}, ${num(p.particle_steps_per_s)} particle-steps/s`],
   ]);

@@ -124,6 +124,8 @@ test("a job's page shows its parameters, provenance and the paper's plots, each 
   const names = await page.$$eval('figure[data-figure]', (fs) => fs.map((f) => f.dataset.figure.replace(/^job-\d+-/, '')));
   assert.deepEqual(names, ['flow-rate', 'clog-ccdf', 'avalanches', 'ke-after-clog', 'exits']);
   assert.equal(await page.locator('[data-role="provenance"]').getByText(result.spec_hash).count(), 1, 'the spec hash is shown');
+  assert.equal(await page.locator('[data-role="provenance"]').getByText(`${result.fill.fill_steps} + ${result.fill.settle_steps} steps of settling`).count(), 1,
+    "the fill's steps are shown");
   const fig = (n) => page.locator(`figure[data-figure="job-${job.id}-${n}"]`);
   assert.equal(await fig('clog-ccdf').locator('g[data-series="measured"] circle').count(), result.clogs.clog_durations_s.length,
     'one CCDF marker per clog lifetime');
