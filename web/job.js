@@ -92,7 +92,7 @@ function plots(id, r, s) {
 
 // The fill's steps and wall time; a kept fill names the job that settled it.
 function fillText(f, p) {
-  const steps = `${f.method}, ${f.fill_steps} + ${f.settle_steps} steps of settling`;
+  const steps = `${f.method}: ${f.fill_steps} steps, then ${f.settle_steps} of settling`;
   if (p.fill_reused) return `${steps}: kept from ${p.fill_reused.spec_hash}, which took ${duration(p.fill_reused.release_wall_s)}`;
   return p.release_wall_s ? `${steps}, ${duration(p.release_wall_s)}` : steps;
 }

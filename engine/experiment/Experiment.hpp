@@ -134,5 +134,8 @@ JobPlan planJob(const JobSpec& spec);
 
 /// The version written into results and checkpoints (the project's, from CMake).
 const char* poreflowVersion();
+/// The SHA-256 of the engine's sources at the build (engine/experiment/EngineSourceHash.cmake):
+/// a kept fill is used only by the build that settled it, whatever the version says.
+const char* engineSourceHash();
 
 }  // namespace poreflow::engine::experiment

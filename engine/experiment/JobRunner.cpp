@@ -113,14 +113,18 @@ bool JobRunner::reuseFill() {
     const std::optional<std::string> bytes = m_hooks.fills.find(hash);
     if (!bytes) return false;
     JobCheckpoint c = unpackJobCheckpoint(*bytes, "kept fill " + hash);
-    if (c.state.phase != JobPhase::Settling || parseJobSpec(c.spec).fill_hash != hash)
-      throw CheckpointError("kept fill " + hash + ": not a settled fill of this hash");
-    // Another version may fill otherwise: its bed is no longer the one this job would settle.
-    if (c.version != poreflowVersion())
-      throw CheckpointError("kept fill " + hash + ": settled by poreflow " + c.version + ", this is " +
-                            poreflowVersion());
+    // Matched on the inputs themselves, not on a 64-bit hash that could be made to collide.
+    if (c.state.phase != JobPhase::Settling || !c.state.settled_fill ||
+        parseJobSpec(c.spec).fill_inputs != m_spec.fill_inputs)
+      throw CheckpointError("kept fill " + hash + ": not a settled fill of this job's inputs");
+    // Another engine may fill otherwise: its bed is no longer the one this job would settle.
+    if (c.version != poreflowVersion() || c.engine_source != engineSourceHash())
+      throw CheckpointError("kept fill " + hash + ": settled by another build (poreflow " + c.version + ", engine " +
+                            c.engine_source.substr(0, 12) + "; this is " + poreflowVersion() + ", engine " +
+                            std::string(engineSourceHash()).substr(0, 12) + ")");
     m_sim = restoreFromBytes(c.engine, m_pool, "kept fill " + hash);
     m_state = std::move(c.state);
+    m_state.settled_fill = false;
     // This job's cost is its own: the fill's wall time and work are the settling job's.
     m_state.fill_reused = {{"fill_hash", hash}, {"spec_hash", c.spec_hash}, {"release_wall_s", m_state.wall_s}};
     m_state.wall_s = 0.0;
@@ -136,6 +140,7 @@ void JobRunner::keepFill() {
   if (!m_hooks.fills.keep) return;
   JobState s = m_state;
   s.wall_s = wallSeconds();
+  s.settled_fill = true;
   try {
     m_hooks.fills.keep(m_spec.fill_hash, packJobCheckpoint(m_spec, s, *m_sim));
   } catch (const std::exception& e) {

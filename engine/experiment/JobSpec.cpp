@@ -105,6 +105,7 @@ JobSpec parseJobSpec(const json& spec) {
   // The travel as the box is computed from it (JobSetup.cpp), printed to the last bit.
   if (s.U0_m_per_s) fill["plate_travel_m"] = *s.U0_m_per_s * s.t_max_s;
   s.fill_hash = fnv1a64Hex(fill.dump());
+  s.fill_inputs = std::move(fill);
   s.study_setup = studySetupOf(c);
   s.study_setup_hash = fnv1a64Hex(s.study_setup.dump());
   return s;

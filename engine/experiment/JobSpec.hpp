@@ -60,6 +60,7 @@ struct JobSpec {
   /// plate speed (the box's depth, hence the neighbour grid, follows it). Jobs with one fill
   /// hash settle to the same state bit for bit, so one settled fill serves them all.
   std::string fill_hash;
+  nlohmann::json fill_inputs;  ///< what fill_hash hashes (a kept fill is matched on it, not on the hash alone)
   /// The study's setup: the canonical spec without the four axes and the seeds, Ly as Ly/Lx.
   /// Jobs with one study setup are replicas where their axes agree, and one phase diagram
   /// pools only them (docs/service.md, Setups).

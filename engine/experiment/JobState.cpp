@@ -60,6 +60,7 @@ json JobState::toJson() const {
           {"ended_by", ended_by},
           {"extended_from", extended_from},
           {"fill_reused", fill_reused},
+          {"settled_fill", settled_fill},
           {"measurements", m.toJson()}};
 }
 
@@ -80,7 +81,8 @@ JobState JobState::fromJson(const json& j) {
   s.clogs_reported = j.at("clogs_reported");
   s.ended_by = j.at("ended_by");
   s.extended_from = j.at("extended_from");
-  s.fill_reused = j.value("fill_reused", json());  // none in checkpoints from before fills were kept
+  s.fill_reused = j.value("fill_reused", json());
+  s.settled_fill = j.value("settled_fill", false);  // none in checkpoints from before fills were kept
   s.m = Measurements::fromJson(j.at("measurements"));
   return s;
 }
@@ -105,13 +107,10 @@ bool continuesFrom(const JobSpec& spec, const JobCheckpoint& c) {
 }
 
 std::string packJobCheckpoint(const JobSpec& spec, const JobState& state, const Simulation& sim) {
-  const std::string head = json{
-      {"version", poreflowVersion()},
-      {"spec", spec.canonical},
-      {"spec_hash", spec.hash},
-      {"setup_hash", spec.setup_hash},
-      {"state",
-       state.toJson()}}.dump();
+  const std::string head =
+      json{{"version", poreflowVersion()}, {"engine_source", engineSourceHash()}, {"spec", spec.canonical},
+           {"spec_hash", spec.hash},       {"setup_hash", spec.setup_hash},       {"state", state.toJson()}}
+          .dump();
   std::string payload;
   const std::uint64_t n = head.size();
   payload.append(reinterpret_cast<const char*>(&n), sizeof n);
@@ -137,6 +136,7 @@ JobCheckpoint unpackJobCheckpoint(std::string_view bytes, const std::string& sou
   try {
     const json head = json::parse(c.payload.substr(sizeof n, n));
     out.version = head.at("version");
+    out.engine_source = head.value("engine_source", "");
     out.spec = head.at("spec");
     out.spec_hash = head.at("spec_hash");
     out.setup_hash = head.at("setup_hash");

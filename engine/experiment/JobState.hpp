@@ -33,6 +33,9 @@ struct JobState {
   /// null, or {"fill_hash", "spec_hash", "release_wall_s"}: the kept fill this job started from,
   /// the job that settled it and that job's wall seconds to its release (FillStore).
   nlohmann::json fill_reused;
+  /// True only in the state handed to a FillStore: settled, at the release's eve. A checkpoint
+  /// taken while settling is in the same phase but not settled, and is never taken for a fill.
+  bool settled_fill = false;
   Measurements m;
 
   nlohmann::json toJson() const;
@@ -41,8 +44,9 @@ struct JobState {
 
 /// The job checkpoint's contents.
 struct JobCheckpoint {
-  std::string version;  ///< poreflow's, at the write
-  nlohmann::json spec;  ///< the canonical spec
+  std::string version;        ///< poreflow's, at the write
+  std::string engine_source;  ///< engineSourceHash() of the build that wrote it ("" before it was recorded)
+  nlohmann::json spec;        ///< the canonical spec
   std::string spec_hash, setup_hash;
   JobState state;
   std::string engine;  ///< engine/core/Checkpoint.hpp's bytes of the simulation

@@ -109,7 +109,7 @@ std::optional<std::string> checkedResume(const jobdir::JobDirectory& dir, const 
   std::optional<std::string> bytes = dir.readCheckpoint();
   if (!bytes) {
     std::fprintf(stderr,
-                 "poreflow run: --resume: no checkpoint in %s (the run stopped during the rounds' fill); "
+                 "poreflow run: --resume: no checkpoint in %s (the run stopped before its first one); "
                  "starting the job over\n",
                  dir.path().c_str());
     return std::nullopt;
@@ -182,7 +182,8 @@ int runInDirectory(const RunArgs& a, const JobSpec& spec) {
       std::fprintf(stderr, "poreflow run: stopped; checkpoint in %s (continue with --resume)\n",
                    dir.checkpointFile().c_str());
     else
-      std::fprintf(stderr, "poreflow run: stopped during the rounds' fill; nothing to keep, --resume starts it over\n");
+      std::fprintf(stderr,
+                   "poreflow run: stopped before its first checkpoint; nothing to keep, --resume starts it over\n");
     return kExitStopped;
   }
   dir.writeResult(run.result, run.series);

@@ -24,8 +24,11 @@ fs::path FillCache::fileOf(const std::string& fill_hash) const {
 
 std::optional<std::string> FillCache::find(const std::string& fill_hash) const {
   const fs::path file = fileOf(fill_hash);
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return std::nullopt;
+  if (!fs::is_regular_file(file, ec)) throw engine::IoError(file.string() + " is not a file");
   std::ifstream in(file, std::ios::binary);
-  if (!in) return std::nullopt;
+  if (!in) throw engine::IoError("cannot open " + file.string());
   std::ostringstream s;
   s << in.rdbuf();
   if (!in && !in.eof()) throw engine::IoError("cannot read " + file.string());
@@ -37,10 +40,20 @@ void FillCache::keep(const std::string& fill_hash, const std::string& bytes) con
   std::error_code ec;
   fs::create_directories(m_dir, ec);
   if (ec) throw engine::IoError("cannot make " + m_dir.string() + ": " + ec.message());
-  // A temporary of this process and call alone: two writers of one fill each rename a whole file.
+  // A temporary of this host, process and call alone: writers of one fill (threads, processes,
+  // nodes on a shared folder) each rename a whole file.
   static std::atomic<unsigned long> calls{0};
-  const fs::path tmp = m_dir / (fill_hash + "." + std::to_string(::getpid()) + "." + std::to_string(++calls) + ".part");
-  engine::writeFileAtomically(tmp.string(), bytes);
+  char host[256] = "host";
+  ::gethostname(host, sizeof host - 1);
+  const fs::path tmp =
+      m_dir / (fill_hash + "." + host + "." + std::to_string(::getpid()) + "." + std::to_string(++calls) + ".part");
+  try {
+    engine::writeFileAtomically(tmp.string(), bytes);
+  } catch (...) {
+    fs::remove(tmp, ec);
+    fs::remove(tmp.string() + ".tmp", ec);
+    throw;
+  }
   fs::rename(tmp, file, ec);
   if (ec) {
     const std::string why = ec.message();

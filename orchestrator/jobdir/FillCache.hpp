@@ -22,6 +22,7 @@ class FillCache {
   const std::filesystem::path& path() const { return m_dir; }
   /// The file of a fill hash; throws engine::InputError unless it is 16 lowercase hex digits.
   std::filesystem::path fileOf(const std::string& fill_hash) const;
+  /// The bytes kept for the hash, or nothing; throws engine::IoError for a file it cannot read.
   std::optional<std::string> find(const std::string& fill_hash) const;
   /// Keeps the bytes, replacing what was kept for the hash; throws engine::IoError.
   void keep(const std::string& fill_hash, const std::string& bytes) const;

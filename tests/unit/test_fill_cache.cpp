@@ -66,12 +66,19 @@ TEST(FillCache, ANameThatIsNoFillHashIsRefused) {
   EXPECT_FALSE(fs::exists(dir));
 }
 
-TEST(FillCache, AFillThatCannotBeWrittenIsAnIoError) {
+TEST(FillCache, AFillThatCannotBeWrittenOrReadIsAnIoErrorAndLeavesNoTemporary) {
   const fs::path dir = scratch("unwritable");
   fs::create_directories(dir);
   std::ofstream(dir / "a-file") << "not a directory";
   const FillCache cache(dir / "a-file" / "fills");
   EXPECT_THROW(cache.keep("0123456789abcdef", "x"), poreflow::engine::IoError);
+  // The kept name taken by a directory: the write's rename fails and its temporary is removed;
+  // the read names the problem instead of saying "nothing kept".
+  const FillCache blocked(dir / "fills");
+  fs::create_directories(dir / "fills" / "0123456789abcdef.pffill" / "inside");
+  EXPECT_THROW(blocked.keep("0123456789abcdef", "x"), poreflow::engine::IoError);
+  EXPECT_EQ(namesIn(dir / "fills"), std::vector<std::string>{"0123456789abcdef.pffill"});
+  EXPECT_THROW(blocked.find("0123456789abcdef"), poreflow::engine::IoError);
   fs::remove_all(dir);
 }
 

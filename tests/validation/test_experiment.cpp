@@ -87,15 +87,15 @@ std::string checkpointWhen(const JobSpec& spec, const std::string& from,
   return saved.empty() ? std::string() : saved.back();
 }
 
-/// A job checkpoint's bytes with its head's poreflow version replaced, checksummed anew.
-std::string withVersion(const std::string& bytes, const std::string& version) {
+/// A job checkpoint's bytes with its head edited by `edit`, checksummed anew.
+std::string withHead(const std::string& bytes, const std::function<void(json&)>& edit) {
   ContainerMagic magic;
   std::memcpy(magic, bytes.data(), sizeof magic);
   const Container c = unpackContainer(bytes, magic, "test");
   std::uint64_t n = 0;
   std::memcpy(&n, c.payload.data(), sizeof n);
   json head = json::parse(c.payload.substr(sizeof n, n));
-  head["version"] = version;
+  edit(head);
   const std::string text = head.dump();
   const std::uint64_t m = text.size();
   std::string payload(reinterpret_cast<const char*>(&m), sizeof m);
@@ -500,7 +500,8 @@ TEST(Experiment, AJobOfAKeptFillStartsAtTheReleaseAndFlowsAsItsOwnFillWould) {
 }
 
 // What the store hands back is checked before it is used: damaged bytes, another fill's state, a
-// fill settled by another poreflow version and a store that throws are each reported once, and the job fills its own
+// settling's checkpoint (not settled yet), a fill settled by another version or another build of
+// the engine, and a store that throws are each reported once, and the job fills its own
 // bed (it is cancelled here as its fill begins: the fill is the point).
 TEST(Experiment, AKeptFillThatIsDamagedOrAnothersIsReportedAndTheJobFillsAnew) {
   const Unbroken& u = unbroken();
@@ -518,9 +519,15 @@ TEST(Experiment, AKeptFillThatIsDamagedOrAnothersIsReportedAndTheJobFillsAnew) {
   const Case cases[] = {
       {"damaged", kJob, [&] { return std::optional<std::string>(damaged); }, "kept fill"},
       {"another fill's", other, [&] { return std::optional<std::string>(u.kept_fill); },
-       "not a settled fill of this hash"},
-      {"another version's", kJob, [&] { return std::optional<std::string>(withVersion(u.kept_fill, "0.4.9")); },
-       "settled by poreflow 0.4.9"},
+       "not a settled fill of this job's inputs"},
+      {"one taken while settling", kJob,
+       [&] { return withHead(u.kept_fill, [](json& h) { h["state"]["settled_fill"] = false; }); },
+       "not a settled fill of this job's inputs"},
+      {"another version's", kJob, [&] { return withHead(u.kept_fill, [](json& h) { h["version"] = "0.4.9"; }); },
+       "settled by another build (poreflow 0.4.9"},
+      {"another engine's", kJob,
+       [&] { return withHead(u.kept_fill, [](json& h) { h["engine_source"] = "0123456789abcdef"; }); },
+       "engine 0123456789ab;"},
       {"a failing store", kJob, []() -> std::optional<std::string> { throw IoError("cannot read /fills/x.pffill"); },
        "cannot read /fills/x.pffill"}};
   for (const Case& c : cases) {
@@ -598,6 +605,13 @@ TEST(Experiment, ModelSwitchesActFromTheReleaseOnTheSameSettledBed) {
   EXPECT_EQ(released_z, unbroken().released_z);
   EXPECT_NE(r.series["exit_times_s"], unbroken().run.series["exit_times_s"]);
   EXPECT_EQ(r.result["spec"]["model"]["rolling_guard"], false);
+  // So the paper's law's kept fill serves it: started from it, the switched job flows as above.
+  JobHooks kept;
+  kept.fills.find = [](const std::string&) { return std::optional<std::string>(unbroken().kept_fill); };
+  const JobRun from_kept = runJob(parseJobSpec(spec), RunOptions{}, kept);
+  ASSERT_TRUE(from_kept.completed);
+  EXPECT_TRUE(from_kept.result["provenance"].contains("fill_reused"));
+  EXPECT_EQ(from_kept.series, r.series);
 }
 
 // With `reinsert: false` the bed drains: from the same released bed, nothing is re-inserted and the

@@ -124,7 +124,7 @@ test("a job's page shows its parameters, provenance and the paper's plots, each 
   const names = await page.$$eval('figure[data-figure]', (fs) => fs.map((f) => f.dataset.figure.replace(/^job-\d+-/, '')));
   assert.deepEqual(names, ['flow-rate', 'clog-ccdf', 'avalanches', 'ke-after-clog', 'exits']);
   assert.equal(await page.locator('[data-role="provenance"]').getByText(result.spec_hash).count(), 1, 'the spec hash is shown');
-  assert.equal(await page.locator('[data-role="provenance"]').getByText(`${result.fill.fill_steps} + ${result.fill.settle_steps} steps of settling`).count(), 1,
+  assert.equal(await page.locator('[data-role="provenance"]').getByText(`${result.fill.fill_steps} steps, then ${result.fill.settle_steps} of settling`).count(), 1,
     "the fill's steps are shown");
   const fig = (n) => page.locator(`figure[data-figure="job-${job.id}-${n}"]`);
   assert.equal(await fig('clog-ccdf').locator('g[data-series="measured"] circle').count(), result.clogs.clog_durations_s.length,
