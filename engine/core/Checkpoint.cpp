@@ -252,6 +252,14 @@ void writeFileAtomically(const std::string& path, const std::string& bytes) {
     throw IoError("cannot rename " + tmp + " to " + path + ": " + std::strerror(errno));
 }
 
+std::string readFileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError("cannot open " + path);
+  std::ostringstream s;
+  s << in.rdbuf();  // a short read is the container's checksum's to find
+  return s.str();
+}
+
 std::unique_ptr<Simulation> restoreFromBytes(const std::string& bytes, ThreadPool& pool, const std::string& source) {
   const Container c = unpackContainer(bytes, kMagic, source);
   const std::uint32_t version = c.version;

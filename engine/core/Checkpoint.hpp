@@ -58,6 +58,9 @@ void saveCheckpoint(const Simulation& sim, const std::string& path);
 /// Writes bytes to "<path>.tmp", fsync's it and renames it over path, so a crash leaves the old
 /// file or the new one. Throws IoError naming the file on I/O failure.
 void writeFileAtomically(const std::string& path, const std::string& bytes);
+/// The whole file's bytes (a checkpoint, a kept fill). Throws IoError naming the file when it
+/// cannot be opened.
+std::string readFileBytes(const std::string& path);
 
 /// Reads a checkpoint; throws CheckpointError naming the problem (missing file, bad magic,
 /// unknown version, truncation, checksum mismatch, inconsistent contents).

@@ -288,7 +288,6 @@ GrowthFillResult fillByGrowth(Simulation& sim, const GrowthFillSpec& spec) {
     sim.scaleRadii(k == spec.increments ? spec.radius_m / now : factor);
     sim.run(per_increment);
     r.steps += per_increment;
-    r.particle_steps += static_cast<double>(sim.particles().size() * per_increment);
     if (spec.increment_done) spec.increment_done(k);
     // Heard after an increment, never between the insertion and the first: a stopped fill is
     // always one that increments_done resumes.

@@ -110,9 +110,8 @@ struct GrowthFillSpec {
   std::function<void(int)> increment_done;
 };
 struct GrowthFillResult {
-  double top_m = 0.0;           ///< top of the region the spheres were inserted in
-  double particle_steps = 0.0;  ///< of the growth, in this call
-  std::uint64_t steps = 0;      ///< of the growth, in this call
+  double top_m = 0.0;       ///< top of the region the spheres were inserted in
+  std::uint64_t steps = 0;  ///< of the growth, in this call
   bool stopped = false;
 };
 GrowthFillResult fillByGrowth(Simulation& sim, const GrowthFillSpec& spec);

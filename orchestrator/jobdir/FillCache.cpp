@@ -3,8 +3,6 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <fstream>
-#include <sstream>
 
 #include "engine/core/Checkpoint.hpp"
 #include "engine/core/Error.hpp"
@@ -27,12 +25,7 @@ std::optional<std::string> FillCache::find(const std::string& fill_hash) const {
   std::error_code ec;
   if (!fs::exists(file, ec)) return std::nullopt;
   if (!fs::is_regular_file(file, ec)) throw engine::IoError(file.string() + " is not a file");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw engine::IoError("cannot open " + file.string());
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (!in && !in.eof()) throw engine::IoError("cannot read " + file.string());
-  return s.str();
+  return engine::readFileBytes(file.string());
 }
 
 void FillCache::keep(const std::string& fill_hash, const std::string& bytes) const {

@@ -19,9 +19,6 @@ class FillCache {
   /// `dir` is made when the first fill is kept.
   explicit FillCache(std::filesystem::path dir);
 
-  const std::filesystem::path& path() const { return m_dir; }
-  /// The file of a fill hash; throws engine::InputError unless it is 16 lowercase hex digits.
-  std::filesystem::path fileOf(const std::string& fill_hash) const;
   /// The bytes kept for the hash, or nothing; throws engine::IoError for a file it cannot read.
   std::optional<std::string> find(const std::string& fill_hash) const;
   /// Keeps the bytes, replacing what was kept for the hash; throws engine::IoError.
@@ -30,6 +27,8 @@ class FillCache {
   engine::experiment::FillStore store() const;
 
  private:
+  /// The file of a fill hash; throws engine::InputError unless it is 16 lowercase hex digits.
+  std::filesystem::path fileOf(const std::string& fill_hash) const;
   std::filesystem::path m_dir;
 };
 

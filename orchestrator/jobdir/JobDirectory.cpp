@@ -7,7 +7,6 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 
 #include "engine/core/Checkpoint.hpp"
 #include "engine/core/Error.hpp"
@@ -73,11 +72,7 @@ void JobDirectory::checkHolds(const engine::experiment::JobSpec& spec, bool resu
 
 std::optional<std::string> JobDirectory::readCheckpoint() const {
   if (!hasCheckpoint()) return std::nullopt;
-  std::ifstream in(checkpointFile(), std::ios::binary);
-  if (!in) throw IoError("cannot read " + checkpointFile().string());
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return engine::readFileBytes(checkpointFile().string());
 }
 
 void JobDirectory::writeJob(const engine::experiment::JobSpec& spec) const {
