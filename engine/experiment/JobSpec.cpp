@@ -94,20 +94,25 @@ JobSpec parseJobSpec(const json& spec) {
   // existed keep their hashes.
   if (s.model == contact::ModelSwitches{}) c.erase("model");
   if (s.reinsert) c.erase("reinsert");
-  if (s.fill == FillMethod::Rounds) c.erase("fill");
+  // The points stored while the rounds were the default were hashed without "fill": the hashes
+  // still leave "rounds" out, while the documents name it (an absent fill now means growth).
+  auto hashOf = [rounds = s.fill == FillMethod::Rounds](json j) {
+    if (rounds) j.erase("fill");
+    return fnv1a64Hex(j.dump());
+  };
   s.canonical = c;
-  s.hash = fnv1a64Hex(c.dump());
+  s.hash = hashOf(c);
   json setup = c;
   setup.erase("window");
-  s.setup_hash = fnv1a64Hex(setup.dump());
+  s.setup_hash = hashOf(setup);
   json fill = setup;
   for (const char* after_release : {"U0_m_per_s", "model", "t_c_s", "reinsert"}) fill.erase(after_release);
   // The travel as the box is computed from it (JobSetup.cpp), printed to the last bit.
   if (s.U0_m_per_s) fill["plate_travel_m"] = *s.U0_m_per_s * s.t_max_s;
-  s.fill_hash = fnv1a64Hex(fill.dump());
+  s.fill_hash = hashOf(fill);
   s.fill_inputs = std::move(fill);
   s.study_setup = studySetupOf(c);
-  s.study_setup_hash = fnv1a64Hex(s.study_setup.dump());
+  s.study_setup_hash = hashOf(s.study_setup);
   return s;
 }
 

@@ -42,15 +42,16 @@ struct JobSpec {
   double arrest_s = 0.5, arrest_ke_ratio = 1e-6;
   std::uint64_t frame_seed = 1, packing_seed = 1;
   double dt_fraction = 0.2;
-  FillMethod fill = FillMethod::Rounds;
+  FillMethod fill = FillMethod::Growth;
   /// The contact-law switches, from the release on (the paper's law by default).
   contact::ModelSwitches model;
 
   /// Every field, defaults filled, keys ordered (nlohmann's objects are sorted): dump() of it is
-  /// the canonical text. `model` is left out when it is the paper's law, `reinsert` when true,
-  /// `fill` when it is "rounds" (so the points stored before these fields keep their hashes).
+  /// the canonical text. `model` is left out when it is the paper's law, `reinsert` when true
+  /// (so the points stored before these fields keep their hashes). `fill` is always named.
   nlohmann::json canonical;
-  /// FNV-1a 64 of the canonical text, as 16 hex digits: the point's identity.
+  /// FNV-1a 64 of the canonical text, as 16 hex digits: the point's identity. Every hash below
+  /// leaves out `"fill": "rounds"`, the default before the growth (its points keep their hashes).
   std::string hash;
   /// The same without the window: two specs with one setup hash build the same frame and bed
   /// and flow the same way, so a run of one can be extended into the other.

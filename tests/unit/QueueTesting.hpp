@@ -14,8 +14,8 @@ inline queue::ResultRow resultRow() {
   r.n_clogs = 3;
   r.n_exits = 40;
   r.t_end_s = 0.1;
-  r.result_path = r.series_path = "jobs/x/result.json";
-  r.result_hash = r.series_hash = "0";
+  r.result_path = r.series_path = std::string("jobs/x/result.json");
+  r.result_hash = r.series_hash = std::string(1, '0');
   return r;
 }
 

@@ -132,7 +132,7 @@ TEST(Cli, BenchPointTimesItsFillOnceAndAFlowWindow) {
   const auto a = point(first);
   EXPECT_EQ(a["case"], "point");
   EXPECT_EQ(a["fill"]["cached"], false);
-  EXPECT_EQ(a["fill"]["method"], "rounds");
+  EXPECT_EQ(a["fill"]["method"], "growth");  // the default
   EXPECT_GT(a["fill"]["steps"].get<double>(), 1000);
   EXPECT_GT(a["fill"]["core_s"].get<double>(), 0);
   EXPECT_GT(a["particles"].get<int>(), 100);

@@ -191,22 +191,29 @@ TEST(JobSpec, ReinsertIsOptionalAndOnlyDrainingChangesThePoint) {
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"reinsert", "no"}}).find("reinsert: must be boolean"), std::string::npos);
 }
 
-// The fill is part of the point: rounds (the default, left out of the canonical spec like the
-// other defaults, so that every point stored before the field keeps its hash: 4bb423671b8fb052
-// is the one the version before, commit 353bcee, gave {"D_over_dp": 3.5}) and growth are two
-// setups, never pooled in one diagram.
+// The fill is part of the point: growth (the default) and rounds are two setups, never pooled
+// in one diagram. Rounds were the default before, left out of the canonical spec, so the hashes
+// still leave "fill": "rounds" out and every point stored then keeps its hash (4bb423671b8fb052
+// is the one commit 353bcee gave {"D_over_dp": 3.5}); the canonical spec names it, so that a
+// stored rounds point never reads back as growth. 16892adc7b12e24d is the setup hash
+// {"D_over_dp": 5.6, "fill": "growth"} had at commit 2a66a93 (docs/validation/paper-point-5.6).
 TEST(JobSpec, TheFillIsPartOfThePointAndRoundsKeepsTheOldHashes) {
-  const JobSpec rounds = parseJobSpec({{"D_over_dp", 3.5}});
-  const JobSpec spelled = parseJobSpec({{"D_over_dp", 3.5}, {"fill", "rounds"}});
-  const JobSpec growth = parseJobSpec({{"D_over_dp", 3.5}, {"fill", "growth"}});
+  const JobSpec growth = parseJobSpec({{"D_over_dp", 3.5}});
+  const JobSpec spelled = parseJobSpec({{"D_over_dp", 3.5}, {"fill", "growth"}});
+  const JobSpec rounds = parseJobSpec({{"D_over_dp", 3.5}, {"fill", "rounds"}});
   EXPECT_EQ(rounds.fill, FillMethod::Rounds);
   EXPECT_EQ(growth.fill, FillMethod::Growth);
-  EXPECT_FALSE(rounds.canonical.contains("fill"));
+  EXPECT_EQ(rounds.canonical.at("fill"), "rounds");
+  EXPECT_EQ(rounds.study_setup.at("fill"), "rounds");
   EXPECT_EQ(growth.canonical.at("fill"), "growth");
   EXPECT_EQ(rounds.hash, "4bb423671b8fb052");
-  EXPECT_EQ(spelled.hash, rounds.hash);
+  EXPECT_EQ(parseJobSpec(rounds.canonical).hash, rounds.hash);
+  EXPECT_EQ(parseJobSpec(rounds.canonical).fill, FillMethod::Rounds);
+  EXPECT_EQ(spelled.hash, growth.hash);
+  EXPECT_EQ(parseJobSpec({{"D_over_dp", 5.6}}).setup_hash, "16892adc7b12e24d");
   EXPECT_NE(growth.hash, rounds.hash);
   EXPECT_NE(growth.setup_hash, rounds.setup_hash);
+  EXPECT_NE(growth.fill_hash, rounds.fill_hash);
   EXPECT_NE(growth.study_setup_hash, rounds.study_setup_hash);
   EXPECT_EQ(parseJobSpec(growth.canonical).hash, growth.hash);
   EXPECT_NE(errorOf({{"D_over_dp", 4}, {"fill", "pour"}}).find("fill"), std::string::npos);
@@ -229,7 +236,7 @@ TEST(JobSpec, TheFillHashIsTheFillsInputsAlone) {
        {R"({"D_over_dp": 4.5})", R"({"D_over_dp": 4, "mu_s": 0.5})", R"({"D_over_dp": 4, "e": 0.9})",
         R"({"D_over_dp": 4, "Lx_mm": 8})", R"({"D_over_dp": 4, "bed_height_mm": 10})",
         R"({"D_over_dp": 4, "seeds": {"frame": 1, "packing": 2}})",
-        R"({"D_over_dp": 4, "seeds": {"frame": 2, "packing": 1}})", R"({"D_over_dp": 4, "fill": "growth"})",
+        R"({"D_over_dp": 4, "seeds": {"frame": 2, "packing": 1}})", R"({"D_over_dp": 4, "fill": "rounds"})",
         R"({"D_over_dp": 4, "dt_fraction": 0.1})", R"({"D_over_dp": 4, "U0_m_per_s": 0.01})"})
     EXPECT_NE(fill(other), plain) << other;
   // With a plate: 0.01 m/s for 2 s and 0.02 m/s for 1 s travel 0.02 m both, 0.01 m/s for 1 s does not.

@@ -89,6 +89,65 @@ TEST(Store, MigrationsAreAppliedOnceAndANewerDatabaseIsRefused) {
   EXPECT_THROW(reader.exec("DELETE FROM jobs"), store::StoreError);
 }
 
+// A store of version 6, from before the growth fill was the default: its specs, setups and sweeps
+// that name no fill were filled by rounds. Migration 7 names the rounds in each (the hashes,
+// which leave "fill": "rounds" out, stay as stored), so a stored point never reads back as growth;
+// a growth point is left as it was.
+TEST(Store, TheStoresOldPointsNameTheirRoundsFillAndKeepTheirHashes) {
+  TempDb t;
+  Database db(t.path, Database::Mode::ReadWrite);
+  db.exec("CREATE TABLE schema_migrations (version INTEGER PRIMARY KEY, name TEXT NOT NULL, applied_at REAL NOT NULL)");
+  for (const store::Migration& m : store::knownMigrations()) {
+    if (m.version > 6) break;
+    db.exec(m.sql);
+    db.prepare("INSERT INTO schema_migrations (version, name, applied_at) VALUES (?, ?, 0)")
+        .bind(1, m.version)
+        .bind(2, m.name)
+        .run();
+  }
+  namespace ex = engine::experiment;
+  const ex::JobSpec rounds = ex::parseJobSpec({{"D_over_dp", 3.5}, {"fill", "rounds"}});
+  const ex::JobSpec growth = ex::parseJobSpec({{"D_over_dp", 4.0}});
+  queue::Submission s;
+  s.name = "before the growth";
+  s.request = {{"grid", {{"D_over_dp", {3.5}}}}};
+  s.jobs = {api::newJobOf(rounds, 1e6), api::newJobOf(growth, 1e6)};
+  {
+    queue::JobQueue q(db, "boot");
+    q.submit(s);
+  }
+  // As version 6 stored them: a rounds spec and setup named no fill.
+  db.exec("UPDATE jobs SET spec = json_remove(spec, '$.fill') WHERE json_extract(spec, '$.fill') = 'rounds'");
+  db.exec(
+      "UPDATE study_setups SET setup = json_remove(setup, '$.fill') WHERE json_extract(setup, '$.fill') = 'rounds'");
+  EXPECT_EQ(store::migrate(db), store::knownMigrations().back().version);
+  auto jobs = db.prepare("SELECT spec_hash, spec, study_setup_hash FROM jobs ORDER BY id");
+  std::vector<ex::JobSpec> read;
+  while (jobs.step()) {
+    read.push_back(ex::parseJobSpec(json::parse(jobs.getText(1))));
+    EXPECT_EQ(read.back().hash, jobs.getText(0));
+    EXPECT_EQ(read.back().study_setup_hash, jobs.getText(2));
+  }
+  ASSERT_EQ(read.size(), 2u);
+  EXPECT_EQ(read[0].fill, ex::FillMethod::Rounds);
+  EXPECT_EQ(read[0].hash, rounds.hash);
+  EXPECT_EQ(read[1].fill, ex::FillMethod::Growth);
+  EXPECT_EQ(read[1].canonical, growth.canonical);
+  auto setups = db.prepare("SELECT hash, setup FROM study_setups ORDER BY hash");
+  int named = 0;
+  while (setups.step()) {
+    const json setup = json::parse(setups.getText(1));
+    const ex::JobSpec& of = setups.getText(0) == rounds.study_setup_hash ? rounds : growth;
+    EXPECT_EQ(setup, of.study_setup) << setups.getText(0);
+    ++named;
+  }
+  EXPECT_EQ(named, 2);
+  auto sweep = db.prepare("SELECT request FROM sweeps");
+  ASSERT_TRUE(sweep.step());
+  EXPECT_EQ(json::parse(sweep.getText(0))["base"]["fill"], "rounds");
+  EXPECT_EQ(json::parse(sweep.getText(0))["grid"]["D_over_dp"][0], 3.5);
+}
+
 // Eight workers, each with its own connection (as separate processes would have), claim from
 // one queue of 200 jobs until it is empty: every job is leased exactly once.
 TEST(JobQueue, NoJobIsLeasedTwice) {

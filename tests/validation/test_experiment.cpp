@@ -36,7 +36,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const json kJob = json::parse(R"({"D_over_dp": 3.5, "Lz_mm": 3, "bed_height_mm": 2,
+// Filled by rounds, as when the bands below were measured (docs/validation.md): the growth,
+// the default fill, has its own tests here.
+const json kJob = json::parse(R"({"D_over_dp": 3.5, "Lz_mm": 3, "bed_height_mm": 2, "fill": "rounds",
                                   "window": {"t_max_s": 0.04}})");
 
 struct Unbroken {

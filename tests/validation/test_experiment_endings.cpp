@@ -47,12 +47,15 @@ TEST(ExperimentEndings, SmallPoresEndByArrest) {
 // ends. Its discharge before that clog against Beverloo's W = C rho_b sqrt(g) (D_o - k dp)^(5/2):
 // with C = 0.58 and k = 1.5; the published C (0.55-0.65) and k (1.2-2.9) put W between 0.37 and
 // 1.32 of that at 6 dp, so [0.3, 1.4] admits every published fit and refuses a plate without its
-// hole (no flow) or a bottom left open (W of the whole 18 mm^2 box, > 5x).
+// hole (no flow) or a bottom left open (W of the whole 18 mm^2 box, > 5x). Filled by rounds, as
+// measured: its first avalanche is a few dozen exits, and the growth's denser bed gave 25 exits at
+// W 1.48 of the fit (a sample that small says little about the law).
 TEST(ExperimentEndings, AnOrificeJobEndsAtItsTargetClogsAndDischargesAsBeverloo) {
-  const JobRun r = runJob(parseJobSpec(json::parse(R"({"D_over_dp": 3.5, "Lz_mm": 3, "bed_height_mm": 4,
+  const JobRun r =
+      runJob(parseJobSpec(json::parse(R"({"D_over_dp": 3.5, "Lz_mm": 3, "bed_height_mm": 4, "fill": "rounds",
                                                        "geometry": "orifice", "Do_over_dp": 6,
                                                        "window": {"t_max_s": 0.3, "target_clogs": 1}})")),
-                          RunOptions{}, JobHooks{});
+             RunOptions{}, JobHooks{});
   ASSERT_TRUE(r.completed);
   const json& res = r.result;
   EXPECT_EQ(res["window"]["ended_by"], "target_clogs");

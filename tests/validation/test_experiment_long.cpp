@@ -33,7 +33,11 @@ json run(const json& job, int threads = 1) {
                  phaseName(p.phase), p.sim_time_s, p.flow_time_s, static_cast<unsigned long long>(p.exits), p.particles,
                  p.particle_steps_per_s);
   };
-  const JobRun r = runJob(parseJobSpec(job), options, hooks);
+  // This tier's bands were measured on beds filled by rounds (docs/validation.md), the default
+  // then: a job that names no fill keeps them.
+  json filled = job;
+  if (!filled.contains("fill")) filled["fill"] = "rounds";
+  const JobRun r = runJob(parseJobSpec(filled), options, hooks);
   EXPECT_TRUE(r.completed);
   return r.result;
 }
