@@ -551,6 +551,9 @@ __attribute__((always_inline)) inline std::size_t Simulation::ForcePass<kPaper>:
     for (std::size_t q = 0; q < batch.size; ++q) {
       const PairIndex k = touching[q0 + q];
       gather(batch, q, s.m_pair_row[k], nbr[k], k);
+      // Asked for now, written after the batch's laws: waiting on the j side's sums was a
+      // quarter of the bed's pair rows (docs/benchmarks.md, "The j side's sums, prefetched").
+      __builtin_prefetch(&s.m_acc[nbr[k]], 1, 3);
     }
     evaluate(batch);
     for (std::size_t q = 0; q < batch.size; ++q) {
