@@ -120,6 +120,8 @@ TEST(Store, TheStoresOldPointsNameTheirRoundsFillAndKeepTheirHashes) {
   db.exec("UPDATE jobs SET spec = json_remove(spec, '$.fill') WHERE json_extract(spec, '$.fill') = 'rounds'");
   db.exec(
       "UPDATE study_setups SET setup = json_remove(setup, '$.fill') WHERE json_extract(setup, '$.fill') = 'rounds'");
+  // A row that is not JSON (a hand edit) is left as it is, and does not stop the migration.
+  db.exec("INSERT INTO sweeps (name, request, priority, created_at) VALUES ('hand-made', 'not json', 0, 0)");
   EXPECT_EQ(store::migrate(db), store::knownMigrations().back().version);
   auto jobs = db.prepare("SELECT spec_hash, spec, study_setup_hash FROM jobs ORDER BY id");
   std::vector<ex::JobSpec> read;
@@ -142,10 +144,12 @@ TEST(Store, TheStoresOldPointsNameTheirRoundsFillAndKeepTheirHashes) {
     ++named;
   }
   EXPECT_EQ(named, 2);
-  auto sweep = db.prepare("SELECT request FROM sweeps");
+  auto sweep = db.prepare("SELECT request FROM sweeps ORDER BY id");
   ASSERT_TRUE(sweep.step());
   EXPECT_EQ(json::parse(sweep.getText(0))["base"]["fill"], "rounds");
   EXPECT_EQ(json::parse(sweep.getText(0))["grid"]["D_over_dp"][0], 3.5);
+  ASSERT_TRUE(sweep.step());
+  EXPECT_EQ(sweep.getText(0), "not json");
 }
 
 // Eight workers, each with its own connection (as separate processes would have), claim from
