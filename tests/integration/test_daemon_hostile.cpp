@@ -267,16 +267,28 @@ TEST(DaemonHostile, BadOptionsExit2NamingTheOption) {
   fs::remove_all(data.parent_path());
 }
 
-// Junk paths do not grow /metrics: an unknown route is one label.
+// Junk paths do not grow /metrics: an unknown route is one label. Once each route these requests
+// reach has its series, 400 more requests add only digits to their counts (a new series is over
+// 1 kB: 13 histogram lines). The start-up probe's /healthz is counted by another thread, after
+// its answer: the first /metrics may come before it, so the baseline waits for it.
 TEST(DaemonHostile, JunkPathsDoNotGrowTheMetrics) {
   const fs::path data = scratch() / "data";
   DaemonProcess d(data);
   auto c = d.client();
-  const auto before = c.Get("/api/v1/metrics")->body.size();
+  c.Get("/junk/first/x");
+  c.Get("/api/v1/jobs/0");
+  std::string before;
+  for (int k = 0; k < 200; ++k) {
+    before = c.Get("/api/v1/metrics")->body;
+    if (before.find("route=\"/api/v1/healthz\"") != std::string::npos &&
+        before.find("route=\"/api/v1/metrics\"") != std::string::npos)
+      break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
   for (int k = 0; k < 300; ++k) c.Get("/junk/" + std::to_string(k) + "/x");
   for (int k = 0; k < 100; ++k) c.Get("/api/v1/jobs/" + std::to_string(k));
   const std::string after = c.Get("/api/v1/metrics")->body;
-  EXPECT_LT(after.size(), before + 4000) << after;
+  EXPECT_LT(after.size(), before.size() + 600) << before << "\n---\n" << after;
   EXPECT_EQ(after.find("/junk"), std::string::npos);
   EXPECT_NE(after.find("route=\"/api/v1/jobs/{id}\""), std::string::npos);
   EXPECT_EQ(d.kill(SIGTERM), 0);
