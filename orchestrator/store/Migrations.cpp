@@ -4,7 +4,7 @@
 
 namespace poreflow::store {
 
-int migrate(Database& db) {
+int migrate(Database& db, int up_to) {
   db.exec(
       "CREATE TABLE IF NOT EXISTS schema_migrations (version INTEGER PRIMARY KEY, name TEXT NOT NULL, "
       "applied_at REAL NOT NULL)");
@@ -20,6 +20,7 @@ int migrate(Database& db) {
                      "): run a newer poreflowd; the database is left unchanged");
   for (const Migration& m : known) {
     if (m.version <= version) continue;
+    if (m.version > up_to) break;
     db.exec(m.sql);
     const double now = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
     db.prepare("INSERT INTO schema_migrations (version, name, applied_at) VALUES (?, ?, ?)")

@@ -2,6 +2,7 @@
 /// @file Migrations.hpp
 /// The numbered SQL migrations of schema/migrations/, compiled in (so the daemon needs no
 /// install path), applied in order and recorded in the table schema_migrations.
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -20,7 +21,8 @@ const std::vector<Migration>& knownMigrations();
 
 /// Applies each migration newer than the database's, each with its record in one transaction.
 /// A database of a newer version than this build knows is refused (StoreError naming both
-/// versions) and left as it is. Returns the database's version afterwards.
-int migrate(Database& db);
+/// versions) and left as it is. Returns the database's version afterwards. `up_to` stops at that
+/// version (a store as an older build left it, for the tests of a migration).
+int migrate(Database& db, int up_to = std::numeric_limits<int>::max());
 
 }  // namespace poreflow::store

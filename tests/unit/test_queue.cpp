@@ -96,15 +96,7 @@ TEST(Store, MigrationsAreAppliedOnceAndANewerDatabaseIsRefused) {
 TEST(Store, TheStoresOldPointsNameTheirRoundsFillAndKeepTheirHashes) {
   TempDb t;
   Database db(t.path, Database::Mode::ReadWrite);
-  db.exec("CREATE TABLE schema_migrations (version INTEGER PRIMARY KEY, name TEXT NOT NULL, applied_at REAL NOT NULL)");
-  for (const store::Migration& m : store::knownMigrations()) {
-    if (m.version > 6) break;
-    db.exec(m.sql);
-    db.prepare("INSERT INTO schema_migrations (version, name, applied_at) VALUES (?, ?, 0)")
-        .bind(1, m.version)
-        .bind(2, m.name)
-        .run();
-  }
+  ASSERT_EQ(store::migrate(db, 6), 6);
   namespace ex = engine::experiment;
   const ex::JobSpec rounds = ex::parseJobSpec({{"D_over_dp", 3.5}, {"fill", "rounds"}});
   const ex::JobSpec growth = ex::parseJobSpec({{"D_over_dp", 4.0}});
