@@ -76,7 +76,7 @@ components:
         packing_seed: {type: integer}
         state: {type: string, enum: [queued, running, done, failed, lost, cancelled]}
         priority: {type: integer}
-        progress: {type: object, nullable: true, description: "phase, sim_time_s (the simulation clock, from the fill: what a checkpoint records), flow_time_s (since the release) and target_s, exits, clogs, Q_kg_per_s, particle_steps_per_s, eta_s, ..."}
+        progress: {type: object, nullable: true, description: "phase, sim_time_s (the simulation clock, from the fill: what a checkpoint records), flow_time_s (since the release) and target_s, exits, clogs, Q_kg_per_s, particle_steps_per_s, particle_steps (done so far), eta_s (to the job's end), ..."}
         checkpoint_sim_time_s: {type: number, nullable: true}
         error: {type: string, nullable: true}
         planned_particle_steps: {type: number}

@@ -21,7 +21,7 @@ function progressRows(j) {
     if (p.fill && p.fill.method === 'rounds') rows.push(['Fill', `${p.fill.placed} of ${p.fill.target} spheres (round ${p.fill.round})`]);
     else if (p.fill) rows.push(['Fill', `growing in place: ${p.fill.increment} of ${p.fill.increments} increments, radius ${p.fill.radius_fraction.toFixed(3)} of full`]);
     rows.push(['Speed', `${num(p.particle_steps_per_s)} particle-steps/s`]);
-    if (j.state === 'running') rows.push([`ETA (${p.phase})`, duration(p.eta_s)]);
+    if (j.state === 'running') rows.push(['ETA (the job)', duration(p.eta_s)]);
   } else if (j.checkpoint_sim_time_s !== null) rows.push(['Checkpoint', `${num(j.checkpoint_sim_time_s)} s`]);
   return rows;
 }

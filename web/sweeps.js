@@ -45,7 +45,7 @@ function sweepRow(s, refresh, status) {
     h('td', {}, s.name),
     h('td', {class: 'progress-cell'}, progressBar(s), h('span', {class: 'counts'}, `${s.finished}/${s.jobs} · ${counts(s)}`)),
     h('td', {class: 'num'}, s.particle_steps_per_s ? `${num(s.particle_steps_per_s)}/s` : '–'),
-    h('td', {class: 'num eta'}, s.finished === s.jobs ? 'finished' : s.eta_s === null ? 'after its first job' : duration(s.eta_s)),
+    h('td', {class: 'num eta'}, s.finished === s.jobs ? 'finished' : s.eta_s === null ? 'after its first progress' : duration(s.eta_s)),
     actions(s, refresh, status));
 }
 
@@ -82,7 +82,7 @@ function jobProgress(j) {
   if (!p) return j.checkpoint_sim_time_s ? `checkpoint at ${num(j.checkpoint_sim_time_s)} s` : '';
   const parts = [p.phase, p.flow_time_s !== undefined ? `${num(p.flow_time_s)} of ${num(p.target_s)} s flowing` : `t ${num(p.sim_time_s)} s`];
   if (p.exits !== undefined) parts.push(`${p.exits} exits`, `${p.clogs} clogs`);
-  if (p.phase === 'flowing' && p.eta_s !== null && p.eta_s !== undefined && j.state === 'running') parts.push(`ETA ${duration(p.eta_s)}`);
+  if (p.eta_s !== null && p.eta_s !== undefined && j.state === 'running') parts.push(`ETA ${duration(p.eta_s)}`);
   return parts.join(' · ');
 }
 

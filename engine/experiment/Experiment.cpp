@@ -21,9 +21,13 @@ using json = nlohmann::json;
 const char* poreflowVersion() { return POREFLOW_VERSION; }
 
 json JobProgress::toJson() const {
-  json j = {{"phase", phaseName(phase)}, {"sim_time_s", sim_time_s},
-            {"particles", particles},    {"particle_steps_per_s", particle_steps_per_s},
-            {"ke_ratio", ke_ratio},      {"eta_s", eta_s >= 0 ? json(eta_s) : json(nullptr)}};
+  json j = {{"phase", phaseName(phase)},
+            {"sim_time_s", sim_time_s},
+            {"particles", particles},
+            {"particle_steps_per_s", particle_steps_per_s},
+            {"ke_ratio", ke_ratio},
+            {"particle_steps", particle_steps},
+            {"eta_s", eta_s >= 0 ? json(eta_s) : json(nullptr)}};
   switch (phase) {
     case JobPhase::Filling:
       if (fill_method == FillMethod::Growth)
@@ -77,14 +81,14 @@ JobPlan planJob(const JobSpec& spec) {
   p.dt_s = spec.dt_fraction * rayleighTime(0.5 * z.dp_m, m);
   p.steps_per_simulated_s = 1.0 / p.dt_s;
   p.window_steps = spec.t_max_s / p.dt_s;
-  // The fill, then a settling of at least 1.2 times the drop: from the growth's top (Lz + h) across
-  // its gap, or from the top of the rounds' loose region (about Lz + 2.3 h).
+  // The fill, then the settling: the drop from the growth's top (Lz + h) across its gap, or from
+  // the top of the rounds' loose region (about Lz + 2.3 h), and the creep of the bed.
   const bool growth = spec.fill == FillMethod::Growth;
   const double drop_m =
       growth ? growthDrop_m(spec.Lz_m + spec.bed_height_m) : spec.Lz_m + (kBedPhi / kFillPhi) * spec.bed_height_m;
   const double fill_steps = growth ? static_cast<double>(kGrowSteps) : 0.0;
-  const double fall_s = std::sqrt(2.0 * drop_m / kG_m_per_s2);
-  p.particle_steps = static_cast<double>(p.particles) * (p.window_steps + fill_steps + 1.2 * fall_s / p.dt_s);
+  const double settle_steps = plannedSettle_s(drop_m, spec.bed_height_m, p.dp_m) / p.dt_s;
+  p.particle_steps = static_cast<double>(p.particles) * (p.window_steps + fill_steps + settle_steps);
   return p;
 }
 

@@ -64,7 +64,12 @@ struct JobProgress {
   double Q_interval_s = 0.0;
   std::size_t particles = 0;
   double particle_steps_per_s = 0.0;
-  double eta_s = -1.0;  ///< wall seconds to the end of this phase's work; < 0 unknown
+  /// Done so far: the fill, the settling and the flow (not a kept fill's, which was another job's).
+  double particle_steps = 0.0;
+  /// Wall seconds to the job's end at its rate so far: before the release the rest of the
+  /// fill, the settling's planned or extrapolated steps and the window; < 0 unknown (the rounds'
+  /// fill, whose rounds are not counted ahead).
+  double eta_s = -1.0;
 
   nlohmann::json toJson() const;
 };

@@ -56,7 +56,9 @@ JobRunner::JobRunner(const JobSpec& spec, const RunOptions& options, const JobHo
       m_last_progress(Clock::now() - std::chrono::hours(1)) {}
 
 JobRun JobRunner::run(const std::optional<std::string>& resume) {
-  report({.phase = JobPhase::Frame});
+  // A resumed job reports from its restored state on: a frame phase at 0 would set the daemon's
+  // progress back for as long as a paper-scale restore takes.
+  if (!resume) report({.phase = JobPhase::Frame});
   bool settled = false;
   if (resume) {
     restore(*resume);
@@ -174,7 +176,9 @@ bool JobRunner::fillGrowing() {
             .fill_increments = f.increments,
             .fill_radius_fraction = radius.empty() ? 1.0 : radius[0] / f.radius_m,
             .particles = m_sim->particles().size(),
-            .particle_steps_per_s = rate()});
+            .particle_steps_per_s = rate(),
+            .eta_s = etaBeforeFlow(static_cast<double>(f.grow_steps) * (f.increments - k) / f.increments +
+                                   plannedSettleSteps())});
     if (due(m_last_checkpoint, m_options.checkpoint_every_s)) checkpoint();
   };
   report({.phase = JobPhase::Filling,
@@ -231,8 +235,10 @@ bool JobRunner::settle() {
 bool JobRunner::settleCheck(const SettleSpec& s, const SettleResult& now) {
   m_state.phase_steps = now.steps;
   m_state.particle_steps += static_cast<double>(m_sim->particles().size() * s.check_every);
-  // The estimate: the steps still owed to min_steps, or the KE's log-decay extrapolated.
-  double steps_left = static_cast<double>(s.min_steps > now.steps ? s.min_steps - now.steps : 0);
+  // The estimate: the steps still owed to min_steps or to the planned creep, or the KE's
+  // log-decay extrapolated (which reads 0 whenever the creep's KE rises for a while).
+  double steps_left = std::max(static_cast<double>(s.min_steps > now.steps ? s.min_steps - now.steps : 0),
+                               plannedSettleSteps() - static_cast<double>(now.steps));
   if (m_settle_prev_steps > 0 && now.ke_ratio < m_settle_prev_ke && now.ke_ratio > s.ke_ratio) {
     const double per_step =
         std::log(m_settle_prev_ke / now.ke_ratio) / static_cast<double>(now.steps - m_settle_prev_steps);
@@ -240,15 +246,13 @@ bool JobRunner::settleCheck(const SettleSpec& s, const SettleResult& now) {
   }
   m_settle_prev_steps = now.steps;
   m_settle_prev_ke = now.ke_ratio;
-  const double n = static_cast<double>(m_sim->particles().size());
-  const double r_ps = rate();
   report({.phase = JobPhase::Settling,
           .sim_time_s = m_sim->time(),
           .ke_ratio = now.ke_ratio,
           .ke_target = s.ke_ratio,
           .particles = m_sim->particles().size(),
-          .particle_steps_per_s = r_ps,
-          .eta_s = r_ps > 0 ? steps_left * n / r_ps : -1.0});
+          .particle_steps_per_s = rate(),
+          .eta_s = etaBeforeFlow(steps_left)});
   snapshotIfDue();
   if (cancelled()) return false;
   if (due(m_last_checkpoint, m_options.checkpoint_every_s)) checkpoint();
@@ -495,7 +499,9 @@ void JobRunner::report(const JobProgress& p) {
   if (p.phase == JobPhase::Done || p.phase != m_reported_phase || due(m_last_progress, m_options.progress_every_s)) {
     m_reported_phase = p.phase;
     m_last_progress = Clock::now();
-    m_hooks.progress(p);
+    JobProgress q = p;
+    q.particle_steps = m_state.particle_steps;
+    m_hooks.progress(q);
   }
 }
 
@@ -523,6 +529,7 @@ void JobRunner::reportFlow() {
                     .Q_interval_s = span,
                     .particles = m_sim->particles().size(),
                     .particle_steps_per_s = rate(),
+                    .particle_steps = m_state.particle_steps,
                     .eta_s = sim_rate > 0 ? (m_spec.t_max_s - t_now) / sim_rate : -1.0});
 }
 
@@ -546,6 +553,19 @@ double JobRunner::wallSeconds() const {
 double JobRunner::rate() const {
   const double wall = wallSeconds();
   return wall > 0 ? m_state.particle_steps / wall : 0.0;
+}
+
+double JobRunner::etaBeforeFlow(double steps_before_flow) const {
+  const double r = rate();
+  if (r <= 0) return -1.0;
+  const double window_steps = m_spec.t_max_s / m_sim->dt();
+  return (std::max(steps_before_flow, 0.0) + window_steps) * static_cast<double>(m_sim->particles().size()) / r;
+}
+
+double JobRunner::plannedSettleSteps() const {
+  const double top_m = m_spec.Lz_m + m_spec.bed_height_m;
+  const double drop_m = m_spec.fill == FillMethod::Growth ? growthDrop_m(top_m) : top_m;
+  return plannedSettle_s(drop_m, m_spec.bed_height_m, m_setup.dp_m) / m_sim->dt();
 }
 
 double JobRunner::keRatio() const {

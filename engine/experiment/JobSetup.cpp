@@ -1,5 +1,6 @@
 #include "engine/experiment/JobSetup.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -60,6 +61,15 @@ void checkParticleCap(double spheres, const std::string& what) {
     throw InputError("job spec: " + what + std::to_string(std::llround(spheres)) +
                      " spheres (D_over_dp, the box and bed_height_mm together), beyond the " +
                      std::to_string(kMaxParticles) + " one job can run");
+}
+
+double plannedSettle_s(double drop_m, double bed_height_m, double dp_m) {
+  // t = c (h / dp)^2 sqrt(dp / g), c the mean over the growth fills measured at the paper's
+  // scale (docs/experiment.md, "How long a job takes"): the plan of a sweep of them.
+  constexpr double kCreep = 0.009;
+  const double h = bed_height_m / dp_m;
+  const double creep_s = kCreep * h * h * std::sqrt(dp_m / kG_m_per_s2);
+  return std::max(1.2 * std::sqrt(2.0 * drop_m / kG_m_per_s2), creep_s);
 }
 
 JobSize estimateJobSize(const JobSpec& s) {

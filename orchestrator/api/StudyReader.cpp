@@ -17,9 +17,15 @@ json optionalJson(const std::optional<std::string>& text) { return text ? json::
 json StudyReader::sweepSummary(std::int64_t id, const std::string& name, int priority, double created_at) {
   json counts = json::object();
   for (const char* s : queue::kJobStates) counts[s] = 0;
+  // Done: the plans of the finished jobs and, of a running one, the particle-steps its progress
+  // counts so far (at most its plan), so that a sweep of hours-long jobs shows progress and an
+  // ETA before its first job ends.
   Statement q = m_db.prepare(
       "SELECT j.state, COUNT(*), SUM(j.planned_particle_steps), "
-      "SUM(CASE WHEN j.state = 'done' THEN j.planned_particle_steps ELSE 0 END) "
+      "SUM(CASE WHEN j.state = 'done' THEN j.planned_particle_steps "
+      "WHEN j.state = 'running' AND json_valid(j.progress) THEN "
+      "MIN(j.planned_particle_steps, MAX(0, COALESCE(json_extract(j.progress, '$.particle_steps'), 0))) "
+      "ELSE 0 END) "
       "FROM sweep_jobs s JOIN jobs j ON j.id = s.job_id WHERE s.sweep_id = ? GROUP BY j.state");
   q.bind(1, id);
   std::int64_t total = 0;
@@ -30,15 +36,16 @@ json StudyReader::sweepSummary(std::int64_t id, const std::string& name, int pri
     planned += q.getDouble(2);
     done_steps += q.getDouble(3);
   }
-  // Throughput: the planned particle-steps of the jobs finished, over the time since the first
-  // of them started; the ETA divides what is left by it.
+  // Throughput: those particle-steps over the time since the first job started, to now while a
+  // job runs, else to the last job's end; the ETA divides what is left by it.
   Statement span = m_db.prepare(
       "SELECT MIN(a.started_at), MAX(j.finished_at) FROM sweep_jobs s JOIN jobs j ON j.id = s.job_id "
       "JOIN attempts a ON a.job_id = j.id WHERE s.sweep_id = ?");
   span.bind(1, id);
   json throughput = nullptr, eta = nullptr;
-  if (span.step() && !span.isNull(0) && !span.isNull(1) && done_steps > 0) {
-    const double wall = span.getDouble(1) - span.getDouble(0);
+  const bool running = counts["running"].get<std::int64_t>() > 0;
+  if (span.step() && !span.isNull(0) && (running || !span.isNull(1)) && done_steps > 0) {
+    const double wall = (running ? queue::systemSeconds() : span.getDouble(1)) - span.getDouble(0);
     if (wall > 0) {
       throughput = done_steps / wall;
       eta = (planned - done_steps) / (done_steps / wall);

@@ -26,9 +26,9 @@ std::string progressLine(const JobProgress& p) {
       if (p.fill_method == FillMethod::Growth)
         std::snprintf(line, sizeof line,
                       "[filling] t = %.4f s  %zu particles growing in place: %d of %d increments, radius %.3f of full"
-                      "  %.3g p-steps/s",
+                      "  %.3g p-steps/s  ETA %s",
                       p.sim_time_s, p.particles, p.fill_increment, p.fill_increments, p.fill_radius_fraction,
-                      p.particle_steps_per_s);
+                      p.particle_steps_per_s, clock(p.eta_s).c_str());
       else
         std::snprintf(line, sizeof line, "[filling] round %d: %zu of at most %zu spheres in the frame  %.3g p-steps/s",
                       p.fill_round, p.fill_placed, p.fill_target, p.particle_steps_per_s);

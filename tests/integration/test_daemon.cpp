@@ -312,7 +312,8 @@ TEST(Daemon, CancelStopsARunningJobAndRetryFinishesIt) {
   // No arrest: the full window, long enough (several seconds of wall time) for the cancel to
   // find the job still flowing; 0.4 s of flow took under 5 s once the engine got faster.
   long_job["base"]["window"] = {{"t_max_s", 2.0}, {"arrest_s", 5.0}};
-  const std::int64_t id = body(c.Post("/api/v1/sweeps", long_job.dump(), "application/json"))["job_ids"][0];
+  const json submitted = body(c.Post("/api/v1/sweeps", long_job.dump(), "application/json"));
+  const std::int64_t id = submitted["job_ids"][0];
   ASSERT_TRUE(waitFor(
       [&] {
         const json j = body(c.Get("/api/v1/jobs/" + std::to_string(id)));
@@ -321,6 +322,13 @@ TEST(Daemon, CancelStopsARunningJobAndRetryFinishesIt) {
       },
       60))
       << d.log();
+  // Its sweep shows progress and an ETA before its only job ends: the particle-steps that job's
+  // progress has counted, at most its plan.
+  const json sweep_now = body(c.Get("/api/v1/sweeps/" + std::to_string(submitted["sweep_id"].get<std::int64_t>())));
+  EXPECT_EQ(sweep_now["counts"]["done"], 0);
+  EXPECT_GT(sweep_now["done_particle_steps"].get<double>(), 0.0) << sweep_now.dump();
+  EXPECT_LE(sweep_now["done_particle_steps"].get<double>(), sweep_now["planned_particle_steps"].get<double>());
+  EXPECT_TRUE(sweep_now["eta_s"].is_number()) << sweep_now.dump();
   ASSERT_EQ(c.Post("/api/v1/jobs/" + std::to_string(id) + "/cancel", "", "application/json")->status, 200);
   ASSERT_TRUE(waitFor([&] { return jobState(d, id) == "cancelled"; }, 30)) << d.log();
   EXPECT_EQ(c.Post("/api/v1/jobs/" + std::to_string(id) + "/cancel", "", "application/json")->status, 409);

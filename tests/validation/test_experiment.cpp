@@ -238,8 +238,15 @@ TEST(Experiment, AStoppedAndResumedRunEndsWithTheSameResult) {
   // depend on the thread count).
   RunOptions two;
   two.threads = 2;
-  const JobRun second = runJob(spec, two, JobHooks{}, saved);
+  std::vector<JobProgress> reports;
+  JobHooks watch;
+  watch.progress = [&](const JobProgress& p) { reports.push_back(p); };
+  const JobRun second = runJob(spec, two, watch, saved);
   ASSERT_TRUE(second.completed);
+  // Its progress goes on from the checkpoint's, never back to a frame phase at 0.
+  ASSERT_FALSE(reports.empty());
+  EXPECT_EQ(reports.front().phase, JobPhase::Flowing);
+  EXPECT_GT(reports.front().flow_time_s, 0.013);
   EXPECT_EQ(withoutProvenance(second.result), withoutProvenance(u.run.result));
   EXPECT_EQ(second.series, u.run.series);
   // A checkpoint of another job, or a damaged one, is refused by name.
@@ -364,6 +371,37 @@ TEST(Experiment, AGrowthFillJobReportsItsIncrementsAndItsFill) {
   // full size; the settling may only compact them, and a bulk's 0.64 bounds them above.
   EXPECT_GT(fill["frame_pore_phi"].get<double>(), 0.4);
   EXPECT_LT(fill["frame_pore_phi"].get<double>(), 0.64);
+}
+
+// Progress counts the job's particle-steps as it goes (the daemon's sweep progress adds them up),
+// and its ETA runs to the job's end from every phase: in the growth and the settling it holds at
+// least the window's steps at the rate reported (before, the settling's ETA read 0 whenever the
+// creeping bed's KE rose, and the growth's was unknown).
+TEST(Experiment, ProgressCountsTheJobsWorkAndItsEtaRunsToTheJobsEnd) {
+  json spec = kJob;
+  spec["fill"] = "growth";
+  spec["window"]["t_max_s"] = 0.005;
+  std::vector<JobProgress> seen;
+  JobHooks hooks;
+  RunOptions options;
+  options.progress_every_s = 0.0;
+  hooks.progress = [&](const JobProgress& p) { seen.push_back(p); };
+  const JobRun run = runJob(parseJobSpec(spec), options, hooks);
+  ASSERT_TRUE(run.completed);
+  const double window_steps = 0.005 / run.result["dt_s"].get<double>();
+  int before_release = 0;
+  double counted = 0;
+  for (const JobProgress& p : seen) {
+    EXPECT_GE(p.particle_steps, counted);
+    counted = p.particle_steps;
+    if ((p.phase != JobPhase::Filling && p.phase != JobPhase::Settling) || p.particle_steps_per_s <= 0) continue;
+    ++before_release;
+    EXPECT_GE(p.eta_s, (1 - 1e-9) * window_steps * static_cast<double>(p.particles) / p.particle_steps_per_s)
+        << phaseName(p.phase) << " at t = " << p.sim_time_s << " s";
+  }
+  EXPECT_GT(before_release, 10);
+  ASSERT_EQ(seen.back().phase, JobPhase::Done);
+  EXPECT_EQ(seen.back().particle_steps, run.result["provenance"]["particle_steps"].get<double>());
 }
 
 TEST(Experiment, PoreflowRunStopsOnSigtermAndResumes) {
