@@ -81,13 +81,9 @@ JobPlan planJob(const JobSpec& spec) {
   p.dt_s = spec.dt_fraction * rayleighTime(0.5 * z.dp_m, m);
   p.steps_per_simulated_s = 1.0 / p.dt_s;
   p.window_steps = spec.t_max_s / p.dt_s;
-  // The fill, then the settling: the drop from the growth's top (Lz + h) across its gap, or from
-  // the top of the rounds' loose region (about Lz + 2.3 h), and the creep of the bed.
-  const bool growth = spec.fill == FillMethod::Growth;
-  const double drop_m =
-      growth ? growthDrop_m(spec.Lz_m + spec.bed_height_m) : spec.Lz_m + (kBedPhi / kFillPhi) * spec.bed_height_m;
-  const double fill_steps = growth ? static_cast<double>(kGrowSteps) : 0.0;
-  const double settle_steps = plannedSettle_s(drop_m, spec.bed_height_m, p.dp_m) / p.dt_s;
+  // The fill, then the settling.
+  const double fill_steps = spec.fill == FillMethod::Growth ? static_cast<double>(kGrowSteps) : 0.0;
+  const double settle_steps = plannedSettle_s(spec, p.dp_m) / p.dt_s;
   p.particle_steps = static_cast<double>(p.particles) * (p.window_steps + fill_steps + settle_steps);
   return p;
 }

@@ -562,11 +562,7 @@ double JobRunner::etaBeforeFlow(double steps_before_flow) const {
   return (std::max(steps_before_flow, 0.0) + window_steps) * static_cast<double>(m_sim->particles().size()) / r;
 }
 
-double JobRunner::plannedSettleSteps() const {
-  const double top_m = m_spec.Lz_m + m_spec.bed_height_m;
-  const double drop_m = m_spec.fill == FillMethod::Growth ? growthDrop_m(top_m) : top_m;
-  return plannedSettle_s(drop_m, m_spec.bed_height_m, m_setup.dp_m) / m_sim->dt();
-}
+double JobRunner::plannedSettleSteps() const { return plannedSettle_s(m_spec, m_setup.dp_m) / m_sim->dt(); }
 
 double JobRunner::keRatio() const {
   const ParticleStore& p = m_sim->particles();

@@ -57,7 +57,7 @@ class JobRunner {
   /// Wall seconds to the job's end at the job's rate so far: `steps_before_flow` steps of
   /// this phase and the next, then the whole window (< 0 before there is a rate).
   double etaBeforeFlow(double steps_before_flow) const;
-  /// The settling's planned steps (plannedSettle_s), before the fill has told its drop.
+  /// The settling's planned steps (plannedSettle_s), as the plan counts them.
   double plannedSettleSteps() const;
   double keRatio() const;
 

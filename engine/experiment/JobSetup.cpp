@@ -63,11 +63,13 @@ void checkParticleCap(double spheres, const std::string& what) {
                      std::to_string(kMaxParticles) + " one job can run");
 }
 
-double plannedSettle_s(double drop_m, double bed_height_m, double dp_m) {
+double plannedSettle_s(const JobSpec& spec, double dp_m) {
+  const double drop_m = spec.fill == FillMethod::Growth ? growthDrop_m(spec.Lz_m + spec.bed_height_m)
+                                                        : spec.Lz_m + (kBedPhi / kFillPhi) * spec.bed_height_m;
   // t = c (h / dp)^2 sqrt(dp / g), c the mean over the growth fills measured at the paper's
   // scale (docs/experiment.md, "How long a job takes"): the plan of a sweep of them.
   constexpr double kCreep = 0.009;
-  const double h = bed_height_m / dp_m;
+  const double h = spec.bed_height_m / dp_m;
   const double creep_s = kCreep * h * h * std::sqrt(dp_m / kG_m_per_s2);
   return std::max(1.2 * std::sqrt(2.0 * drop_m / kG_m_per_s2), creep_s);
 }

@@ -45,10 +45,11 @@ inline constexpr int kGrowIncrements = 100;
 /// kGrowPhi and kBedPhi over the bed's height.
 inline double growthDrop_m(double top_m) { return top_m * (1.0 - kGrowPhi / kBedPhi); }
 /// The settling's simulated time [s], for plans and ETAs: at least 1.2 times the top spheres'
-/// fall across `drop_m` (what the settling waits for anyway), and the creep of a tall bed, which
-/// stays above the threshold long after the drop, for a time that grows as the square of the
-/// bed's height in dp, as a consolidation's does (docs/experiment.md, "How long a job takes").
-double plannedSettle_s(double drop_m, double bed_height_m, double dp_m);
+/// fall (across the growth's gap, or from the top of the rounds' loose region, about Lz + 2.3 h;
+/// what the settling waits for anyway), and the creep of a tall bed, which stays above the
+/// threshold long after the drop, for a time that grows as the square of the bed's height in
+/// dp, as a consolidation's does (docs/experiment.md, "How long a job takes").
+double plannedSettle_s(const JobSpec& spec, double dp_m);
 
 struct JobSetup {
   std::shared_ptr<frame::Frame> frame;  ///< the frame, or the orifice plate as a frame

@@ -39,10 +39,10 @@ def label(spec):
             f"-T{spec['window']['t_max_s']:g}")
 
 
-def write(path, doc):
+def write(path, doc, indent=1):
     tmp = path + ".tmp"
     with open(tmp, "w") as f:
-        json.dump(doc, f, indent=1, sort_keys=True)
+        json.dump(doc, f, indent=indent, sort_keys=True)
         f.write("\n")
     os.replace(tmp, path)
 
@@ -65,7 +65,8 @@ def main():
             os.makedirs(folder, exist_ok=True)
             write(os.path.join(folder, "job.json"), detail)
             write(os.path.join(folder, "result.json"), result)
-            write(os.path.join(folder, "series.json"), get(f"{api}/jobs/{job['id']}/series"))
+            # The series is thousands of numbers: one line, not one per number.
+            write(os.path.join(folder, "series.json"), get(f"{api}/jobs/{job['id']}/series"), indent=None)
             print(f"export_points: job {job['id']} of {name} -> {os.path.relpath(folder)}")
 
 
